@@ -1,0 +1,67 @@
+"""Compiled kernels: the switch and the decorator.
+
+lapsim's hot inner loops (the Magic Formula per wheel, the steady-state trim residuals and their Jacobians, the
+QSS passes) are small per-element computations called many times on small batches; numpy's per-call overhead
+(a few µs per array operation, hundreds of operations per residual) dominates them.  Where numba is installed
+(a dependency of lapsim; BSD licensed, wheels for every platform lapsim supports) those loops run as compiled
+per-element kernels; the numpy implementations stay as the reference and as the fallback.
+
+* :func:`enabled` -- use the kernels?  True when numba imports and ``LAPSIM_JIT`` is not ``0``.
+* :func:`disabled` -- a context manager that forces the numpy paths (tests compare both).
+* :func:`njit` -- numba's ``njit`` with lapsim's options: ``cache=True`` (compiled once per machine, stored
+  beside the module or in numba's user cache), ``nogil=True``, ``error_model="numpy"`` (x/0 gives inf/nan as
+  in numpy, never an exception), no fast-math (IEEE semantics, no reassociation).
+
+Modules that define kernels import numba only through :func:`njit`, and are themselves imported only when
+:func:`enabled` is true, so ``lapsim --help`` and the numpy fallback never load numba.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+
+_STATE = {"forced_off": 0, "available": None}
+
+
+def available() -> bool:
+    """numba can be imported (checked once)."""
+    if _STATE["available"] is None:
+        try:
+            import numba  # noqa: F401
+        except Exception:  # pragma: no cover - depends on the environment
+            _STATE["available"] = False
+        else:
+            _STATE["available"] = True
+    return _STATE["available"]
+
+
+def enabled() -> bool:
+    """Use the compiled kernels: numba is available, ``LAPSIM_JIT`` is not ``0`` and no :func:`disabled` block is
+    active."""
+    if _STATE["forced_off"]:
+        return False
+    if os.environ.get("LAPSIM_JIT", "1").strip() == "0":
+        return False
+    return available()
+
+
+@contextlib.contextmanager
+def disabled():
+    """Force the numpy implementations inside the block (for tests and comparisons)."""
+    _STATE["forced_off"] += 1
+    try:
+        yield
+    finally:
+        _STATE["forced_off"] -= 1
+
+
+def njit(*args, **kwargs):
+    """``numba.njit`` with lapsim's defaults (see the module docstring); usable bare or with options."""
+    import numba
+
+    opts = dict(cache=True, nogil=True, error_model="numpy", fastmath=False)
+    if args and callable(args[0]) and not kwargs:
+        return numba.njit(**opts)(args[0])
+    opts.update(kwargs)
+    return numba.njit(*args, **opts)
