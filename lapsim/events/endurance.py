@@ -101,6 +101,8 @@ def solve(car, track, options, ggv=None):
             summary[f"sector_{k}_s"] = float(t)
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
+    if not flying.converged:  # the standing lap's hand-over speed comes from the same flying lap
+        notes.append(flying.convergence_note())
     if not em.electric:
         notes.append("combustion car: energy_kWh is the energy delivered at the crank (no fuel model)")
     meta = dict(centreline.as_metadata(), line=line_info)

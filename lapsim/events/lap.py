@@ -245,6 +245,8 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
     notes = soc_note(em, soc, res.s)
+    if not res.converged:
+        notes.append(res.convergence_note())
     if not em.electric:
         notes.append("combustion car: energy_kWh is the energy delivered at the crank (no fuel model)")
     trace = trace_frame(circuit, res, ch, soc)

@@ -3,8 +3,11 @@
 The car is a point on a predefined path (seed 001 sec. 2.3, after Hakewill, *Lap Time Simulation*, 2000): the
 cornering limit gives the highest speed at every point, a forward pass accelerates as hard as the envelope allows
 from each slow point, a backward pass brakes as late as possible into each one, and the speed is the minimum of the
-three.  Pure numpy plus one sequential Python loop per pass (the recurrence is inherently sequential); the
-equations and the accuracy argument are in ``docs/track-file.md`` ("Point-mass QSS solver").
+three.  The recurrence is inherently sequential: with :func:`lapsim.jit.enabled` the passes, the periodic
+iteration, the cornering-limit root and the result arrays run as numba kernels (:mod:`lapsim.solvers.qss_jit`, bit
+for bit the same arithmetic); otherwise, and for an envelope whose ``scalar_functions`` are its own Python code,
+numpy plus one sequential Python loop per pass (the reference).  The equations and the accuracy argument are in
+``docs/track-file.md`` ("Point-mass QSS solver").
 
 GGV protocol (all in m/s^2, arrays broadcast):
 
@@ -274,6 +277,11 @@ class QSSResult:
     v_max: np.ndarray
     #: Closed track solved as the periodic flying lap.
     periodic: bool
+    #: The periodic-lap iteration met its tolerance (a periodic lap, or the flying lap a closed standing-start lap
+    #: hands over to); False after :data:`_PERIODIC_MAX_ITER` rounds without (the events report it in their notes).
+    converged: bool = True
+    #: Rounds (forward + backward pass) of the periodic iteration; 0 when there was none.
+    rounds: int = 0
 
     @property
     def time(self) -> float:
@@ -286,6 +294,13 @@ class QSSResult:
         total = float(ds.sum())
         codes = self.limit[:-1]
         return {name: float(ds[codes == code].sum() / total) for code, name in enumerate(LIMIT_NAMES)}
+
+    def convergence_note(self) -> str | None:
+        """A note for an event's result when the periodic iteration did not converge, else None."""
+        if self.converged:
+            return None
+        return (f"the periodic flying lap did not converge in {self.rounds} rounds (start speed v(0) = "
+                f"{self.v[0]:.6g} m/s, end speed {self.v[-1]:.6g} m/s); the lap time is that of the last round")
 
 
 def solve_qss(circuit, ggv, *, standing_start: bool | None = None, v_start: float | None = None,
@@ -303,47 +318,98 @@ def solve_qss(circuit, ggv, *, standing_start: bool | None = None, v_start: floa
     v_end : cap on the speed at the last node [m/s] (e.g. a stop line).  Closed standing-start laps default to the
         flying lap's speed at s = 0, so the lap hands over to the next lap consistently.
 
-    Returns a :class:`QSSResult`.  Raises :class:`lapsim.errors.SolverError` when the car cannot complete the track
-    (it comes to rest, e.g. on a grade steeper than its traction).
+    Returns a :class:`QSSResult` (``converged`` False when the periodic iteration ran out of rounds).  Raises
+    :class:`lapsim.errors.SolverError` when the car cannot complete the track (it comes to rest, e.g. on a grade
+    steeper than its traction).
     """
     standing = circuit.standing_start if standing_start is None else bool(standing_start)
     p = _prepare(circuit, ggv)
+    converged, rounds = True, 0
     if circuit.closed and not standing and v_start is None:
-        u = _periodic(p)
+        u, converged, rounds = _periodic(p)
         periodic = True
     else:
         if circuit.closed and v_end is None:
-            v_end = math.sqrt(_periodic(p)[0])
+            u_flying, converged, rounds = _periodic(p)
+            v_end = math.sqrt(u_flying[0])
         if v_start is not None:
-            u0 = min(float(v_start) ** 2, p.ulim[0])
+            u0 = min(float(v_start) ** 2, p.ulim0)
         else:
-            u0 = 0.0 if standing else p.ulim[0]
-        u_end = p.ulim[-1] if v_end is None else min(float(v_end) ** 2, p.ulim[-1])
+            u0 = 0.0 if standing else p.ulim0
+        u_end = p.ulim_end if v_end is None else min(float(v_end) ** 2, p.ulim_end)
         fwd = _forward(p, u0)
         u = _backward(p, fwd, u_end)
         periodic = False
-    return _result(circuit, p, u, fwd_for_flags=p.last_forward, periodic=periodic)
+    return _result(circuit, p, u, fwd_for_flags=p.last_forward, periodic=periodic, converged=converged,
+                   rounds=rounds)
 
 
 @dataclass
 class _Prepared:
-    """Per-interval constants of the recurrence, as Python lists for the sequential loops."""
+    """Per-interval constants of the recurrence (float arrays) and the envelope in the form the passes use."""
 
-    ds: list
-    kc: list        # kappa * cos(bank): lateral demand per unit v^2
-    gs: list        # g * sin(bank): lateral demand relieved by the bank
-    inv_grip: list
-    grip: list
-    grade: list     # g * dz/ds
-    ulim: list      # node limits v_max^2, shape (n,)
+    ds: np.ndarray
+    kc: np.ndarray        # kappa * cos(bank): lateral demand per unit v^2
+    gs: np.ndarray        # g * sin(bank): lateral demand relieved by the bank
+    inv_grip: np.ndarray
+    grip: np.ndarray
+    grade: np.ndarray     # g * dz/ds
+    ulim: np.ndarray      # node limits v_max^2, shape (n,)
     vlim_node: np.ndarray
-    fmax: object
-    fmin: object
-    last_forward: list | None = None
-    flat: bool | None = None
+    #: no banking, grade or grip factor anywhere (see :func:`_flat`)
+    flat: bool
+    #: the envelope the passes read: the GGV itself, or a GGVGrid sampled from a GGV without scalar_functions
+    pass_ggv: object
+    #: its kernel envelope (qss_jit.pack_*) when the compiled passes are used, else None
+    kernel: np.ndarray | None
+    last_forward: object = None
+    _py: dict | None = None
+
+    @property
+    def ulim0(self) -> float:
+        return float(self.ulim[0])
+
+    @property
+    def ulim_end(self) -> float:
+        return float(self.ulim[-1])
+
+    def py(self) -> dict:
+        """The Python loops' inputs: the arrays as lists of Python floats and the envelope's scalar functions."""
+        if self._py is None:
+            fmax, fmin = self.pass_ggv.scalar_functions()
+            self._py = {"ds": self.ds.tolist(), "kc": self.kc.tolist(), "gs": self.gs.tolist(),
+                        "inv_grip": self.inv_grip.tolist(), "grip": self.grip.tolist(),
+                        "grade": self.grade.tolist(), "ulim": self.ulim.tolist(), "fmax": fmax, "fmin": fmin}
+        return self._py
+
+
+def _jit():
+    """The kernel module when the compiled kernels are enabled, else None."""
+    from lapsim import jit
+
+    if not jit.enabled():
+        return None
+    from lapsim.solvers import qss_jit
+
+    return qss_jit
+
+
+def _kernel_envelope(ggv, kj):
+    """Kernel parameters of an envelope the kernels can evaluate exactly like its ``scalar_functions``: a
+    :class:`GGVGrid` (packed once per grid) or a :class:`ConstantGGV`; None for anything else."""
+    if type(ggv) is GGVGrid:
+        pack = ggv.__dict__.get("_kernel_pack")
+        if pack is None:
+            pack = kj.pack_grid(ggv)
+            object.__setattr__(ggv, "_kernel_pack", pack)  # derived from read-only arrays: valid for its life
+        return pack
+    if type(ggv) is ConstantGGV:
+        return kj.pack_ellipse(ggv)
+    return None
 
 
 def _prepare(circuit, ggv) -> _Prepared:
+    kj = _jit()
     ds = np.diff(circuit.s)
     kap = np.asarray(circuit.curvature_interval, dtype=float)
     bank = 0.5 * (circuit.banking[1:] + circuit.banking[:-1])
@@ -362,12 +428,14 @@ def _prepare(circuit, ggv) -> _Prepared:
     else:
         vn[0], vn[-1] = vlim_int[0], vlim_int[-1]
     if hasattr(ggv, "scalar_functions"):
-        fmax, fmin = ggv.scalar_functions()
+        pass_ggv = ggv
     else:
-        fmax, fmin = GGVGrid.from_ggv(ggv, np.linspace(0.0, v_top, 41)).scalar_functions()
-    return _Prepared(ds=ds.tolist(), kc=kc.tolist(), gs=g_lat.tolist(), inv_grip=(1.0 / grip).tolist(),
-                     grip=grip.tolist(), grade=grade.tolist(), ulim=(vn * vn).tolist(), vlim_node=vn,
-                     fmax=fmax, fmin=fmin)
+        pass_ggv = GGVGrid.from_ggv(ggv, np.linspace(0.0, v_top, 41))
+    inv_grip = 1.0 / grip
+    flat = _flat(g_lat, grade, grip, inv_grip)
+    kernel = None if kj is None else _kernel_envelope(pass_ggv, kj)
+    return _Prepared(ds=ds, kc=kc, gs=g_lat, inv_grip=inv_grip, grip=grip, grade=grade, ulim=vn * vn,
+                     vlim_node=vn, flat=flat, pass_ggv=pass_ggv, kernel=kernel)
 
 
 def cornering_limit(ggv, kappa, g_lat=0.0, grip=1.0, v_top: float = DEFAULT_V_TOP) -> np.ndarray:
@@ -377,9 +445,20 @@ def cornering_limit(ggv, kappa, g_lat=0.0, grip=1.0, v_top: float = DEFAULT_V_TO
     ay_max grows with downforce): the speed grid [0, v_top] is sampled to bracket the first sign change of
     ``grip*ay_max(v) - |v^2 kappa - g_lat|``, then bisected.  No root below ``v_top`` (a straight, or downforce
     growing faster than the demand) gives ``v_top``.  ``kappa`` is the lateral curvature (kappa*cos(bank) on a bank).
+    A :class:`GGVGrid` or :class:`ConstantGGV` with the kernels enabled is solved by
+    :func:`lapsim.solvers.qss_jit.cornering` (the same samples, comparisons and bisection steps).
     """
     kappa, g_lat, grip = np.broadcast_arrays(np.asarray(kappa, float), np.asarray(g_lat, float),
                                              np.asarray(grip, float))
+    kind = type(ggv)
+    if kind is GGVGrid or kind is ConstantGGV:
+        kj = _jit()
+        if kj is not None:
+            out = np.empty(kappa.size)
+            vs = np.linspace(0.0, v_top, _BRACKET_SAMPLES + 1)
+            kj.cornering(_flat_f64(kappa), _flat_f64(g_lat), _flat_f64(grip), vs, float(v_top), _BISECTION_STEPS,
+                         _kernel_envelope(ggv, kj), out)
+            return out.reshape(kappa.shape)
     out = np.full(kappa.shape, v_top)
     curved = np.abs(kappa) > 1e-12
     if not np.any(curved):
@@ -410,29 +489,74 @@ def cornering_limit(ggv, kappa, g_lat=0.0, grip=1.0, v_top: float = DEFAULT_V_TO
     return out
 
 
-def _flat(p: _Prepared) -> bool:
+def _flat_f64(a) -> np.ndarray:
+    """A writable contiguous 1-d float64 copy-or-view of ``a`` (one kernel signature for every caller)."""
+    a = np.ascontiguousarray(a, dtype=np.float64).ravel()
+    return a if a.flags.writeable else a.copy()
+
+
+def _flat(gs, grade, grip, inv_grip) -> bool:
     """No banking, grade or grip factor anywhere: the passes may drop the terms that are exact no-ops there
     ((x - 0.0) * 1.0 == x and 1.0 * f - 0.0 == f in IEEE arithmetic, so the results are bit for bit the same)."""
-    if p.flat is None:
-        p.flat = (not any(p.gs) and not any(p.grade) and all(g == 1.0 for g in p.grip)
-                  and all(g == 1.0 for g in p.inv_grip))
-    return p.flat
+    return bool(not np.any(gs) and not np.any(grade) and np.all(grip == 1.0) and np.all(inv_grip == 1.0))
 
 
-def _forward(p: _Prepared, u0: float) -> list:
+def _forward(p: _Prepared, u0: float):
+    """Forward pass (eq. 2 of docs/track-file.md): the kernel :func:`lapsim.solvers.qss_jit.forward` when
+    ``p.kernel``, else :func:`_forward_py`.  Sets ``p.last_forward``."""
+    if p.kernel is None:
+        return _forward_py(p, u0)
+    from lapsim.solvers import qss_jit
+
+    out = np.empty(p.ulim.size)
+    qss_jit.forward(float(u0), p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade, p.ulim, p.flat, p.kernel, out)
+    p.last_forward = out
+    return out
+
+
+def _backward(p: _Prepared, fwd, u_end: float):
+    """Backward pass (eq. 3): the kernel :func:`lapsim.solvers.qss_jit.backward` when ``p.kernel``, else
+    :func:`_backward_py`."""
+    if p.kernel is None:
+        return _backward_py(p, fwd, u_end)
+    from lapsim.solvers import qss_jit
+
+    out = np.empty(p.ulim.size)
+    qss_jit.backward(np.asarray(fwd, dtype=float), float(u_end), p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade,
+                     p.flat, p.kernel, out)
+    return out
+
+
+def _periodic(p: _Prepared):
+    """Periodic flying lap: ``(u, converged, rounds)`` from the kernel :func:`lapsim.solvers.qss_jit.periodic`
+    when ``p.kernel``, else :func:`_periodic_py`.  Sets ``p.last_forward`` to the last round's forward pass."""
+    if p.kernel is None:
+        return _periodic_py(p)
+    from lapsim.solvers import qss_jit
+
+    n = p.ulim.size
+    fwd, out = np.empty(n), np.empty(n)
+    conv, rounds = qss_jit.periodic(p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade, p.ulim, p.flat,
+                                    float(_PERIODIC_TOL), int(_PERIODIC_MAX_ITER), p.kernel, fwd, out)
+    p.last_forward = fwd
+    return out, bool(conv), int(rounds)
+
+
+def _forward_py(p: _Prepared, u0: float) -> list:
     """Forward (acceleration) pass on v^2 with a midpoint (RK2) step per interval, capped by the node limits.
 
     Within an interval of constant curvature kappa, du/ds = 2 a(sqrt(u)) with a(v) = grip*ax_max(v, ay/grip) -
     g*grade and ay = v^2 kappa cos(bank) - g sin(bank).  The midpoint rule u1 = u0 + 2 a(sqrt(u0 + a(v0) ds)) ds
-    is second order in ds (Euler, u1 = u0 + 2 a(v0) ds, is first order).
+    is second order in ds (Euler, u1 = u0 + 2 a(v0) ds, is first order).  The Python reference of the kernel.
     """
-    fmax, sqrt = p.fmax, math.sqrt
-    ulim = p.ulim
+    q = p.py()
+    fmax, sqrt = q["fmax"], math.sqrt
+    ulim = q["ulim"]
     out = [u0]
     u = u0
-    if _flat(p):  # the same recurrence without the no-op terms (identical results)
+    if p.flat:  # the same recurrence without the no-op terms (identical results)
         append = out.append
-        for ds, kc, lim in zip(p.ds, p.kc, ulim[1:]):
+        for ds, kc, lim in zip(q["ds"], q["kc"], ulim[1:]):
             um = u + fmax(sqrt(u), u * kc) * ds
             if um < 0.0:
                 um = 0.0
@@ -444,7 +568,8 @@ def _forward(p: _Prepared, u0: float) -> list:
             append(u)
         p.last_forward = out
         return out
-    for j, (ds, kc, gs, ig, gp, gr) in enumerate(zip(p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade)):
+    for j, (ds, kc, gs, ig, gp, gr) in enumerate(zip(q["ds"], q["kc"], q["gs"], q["inv_grip"], q["grip"],
+                                                     q["grade"])):
         a1 = gp * fmax(sqrt(u), (u * kc - gs) * ig) - gr
         um = u + a1 * ds
         if um < 0.0:
@@ -461,15 +586,18 @@ def _forward(p: _Prepared, u0: float) -> list:
     return out
 
 
-def _backward(p: _Prepared, fwd: list, u_end: float) -> list:
-    """Backward (braking) pass from the last node, capped by the forward pass: the min of the three limits."""
-    fmin, sqrt = p.fmin, math.sqrt
+def _backward_py(p: _Prepared, fwd, u_end: float) -> list:
+    """Backward (braking) pass from the last node, capped by the forward pass: the min of the three limits.
+    d(v) = g*grade - grip*ax_min(v, ay/grip) >= 0 with the forward pass's midpoint step.  The Python reference."""
+    q = p.py()
+    fmin, sqrt = q["fmin"], math.sqrt
+    fwd = fwd if isinstance(fwd, list) else np.asarray(fwd).tolist()
     n = len(fwd)
     out = [0.0] * n
     u = min(u_end, fwd[-1])
     out[-1] = u
-    ds_l, kc_l, gs_l, ig_l, gp_l, gr_l = p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade
-    if _flat(p):  # identical results without the no-op terms (see _flat)
+    ds_l, kc_l, gs_l, ig_l, gp_l, gr_l = q["ds"], q["kc"], q["gs"], q["inv_grip"], q["grip"], q["grade"]
+    if p.flat:  # identical results without the no-op terms (see _flat)
         for j in range(n - 2, -1, -1):
             ds, kc = ds_l[j], kc_l[j]
             um = u - fmin(sqrt(u), u * kc) * ds
@@ -500,34 +628,56 @@ def _backward(p: _Prepared, fwd: list, u_end: float) -> list:
     return out
 
 
-def _periodic(p: _Prepared) -> list:
+def _periodic_py(p: _Prepared):
     """Periodic flying lap on a closed track: iterate the passes until the speed at s = 0 repeats.
 
     Each round runs the forward pass from the current start speed and the backward pass from the forward pass's
-    end speed; the start speed of the next round is the backward pass's value at s = 0.  Without grades the
-    sequence is monotone and settles in two or three rounds.
+    end speed; the start speed of the next round is min(backward value at s = 0, forward end speed).  Stops when
+    |sqrt(u(0)) - sqrt(u0)| <= :data:`_PERIODIC_TOL` and |u_end - u(0)| <= 1e-9 max(u(0), 1); without grades the
+    sequence is monotone and settles in two or three rounds.  Returns ``(u, converged, rounds)``; after
+    :data:`_PERIODIC_MAX_ITER` rounds the last round's speeds with ``converged`` False.
     """
-    u0 = p.ulim[0]
-    for _ in range(_PERIODIC_MAX_ITER):
-        fwd = _forward(p, u0)
-        u = _backward(p, fwd, fwd[-1])
+    u0 = p.ulim0
+    u = None
+    for k in range(_PERIODIC_MAX_ITER):
+        fwd = _forward_py(p, u0)
+        u = _backward_py(p, fwd, fwd[-1])
         if abs(math.sqrt(u[0]) - math.sqrt(u0)) <= _PERIODIC_TOL and abs(u[-1] - u[0]) <= 1e-9 * max(u[0], 1.0):
-            return u
+            return u, True, k + 1
         u0 = u[0] if u[0] < u[-1] else u[-1]
-    return u
+    return u, False, _PERIODIC_MAX_ITER
 
 
-def _result(circuit, p: _Prepared, u: list, fwd_for_flags, periodic: bool) -> QSSResult:
+def _rest_error(circuit, j: int):
     from lapsim.errors import SolverError
 
+    return SolverError(f"the car comes to rest at s = {circuit.s[j]:.1f} m (grade steeper than its traction, or "
+                       "an envelope with no driving force); no lap time")
+
+
+def _result(circuit, p: _Prepared, u, fwd_for_flags, periodic: bool, converged: bool = True,
+            rounds: int = 0) -> QSSResult:
+    """The :class:`QSSResult` of the speeds ``u`` = v^2 (eq. 4: dt = 2 ds / (v0 + v1)): the kernel
+    :func:`lapsim.solvers.qss_jit.result_arrays` when the kernels are enabled, else numpy (the reference)."""
+    kj = _jit()
+    if kj is not None:
+        uu = np.asarray(u, dtype=float)
+        fwd = np.asarray(fwd_for_flags, dtype=float)
+        n = uu.size
+        v, ax, ay, t = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        limit = np.empty(n, dtype=np.int8)
+        kn = _flat_f64(circuit.curvature_node)
+        j = kj.result_arrays(uu, fwd, p.ulim, p.ds, kn, bool(periodic), v, ax, ay, t, limit)
+        if j >= 0:
+            raise _rest_error(circuit, j)
+        return QSSResult(s=circuit.s, v=v, ax=ax, ay=ay, t=t, limit=limit, v_max=p.vlim_node, periodic=periodic,
+                         converged=converged, rounds=rounds)
     uu = np.asarray(u)
     v = np.sqrt(uu)
-    ds = np.asarray(p.ds)
+    ds = p.ds
     vsum = v[1:] + v[:-1]
     if np.any(vsum <= 0.0):
-        j = int(np.argmax(vsum <= 0.0))
-        raise SolverError(f"the car comes to rest at s = {circuit.s[j]:.1f} m (grade steeper than its traction, or "
-                          "an envelope with no driving force); no lap time")
+        raise _rest_error(circuit, int(np.argmax(vsum <= 0.0)))
     dt = 2.0 * ds / vsum
     t = np.concatenate(([0.0], np.cumsum(dt)))
     ax_int = np.diff(uu) / (2.0 * ds)
@@ -538,11 +688,11 @@ def _result(circuit, p: _Prepared, u: list, fwd_for_flags, periodic: bool) -> QS
     else:
         ax[0], ax[-1] = ax_int[0], ax_int[-1]
     ay = uu * np.asarray(circuit.curvature_node)
-    ulim = np.asarray(p.ulim)
+    ulim = p.ulim
     fwd = np.asarray(fwd_for_flags)
     limit = np.where(uu >= ulim * (1 - 1e-12), CORNER, np.where(uu < fwd * (1 - 1e-12), BRAKE, ACCEL))
     return QSSResult(s=circuit.s, v=v, ax=ax, ay=ay, t=t, limit=limit.astype(np.int8), v_max=p.vlim_node,
-                     periodic=periodic)
+                     periodic=periodic, converged=converged, rounds=rounds)
 
 
 def sector_times(result: QSSResult, sectors) -> list[float]:

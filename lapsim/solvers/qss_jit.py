@@ -1,0 +1,365 @@
+"""Compiled kernels of the point-mass QSS solver (:mod:`lapsim.solvers.qss`).
+
+The sequential forward/backward passes, the closed-lap periodic iteration, the cornering-limit root and the
+result arrays, as numba kernels.  The equations are those of ``docs/track-file.md`` ("Point-mass QSS solver"):
+
+* envelope look-ups -- :meth:`GGVGrid.scalar_functions` (bilinear in speed and the normalised level
+  r = |ay| / ay_max(v): ``lo = a + q (b - a)``, ``hi = c + q (d - c)``, ``lo + w (hi - lo)``) and
+  :meth:`ConstantGGV.scalar_functions` (ax = mu_x g sqrt(1 - (ay / (mu g))^2), capped at ``ax_drive``);
+* forward pass (eq. 2): u_m = u_i + a(v_i) ds, u_i+1 = min(u_i + 2 a(sqrt(u_m)) ds, u_limit,i+1), with
+  a(v) = grip ax_max(v, (u kappa cos(bank) - g sin(bank)) / grip) - g dz/ds;
+* backward pass (eq. 3): the same midpoint step with d(v) = g dz/ds - grip ax_min(v, ay / grip), capped by the
+  forward pass;
+* periodic flying lap: the passes repeated until the start speed repeats (|dv(0)| <= tol, |u_end - u_0| small);
+* cornering limit (eq. 1): the first root of grip ay_max(v) = |v^2 kappa cos(bank) - g sin(bank)|, bracketed on
+  the 49 speeds of [0, v_top] and bisected 40 times; ay_max(v) is ``np.interp`` of the grid (numpy's formula,
+  ``slope * (x - x_j) + y_j`` with its exact-node and NaN rules);
+* result arrays (eq. 4): v = sqrt(u), dt = 2 ds / (v_i + v_i+1) summed in order, ax from (u_i+1 - u_i) / (2 ds),
+  the limit codes.
+
+Every floating-point operation is the one of the Python reference in the same order (math.sqrt is IEEE
+correctly rounded in both; no fast-math, so no reassociation or fused multiply-add), so the results are bit for
+bit those of the Python/numpy path (``tests/test_qss_jit.py`` checks it).  The one outside dependency is
+``np.interp``: it is bit for bit numpy's on builds of numpy that do not contract ``slope * dx + y`` into a fused
+multiply-add (x86-64 wheels; an FMA build would differ in the last bit of ay_max).
+
+The envelope is packed once per envelope (:func:`lapsim.solvers.qss._kernel_envelope`) into one float64 array
+(a header of constants, then the grid's tables; a :class:`ConstantGGV` is the header alone).  Only imported when
+:func:`lapsim.jit.enabled`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lapsim.jit import njit
+
+#: The envelope is one float64 array (one array argument: numba reference-counts every array handed to a helper,
+#: and with several arrays and branches those counts stay inside the hot loop).  Header slots:
+KIND, NV, NL, UNIFORM_V, UNIFORM_L, V0, V1, INV_DV, INV_DL, TOP, C_AX, C_INV, C_CAP, C_AY = range(14)
+#: then, for a grid: speed (nv), ay_max (nv), diff(ay_max) (nv - 1), levels (nl), ax_max (nv*nl), ax_min (nv*nl)
+HEADER = 14
+GRID, ELLIPSE = 0.0, 1.0
+
+
+def pack_grid(grid) -> np.ndarray:
+    """Kernel envelope of a :class:`GGVGrid` (the same constants :meth:`GGVGrid.scalar_functions` uses)."""
+    sp = np.asarray(grid.speed, dtype=np.float64)
+    nv, nl = sp.size, grid.levels.size
+    h = np.zeros(HEADER)
+    h[KIND], h[NV], h[NL] = GRID, nv, nl
+    h[UNIFORM_V] = bool(np.allclose(np.diff(grid.speed), (sp[-1] - sp[0]) / (nv - 1), rtol=1e-12, atol=0))
+    h[UNIFORM_L] = bool(np.allclose(np.diff(grid.levels), 1.0 / (nl - 1), rtol=0, atol=1e-12))
+    v0, v1 = float(sp[0]), float(sp[-1])
+    h[V0], h[V1], h[INV_DV], h[INV_DL], h[TOP] = v0, v1, (nv - 1) / (v1 - v0), float(nl - 1), float(nv - 1)
+    return np.concatenate((h, sp, grid.ay_max_table, np.diff(grid.ay_max_table), grid.levels,
+                           np.ravel(grid.ax_max_table), np.ravel(grid.ax_min_table))).astype(np.float64)
+
+
+def pack_ellipse(ggv) -> np.ndarray:
+    """Kernel envelope of a :class:`ConstantGGV` (the constants of its ``scalar_functions``)."""
+    h = np.zeros(HEADER)
+    h[KIND] = ELLIPSE
+    h[C_AX] = ggv._ax
+    h[C_INV] = 1.0 / (ggv.mu * ggv.g)
+    h[C_CAP] = math.inf if ggv.ax_drive is None else float(ggv.ax_drive)
+    h[C_AY] = ggv.mu * ggv.g
+    return h
+
+
+# ----------------------------------------------------------------------------------------------------------
+# envelope look-ups
+# ----------------------------------------------------------------------------------------------------------
+@njit
+def _bisect_right(a, x, lo, hi):
+    """``bisect.bisect_right(a[lo:hi], x) + lo``."""
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < a[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@njit(inline="always")
+def _grid_ax(v, ay, e, table):
+    """:meth:`GGVGrid.scalar_functions`'s look-up in the table starting at ``e[table]``: bilinear in v and
+    r = |ay| / ay_max(v), the same operations in the same order."""
+    nv, nl = int(e[NV]), int(e[NL])
+    sp, aym = HEADER, HEADER + nv
+    daym = aym + nv
+    lev = daym + nv - 1
+    if e[UNIFORM_V] != 0.0:
+        x = (v - e[V0]) * e[INV_DV]
+        if x <= 0.0:
+            i, w = 0, 0.0
+        elif x >= e[TOP]:
+            i, w = nv - 2, 1.0
+        else:
+            i = int(x)
+            w = x - i
+    elif v <= e[V0]:
+        i, w = 0, 0.0
+    elif v >= e[V1]:
+        i, w = nv - 2, 1.0
+    else:
+        i = _bisect_right(e, v, sp, sp + nv) - 1 - sp
+        w = (v - e[sp + i]) / (e[sp + i + 1] - e[sp + i])
+    r = (ay if ay >= 0.0 else -ay) / (e[aym + i] + w * e[daym + i])
+    if r >= 1.0:
+        j, q = nl - 2, 1.0
+    elif e[UNIFORM_L] != 0.0:
+        x = r * e[INV_DL]
+        j = int(x)
+        q = x - j
+    else:
+        j = _bisect_right(e, r, lev, lev + nl) - 1 - lev
+        q = (r - e[lev + j]) / (e[lev + j + 1] - e[lev + j])
+    k = table + i * nl + j
+    a = e[k]
+    lo = a + q * (e[k + 1] - a)
+    b = e[k + nl]
+    hi = b + q * (e[k + nl + 1] - b)
+    return lo + w * (hi - lo)
+
+
+@njit(inline="always")
+def ax_max(v, ay, e):
+    """Largest longitudinal acceleration at (v, ay): the grid look-up, or the ellipse capped at ax_drive."""
+    if e[KIND] == GRID:
+        nv, nl = int(e[NV]), int(e[NL])
+        return _grid_ax(v, ay, e, HEADER + 3 * nv - 1 + nl)
+    r = ay * e[C_INV]
+    r2 = r * r
+    a = e[C_AX] * math.sqrt(1.0 - r2) if r2 < 1.0 else 0.0
+    cap = e[C_CAP]
+    return a if a < cap else cap
+
+
+@njit(inline="always")
+def ax_min(v, ay, e):
+    """Most negative longitudinal acceleration at (v, ay): the grid look-up, or the ellipse's braking edge."""
+    if e[KIND] == GRID:
+        nv, nl = int(e[NV]), int(e[NL])
+        return _grid_ax(v, ay, e, HEADER + 3 * nv - 1 + nl + nv * nl)
+    r = ay * e[C_INV]
+    r2 = r * r
+    return -e[C_AX] * math.sqrt(1.0 - r2) if r2 < 1.0 else 0.0
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the passes
+# ----------------------------------------------------------------------------------------------------------
+@njit
+def forward(u0, ds, kc, gs, ig, gp, gr, ulim, flat, e, out):
+    """Forward pass (eq. 2) into ``out`` (n nodes): u_m = u + a(sqrt u) ds, u' = u + 2 a(sqrt u_m) ds, then
+    u' clipped to [0, ulim].  ``flat``: no bank, grade or grip factor (the Python path's no-op-free form)."""
+    sqrt = math.sqrt
+    out[0] = u0
+    u = u0
+    n1 = ds.size
+    if flat:
+        for j in range(n1):
+            d, k = ds[j], kc[j]
+            um = u + ax_max(sqrt(u), u * k, e) * d
+            if um < 0.0:
+                um = 0.0
+            u = u + 2.0 * ax_max(sqrt(um), um * k, e) * d
+            lim = ulim[j + 1]
+            if u > lim:
+                u = lim
+            elif u < 0.0:
+                u = 0.0
+            out[j + 1] = u
+        return
+    for j in range(n1):
+        d, k, g_s, i_g, g_p, g_r = ds[j], kc[j], gs[j], ig[j], gp[j], gr[j]
+        a1 = g_p * ax_max(sqrt(u), (u * k - g_s) * i_g, e) - g_r
+        um = u + a1 * d
+        if um < 0.0:
+            um = 0.0
+        a2 = g_p * ax_max(sqrt(um), (um * k - g_s) * i_g, e) - g_r
+        u = u + 2.0 * a2 * d
+        lim = ulim[j + 1]
+        if u > lim:
+            u = lim
+        elif u < 0.0:
+            u = 0.0
+        out[j + 1] = u
+
+
+@njit
+def backward(fwd, u_end, ds, kc, gs, ig, gp, gr, flat, e, out):
+    """Backward pass (eq. 3) from the last node into ``out``: the midpoint step with d(v) = g dz/ds -
+    grip ax_min(v, ay/grip) >= 0, clipped to [0, forward pass]."""
+    sqrt = math.sqrt
+    n = fwd.size
+    u = u_end if u_end < fwd[n - 1] else fwd[n - 1]   # Python's min(u_end, fwd[-1])
+    out[n - 1] = u
+    if flat:
+        for j in range(n - 2, -1, -1):
+            d, k = ds[j], kc[j]
+            um = u - ax_min(sqrt(u), u * k, e) * d
+            if um < 0.0:
+                um = 0.0
+            u = u - 2.0 * ax_min(sqrt(um), um * k, e) * d
+            f = fwd[j]
+            if u > f:
+                u = f
+            elif u < 0.0:
+                u = 0.0
+            out[j] = u
+        return
+    for j in range(n - 2, -1, -1):
+        d, k, g_s, i_g, g_p, g_r = ds[j], kc[j], gs[j], ig[j], gp[j], gr[j]
+        d1 = g_r - g_p * ax_min(sqrt(u), (u * k - g_s) * i_g, e)
+        um = u + d1 * d
+        if um < 0.0:
+            um = 0.0
+        d2 = g_r - g_p * ax_min(sqrt(um), (um * k - g_s) * i_g, e)
+        u = u + 2.0 * d2 * d
+        f = fwd[j]
+        if u > f:
+            u = f
+        elif u < 0.0:
+            u = 0.0
+        out[j] = u
+
+
+@njit
+def periodic(ds, kc, gs, ig, gp, gr, ulim, flat, tol, max_iter, e, fwd, out):
+    """Periodic flying lap: forward from u0 (first: ulim[0]), backward from the forward end, until
+    |sqrt(u[0]) - sqrt(u0)| <= tol and |u[-1] - u[0]| <= 1e-9 max(u[0], 1); else u0 = min(u[0], u[-1]).
+    Fills ``fwd`` (the last forward pass) and ``out``; returns (converged, rounds)."""
+    u0 = ulim[0]
+    n = out.size
+    for it in range(max_iter):
+        forward(u0, ds, kc, gs, ig, gp, gr, ulim, flat, e, fwd)
+        backward(fwd, fwd[n - 1], ds, kc, gs, ig, gp, gr, flat, e, out)
+        a = out[0]
+        scale = 1.0 if 1.0 > a else a                    # Python's max(u[0], 1.0)
+        if abs(math.sqrt(a) - math.sqrt(u0)) <= tol and abs(out[n - 1] - a) <= 1e-9 * scale:
+            return True, it + 1
+        u0 = a if a < out[n - 1] else out[n - 1]
+    return False, max_iter
+
+
+# ----------------------------------------------------------------------------------------------------------
+# cornering limit
+# ----------------------------------------------------------------------------------------------------------
+@njit
+def _interp(x, e, xp, yp, n):
+    """``np.interp(x, e[xp:xp+n], e[yp:yp+n])`` for one x (numpy's compiled_base formula and special cases)."""
+    if math.isnan(x):
+        return x
+    if x < e[xp]:
+        return e[yp]
+    if x > e[xp + n - 1]:
+        return e[yp + n - 1]
+    j = _bisect_right(e, x, xp, xp + n) - 1 - xp      # xp[j] <= x < xp[j+1]
+    if j >= n - 1:
+        return e[yp + n - 1]
+    if e[xp + j] == x:
+        return e[yp + j]
+    slope = (e[yp + j + 1] - e[yp + j]) / (e[xp + j + 1] - e[xp + j])
+    r = slope * (x - e[xp + j]) + e[yp + j]
+    if math.isnan(r):
+        r = slope * (x - e[xp + j + 1]) + e[yp + j + 1]
+        if math.isnan(r) and e[yp + j] == e[yp + j + 1]:
+            r = e[yp + j]
+    return r
+
+
+@njit
+def _margin(v, k, gl, gr, e):
+    """grip ay_max(v) - |v^2 kappa - g_lat| (eq. 1's residual, numpy's operation order); ay_max is
+    :meth:`GGVGrid.ay_max` (np.interp) or the ellipse's constant mu g."""
+    if e[KIND] == ELLIPSE:
+        ay = e[C_AY]
+    else:
+        nv = int(e[NV])
+        ay = _interp(v, e, HEADER, HEADER + nv, nv)
+    return gr * ay - abs(v * v * k - gl)
+
+
+@njit
+def cornering(kc, gl, grip, vs, v_top, n_bisect, e, out):
+    """Cornering limit per interval (eq. 1): the first sample of ``vs`` with a negative margin brackets the root,
+    ``n_bisect`` bisections keep the side with margin >= 0; no negative sample (or |kappa| <= 1e-12) gives v_top.
+    Runs of equal (kappa, g_lat, grip) reuse the previous root (a segment arc's intervals)."""
+    n = kc.size
+    nvs = vs.size
+    have = False
+    pk = pg = pr = pv = 0.0
+    for j in range(n):
+        k, g, r = kc[j], gl[j], grip[j]
+        if not abs(k) > 1e-12:
+            out[j] = v_top
+            continue
+        if have and k == pk and g == pg and r == pr:
+            out[j] = pv
+            continue
+        first = -1
+        for i in range(nvs):
+            if _margin(vs[i], k, g, r, e) < 0.0:
+                first = i
+                break
+        if first < 0:
+            val = v_top
+        else:
+            lo = 0.0 if first == 0 else vs[first - 1]
+            hi = vs[first]
+            for _ in range(n_bisect):
+                mid = 0.5 * (lo + hi)
+                if _margin(mid, k, g, r, e) >= 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            val = lo
+        out[j] = val
+        have, pk, pg, pr, pv = True, k, g, r, val
+
+
+# ----------------------------------------------------------------------------------------------------------
+# result arrays
+# ----------------------------------------------------------------------------------------------------------
+@njit
+def result_arrays(u, fwd, ulim, ds, kappa_node, periodic_lap, v, ax, ay, t, limit):
+    """v = sqrt(u); t = cumulative 2 ds / (v_i + v_i+1) (eq. 4, summed in order like np.cumsum); ax = mean of the
+    adjacent intervals' (u_i+1 - u_i) / (2 ds) (one-sided at the ends of an open run, wrapped on a periodic lap);
+    ay = u kappa_node; limit codes (2 corner at u >= ulim (1 - 1e-12), 1 brake below the forward pass, 0 accel).
+    Returns the first interval where v_i + v_i+1 <= 0 (the car comes to rest), or -1."""
+    n = u.size
+    for i in range(n):
+        v[i] = math.sqrt(u[i])
+    t[0] = 0.0
+    acc = 0.0
+    for j in range(n - 1):
+        vs = v[j + 1] + v[j]
+        if vs <= 0.0:
+            return j
+        acc = acc + 2.0 * ds[j] / vs
+        t[j + 1] = acc
+    prev = (u[1] - u[0]) / (2.0 * ds[0])
+    first = prev
+    for j in range(1, n - 1):
+        cur = (u[j + 1] - u[j]) / (2.0 * ds[j])
+        ax[j] = 0.5 * (cur + prev)
+        prev = cur
+    if periodic_lap:
+        ax[0] = ax[n - 1] = 0.5 * (first + prev)
+    else:
+        ax[0], ax[n - 1] = first, prev
+    c = 1 - 1e-12
+    for i in range(n):
+        ay[i] = u[i] * kappa_node[i]
+        if u[i] >= ulim[i] * c:
+            limit[i] = 2
+        elif u[i] < fwd[i] * c:
+            limit[i] = 1
+        else:
+            limit[i] = 0
+    return -1
