@@ -3,7 +3,8 @@
 ``_frozen_steady_state.py`` is a verbatim copy of ``lapsim/solvers/steady_state.py`` taken before the per-call
 overhead work (commit 1a8f11f); every result here must be ``np.array_equal`` to it (same trims, same limits,
 same channels, same limiting factors).  Both use the same tire objects, so only the solver's arithmetic is
-compared.
+compared.  The comparisons run with the compiled kernels off (``lapsim.jit.disabled()``): they pin the numpy
+implementation, which ``tests/test_steady_state_jit.py`` compares with the kernels.
 """
 
 from __future__ import annotations
@@ -16,6 +17,14 @@ from cornering_cars import car as build_car
 from cornering_cars import closed_form_dict, mf_dict
 from lapsim.config.loader import load_car
 from lapsim.solvers import steady_state as ss
+
+
+@pytest.fixture(autouse=True)
+def _numpy_path():
+    from lapsim import jit
+
+    with jit.disabled():
+        yield
 
 
 def _same(a, b, path="result"):

@@ -1,4 +1,5 @@
-"""The trim Jacobian's sparse tire evaluation (CorneringModel._fd_plan): bit for bit the full evaluation."""
+"""The trim Jacobian's sparse tire evaluation (CorneringModel._fd_plan, and the compiled kernel's reuse of
+unchanged wheels' forces): bit for bit the full evaluation, on the numpy path and on the kernel path."""
 
 from __future__ import annotations
 
@@ -16,6 +17,19 @@ def sparse_min(request, monkeypatch):
     """Every batch size through the sparse path, and the solver's own threshold."""
     if request.param is not None:
         monkeypatch.setattr(steady_state, "_FD_SPARSE_MIN", request.param)
+
+
+@pytest.fixture(autouse=True, params=["numpy", "jit"])
+def path(request):
+    from lapsim import jit
+
+    if request.param == "numpy":
+        with jit.disabled():
+            yield request.param
+    elif not jit.enabled():
+        pytest.skip("numba not available")
+    else:
+        yield request.param
 
 
 def _states(model, n=40, seed=0, ci=None):
@@ -55,7 +69,7 @@ def test_sparse_fd_jacobian_is_bit_for_bit_the_full_one(name):
     assert np.array_equal(fast[5], full[5])      # Jacobians
 
 
-def test_sparse_fd_jacobian_stacked_and_after_newton_steps():
+def test_sparse_fd_jacobian_stacked_and_after_newton_steps(path):
     cars = [load_car("fst05e", [f"aero.cl_a={cl}"]) for cl in (2.5, 3.5, 4.0)]
     model = CorneringModel.stacked([CorneringModel(cr) for cr in cars])
     ci = np.repeat(np.arange(3), 20)
@@ -65,8 +79,14 @@ def test_sparse_fd_jacobian_stacked_and_after_newton_steps():
     # whole iterations: the same iterates, convergence flags and last Jacobians
     fast = _newton(model.trim_residuals, x, [v, c, ci], max_iter=8)
     full = _newton(lambda *a: model.trim_residuals(*a), x, [v, c, ci], max_iter=8)
-    for a, b in zip(fast, full):
-        assert np.array_equal(a, b)
+    if path == "numpy":
+        for a, b in zip(fast, full):
+            assert np.array_equal(a, b)
+    else:
+        # the compiled iteration (its own 4x4 elimination) against the numpy one on the kernel's residuals:
+        # the same steps up to rounding, the same convergence flags and iteration counts
+        assert np.array_equal(fast[1], full[1]) and np.array_equal(fast[3], full[3])
+        np.testing.assert_allclose(fast[0], full[0], rtol=0, atol=1e-7)
 
 
 def test_compliant_model_keeps_the_full_evaluation():

@@ -88,6 +88,73 @@ class _Gathered:
         return value
 
 
+class _JitTrim:
+    """The compiled trim kernels (:mod:`lapsim.solvers.trim_jit`) bound to one (possibly stacked) model's packed
+    parameters.  Calling it evaluates residuals (and Jacobians); :meth:`newton` is :func:`_newton` compiled."""
+
+    def __init__(self, model):
+        from lapsim.solvers import trim_jit
+        from lapsim.tires import mf52_jit
+
+        models = model.models if model.ncar is not None else [model]
+        self.PAR = np.ascontiguousarray(np.stack([trim_jit.pack_car(m) for m in models]))
+        self.TFP, self.TRP = mf52_jit.pack(model.tire_f), mf52_jit.pack(model.tire_r)
+        self.side = np.ascontiguousarray(model.side, dtype=float)
+        self.kidx = np.array(model.drive.driven, dtype=np.int64)
+        self.dint, self.dflt = trim_jit.pack_drive(model.drive, G)
+        self.compliant = bool(model.compliant)
+        self.k = model.n_unknowns
+        self.tires = (model.tire_f, model.tire_r)
+        self._zeros = np.zeros(0, dtype=np.int64)
+        self._mod = trim_jit
+        self._add_counts = mf52_jit.add_counts
+
+    def _cars(self, ps, n):
+        if len(ps) > 2:
+            return np.asarray(ps[2]).astype(np.int64)
+        if self._zeros.size < n:
+            self._zeros = np.zeros(max(n, 2 * self._zeros.size), dtype=np.int64)
+        return self._zeros[:n]
+
+    def _merge(self, counts):
+        if counts.any():
+            self._add_counts(self.tires[0], counts[0])
+            self._add_counts(self.tires[1], counts[1])
+
+    def __call__(self, x, ps, want_jac=True):
+        x = np.ascontiguousarray(x, dtype=float)
+        n, k = x.shape[0], self.k
+        v = np.ascontiguousarray(ps[0], dtype=float)
+        c = np.ascontiguousarray(ps[1], dtype=float)
+        F = np.empty((n, k))
+        J = np.empty((n, k, k) if want_jac else (0, k, k))
+        counts = np.zeros((2, 5), dtype=np.int64)
+        self._mod.trim_eval(x, v, c, self._cars(ps, n), self.PAR, self.TFP, self.TRP, self.side, self.kidx,
+                            self.dint, self.dflt, self.compliant, _FD_STEP, want_jac, F, J, counts)
+        self._merge(counts)
+        return F, (J if want_jac else None)
+
+    def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups):
+        x0 = np.ascontiguousarray(x0, dtype=float)
+        n, k = x0.shape
+        ps = [np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (n,))) for p in params]
+        X = np.empty((n, k))
+        OK = np.empty(n, dtype=np.bool_)
+        NORM = np.empty(n)
+        ITERS = np.empty(n, dtype=np.int64)
+        F = np.empty((n, k))
+        J = np.empty((n, k, k))
+        counts = np.zeros((2, 5), dtype=np.int64)
+        step = np.ascontiguousarray(np.broadcast_to(np.asarray(step_max, dtype=float), (k,)))
+        sn, sf = (-1, 0.0) if stall is None else (int(stall[0]), float(stall[1]))
+        self._mod.trim_newton(x0, ps[0], ps[1], self._cars(ps, n), self.PAR, self.TFP, self.TRP, self.side,
+                              self.kidx, self.dint, self.dflt, self.compliant, _FD_STEP, float(tol), int(max_iter),
+                              step, float(lam_fail), sn, sf, 0 if groups is None else int(groups), X, OK, NORM,
+                              ITERS, F, J, counts)
+        self._merge(counts)
+        return X, OK, NORM, ITERS, F, J
+
+
 class CorneringModel:
     """A car reduced to what the steady-state cornering equations need (arrays of shape (4,) per wheel)."""
 
@@ -358,6 +425,29 @@ class CorneringModel:
                        d_steer=d_steer, d_gamma=d_gamma, drag=drag)
         return out
 
+    # -- the compiled trim kernel (lapsim.solvers.trim_jit) --------------------------------------------------
+    def jit_eval(self):
+        """A function ``(x (n, k), [v, c(, ci)], want_jac) -> (F (n, k), J (n, k, k) or None)`` evaluating the
+        trim residuals (and their forward-difference Jacobians) with the compiled kernel, or None where it does
+        not apply: :func:`lapsim.jit.enabled` is false, or a tire is not a Magic Formula tire."""
+        from lapsim import jit
+
+        if not jit.enabled():
+            return None
+        fn = self.__dict__.get("_jit_fn", False)
+        if fn is not False:
+            return fn
+        from lapsim.tires.mf52 import MagicFormula52
+
+        fn = None
+        if type(self.tire_f) is MagicFormula52 and type(self.tire_r) is MagicFormula52:
+            fn = self._make_jit_eval()
+        self._jit_fn = fn
+        return fn
+
+    def _make_jit_eval(self):
+        return _JitTrim(self)
+
     # -- unknown vector <-> kappa ----------------------------------------------------------------------------
     @property
     def n_unknowns(self) -> int:
@@ -403,6 +493,17 @@ class CorneringModel:
         """Trim residuals (..., k) of unknowns x = [δ, β, κ_driven...] at speed v and curvature c (``ci``: the
         car of each element, stacked models only).  ``fd_blocks``: x (M, k) are consecutive blocks of a state and
         its k forward-difference perturbations in order (:func:`_newton`), see :meth:`evaluate`."""
+        jf = self.jit_eval()
+        if jf is not None:
+            x = np.asarray(x, dtype=float)
+            shape = np.broadcast_shapes(x.shape[:-1], np.shape(v), np.shape(c), np.shape(ci) if ci is not None
+                                        else ())
+            ps = [np.broadcast_to(np.asarray(v, float), shape).ravel(),
+                  np.broadcast_to(np.asarray(c, float), shape).ravel()]
+            if ci is not None:
+                ps.append(np.broadcast_to(np.asarray(ci), shape).ravel())
+            xf = np.broadcast_to(x, shape + x.shape[-1:]).reshape(-1, x.shape[-1])
+            return jf(xf, ps, False)[0].reshape(shape + (self.n_unknowns,))
         P = self.params(ci)
         kappa = self.kappa_of(x)
         plan = self._dist_plan() if ci is None else None
@@ -486,6 +587,11 @@ def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, 
 
     # the trim residuals of a model know which tires each perturbation moves (CorneringModel._fd_plan)
     fd_kw = {"fd_blocks": True} if getattr(fun, "__func__", None) is CorneringModel.trim_residuals else {}
+    # ... and may have a compiled kernel: the whole iteration, element by element (the same rules)
+    jit_fun = fun.__self__.jit_eval() if fd_kw else None
+    if jit_fun is not None:
+        return jit_fun.newton(x, params, tol, max_iter, step_default if step_max is None else step_max, lam_fail,
+                              stall, groups)
 
     def eval_with_jac(xs, ps):
         n = xs.shape[0]
@@ -674,10 +780,14 @@ def _mu_bound(model: CorneringModel) -> float:
     """An upper bound of any tire's friction coefficient over the loads of a cornering car (bracketing only)."""
     if model.ncar is not None:
         return np.array([_mu_bound(m) for m in model.models])
-    fz = np.maximum(model.lm.c0, 1.0)
-    loads = np.concatenate([fz * 0.1, fz * 0.5, fz, fz * 2.0])
-    mu = [model.tire_f.mu_x(loads), model.tire_f.mu_y(loads), model.tire_r.mu_x(loads), model.tire_r.mu_y(loads)]
-    return float(max(np.max(m) for m in mu))
+    bound = model.__dict__.get("_mu_bound")
+    if bound is None:   # (depends on the car only: computed once per model)
+        fz = np.maximum(model.lm.c0, 1.0)
+        loads = np.concatenate([fz * 0.1, fz * 0.5, fz, fz * 2.0])
+        mu = [model.tire_f.mu_x(loads), model.tire_f.mu_y(loads), model.tire_r.mu_x(loads),
+              model.tire_r.mu_y(loads)]
+        bound = model._mu_bound = float(max(np.max(m) for m in mu))
+    return bound
 
 
 def _pp(v, c, ci):
