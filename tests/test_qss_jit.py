@@ -143,6 +143,19 @@ def test_solve_qss_bit_for_bit(name, env):
         assert fast.rounds >= 1 and not fast.periodic
 
 
+@pytest.mark.parametrize("env", ["grid", "constant", "own_scalar"])
+@pytest.mark.parametrize("name", ["endurance", "conemap", "hilly_closed_banked"])
+def test_solve_qss_laps_equals_two_solves(name, env):
+    c, ggv = track(name), ENVELOPES[env]()
+    for ctx in (_nothing, jit.disabled):
+        with ctx():
+            flying, standing = qss.solve_qss_laps(c, ggv)
+            assert_same_result(flying, solve_qss(c, ggv, standing_start=False))
+            assert_same_result(standing, solve_qss(c, ggv, standing_start=True))
+    with pytest.raises(ValueError):
+        qss.solve_qss_laps(track("autocross"), ggv)
+
+
 @pytest.mark.parametrize("env", ["grid", "constant", "grid_nonuniform"])
 def test_start_and_end_speeds_bit_for_bit(env):
     ggv = ENVELOPES[env]()
@@ -187,6 +200,23 @@ def test_envelope_lookups_match_scalar_functions(env):
     for v, ay in pts:
         assert same(qss_jit.ax_max(v, ay, e), fmax(v, ay)), (v, ay)
         assert same(qss_jit.ax_min(v, ay, e), fmin(v, ay)), (v, ay)
+
+
+@pytest.mark.parametrize("env", ["grid", "grid_nonuniform"])
+def test_grid_vectorised_table_bit_for_bit(env):
+    """GGVGrid.ax_max / ax_min on arrays (the kernel grid_table) against the numpy _table."""
+    grid = ENVELOPES[env]()
+    rng = np.random.default_rng(3)
+    v = np.concatenate((rng.uniform(-5.0, 50.0, 3000), grid.speed, [np.nan, 1.0, np.inf, -np.inf, -0.0, 0.0, 5.0]))
+    r = np.concatenate((rng.uniform(-1.3, 1.3, 3000), np.linspace(-1, 1, grid.speed.size),
+                        [0.3, np.nan, 0.2, 0.1, -0.0, 0.0, np.inf]))
+    ay = r * grid.ay_max(np.nan_to_num(v))
+    ay[-1] = np.inf
+    for args in ((v, ay), (v.reshape(-1, 1)[:50], ay[None, :40]), (v[:100], 3.0), (12.0, ay[:64])):
+        for method in ("ax_max", "ax_min"):
+            fast, ref = both(lambda: getattr(grid, method)(*args))
+            assert same(fast, ref), method
+    assert np.ndim(grid.ax_max(3.0, 1.0)) == 0
 
 
 def test_interp_matches_numpy():

@@ -2,7 +2,7 @@
 
 Each stint's first lap starts from rest (:func:`lapsim.solvers.qss.solve_qss` with ``standing_start=True``; it ends
 capped at the flying lap's speed at s = 0, so it hands over consistently); every other lap is the periodic flying
-lap.  Stint k (0-based) starts at lap ``k·laps//stints + 1`` (the track loader's default for ``excluded_laps``).
+lap (both from one :func:`lapsim.solvers.qss.solve_qss_laps`).  Stint k (0-based) starts at lap ``k·laps//stints + 1`` (the track loader's default for ``excluded_laps``).
 Scored time ``time_s`` = the total time of all laps minus the laps in the track's ``excluded_laps`` (D.12.13.1:
 the driver-change lap); the driver change itself (its minutes at rest) is not timed.  Energy: the sum over the laps
 (``energy_kWh``), with ``[accumulator] capacity_kWh`` the state of charge along the whole run and a note when it
@@ -43,14 +43,13 @@ def solve(car, track, options, ggv=None):
     from lapsim.events import reject_options
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
-    from lapsim.solvers.qss import sector_times, solve_qss
+    from lapsim.solvers.qss import sector_times, solve_qss_laps
 
     reject_options("endurance", options, ("line",))
     centreline = require_circuit("endurance", track, closed=True)
     ggv = car_ggv(car) if ggv is None else ggv
     circuit, line_info, line_cols = on_line(car, centreline, ggv, options.get("line"))
-    flying = solve_qss(circuit, ggv, standing_start=False)
-    standing = solve_qss(circuit, ggv, standing_start=True)
+    flying, standing = solve_qss_laps(circuit, ggv)  # = solve_qss(standing_start=False / True), prepared once
     em = EnergyModel.of(car)
     ch_f = em.channels(circuit, flying, ggv)
     ch_s = em.channels(circuit, standing, ggv)

@@ -32,6 +32,8 @@ from lapsim.constants import G
 
 #: Default top speed of a closed-form envelope [m/s] (no power limit: only caps the cornering limit on straights).
 DEFAULT_V_TOP = 100.0
+#: GGVGrid.ax_max / ax_min on this many points or more use the compiled table look-up when the kernels are enabled.
+_TABLE_JIT_MIN = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,13 +114,30 @@ class GGVGrid:
         hi = table[i + 1, j] * (1 - q) + table[i + 1, j + 1] * q
         return lo * (1 - w) + hi * w
 
+    def _table_jit(self, which, v, ay):
+        """:meth:`_table` by the kernel :func:`lapsim.solvers.qss_jit.grid_table` (the same operations element by
+        element, bit for bit) for arrays of :data:`_TABLE_JIT_MIN` or more points when the kernels are enabled;
+        None otherwise."""
+        v, ay = np.asarray(v, dtype=float), np.asarray(ay, dtype=float)
+        if max(v.size, ay.size) < _TABLE_JIT_MIN or type(self) is not GGVGrid:
+            return None
+        kj = _jit()
+        if kj is None:
+            return None
+        v, ay = np.broadcast_arrays(v, ay)
+        out = np.empty(v.shape)
+        kj.grid_table(_flat_f64(v), _flat_f64(ay), _kernel_envelope(self, kj), which, out.reshape(-1))
+        return out
+
     def ax_max(self, v, ay):
         """Largest longitudinal acceleration [m/s^2] at speed ``v`` and lateral acceleration ``ay``."""
-        return self._table(self.ax_max_table, v, ay)
+        out = self._table_jit(0, v, ay)
+        return self._table(self.ax_max_table, v, ay) if out is None else out
 
     def ax_min(self, v, ay):
         """Most negative longitudinal acceleration (<= 0) [m/s^2] at ``v`` and ``ay``."""
-        return self._table(self.ax_min_table, v, ay)
+        out = self._table_jit(1, v, ay)
+        return self._table(self.ax_min_table, v, ay) if out is None else out
 
     def as_long(self) -> dict:
         """Long-format columns (one row per speed x level): speed_mps, ay_mps2, ax_max_mps2, ax_min_mps2."""
@@ -323,7 +342,24 @@ def solve_qss(circuit, ggv, *, standing_start: bool | None = None, v_start: floa
     steeper than its traction).
     """
     standing = circuit.standing_start if standing_start is None else bool(standing_start)
+    return _solve(circuit, _prepare(circuit, ggv), standing, v_start, v_end)
+
+
+def solve_qss_laps(circuit, ggv) -> tuple[QSSResult, QSSResult]:
+    """``(flying, standing)``: the periodic flying lap and the standing-start lap of a closed ``circuit``.
+
+    The same results as ``solve_qss(circuit, ggv, standing_start=False)`` and ``solve_qss(circuit, ggv,
+    standing_start=True)`` (bit for bit), from one preparation (cornering limits, envelope) and one periodic
+    iteration: the standing lap ends at the flying lap's speed at s = 0 (endurance: a stint's first lap).
+    """
+    if not circuit.closed:
+        raise ValueError("solve_qss_laps needs a closed circuit")
     p = _prepare(circuit, ggv)
+    return _solve(circuit, p, False, None, None), _solve(circuit, p, True, None, None)
+
+
+def _solve(circuit, p, standing: bool, v_start, v_end) -> QSSResult:
+    """solve_qss on prepared constants ``p`` (the periodic iteration is done once per ``p``)."""
     converged, rounds = True, 0
     if circuit.closed and not standing and v_start is None:
         u, converged, rounds = _periodic(p)
@@ -364,6 +400,8 @@ class _Prepared:
     kernel: np.ndarray | None
     last_forward: object = None
     _py: dict | None = None
+    #: the periodic iteration's (u, converged, rounds, last forward pass), once computed
+    _periodic: tuple | None = None
 
     @property
     def ulim0(self) -> float:
@@ -529,17 +567,23 @@ def _backward(p: _Prepared, fwd, u_end: float):
 
 def _periodic(p: _Prepared):
     """Periodic flying lap: ``(u, converged, rounds)`` from the kernel :func:`lapsim.solvers.qss_jit.periodic`
-    when ``p.kernel``, else :func:`_periodic_py`.  Sets ``p.last_forward`` to the last round's forward pass."""
-    if p.kernel is None:
-        return _periodic_py(p)
-    from lapsim.solvers import qss_jit
+    when ``p.kernel``, else :func:`_periodic_py`; computed once per ``p``.  Sets ``p.last_forward`` to the last
+    round's forward pass."""
+    if p._periodic is None:
+        if p.kernel is None:
+            u, conv, rounds = _periodic_py(p)
+        else:
+            from lapsim.solvers import qss_jit
 
-    n = p.ulim.size
-    fwd, out = np.empty(n), np.empty(n)
-    conv, rounds = qss_jit.periodic(p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade, p.ulim, p.flat,
-                                    float(_PERIODIC_TOL), int(_PERIODIC_MAX_ITER), p.kernel, fwd, out)
-    p.last_forward = fwd
-    return out, bool(conv), int(rounds)
+            n = p.ulim.size
+            fwd, u = np.empty(n), np.empty(n)
+            conv, rounds = qss_jit.periodic(p.ds, p.kc, p.gs, p.inv_grip, p.grip, p.grade, p.ulim, p.flat,
+                                            float(_PERIODIC_TOL), int(_PERIODIC_MAX_ITER), p.kernel, fwd, u)
+            p.last_forward = fwd
+            conv, rounds = bool(conv), int(rounds)
+        p._periodic = (u, conv, rounds, p.last_forward)
+    u, conv, rounds, p.last_forward = p._periodic
+    return u, conv, rounds
 
 
 def _forward_py(p: _Prepared, u0: float) -> list:

@@ -150,6 +150,43 @@ def ax_min(v, ay, e):
     return -e[C_AX] * math.sqrt(1.0 - r2) if r2 < 1.0 else 0.0
 
 
+@njit
+def _clip(x, lo, hi):
+    """``np.clip`` of one float: numpy's min(max(x, lo), hi) with its NaN rule and comparison order."""
+    if not math.isnan(x):
+        x = x if x > lo else lo
+        if not math.isnan(x):
+            x = x if x < hi else hi
+    return x
+
+
+@njit
+def grid_table(v, ay, e, which, out):
+    """:meth:`GGVGrid.ax_max` / :meth:`GGVGrid.ax_min` (``which`` 0 / 1) over arrays: the vectorised table
+    interpolation of :meth:`GGVGrid._table` element by element, the same operations (clip, searchsorted-right,
+    w = (v - v_i) / (v_i+1 - v_i), ay_max = A_i (1 - w) + A_i+1 w, r = clip(|ay| / ay_max, 0, 1), the level
+    weight q, then t (1 - q) + t' q per row and lo (1 - w) + hi w)."""
+    nv, nl = int(e[NV]), int(e[NL])
+    sp, aym = HEADER, HEADER + nv
+    lev = aym + 2 * nv - 1
+    table = lev + nl + which * nv * nl
+    for m in range(v.size):
+        x = _clip(v[m], e[sp], e[sp + nv - 1])
+        i = _bisect_right(e, x, sp, sp + nv) - 1 - sp      # searchsorted(speed, x, 'right') - 1 (NaN: nv - 1)
+        i = 0 if i < 0 else (nv - 2 if i > nv - 2 else i)
+        w = (x - e[sp + i]) / (e[sp + i + 1] - e[sp + i])
+        a = e[aym + i] * (1 - w) + e[aym + i + 1] * w
+        y = ay[m]
+        r = _clip(abs(y) / a, 0.0, 1.0)
+        j = _bisect_right(e, r, lev, lev + nl) - 1 - lev
+        j = 0 if j < 0 else (nl - 2 if j > nl - 2 else j)
+        q = (r - e[lev + j]) / (e[lev + j + 1] - e[lev + j])
+        k = table + i * nl + j
+        lo = e[k] * (1 - q) + e[k + 1] * q
+        hi = e[k + nl] * (1 - q) + e[k + nl + 1] * q
+        out[m] = lo * (1 - w) + hi * w
+
+
 # ----------------------------------------------------------------------------------------------------------
 # the passes
 # ----------------------------------------------------------------------------------------------------------
