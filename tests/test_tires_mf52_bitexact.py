@@ -6,6 +6,9 @@ clip bookkeeping on every call; the thread pool replaced by a serial ``map``, wh
 The model must give exactly the same bits for the same inputs (``np.array_equal``, NaN where NaN) for every
 shape, layout, side, clipped or unloaded input, both equation forms and coefficient sets that exercise every
 skipped-term branch, and ``warnings()`` must report the same clip counts at every point a caller asks for them.
+
+Every test here runs under :func:`lapsim.jit.disabled`: it pins the numpy path (and the solvers' numpy paths in
+the replay test).  The compiled kernel is compared with the numpy path in ``tests/test_tires_mf52_jit.py``.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lapsim import jit
 from lapsim.tires.mf52 import COEFFICIENT_DEFAULTS, MagicFormula52
 from lapsim.tires.tir import read_tir
 
@@ -24,6 +28,13 @@ ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 
 _EPS = 1e-12
+
+
+@pytest.fixture(autouse=True)
+def _numpy_path():
+    """The numpy implementation (not the compiled kernel) is what these tests pin."""
+    with jit.disabled():
+        yield
 
 
 # ---- frozen reference (verbatim copy of the previous implementation) ---------------------------------------

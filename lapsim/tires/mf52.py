@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lapsim import jit as _jit
 from lapsim.errors import InputError
 from lapsim.tires.base import Tire
 
@@ -98,6 +99,19 @@ def _pool():
         _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="lapsim-mf")
         _POOL_PID = os.getpid()
     return _POOL
+
+
+_KERNEL = None
+
+
+def _kernel():
+    """:mod:`lapsim.tires.mf52_jit` (imported on first use: it loads numba)."""
+    global _KERNEL
+    if _KERNEL is None:
+        from lapsim.tires import mf52_jit
+
+        _KERNEL = mf52_jit
+    return _KERNEL
 
 
 def _fittyp_form(values: dict, file: str | None) -> str:
@@ -764,7 +778,13 @@ class MagicFormula52(Tire):
         The inputs are copied into one (4, ...) block (loads, slip ratios, mirrored slip angles and
         inclinations), which one comparison checks against the validity ranges; when every wheel is loaded
         and inside them (the usual case) the clipping, its bookkeeping and the load scaling are identities
-        and are skipped, otherwise each input is clipped and counted as before."""
+        and are skipped, otherwise each input is clipped and counted as before.
+
+        When :func:`lapsim.jit.enabled`, the compiled kernel (:func:`lapsim.tires.mf52_jit.forces`) evaluates
+        the same, per element; this numpy code is the path under :func:`lapsim.jit.disabled` or without
+        numba."""
+        if _jit.enabled():
+            return (_KERNEL or _kernel()).forces(self, fz, kappa, alpha, gamma, side, combined, alpha_sign)
         fz = np.asarray(fz, dtype=float)
         kappa = np.asarray(kappa, dtype=float)
         alpha = np.asarray(alpha, dtype=float)
