@@ -167,16 +167,24 @@ def _state(x, v, c, par, kappa_idx, n_drv, tf, tr, side, compliant, counts, base
 
 
 @njit
-def _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx, fy, mz, out):
+def _cos_sin(dw, cs, lo, hi):
+    """cs[0, i], cs[1, i] = cos, sin of the road-wheel angles dw[i], lo <= i < hi."""
+    for i in range(lo, hi):
+        cs[0, i] = math.cos(dw[i])
+        cs[1, i] = math.sin(dw[i])
+
+
+@njit
+def _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, out, u):
     """The trim residuals of one state from its tire forces (CorneringModel._assemble + trim_residuals +
-    distribution_residuals)."""
+    distribution_residuals); ``cs`` the cos/sin of the road-wheel angles (:func:`_cos_sin`), ``u`` a (4,)
+    buffer for the wheel speeds."""
     sfx = 0.0
     sfy = 0.0
     mzt = 0.0
-    u = np.empty(4)
     for i in range(4):
-        cd = math.cos(dw[i])
-        sd = math.sin(dw[i])
+        cd = cs[0, i]
+        sd = cs[1, i]
         fxt = fx[i] - par[CRR + i] * max(fz[i], 0.0)
         FX = fxt * cd - fy[i] * sd
         FY = fxt * sd + fy[i] * cd
@@ -231,65 +239,45 @@ def _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx
 
 
 @njit
-def trim_eval(X, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compliant, h, want_jac, F, J, counts):
-    """Trim residuals F (n, k) of the unknowns X (n, k) at speeds V and curvatures C of cars CI (rows of PAR),
-    and with ``want_jac`` the forward-difference Jacobians J (n, k, k) = ∂F_i/∂x_j with step h."""
-    n, k = X.shape
-    n_drv = dint[0]
-    fz = np.empty(4)
-    kap = np.empty(4)
-    th = np.empty(4)
-    gam = np.empty(4)
-    dw0 = np.empty(4)
-    ux = np.empty(4)
-    uy = np.empty(4)
-    dw = np.empty(4)
-    alpha = np.empty(4)
-    gm = np.empty(4)
-    fx = np.empty(4)
-    fy = np.empty(4)
-    mz = np.empty(4)
-    base = np.empty((7, 4))
-    xp = np.empty(k)
-    rp = np.empty(k)
-    for e in range(n):
-        par = PAR[CI[e]]
-        v = V[e]
-        c = C[e]
-        x = X[e]
-        cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, False,
-                            fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-        _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx, fy, mz, F[e])
-        if not want_jac:
-            continue
-        for i in range(4):
-            base[0, i] = fz[i]
-            base[1, i] = kap[i]
-            base[2, i] = alpha[i]
-            base[3, i] = gm[i]
-            base[4, i] = fx[i]
-            base[5, i] = fy[i]
-            base[6, i] = mz[i]
-        for j in range(k):
-            for q in range(k):
-                xp[q] = x[q]
-            xp[j] = x[j] + h
-            cb, sb, v2 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base,
-                                not compliant, fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-            _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx, fy, mz, rp)
-            for q in range(k):
-                J[e, q, j] = (rp[q] - F[e, q]) / h
+def _steer(delta, par, dw0):
+    """Road-wheel angles of the front wheels for the reference steer δ (CorneringModel._steer_angles)."""
+    t = math.tan(delta)
+    ll = par[L]
+    h = par[TF] / 2
+    lt = ll * t
+    ht = h * t
+    left_full = math.atan2(lt, ll - ht)
+    right_full = math.atan2(lt, ll + ht)
+    ack = par[ACK]
+    dw0[0] = delta + ack * (left_full - delta) + par[TOE + 0]
+    dw0[1] = delta + ack * (right_full - delta) + par[TOE + 1]
 
 
 @njit
-def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, bufs,
-              base, xp, rp):
-    """Residuals f (k,) and forward-difference Jacobian jac (k, k) of one state (the rows of :func:`trim_eval`)."""
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz = bufs
+def _new_bufs(k):
+    """Work arrays of :func:`_eval_one`."""
+    return (np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4),
+            np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty((2, 4)),
+            np.empty((2, 4)), np.empty(4), np.empty((7, 4)), np.empty(k), np.empty(k))
+
+
+@njit
+def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
+              want_jac, bufs):
+    """Residuals f (k,) and, with ``want_jac``, the forward-difference Jacobian jac (k, k) of one state.
+
+    Rigid models re-evaluate only what a perturbation changes (every other quantity is the unperturbed value
+    bit for bit, so the result equals the full evaluation): δ moves the front wheels' steer angles (their slip
+    angles, forces and force directions), a driven slip ratio only its wheel's forces; β changes everything.
+    Compliant models are evaluated in full (every force feeds every wheel's steer and camber)."""
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, cs0, u, base, xp, rp = bufs
     k = x.size
     cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, False,
                         fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-    _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx, fy, mz, f)
+    _cos_sin(dw, cs, 0, 4)
+    _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    if not want_jac:
+        return
     for i in range(4):
         base[0, i] = fz[i]
         base[1, i] = kap[i]
@@ -298,15 +286,76 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
         base[4, i] = fx[i]
         base[5, i] = fy[i]
         base[6, i] = mz[i]
+        cs0[0, i] = cs[0, i]
+        cs0[1, i] = cs[1, i]
     for j in range(k):
         for q in range(k):
             xp[q] = x[q] + 0.0
         xp[j] = x[j] + h
-        cb, sb, v2 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base,
-                            not compliant, fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-        _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, dw, ux, uy, fx, fy, mz, rp)
+        if compliant or j == 1:
+            # full evaluation (rigid: wheels with unchanged inputs still reuse their forces)
+            cb2, sb2, v22 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base,
+                                   not compliant, fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
+            _cos_sin(dw, cs, 0, 4)
+            _residuals(v, c, par, n_drv, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            if not compliant:
+                # back to the unperturbed state (the δ and κ perturbations start from it); every wheel's
+                # forces are reused from ``base``
+                _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, True,
+                       fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
+        elif j == 0:
+            _steer(xp[0], par, dw0)
+            for i in range(2):
+                dw[i] = dw0[i] + 0.0
+                alpha[i] = dw[i] - th[i]
+                if base[2, i] == alpha[i]:
+                    fx[i] = base[4, i]
+                    fy[i] = base[5, i]
+                    mz[i] = base[6, i]
+                else:
+                    fx[i], fy[i], mz[i] = _tire(TFP, TRP, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
+            for i in range(2, 4):
+                cs[0, i] = cs0[0, i]
+                cs[1, i] = cs0[1, i]
+            _cos_sin(dw, cs, 0, 2)
+            _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            _steer(x[0], par, dw0)          # back to the unperturbed front wheels
+            for i in range(2):
+                dw[i] = dw0[i] + 0.0
+                alpha[i] = base[2, i]
+                fx[i] = base[4, i]
+                fy[i] = base[5, i]
+                mz[i] = base[6, i]
+        else:
+            w = kappa_idx[j - 2]
+            kap[w] = xp[j]
+            fxw, fyw, mzw = _tire(TFP, TRP, side, w, fz[w], kap[w], alpha[w], gm[w], counts)
+            fx[w] = fxw
+            fy[w] = fyw
+            mz[w] = mzw
+            for i in range(4):
+                cs[0, i] = cs0[0, i]
+                cs[1, i] = cs0[1, i]
+            _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            kap[w] = base[1, w]
+            fx[w] = base[4, w]
+            fy[w] = base[5, w]
+            mz[w] = base[6, w]
         for q in range(k):
             jac[q, j] = (rp[q] - f[q]) / h
+
+
+@njit
+def trim_eval(X, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compliant, h, want_jac, F, J, counts):
+    """Trim residuals F (n, k) of the unknowns X (n, k) at speeds V and curvatures C of cars CI (rows of PAR),
+    and with ``want_jac`` the forward-difference Jacobians J (n, k, k) = ∂F_i/∂x_j with step h."""
+    n, k = X.shape
+    n_drv = dint[0]
+    bufs = _new_bufs(k)
+    jac = np.empty((k, k))
+    for e in range(n):
+        _eval_one(X[e], V[e], C[e], PAR[CI[e]], kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
+                  counts, F[e], J[e] if want_jac else jac, want_jac, bufs)
 
 
 @njit
@@ -396,11 +445,7 @@ def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compli
     Outputs X (n, k), OK (n,) converged and not failed, NORM, ITERS, F (n, k) last residuals, J (n, k, k)."""
     n, k = X0.shape
     n_drv = dint[0]
-    bufs = (np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4),
-            np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4))
-    base = np.empty((7, 4))
-    xp = np.empty(k)
-    rp = np.empty(k)
+    bufs = _new_bufs(k)
     xt = np.empty(k)
     ft = np.empty(k)
     jt = np.empty((k, k))
@@ -420,7 +465,7 @@ def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compli
         f = F[e]
         jac = J[e]
         _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
-                  bufs, base, xp, rp)
+                  True, bufs)
         s = 0.0
         for q in range(k):
             s += f[q] * f[q]
@@ -450,7 +495,7 @@ def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compli
             for q in range(k):
                 xt[q] = x[q] + dx[q]
             _eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft,
-                      jt, bufs, base, xp, rp)
+                      jt, True, bufs)
             st = 0.0
             for q in range(k):
                 st += ft[q] * ft[q]
