@@ -300,3 +300,62 @@ def test_grid_kernel_pack_is_cached_and_consistent():
     assert e1[qss_jit.UNIFORM_V] == 1.0 and e1[qss_jit.UNIFORM_L] == 1.0
     e2 = qss._kernel_envelope(nonuniform_grid(), qss_jit)
     assert e2[qss_jit.UNIFORM_V] == 0.0 and e2[qss_jit.UNIFORM_L] == 0.0
+
+
+# ---- the lap events around the solve ------------------------------------------------------------------------
+CARS = {"fst05e": [], "fsae-combustion": [],
+        "fst05e-regen": ["powertrain.regen=true", "accumulator.capacity_kWh=0.25"]}
+_CARS: dict = {}
+
+
+def car_and_ggv(name):
+    if name not in _CARS:
+        from lapsim.config.loader import load_car
+        from lapsim.solvers.ggv import car_ggv
+
+        car = load_car(name.replace("-regen", ""), CARS[name])
+        _CARS[name] = (car, car_ggv(car))
+    return _CARS[name]
+
+
+def assert_same_event(fast, ref):
+    assert fast.summary == ref.summary
+    assert list(fast.trace.columns) == list(ref.trace.columns)
+    for col in ref.trace.columns:
+        a, b = fast.trace[col], ref.trace[col]
+        assert a.dtype == b.dtype, col
+        assert same(a.to_numpy(), b.to_numpy()) if a.dtype.kind == "f" else a.equals(b), col
+    assert fast.notes == ref.notes
+    assert fast.track == ref.track
+
+
+@pytest.mark.parametrize("car", list(CARS))
+def test_lap_events_bit_for_bit(car):
+    """lap / autocross / endurance results (summary, every trace column, notes) with and without the kernels."""
+    from lapsim.events import endurance
+    from lapsim.events.lap import solve_circuit
+
+    car, ggv = car_and_ggv(car)
+    runs = [lambda: solve_circuit(car, track("autocross"), "autocross", ggv=ggv),
+            lambda: solve_circuit(car, track("endurance"), "lap", standing_start=True, ggv=ggv),
+            lambda: solve_circuit(car, track("conemap"), "lap", ggv=ggv),
+            lambda: solve_circuit(car, track("hilly_closed_banked"), "lap", ggv=ggv),
+            lambda: endurance.solve(car, track("endurance"), {}, ggv=ggv),
+            lambda: endurance.solve(car, track("hilly_closed_banked"), {}, ggv=ggv)]
+    for run in runs:
+        assert_same_event(*both(run))
+
+
+def test_energy_channels_bit_for_bit_with_regen():
+    from lapsim.events.lap import EnergyModel
+
+    car, ggv = car_and_ggv("fst05e-regen")
+    em = EnergyModel.of(car)
+    assert em.regen and em.electric
+    for name in ("autocross", "hilly_open", "hilly_closed_banked"):
+        res = solve_qss(track(name), ggv)
+        fast, ref = both(lambda: em.channels(track(name), res, ggv, e0_J=1234.5))
+        assert fast.keys() == ref.keys()
+        for key in ref:
+            assert same(fast[key], ref[key]), key
+        assert fast["e_regen_J"] > 0.0

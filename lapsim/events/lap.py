@@ -96,7 +96,47 @@ class EnergyModel:
         return np.minimum(self.regen_share * brake, cap)
 
     def channels(self, circuit, res, ggv, e0_J: float = 0.0) -> dict:
-        """Per-node channels and per-interval energy (J) of a QSS result on ``circuit``."""
+        """Per-node channels and per-interval energy (J) of a QSS result on ``circuit``.
+
+        With :func:`lapsim.jit.enabled` the arithmetic runs in :mod:`lapsim.events.lap_jit` (bit for bit
+        :meth:`_channels_numpy`, the reference); the powertrain and envelope look-ups are batched (one best-gear
+        and one wheel-force call for the intervals and the nodes together).
+        """
+        from lapsim import jit
+
+        if not jit.enabled():
+            return self._channels_numpy(circuit, res, ggv, e0_J)
+        from lapsim.events import lap_jit
+
+        v = np.ascontiguousarray(res.v, dtype=float)
+        n = v.size
+        u, ax = np.empty(n), np.ascontiguousarray(res.ax, dtype=float)
+        ds, grade, a_int, u_mid, v_mid = (np.empty(n - 1) for _ in range(5))
+        lap_jit.intervals(v, np.ascontiguousarray(res.s, dtype=float),
+                          np.ascontiguousarray(circuit.elevation, dtype=float), G, u, ds, grade, a_int, u_mid, v_mid)
+        v_all = np.concatenate((v_mid, v))           # intervals, then nodes: elementwise look-ups in one call
+        g_all = self.gear(v_all)
+        m_mot = np.asarray(self.pt.motor_equivalent_mass(g_all), dtype=float)
+        if self.regen:
+            cap = np.asarray(self.pt.wheel_force(v_all, g_all) / (self.eta * self.eta), dtype=float)
+        else:
+            cap = m_mot  # not read
+        gear = g_all[n - 1:]
+        f_max = np.asarray(self.pt.max_drive_force(v), dtype=float)
+        ax_min = np.asarray(ggv.ax_min(v, res.ay), dtype=float)
+        f_int, b_int, e_int, er_int = (np.empty(n - 1) for _ in range(4))
+        power, throttle, brake, energy = (np.empty(n) for _ in range(4))
+        lap_jit.channels(u_mid, a_int, grade, ds, m_mot, cap, u, v, ax, np.ascontiguousarray(ax_min), f_max,
+                         float(self.k_drag), float(self.r0), float(self.r_v2), float(self.r_ax), float(self.m),
+                         float(self.m_w), float(self.eta), float(self.regen_share), float(e0_J), self.electric,
+                         self.regen, f_int, b_int, e_int, er_int, power, throttle, brake, energy)
+        rpm = np.maximum(self.pt.motor_rpm(v, gear), self.pt.clutch_rpm)
+        return {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
+                "energy_J": energy, "e_int": e_int, "e_regen_J": float(np.sum(er_int)), "f_int": f_int,
+                "b_int": b_int}
+
+    def _channels_numpy(self, circuit, res, ggv, e0_J: float = 0.0) -> dict:
+        """:meth:`channels` in numpy (the reference)."""
         v = res.v
         u = v * v
         ds = np.diff(res.s)

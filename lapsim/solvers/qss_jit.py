@@ -152,11 +152,12 @@ def ax_min(v, ay, e):
 
 @njit
 def _clip(x, lo, hi):
-    """``np.clip`` of one float: numpy's min(max(x, lo), hi) with its NaN rule and comparison order."""
-    if not math.isnan(x):
-        x = x if x > lo else lo
-        if not math.isnan(x):
-            x = x if x < hi else hi
+    """``np.clip`` of one float as numpy does it: x below lo gives lo, above hi gives hi, otherwise (ties of
+    +-0.0 and NaN included) x itself."""
+    if x < lo:
+        x = lo
+    if x > hi:
+        x = hi
     return x
 
 
