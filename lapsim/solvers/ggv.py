@@ -156,6 +156,18 @@ class _CombinedLongitudinal(Longitudinal):
             self._need = self.m * np.abs(a)[..., None] * self.share       # (..., 2) lateral force per axle
             self._fz_ay = self.c_ay * a[..., None]                        # (..., 4) lateral load transfer
 
+    def _jit_lateral(self, shape):
+        """The per-element lateral inputs of the compiled drive state (:meth:`Longitudinal._jit_lateral`): |ay|,
+        the lateral force per axle and the lateral load transfer, broadcast to the call's ``shape``."""
+        if self._ay_zero:
+            return super()._jit_lateral(shape)
+        shape = tuple(shape)
+        a = self._ay
+        if np.broadcast_shapes(shape, a.shape) != shape:
+            return None
+        flat = lambda x, m: np.ascontiguousarray(np.broadcast_to(x, shape + m)).reshape((-1,) + m)  # noqa: E731
+        return True, flat(np.abs(a), ()), flat(self._need, (2,)), flat(self._fz_ay, (4,))
+
     def _gather(self, name, fz):
         """Table ``name`` at loads fz (..., 4): (longitudinal capacity, lateral capacity) for "drive"/"brake",
         the lateral capacity alone for "lat".  Longitudinal: exactly :class:`GripTable`'s lookup (0 at loads ≤ 0,

@@ -62,6 +62,17 @@ TRACTION, TORQUE, POWER, WHEELIE, SHIFT = 0, 1, 2, 3, 4
 MODE_NAMES = ("traction", "torque", "power", "wheelie", "shift")
 
 
+def _kernels():
+    """The compiled kernels (:mod:`lapsim.vehicle.powertrain_jit`) when :func:`lapsim.jit.enabled`, else None."""
+    from lapsim import jit
+
+    if not jit.enabled():
+        return None
+    from lapsim.vehicle import powertrain_jit
+
+    return powertrain_jit
+
+
 def slip_shape(u):
     """Slip ratio / reference slip at tire utilisation u = Fx/Fx_peak in [0, 1].
 
@@ -332,6 +343,22 @@ class LongState:
                    traction_limit=cap, motor_force=M, torque_force=f_t, power_force=f_p,
                    wheel_torque_force=f_hub + m_mot * ax, rpm=rpm, kappa=kappa, power=power, drag=drag,
                    rolling=rolling, m_rot=m_rot, converged=converged)
+
+
+def _node_repeat(v, extra=()):
+    """r > 1 when the elements of a state call are r gears of each node (the last axis of ``v`` and of the
+    per-element ``extra`` arrays, flattened (E, ...), constant along it), else 1: the compiled kernel then solves
+    the gear-independent roots once per node."""
+    if v.ndim < 2 or v.shape[-1] < 2:
+        return 1
+    r = v.shape[-1]
+    if not np.array_equal(v, np.broadcast_to(v[..., :1], v.shape)):
+        return 1
+    for x in extra:
+        y = x.reshape((-1, r) + x.shape[1:])
+        if not np.array_equal(y, np.broadcast_to(y[:, :1], y.shape)):
+            return 1
+    return r
 
 
 class Longitudinal:
@@ -729,12 +756,103 @@ class Longitudinal:
         ``gear``, tire-only acceleration ``a_t``, reference slip ``kref``): a dict of ax, M, f_t, f_p, m_mot,
         a_m, a_tm, kappa and ``converged`` (what :class:`DriveBatch` hands over when its iteration stalls)."""
         v = np.asarray(v, dtype=float)
+        q = self._slip_elements_jit(v, gear, a_t, kref)
+        if q is not None:
+            return q
         c = self._slip_context(v, np.asarray(gear), np.zeros(v.shape, dtype=bool), np.asarray(a_t, dtype=float),
                                self.a_lift(v), self.k_drag * v * v)
         c["kref"] = np.asarray(kref, dtype=float)
         p, ok = self._slip_solve(c, np.ones(v.shape, dtype=bool))
         return {"ax": p["ax"], "M": p["M"], "f_t": p["f_t"], "f_p": np.broadcast_to(p["f_p"], v.shape),
                 "m_mot": p["m_mot"], "a_m": p["a_m"], "a_tm": p["a_tm"], "kappa": p["kappa_new"], "converged": ok}
+
+    # -- the compiled path (lapsim.vehicle.powertrain_jit) ---------------------------------------------------
+    def _jit_pack(self):
+        """(kernels, packed rows) for the compiled kernels, or None (numba off, or a mixed layout); packed once."""
+        kern = _kernels()
+        if kern is None:
+            return None
+        pk = self.__dict__.get("_jit_rows", False)
+        if pk is False:
+            pk = self._jit_rows = kern.pack_lon(self)
+        return None if pk is None else (kern, pk)
+
+    def _jit_lateral(self, shape):
+        """The combined model's per-element lateral inputs for a call on ``shape``: (comb, |ay|, lateral force per
+        axle (E, 2), lateral load transfer (E, 4)); comb False for the straight line.  None: not compiled."""
+        z = np.zeros((1, 4))
+        return False, z[0], z, z
+
+    def _jit_elements(self, v, gear, shifting):
+        """Flat contiguous (v, gear, shifting) for a kernel, or None when a gear is out of range (numpy raises)."""
+        gf = np.ascontiguousarray(np.broadcast_to(np.asarray(gear), v.shape), dtype=np.int64).reshape(-1)
+        if gf.size and (int(gf.min()) < 0 or int(gf.max()) >= self.pt.n_gears):
+            return None
+        return (np.ascontiguousarray(v, dtype=float).reshape(-1), gf,
+                np.ascontiguousarray(np.broadcast_to(np.asarray(shifting, dtype=bool), v.shape)).reshape(-1))
+
+    def _state_jit(self, v, gear, shifting, a_traction):
+        """:meth:`state` by :func:`lapsim.vehicle.powertrain_jit.lon_state`, or None where it does not apply."""
+        jp = self._jit_pack()
+        if jp is None:
+            return None
+        kern, (F, I, R, (cx, cy, TB)) = jp
+        lat = self._jit_lateral(v.shape)
+        els = self._jit_elements(v, gear, shifting)
+        if lat is None or els is None:
+            return None
+        comb, ay_abs, need, fzay = lat
+        vf, gf, sf = els
+        E = vf.size
+        has_at = a_traction is not None
+        at_in = (np.ascontiguousarray(np.broadcast_to(np.asarray(a_traction, dtype=float), v.shape)).reshape(-1)
+                 if has_at else np.zeros(1))
+        P = np.empty((E, kern.NO))
+        kappa = np.empty(E)
+        conv = np.empty(E, dtype=bool)
+        rep = 1 if has_at else _node_repeat(v, (need, fzay) if comb else ())
+        lift = kern.lon_state(F, I, R, cx, cy, TB, vf, gf, sf, at_in, has_at, comb, ay_abs, need, fzay, rep,
+                              self.KAPPA_ITER, self.KAPPA_TOL, self.KAPPA_SCAN, self.KAPPA_XTOL, self.KAPPA_RTOL,
+                              self.KAPPA_FALLBACK_ITER, self.NEWTON_ITER, self.NEWTON_TOL, P, kappa, conv)
+        sh = v.shape
+        col = lambda j: P[:, j].reshape(sh)  # noqa: E731
+        pt = self.pt
+        kappa = kappa.reshape(sh)
+        gear = np.broadcast_to(np.asarray(gear), sh)
+        shifting = np.broadcast_to(np.asarray(shifting, dtype=bool), sh)
+        rpm = np.maximum(pt.motor_rpm(v, gear, kappa), pt.clutch_rpm)
+        m_w_undriven = {"rear": self.m_wf, "front": self.m_wr, "all": 0.0}[pt.drive]
+        return LongState.assemble(v=v, shifting=shifting, ax=col(kern.O_AX), a_t=col(kern.O_ATM),
+                                  a_m=col(kern.O_AM), lift=lift.reshape(sh),
+                                  fz=P[:, kern.O_FZ:kern.O_FZ + 4].reshape(sh + (4,)), cap=col(kern.O_CAP),
+                                  rolling=col(kern.O_ROLL), f_drive=col(kern.O_FDRIVE), f_hub=col(kern.O_FHUB),
+                                  M=col(kern.O_M), f_t=col(kern.O_FT), f_p=col(kern.O_FP), m_mot=col(kern.O_MMOT),
+                                  kappa=kappa, rpm=rpm, drag=self.k_drag * v * v, converged=conv.reshape(sh),
+                                  efficiency=pt.efficiency, m_w_undriven=m_w_undriven, m_wf=self.m_wf,
+                                  m_wr=self.m_wr)
+
+    def _slip_elements_jit(self, v, gear, a_t, kref):
+        """:meth:`slip_elements` by :func:`lapsim.vehicle.powertrain_jit.lon_slip_elements` (straight line only),
+        or None where it does not apply."""
+        jp = self._jit_pack()
+        if jp is None or v.ndim != 1:
+            return None
+        lat = self._jit_lateral(v.shape)
+        els = self._jit_elements(v, gear, False)
+        if lat is None or lat[0] or els is None:
+            return None
+        kern, (F, I, R, (cx, cy, TB)) = jp
+        vf, gf, _ = els
+        E = vf.size
+        P = np.empty((E, kern.NO))
+        kappa = np.empty(E)
+        conv = np.empty(E, dtype=bool)
+        kern.lon_slip_elements(F, I, R, cx, cy, TB, vf, gf, np.ascontiguousarray(a_t, dtype=float).reshape(-1),
+                               np.ascontiguousarray(kref, dtype=float).reshape(-1), self.KAPPA_SCAN,
+                               self.KAPPA_XTOL, self.KAPPA_RTOL, self.KAPPA_FALLBACK_ITER, P, kappa, conv)
+        return {"ax": P[:, kern.O_AX], "M": P[:, kern.O_M], "f_t": P[:, kern.O_FT], "f_p": P[:, kern.O_FP],
+                "m_mot": P[:, kern.O_MMOT], "a_m": P[:, kern.O_AM], "a_tm": P[:, kern.O_ATM], "kappa": kappa,
+                "converged": conv}
 
     def state(self, v, gear=0, shifting=False, a_traction=None) -> LongState:
         """Every straight-line channel at speeds ``v`` in 0-based ``gear`` (``shifting``: drive cut).
@@ -743,6 +861,9 @@ class Longitudinal:
         The slip fixed point is iterated (``KAPPA_ITER`` passes, all elements together); elements it leaves
         unconverged are solved by :meth:`_slip_fallback`, and ``converged`` flags the ones that still are not."""
         v = np.asarray(v, dtype=float)
+        jst = self._state_jit(v, gear, shifting, a_traction)
+        if jst is not None:  # the compiled kernel: the same equations and stopping rules (to rounding)
+            return jst
         gear = np.broadcast_to(np.asarray(gear), v.shape)
         shifting = np.broadcast_to(np.asarray(shifting, dtype=bool), v.shape)
         pt = self.pt
@@ -1134,12 +1255,34 @@ class DriveBatch:
                 out[s + W] = res
         return out.reshape(n, K)
 
+    def _jit_pack(self):
+        """(kernels, packed rows) for the compiled kernels, or None (numba off, or a mixed layout); packed once."""
+        kern = _kernels()
+        if kern is None:
+            return None
+        pk = self.__dict__.get("_jit_rows", False)
+        if pk is False:
+            pk = self._jit_rows = kern.pack_batch(self)
+        return None if pk is None else (kern, pk)
+
     def traction_accel(self, v, valid, lift=None):
         drag = self.k_drag * v * v
         lift = self.a_lift(v) if lift is None else lift
         vv = v[..., None]
         L0 = self.c0 + self.cv2 * vv * vv
         r0 = np.sum(self.crr * (self.c0 + self.cv2 * vv ** 2), axis=-1)
+        jp = self._jit_pack()
+        if jp is not None:  # the compiled per-element secant (the same arithmetic and stopping rule)
+            kern, (F, I, (_cx, _cy, TB)) = jp
+            n, K = v.shape
+            out = np.empty(n * K)
+            kern.batch_traction(F, I, TB, np.repeat(np.arange(n, dtype=np.int64), K),
+                                np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4))).reshape(n * K, 4),
+                                np.ascontiguousarray(_bcast(r0, (n, K))).reshape(-1),
+                                np.ascontiguousarray(_bcast(drag, (n, K))).reshape(-1),
+                                np.ascontiguousarray(_bcast(lift, (n, K))).reshape(-1), self.NEWTON_ITER,
+                                self.NEWTON_TOL, out)
+            return out.reshape(n, K)
         a_t = np.full(v.shape, np.inf)
         for terms, mcoef, mextra, tire_only in self._combos():
             if tire_only:
@@ -1187,6 +1330,9 @@ class DriveBatch:
             out = {k: np.empty(0) for k in ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")}
             out["converged"] = np.ones(0, dtype=bool)
             return out
+        jp = self._jit_pack()
+        if jp is not None:
+            return self._drive_point_jit(jp, v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel, gear)
         contiguous = int(sel[-1]) - int(sel[0]) + 1 == E
         s0 = int(sel[0])
         if contiguous:  # a slice of the flat arrays (views), per-variant values repeated over their runs
@@ -1334,6 +1480,36 @@ class DriveBatch:
             for k in np.unique(ev):
                 mk = ev == k
                 q = self.lons[int(k)].slip_elements(ve[mk], ge[mk], a_te[mk], kref[mk])
+                for key in keys:
+                    out[key][pos[mk]] = q[key]
+                out["converged"][pos[mk]] = q["converged"]
+        return out
+
+    def _drive_point_jit(self, jp, v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel, gear):
+        """:meth:`_drive_point` by :func:`lapsim.vehicle.powertrain_jit.batch_drive_point` (every element on its
+        own, the same arithmetic); the stalled elements go to their car's :meth:`Longitudinal.slip_elements`."""
+        kern, (F, I, (cx, cy, TB)) = jp
+        n, K = v.shape
+        fl = lambda x: np.ascontiguousarray(_bcast(x, (n, K)).reshape(-1)[sel])  # noqa: E731
+        ev = (sel // K).astype(np.int64)
+        ve, a_te = fl(v), fl(a_t)
+        E = len(sel)
+        res = np.empty((E, 7))
+        kref = np.empty(E)
+        stalled = np.empty(E, dtype=bool)
+        kern.batch_drive_point(F, I, cx, cy, TB, ev, ve, fl(n_g), fl(m_mot_g), a_te, fl(lift), fl(drag), fl(r0),
+                               np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4)).reshape(n * K, 4)[sel]),
+                               self.KAPPA_ITER, 1e-9, res, kref, stalled)
+        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
+        out = {key: res[:, i] for i, key in enumerate(keys)}
+        out["converged"] = np.ones(E, dtype=bool)
+        if stalled.any():
+            pos = np.flatnonzero(stalled)
+            g_all = np.zeros(n * K, dtype=np.int64) if gear is None else np.asarray(gear).reshape(-1)
+            ge, ep = g_all[sel[pos]], ev[pos]
+            for k in np.unique(ep):
+                mk = ep == k
+                q = self.lons[int(k)].slip_elements(ve[pos[mk]], ge[mk], a_te[pos[mk]], kref[pos[mk]])
                 for key in keys:
                     out[key][pos[mk]] = q[key]
                 out["converged"][pos[mk]] = q["converged"]

@@ -1,0 +1,1219 @@
+"""Compiled kernels of the quasi-steady straight-line drive state (:mod:`lapsim.vehicle.powertrain`).
+
+The per-element arithmetic of
+
+* :meth:`Longitudinal.state` -- the tire-only traction roots (:meth:`Longitudinal._traction_root`, a secant from
+  the cap, all elements stopping together), the driven-wheel slip fixed point κ = Φ(κ) iterated over all elements
+  together (:meth:`Longitudinal._slip_pass`), and the bracketed fallback of the elements it leaves unconverged
+  (:meth:`Longitudinal._slip_solve`: scan, Illinois, the sliding state of :meth:`Longitudinal._sliding`), with the
+  point-mass combined-slip extension of :class:`lapsim.solvers.ggv._CombinedLongitudinal` (lateral load
+  transfer, friction ellipse P_x·sqrt(1 − ρ²), the Illinois traction root and the lateral front-lift limit);
+* :meth:`Longitudinal.slip_elements` -- the fallback alone (what :class:`DriveBatch` hands over);
+* :meth:`DriveBatch.traction_accel` and :meth:`DriveBatch._drive_point` -- the same equations in the batch's own
+  operation order, every element iterating on its own.
+
+The equations are those of ``docs/physics-longitudinal.md`` (§1: drive force min(F_T, F_P) at the motor speed
+v·(1 + κ)·N/r, the constraint combinations (m + m_extra)·a = F − R(a) − D, the slip shape
+κ = κ_ref·2·sin(asin(u)/3), u = F_drive/P) and ``docs/physics-lap.md`` (the combined envelope).  The order of
+every floating-point operation follows the numpy implementation, and so does every stopping rule (an iteration
+that stops when all elements have converged stops here when all have), so the two agree to rounding (numpy's own
+SIMD sin/arcsin against libm's here).
+
+Only non-mixed layouts (every constraint combination is tire-only or motor-only: all but ideal all-wheel drive
+with a unit per axle/wheel) are compiled; the others keep the numpy path.  Only imported when
+:func:`lapsim.jit.enabled`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lapsim.constants import G
+from lapsim.jit import njit
+
+RPM = 60.0 / (2.0 * math.pi)
+INF = math.inf
+CAP_DEFAULT = 100.0 * G       #: the roots' cap where the front-lift acceleration is infinite
+LO_DEFAULT = -20.0 * G        #: the combined traction root's lower bracket
+
+# ---- the packed per-car float row ----------------------------------------------------------------------------
+F_M, F_C0, F_CV2, F_CAX, F_CRR = 0, 1, 5, 9, 13
+(F_KDRAG, F_MWF, F_MWR, F_MOTORS, F_EFF, F_RADIUS, F_INERTIA, F_RADIUS2, F_PE, F_CLUTCH, F_REV, F_INV, F_XTOP,
+ F_TBR, F_PRE_F, F_PRE_R, F_R1, F_MWU, F_MWD, F_MWS, F_FDA, F_HASP, F_SPLIT) = range(17, 40)
+F_CAY = 40                    #: 4 lateral load-transfer coefficients (combined model)
+F_SHARE = 44                  #: 2 static lateral shares (front b/l, rear a/l)
+F_TC = 46                     #: tire-only combinations, 2 x TC_N: n_terms, j1, c1, j2, c2, m_extra, q1, m_tot
+TC_N = 8
+F_MC = F_TC + 2 * TC_N        #: motor-only combinations, 2 x MC_N: mcoef, type, p1, p2, p3, ma, mb
+MC_N = 7
+NFP = F_MC + 2 * MC_N
+# ---- the packed per-car int row ------------------------------------------------------------------------------
+(I_DRIVE, I_RULE, I_NF, I_GOFF, I_COFF, I_CLEN, I_ROFF, I_NG, I_NTC, I_NMC, I_ND, I_D0) = range(12)
+NIP = I_D0 + 4
+# ---- columns of a pass (the channels of Longitudinal._slip_pass / DriveBatch._drive_point) -------------------
+O_FT, O_FP, O_M, O_MMOT, O_AM, O_ATM, O_AX, O_FZ, O_CAP, O_ROLL, O_FDRIVE, O_FHUB, O_KNEW = (0, 1, 2, 3, 4, 5, 6,
+                                                                                           7, 11, 12, 13, 14, 15)
+NO = 16
+# ---- columns of the per-element context of a Longitudinal call -----------------------------------------------
+(E_V, E_N, E_MMG, E_SH, E_AT, E_LIFT, E_DRAG, E_R0, E_ASHIFT, E_KREF, E_NEED0, E_NEED1) = range(12)
+E_FZAY = 12
+NE = 16
+# ---- rows of the table array TB: value and slope per cell, corner-major (GripTable._flat) -------------------
+T_DRIVE, T_KREF, T_BRAKE, T_LAT = 0, 2, 4, 6
+NTB = 8
+
+_DRIVES = {"rear": 0, "front": 1, "all": 2}
+
+
+# ==============================================================================================================
+# packing (Python)
+# ==============================================================================================================
+def _rule(pt) -> int:
+    """axle_capacity's rule: 0 = 2·min, 1 = sum, 2 = limited slip."""
+    if pt.layout == "per_wheel":
+        return 1 if pt.torque_vectoring else 0
+    if pt.differential == "locked":
+        return 1
+    if pt.differential == "limited_slip":
+        return 2
+    return 0
+
+
+def _split_code(pt) -> int:
+    """The drive-capacity rule of the point-mass steady margin: 0 rear, 1 front, 2 both (ideal), 3 rear
+    (split <= 0), 4 front (split >= 1), 5 fixed split."""
+    if pt.drive == "rear":
+        return 0
+    if pt.drive == "front":
+        return 1
+    s = pt.torque_split_front
+    if s is None:
+        return 2
+    return 3 if s <= 0.0 else 4 if s >= 1.0 else 5
+
+
+def lon_combos(lon):
+    """The tire-only and motor-only constraint combinations of a :class:`Longitudinal` (its ``_combos``) as
+    packed values: ([(terms, m_extra(0))], [(mcoef, type, p1, p2, p3)]) with a motor combination's
+    m_extra(m_mot) written as ``_combos`` does, type 0 = (m_mot + p1) + p2, type 1 = (p1 + p2) + (0.5·m_mot)/p3.
+    None for a mixed layout (a combination with a traction and a motor term) or more than two of a kind."""
+    pt, m_wf, m_wr = lon.pt, lon.m_wf, lon.m_wr
+    s = pt.torque_split_front
+    per_axle = pt.layout in ("per_axle", "per_wheel")
+    fixed = pt.drive == "all" and s is not None and 0.0 < s < 1.0
+    if pt.drive in ("rear", "front") or (pt.drive == "all" and s is not None and not fixed):
+        j = 1 if (pt.drive == "rear" or (pt.drive == "all" and s <= 0.0)) else 0
+        m_wj, m_wu = (m_wr, m_wf) if j == 1 else (m_wf, m_wr)
+        mot = [(m_wj, m_wu)]
+    elif s is None:
+        if per_axle:
+            return None  # ideal allocation with a unit per axle: mixed tire/motor combinations
+        mot = [(m_wf, m_wr)]
+    else:
+        mot = None
+    tire, motor = [], []
+    for terms, mcoef, mextra in lon._combos():
+        if terms and mcoef == 0.0:
+            tire.append((terms, float(mextra(0.0))))
+        elif terms:
+            return None
+        elif mot is not None:
+            motor.append((float(mcoef), 0, float(mot[0][0]), float(mot[0][1]), 1.0))
+        elif per_axle:  # m_wf + m_wr + 0.5·m_mot/s, then /(1 − s)
+            motor.append((float(mcoef), 1, m_wf, m_wr, s if len(motor) == 0 else 1 - s))
+        else:
+            motor.append((float(mcoef), 0, m_wf, m_wr, 1.0))
+    if len(tire) > 2 or len(motor) > 2:
+        return None
+    return tire, motor
+
+
+def pack_lon(lon):
+    """(F, I, R, (crx, cry, TB)): the float and int rows (1, NFP), (1, NIP) of a single :class:`Longitudinal`
+    (its ``_CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
+    T_DRIVE, T_KREF, T_BRAKE, T_LAT: value and slope; the lateral rows zero for the straight-line model).
+    None for a mixed layout."""
+    cb = lon_combos(lon)
+    if cb is None:
+        return None
+    tire, motor = cb
+    pt = lon.pt
+    F = np.zeros(NFP)
+    F[F_M] = lon.m
+    F[F_C0:F_C0 + 4], F[F_CV2:F_CV2 + 4], F[F_CAX:F_CAX + 4], F[F_CRR:F_CRR + 4] = lon.c0, lon.cv2, lon.cax, lon.crr
+    F[F_KDRAG], F[F_MWF], F[F_MWR] = lon.k_drag, lon.m_wf, lon.m_wr
+    F[F_MOTORS], F[F_EFF], F[F_RADIUS], F[F_INERTIA] = pt.motors, pt.efficiency, pt.radius, pt.motor_inertia
+    F[F_RADIUS2] = pt.radius ** 2
+    F[F_HASP] = 0.0 if pt.power_limit is None else 1.0
+    F[F_PE] = np.inf if pt.power_limit is None else pt.power_limit * pt.efficiency
+    F[F_CLUTCH], F[F_REV] = pt.clutch_rpm, pt.rev_limit
+    g = lon.grip
+    F[F_INV] = g._inv_dfz
+    F[F_XTOP] = len(g.fz) - 1.000001
+    F[F_TBR] = np.nan if pt.lsd_bias_ratio is None else pt.lsd_bias_ratio
+    F[F_PRE_F], F[F_PRE_R] = pt.lsd_preload / lon.r_f, pt.lsd_preload / lon.r_r
+    F[F_R1] = float(np.sum(lon.crr * lon.cax))
+    F[F_MWU] = {"rear": lon.m_wf, "front": lon.m_wr, "all": 0.0}[pt.drive]
+    F[F_MWD] = {"rear": lon.m_wr, "front": lon.m_wf, "all": lon.m_wf + lon.m_wr}[pt.drive]
+    F[F_MWS] = lon.m_wf + lon.m_wr
+    F[F_SPLIT] = np.nan if pt.torque_split_front is None else pt.torque_split_front
+    if hasattr(lon, "c_ay"):
+        F[F_CAY:F_CAY + 4] = lon.c_ay
+        F[F_SHARE:F_SHARE + 2] = lon.share
+    for c, (terms, mx) in enumerate(tire):
+        o = F_TC + c * TC_N
+        F[o] = len(terms)
+        for t, (j, cc) in enumerate(terms):
+            F[o + 1 + 2 * t], F[o + 2 + 2 * t] = j, cc
+        F[o + 5], F[o + 6], F[o + 7] = mx, lon.m + mx + F[F_R1], lon.m + mx
+    for c, (mcoef, typ, p1, p2, p3) in enumerate(motor):
+        o = F_MC + c * MC_N
+        F[o:o + 5] = mcoef, typ, p1, p2, p3
+    I = np.zeros(NIP, dtype=np.int64)
+    I[I_DRIVE], I[I_RULE], I[I_NF] = _DRIVES[pt.drive], _rule(pt), len(g.fz)
+    I[I_COFF], I[I_CLEN], I[I_ROFF], I[I_NG] = 0, len(pt.rpm), 0, pt.n_gears
+    I[I_NTC], I[I_NMC] = len(tire), len(motor)
+    I[I_ND] = len(lon.driven)
+    I[I_D0:I_D0 + len(lon.driven)] = lon.driven
+    I[I_D0 + len(lon.driven):] = -1
+    lat = lon._tab["lat"] if hasattr(lon, "lat_table") else None  # the combined model's lateral table
+    gd, gs = g._flat[id(g.drive)]
+    gk, gks = g._flat[id(g.kappa_ref)]
+    gb, gbs = g._flat[id(g.brake)]
+    TB = np.zeros((NTB, gd.size))
+    TB[T_DRIVE], TB[T_DRIVE + 1], TB[T_KREF], TB[T_KREF + 1], TB[T_BRAKE], TB[T_BRAKE + 1] = gd, gs, gk, gks, gb, gbs
+    if lat is not None:
+        TB[T_LAT], TB[T_LAT + 1] = lat[:, 0], lat[:, 1]
+    return (F.reshape(1, NFP), I.reshape(1, NIP), np.ascontiguousarray(pt.ratios, dtype=float),
+            (np.ascontiguousarray(pt.rpm, dtype=float), np.ascontiguousarray(pt.torque, dtype=float), TB))
+
+
+def pack_batch(batch):
+    """(F, I, (crx, cry, TB)) of a :class:`DriveBatch` (one row per variant; the torque curves concatenated, each
+    variant's at I_COFF; TB rows T_DRIVE, T_KREF of the batch's stacked tables): the batch's own values, None for
+    a mixed layout."""
+    if not batch._lean():
+        return None
+    n = batch.n
+    F = np.zeros((n, NFP))
+    col = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n, 1))[:, 0]  # noqa: E731
+    F[:, F_M] = col(batch.m)
+    F[:, F_C0:F_C0 + 4] = batch.c0.reshape(n, 4)
+    F[:, F_CV2:F_CV2 + 4] = batch.cv2.reshape(n, 4)
+    F[:, F_CAX:F_CAX + 4] = batch.cax.reshape(n, 4)
+    F[:, F_CRR:F_CRR + 4] = batch.crr.reshape(n, 4)
+    F[:, F_KDRAG], F[:, F_MWF], F[:, F_MWR] = col(batch.k_drag), col(batch.m_wf), col(batch.m_wr)
+    F[:, F_MOTORS], F[:, F_EFF], F[:, F_RADIUS] = col(batch.motors), col(batch.eff), col(batch.radius)
+    F[:, F_INERTIA] = col(batch.motor_inertia)
+    F[:, F_RADIUS2] = col(batch.radius ** 2)
+    F[:, F_HASP] = np.isfinite(col(batch.p_lim))
+    F[:, F_PE] = col(batch.p_lim * batch.eff)
+    F[:, F_CLUTCH], F[:, F_REV] = col(batch.clutch), col(batch.rev)
+    F[:, F_INV] = batch.inv_dfz.reshape(n)
+    F[:, F_XTOP] = batch.nf - 1.000001
+    lsd = batch.differential == "limited_slip"
+    F[:, F_TBR] = col(batch.lsd_tbr) if lsd else np.nan
+    F[:, F_PRE_F] = col(batch.lsd_pre_f) if lsd else 0.0
+    F[:, F_PRE_R] = col(batch.lsd_pre_r) if lsd else 0.0
+    F[:, F_R1] = col(batch.r1)
+    m_wu = {"rear": batch.m_wf, "front": batch.m_wr, "all": 0.0}[batch.drive]
+    F[:, F_MWU] = col(m_wu)
+    F[:, F_FDA] = col(batch.m + m_wu + batch.r1)  # as DriveBatch._drive_point's "fda"
+    tire = motor = 0
+    for terms, mcoef, mextra, tire_only in batch._combos():
+        if tire_only:
+            o = F_TC + tire * TC_N
+            F[:, o] = len(terms)
+            for t, (j, cc) in enumerate(terms):
+                F[:, o + 1 + 2 * t], F[:, o + 2 + 2 * t] = j, col(cc)
+            mx = mextra(0.0)
+            F[:, o + 6], F[:, o + 7] = col(batch.m + mx + batch.r1), col(batch.m + mx)
+            tire += 1
+        else:
+            o = F_MC + motor * MC_N
+            beta = mextra(np.zeros((n, 1)))
+            alpha = mextra(np.ones((n, 1))) - beta
+            F[:, o], F[:, o + 5], F[:, o + 6] = col(mcoef), col(alpha), col(batch.m + beta + batch.r1)
+            motor += 1
+    nf = batch.nf
+    I = np.zeros((n, NIP), dtype=np.int64)
+    I[:, I_DRIVE], I[:, I_RULE], I[:, I_NF] = _DRIVES[batch.drive], _rule(batch.pts[0]), nf
+    I[:, I_GOFF] = np.arange(n) * 4 * nf
+    I[:, I_NTC], I[:, I_NMC] = tire, motor
+    I[:, I_ND] = len(batch.driven)
+    I[:, I_D0:I_D0 + len(batch.driven)] = batch.driven
+    I[:, I_D0 + len(batch.driven):] = -1
+    crx, cry, off = [], [], 0
+    for k, pt in enumerate(batch.pts):
+        crx.append(pt.rpm)
+        cry.append(pt.torque)
+        I[k, I_COFF], I[k, I_CLEN] = off, len(pt.rpm)
+        off += len(pt.rpm)
+    gd, gs = batch._tab["drive"]
+    gk, gks = batch._tab["kappa_ref"]
+    TB = np.zeros((4, gd.size))
+    TB[T_DRIVE], TB[T_DRIVE + 1], TB[T_KREF], TB[T_KREF + 1] = gd, gs, gk, gks
+    return F, I, (np.ascontiguousarray(np.concatenate(crx), dtype=float),
+                  np.ascontiguousarray(np.concatenate(cry), dtype=float), TB)
+
+
+# ==============================================================================================================
+# element primitives
+# ==============================================================================================================
+@njit(inline="always")
+def _mn(a, b):
+    """np.minimum (NaN propagates)."""
+    if a != a or b != b:
+        return a + b
+    return a if a <= b else b
+
+
+@njit(inline="always")
+def _mx(a, b):
+    """np.maximum (NaN propagates)."""
+    if a != a or b != b:
+        return a + b
+    return a if a >= b else b
+
+
+@njit
+def _interp(x, xp, fp, off, n):
+    """np.interp(x, xp[off:off+n], fp[off:off+n]) (its arithmetic: slope Δy/Δx, y_j + slope·(x − x_j))."""
+    if x != x:
+        return x
+    last = off + n - 1
+    if n == 1:
+        return fp[off]
+    if x > xp[last]:
+        return fp[last]
+    if x < xp[off]:
+        return fp[off]
+    if x == xp[last]:
+        return fp[last]
+    j = off  # the cell xp[j] <= x < xp[j + 1] (linear: the curves are short)
+    while xp[j + 1] <= x:
+        j += 1
+    if xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    r = slope * (x - xp[j]) + fp[j]
+    if r != r:
+        r = slope * (x - xp[j + 1]) + fp[j + 1]
+        if r != r and fp[j] == fp[j + 1]:
+            r = fp[j]
+    return r
+
+
+@njit(inline="always")
+def _slip_shape(u):
+    """slip_shape: 2·sin(asin(clip(u, 0, 1))/3)."""
+    u = _mn(_mx(u, 0.0), 1.0)
+    return 2.0 * math.sin(math.asin(u) / 3.0)
+
+
+@njit(inline="always")
+def _axle(a, b, rule, tbr, pre):
+    """axle_capacity of one axle from its wheels' capacities."""
+    lo = _mn(a, b)
+    hi = _mx(a, b)
+    if rule == 0:
+        return 2.0 * lo
+    if rule == 1:
+        return lo + hi
+    return lo + _mn(hi, tbr * lo + pre)
+
+
+@njit(inline="always")
+def _cell(fz, inv, xtop):
+    """GripTable._lookup's clamped table coordinate x and the unclamped one (the lateral extrapolation)."""
+    x = _mx(fz * inv, 0.0)
+    return _mn(x, xtop), x
+
+
+@njit
+def _loads(F, k, v, a, comb, el, e, fz):
+    """Longitudinal.loads (+ the lateral transfer of the combined model) into fz[4]."""
+    for i in range(4):
+        f = (F[k, F_C0 + i] + (F[k, F_CV2 + i] * v) * v) + F[k, F_CAX + i] * a
+        if comb:
+            f = f + el[e, E_FZAY + i]
+        fz[i] = f
+
+
+@njit
+def _capacities(F, I, k, TB, tab, comb, el, e, fz, p):
+    """Longitudinal capacities of the four tires at loads fz into p[4] (TB rows ``tab``, ``tab + 1``: T_DRIVE or
+    T_BRAKE), reduced by the friction ellipse sqrt(1 − ρ²) of their axle when ``comb``
+    (ρ = m·|ay|·share / Σ μy·Fz of the axle)."""
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    lat0 = 0.0
+    lat1 = 0.0
+    for i in range(4):
+        xc, x = _cell(fz[i], inv, xtop)
+        if xc != xc:
+            p[i] = xc
+            lt = xc
+        else:
+            j = int(xc)
+            ix = goff + i * nf + j
+            p[i] = TB[tab, ix] + TB[tab + 1, ix] * (xc - j)
+            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
+        if i == 0:
+            lat0 = lt
+        elif i == 1:
+            lat0 = lat0 + lt
+        elif i == 2:
+            lat1 = lt
+        else:
+            lat1 = lat1 + lt
+    if comb:
+        r = el[e, E_NEED0] / _mx(lat0, 1e-100)
+        ef = math.sqrt(_mx(1.0 - r * r, 0.0))
+        r = el[e, E_NEED1] / _mx(lat1, 1e-100)
+        er = math.sqrt(_mx(1.0 - r * r, 0.0))
+        p[0] = p[0] * ef
+        p[1] = p[1] * ef
+        p[2] = p[2] * er
+        p[3] = p[3] * er
+
+
+@njit
+def _lat_front(F, I, k, TB, fz):
+    """Lateral capacity μy·Fz of the two front tires (the combined model's lateral lookup, extrapolated)."""
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    s = 0.0
+    for i in range(2):
+        xc, x = _cell(fz[i], inv, xtop)
+        if xc != xc:
+            return xc
+        j = int(xc)
+        ix = goff + i * nf + j
+        lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
+        s = lt if i == 0 else s + lt
+    return s
+
+
+@njit
+def _axle_caps(F, I, k, TB, comb, el, e, fz, p):
+    """Longitudinal.axle_caps: (front, rear) drive capacities at loads fz."""
+    _capacities(F, I, k, TB, T_DRIVE, comb, el, e, fz, p)
+    rule = I[k, I_RULE]
+    tbr = F[k, F_TBR]
+    return (_axle(p[0], p[1], rule, tbr, F[k, F_PRE_F]), _axle(p[2], p[3], rule, tbr, F[k, F_PRE_R]))
+
+
+@njit(inline="always")
+def _by_drive(drive, cf, cr):
+    if drive == 0:
+        return cr
+    if drive == 1:
+        return cf
+    return cf + cr
+
+
+@njit(inline="always")
+def _rolling(F, k, fz):
+    return ((F[k, F_CRR] * fz[0] + F[k, F_CRR + 1] * fz[1]) + F[k, F_CRR + 2] * fz[2]) + F[k, F_CRR + 3] * fz[3]
+
+
+@njit
+def _lift_straight(F, k, v):
+    """Longitudinal.a_lift: the acceleration at which the first front wheel unloads (inf if none can)."""
+    out = INF
+    for i in range(2):
+        base = F[k, F_C0 + i] + F[k, F_CV2 + i] * (v * v)
+        cax = F[k, F_CAX + i]
+        lim = base / _mx(-cax, 1e-300) if cax < 0 else INF
+        out = _mn(out, lim) if i == 1 else lim
+    return out
+
+
+@njit
+def _r0(F, k, v):
+    """R(a) = r0 + r1·a: r0 = Σ crr·(c0 + cv2·v²)."""
+    v2 = v * v
+    s = 0.0
+    for i in range(4):
+        t = F[k, F_CRR + i] * (F[k, F_C0 + i] + F[k, F_CV2 + i] * v2)
+        s = t if i == 0 else s + t
+    return s
+
+
+@njit(inline="always")
+def _m_extra(F, k, o, m_mot):
+    """A motor combination's m_extra(m_mot) as Longitudinal._combos writes it (lon_combos)."""
+    if F[k, o + 1] == 0.0:
+        return (m_mot + F[k, o + 2]) + F[k, o + 3]
+    return (F[k, o + 2] + F[k, o + 3]) + (0.5 * m_mot) / F[k, o + 4]
+
+
+# ==============================================================================================================
+# Longitudinal: one pass of the slip fixed point
+# ==============================================================================================================
+@njit
+def _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, first, O, oi, fz, p):
+    """Longitudinal._slip_pass of element e at slip ``kap`` into row ``oi`` of O (NO columns): F_T at the motor
+    speed v·(1 + κ)·N/r, F_P = P·η/(v·(1 + κ)), the motor-only roots (m + m_extra)·a = mcoef·M − R(a) − D, ax,
+    the loads and capacities at ax, F_drive, u = F_drive/P and Φ(κ) = κ_ref·slip_shape(u).  Sets el[e, E_KREF]
+    (the mean κ_ref of the driven tires at these loads) when ``first``."""
+    v = el[e, E_V]
+    n = el[e, E_N]
+    sh = el[e, E_SH] != 0.0
+    lift = el[e, E_LIFT]
+    drag = el[e, E_DRAG]
+    r0 = el[e, E_R0]
+    radius = F[k, F_RADIUS]
+    opk = 1.0 + kap
+    w = (v * opk) / radius
+    rpm = (w * n) * RPM
+    q = _mx(rpm, F[k, F_CLUTCH])
+    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
+    if q > F[k, F_REV]:
+        t = 0.0
+    f_t = (((F[k, F_MOTORS] * t) * n) * F[k, F_EFF]) / radius
+    if F[k, F_HASP] != 0.0:
+        vs = v * opk
+        f_p = F[k, F_PE] / _mx(vs, 1e-300) if vs > 0.0 else INF
+    else:
+        f_p = INF
+    M = 0.0 if sh else _mn(f_t, f_p)
+    m_mot = 0.0 if (sh or rpm < F[k, F_CLUTCH]) else el[e, E_MMG]
+    m = F[k, F_M]
+    r1 = F[k, F_R1]
+    a_m = INF
+    for c in range(I[k, I_NMC]):
+        o = F_MC + c * MC_N
+        mx = _m_extra(F, k, o, m_mot)
+        a_m = _mn(a_m, _mn((((F[k, o] * M) - r0) - drag) / ((m + mx) + r1), lift))
+    a_tm = el[e, E_AT]
+    ax = el[e, E_ASHIFT] if sh else _mn(_mn(a_tm, a_m), lift)
+    _loads(F, k, v, ax, comb, el, e, fz)
+    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
+    cap = _by_drive(I[k, I_DRIVE], cf, cr)
+    rolling = _rolling(F, k, fz)
+    f_drive = (((m * ax) + (F[k, F_MWU] * ax)) + rolling) + drag
+    f_hub = 0.0 if sh else f_drive + F[k, F_MWD] * ax
+    u = _mx(f_drive, 0.0) / cap if cap > 0 else 1.0
+    if first:
+        nd = I[k, I_ND]
+        s = 0.0
+        for t_ in range(nd):
+            i = I[k, I_D0 + t_]
+            xc, _x = _cell(fz[i], F[k, F_INV], F[k, F_XTOP])
+            if xc != xc:
+                kv = xc
+            else:
+                j = int(xc)
+                ix = I[k, I_GOFF] + i * I[k, I_NF] + j
+                kv = TB[T_KREF, ix] + TB[T_KREF + 1, ix] * (xc - j)
+            s = kv if t_ == 0 else s + kv
+        el[e, E_KREF] = s / nd
+    knew = 0.0 if sh else el[e, E_KREF] * _slip_shape(u)
+    O[oi, O_FT] = f_t
+    O[oi, O_FP] = f_p
+    O[oi, O_M] = M
+    O[oi, O_MMOT] = m_mot
+    O[oi, O_AM] = a_m
+    O[oi, O_ATM] = a_tm
+    O[oi, O_AX] = ax
+    for i in range(4):
+        O[oi, O_FZ + i] = fz[i]
+    O[oi, O_CAP] = cap
+    O[oi, O_ROLL] = rolling
+    O[oi, O_FDRIVE] = f_drive
+    O[oi, O_FHUB] = f_hub
+    O[oi, O_KNEW] = knew
+
+
+@njit
+def _g_slide(F, I, k, TB, comb, el, e, a, m_u, u_s, fz, p):
+    """Longitudinal._sliding's g(a) = (m + m_wu)·a + R(a) + D − u*·P(a)."""
+    _loads(F, k, el[e, E_V], a, comb, el, e, fz)
+    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
+    return ((m_u * a + _rolling(F, k, fz)) + el[e, E_DRAG]) - u_s * _by_drive(I[k, I_DRIVE], cf, cr)
+
+
+@njit
+def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
+    """Longitudinal._sliding of element e at the jump slip ks (the states at the bracket's ends in rows 0 and 1
+    of W) into row ``oi`` of O (O_KNEW untouched): the driven tires deliver u*·P at the slip of the held engine
+    speed, u* = 1.5·s − 0.5·s³, s = κ*/κ_ref, bracketed by the two sides' accelerations; returns ok."""
+    drag = el[e, E_DRAG]
+    lift = el[e, E_LIFT]
+    kref = el[e, E_KREF]
+    m = F[k, F_M]
+    s = _mn(_mx(ks / (kref if kref > 0 else 1.0), 0.0), 1.0)
+    u_s = 1.5 * s - 0.5 * math.pow(s, 3.0)
+    m_u = m + F[k, F_MWU]
+    a_hi = W[0, O_AX]
+    a_lo = W[1, O_AX]
+    g_hi = _g_slide(F, I, k, TB, comb, el, e, a_hi, m_u, u_s, fz, p)
+    g_lo = _g_slide(F, I, k, TB, comb, el, e, a_lo, m_u, u_s, fz, p)
+    ok = (g_hi >= 0.0) and (g_lo <= 0.0)
+    a = a_hi if g_hi == 0.0 else a_lo
+    act = ok and (g_hi != 0.0) and (g_lo != 0.0)
+    side = 0.0
+    tol = 1e-13 * (1.0 + abs(a_hi))
+    for _ in range(200):
+        if not act:
+            break
+        den = g_hi - g_lo
+        an = a_hi - g_hi * (a_hi - a_lo) / den if den > 0 else 0.5 * (a_lo + a_hi)
+        if not ((an > a_lo) and (an < a_hi)):
+            an = 0.5 * (a_lo + a_hi)
+        gn = _g_slide(F, I, k, TB, comb, el, e, an, m_u, u_s, fz, p)
+        pos = gn > 0.0
+        neg = gn < 0.0
+        if pos and side > 0:
+            g_lo = 0.5 * g_lo
+        if neg and side < 0:
+            g_hi = 0.5 * g_hi
+        if pos:
+            a_hi = an
+            g_hi = gn
+            side = 1.0
+        elif neg:
+            a_lo = an
+            g_lo = gn
+            side = -1.0
+        a = an
+        act = (gn != 0.0) and ((a_hi - a_lo) > tol)
+    ok = ok and not act
+    a = _mn(a, lift)
+    _loads(F, k, el[e, E_V], a, comb, el, e, fz)
+    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
+    cap = _by_drive(I[k, I_DRIVE], cf, cr)
+    rolling = _rolling(F, k, fz)
+    f_drive = (((m * a) + (F[k, F_MWU] * a)) + rolling) + drag
+    m_mot = W[0, O_MMOT]
+    # the motor force delivered: the least M at which every motor combination allows a
+    M = -INF
+    for c in range(I[k, I_NMC]):
+        o = F_MC + c * MC_N
+        need = (((m + _m_extra(F, k, o, m_mot)) * a + rolling) + drag) - 0
+        M = _mx(M, need / F[k, o])
+    O[oi, O_FT] = W[0, O_FT]
+    O[oi, O_FP] = W[0, O_FP]
+    O[oi, O_M] = M
+    O[oi, O_MMOT] = m_mot
+    O[oi, O_AM] = a
+    O[oi, O_ATM] = W[0, O_ATM]
+    O[oi, O_AX] = a
+    for i in range(4):
+        O[oi, O_FZ + i] = fz[i]
+    O[oi, O_CAP] = cap
+    O[oi, O_ROLL] = rolling
+    O[oi, O_FDRIVE] = f_drive
+    O[oi, O_FHUB] = f_drive + F[k, F_MWD] * a
+    return ok
+
+
+@njit
+def _sort_nan_last(a):
+    """np.sort of a short 1-D array (NaN last), insertion sort in place."""
+    n = a.shape[0]
+    for i in range(1, n):
+        x = a[i]
+        j = i - 1
+        while j >= 0 and (a[j] != a[j] or (x == x and a[j] > x)):
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = x
+
+
+@njit
+def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts):
+    """Longitudinal._slip_solve of element e (its κ_ref in el[e, E_KREF]): the root of r(κ) = Φ(κ) − κ on
+    [0, κ_ref] (scan of ``kscan`` + 1 points and both sides of the rev-limit and clutch slips, Illinois with a
+    bisection every third step if the bracket has not halved, to ``xtol``/``rtol``), the bracket's middle where
+    the two ends' states agree, else the sliding state.  The pass at the solution into row e of P (W: two scratch
+    rows, pts: kscan + 4 scratch); returns (κ, converged)."""
+    kref = el[e, E_KREF]
+    _lon_pass(0.0, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
+    lo = 0.0
+    r_lo = W[0, O_KNEW] - 0.0
+    exact = r_lo <= 0.0
+    found = exact
+    hi = kref
+    r_hi = -1.0
+    npt = kscan + 4
+    for j in range(1, kscan):
+        pts[j - 1] = kref * (j / kscan)
+    pts[kscan - 1] = kref
+    v = el[e, E_V]
+    cr = (((v * (1.0 + 0.0)) / F[k, F_RADIUS]) * el[e, E_N]) * RPM
+    d = 0.25 * xtol
+    for s in range(2):
+        rpm_s = F[k, F_REV] if s == 0 else F[k, F_CLUTCH]
+        ks = rpm_s / cr - 1.0 if cr > 0.0 else np.nan
+        if not ((ks - d > 0.0) and (ks + d < kref)):
+            ks = np.nan
+        pts[kscan + 2 * s] = ks - d
+        pts[kscan + 2 * s + 1] = ks + d
+    _sort_nan_last(pts)
+    for j in range(npt):
+        kj = pts[j]
+        if found or not math.isfinite(kj):
+            break
+        _lon_pass(kj, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
+        r = W[0, O_KNEW] - kj
+        if r <= 0.0:
+            hi = kj
+            r_hi = r
+            found = True
+        else:
+            lo = kj
+            r_lo = r
+    root = exact or (r_hi == 0.0)
+    x = 0.0 if exact else hi
+    act = not root
+    side = 0.0
+    width_old = hi - lo
+    it = 0
+    while act and it < fb_iter:
+        it += 1
+        den = r_lo - r_hi
+        xs = hi + r_hi * (hi - lo) / den if den > 0 else 0.5 * (lo + hi)
+        bis = (it % 3 == 0) and ((hi - lo) > 0.5 * width_old)
+        if bis or not ((xs > lo) and (xs < hi)):
+            xs = 0.5 * (lo + hi)
+        if it % 3 == 0:
+            width_old = hi - lo
+        _lon_pass(xs, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
+        r = W[0, O_KNEW] - xs
+        hit = abs(r) <= rtol
+        pos = r > 0.0
+        neg = r < 0.0
+        if pos and side > 0:
+            r_hi = 0.5 * r_hi
+        if neg and side < 0:
+            r_lo = 0.5 * r_lo
+        if pos:
+            lo = xs
+            r_lo = r
+            side = 1.0
+        elif neg:
+            hi = xs
+            r_hi = r
+            side = -1.0
+        if hit:
+            root = True
+            x = xs
+        act = (not hit) and ((hi - lo) > xtol)
+    cont = False
+    jump = False
+    if not root:
+        _lon_pass(lo, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
+        _lon_pass(hi, F, I, k, cx, cy, TB, comb, el, e, False, W, 1, fz, p)
+        da = abs(W[1, O_AX] - W[0, O_AX])
+        closed = (hi - lo) <= xtol
+        cont = closed and (da <= 1e-9 * (1.0 + abs(W[0, O_AX])))
+        jump = closed and not cont
+    if cont:
+        x = 0.5 * (lo + hi)
+    sol = root or cont
+    _lon_pass(x if sol else 0.0, F, I, k, cx, cy, TB, comb, el, e, False, P, e, fz, p)
+    kappa = x if sol else P[e, O_KNEW]
+    ok = sol
+    if jump:
+        ks = 0.5 * (lo + hi)
+        ok = _sliding(F, I, k, TB, comb, el, e, W, ks, P, e, fz, p)
+        kappa = ks
+    return kappa, ok
+
+
+# ==============================================================================================================
+# Longitudinal: the traction roots and the state
+# ==============================================================================================================
+@njit
+def _g_trac(F, I, k, TB, comb, el, e, c, a, fz, p):
+    """Longitudinal._traction_root's g(a) of tire-only combination c: m_tot·a − Σ c_j·P_j(a) − 0 + R(a) + D."""
+    o = F_TC + c * TC_N
+    _loads(F, k, el[e, E_V], a, comb, el, e, fz)
+    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
+    nt = int(F[k, o])
+    s = 0.0
+    for t in range(nt):
+        j = int(F[k, o + 1 + 2 * t])
+        term = F[k, o + 2 + 2 * t] * (cf if j == 0 else cr)
+        s = 0 + term if t == 0 else s + term
+    return (((F[k, o + 7] * a - s) - 0.0) + _rolling(F, k, fz)) + el[e, E_DRAG]
+
+
+@njit
+def _traction_secant(F, I, k, TB, el, nodes, c, iters, tol, out, fz, p):
+    """lapsim.numerics.secant_root_below_cap of g over the elements ``nodes`` together (the straight-line
+    traction root from the cap, every step below tol·(1 + |a|) or ``iters``), into out."""
+    E = nodes.shape[0]
+    m_tot = F[k, F_TC + c * TC_N + 7]
+    a0 = np.empty(E)
+    a1 = np.empty(E)
+    g0 = np.empty(E)
+    g1 = np.empty(E)
+    below = np.empty(E, dtype=np.bool_)
+    for q in range(E):
+        e = nodes[q]
+        lift = el[e, E_LIFT]
+        cap = lift if math.isfinite(lift) else CAP_DEFAULT
+        a0[q] = cap
+        g0[q] = _g_trac(F, I, k, TB, False, el, e, c, cap, fz, p)
+        below[q] = g0[q] > 0.0
+        a1[q] = cap - (g0[q] if below[q] else 0.0) / m_tot
+        g1[q] = _g_trac(F, I, k, TB, False, el, e, c, a1[q], fz, p)
+    for _ in range(iters):
+        more = False
+        for q in range(E):
+            den = g1[q] - g0[q]
+            ok = below[q] and (abs(den) > 0.0)
+            a2 = a1[q] - g1[q] * (a1[q] - a0[q]) / den if ok else a1[q]
+            step = abs(a2 - a1[q])
+            a0[q] = a1[q]
+            g0[q] = g1[q]
+            a1[q] = a2
+            if step > tol * (1.0 + abs(a2)):
+                more = True
+        if not more:
+            break
+        for q in range(E):
+            g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], fz, p)
+    for q in range(E):
+        if below[q]:
+            out[q] = a1[q]
+        else:
+            lift = el[nodes[q], E_LIFT]
+            out[q] = lift if math.isfinite(lift) else CAP_DEFAULT
+
+
+@njit
+def _traction_illinois(F, I, k, TB, el, nodes, c, out, fz, p):
+    """_CombinedLongitudinal._traction_root: Illinois on [−20 g, cap] over the elements ``nodes`` together (all
+    stop when every element's bracket is below 1e-11·(1 + |a|) or its residual below 1e-9·m_tot), into out."""
+    E = nodes.shape[0]
+    m_tot = F[k, F_TC + c * TC_N + 7]
+    hi = np.empty(E)
+    g_hi = np.empty(E)
+    below = np.empty(E, dtype=np.bool_)
+    anyb = False
+    for q in range(E):
+        lift = el[nodes[q], E_LIFT]
+        hi[q] = lift if math.isfinite(lift) else CAP_DEFAULT
+        g_hi[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, hi[q], fz, p)
+        below[q] = g_hi[q] > 0.0
+        anyb = anyb or below[q]
+    if not anyb:
+        for q in range(E):
+            out[q] = hi[q]
+        return
+    lo = np.empty(E)
+    g_lo = np.empty(E)
+    side = np.zeros(E)
+    a = hi.copy()
+    for q in range(E):
+        lo[q] = LO_DEFAULT
+        g_lo[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, LO_DEFAULT, fz, p)
+    for _ in range(80):
+        done = True
+        for q in range(E):
+            den = g_hi[q] - g_lo[q]
+            an = hi[q] - g_hi[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
+            an = _mn(_mx(an, lo[q]), hi[q])
+            gn = _g_trac(F, I, k, TB, True, el, nodes[q], c, an, fz, p)
+            if gn > 0.0:
+                hi[q] = an
+                g_hi[q] = gn
+                if side[q] > 0:
+                    g_lo[q] = 0.5 * g_lo[q]
+                side[q] = 1.0
+            else:
+                lo[q] = an
+                g_lo[q] = gn
+                if side[q] < 0:
+                    g_hi[q] = 0.5 * g_hi[q]
+                side[q] = -1.0
+            a[q] = an
+            if not ((not below[q]) or (hi[q] - lo[q] <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot)):
+                done = False
+        if done:
+            break
+    for q in range(E):
+        out[q] = a[q] if below[q] else hi[q]
+
+
+@njit
+def _margin_lift(F, I, k, TB, el, e, a, need, fz):
+    """_CombinedLongitudinal.a_lift's margin: front lateral capacity at the loads of a minus m·|ay|·b/l."""
+    _loads(F, k, el[e, E_V], a, True, el, e, fz)
+    return _lat_front(F, I, k, TB, fz) - need
+
+
+@njit
+def _lift_combined(F, I, k, TB, el, nodes, ay_abs, out, fz):
+    """_CombinedLongitudinal.a_lift of a rear-driven car at ay ≠ 0 for the elements ``nodes``: the straight front
+    lift, or where the unloading front axle can no longer carry its lateral share μy·Fz_front(a) = m·|ay|·b/l
+    (the Illinois of lapsim.solvers.ggv._illinois over all elements together), into out."""
+    E = nodes.shape[0]
+    lift = np.empty(E)
+    hi = np.empty(E)
+    m_hi = np.empty(E)
+    need = np.empty(E)
+    ok_hi = np.empty(E, dtype=np.bool_)
+    allok = True
+    m = F[k, F_M]
+    for q in range(E):
+        e = nodes[q]
+        lift[q] = _lift_straight(F, k, el[e, E_V])
+        need[q] = (m * ay_abs[e]) * F[k, F_SHARE]
+        hi[q] = lift[q] if math.isfinite(lift[q]) else CAP_DEFAULT
+        m_hi[q] = _margin_lift(F, I, k, TB, el, e, hi[q], need[q], fz)
+        ok_hi[q] = m_hi[q] >= 0.0
+        allok = allok and ok_hi[q]
+    if allok:
+        for q in range(E):
+            out[q] = lift[q]
+        return
+    lo = np.zeros(E)
+    f_lo = np.empty(E)
+    f_hi = np.empty(E)
+    for q in range(E):
+        f_lo[q] = _mx(_margin_lift(F, I, k, TB, el, nodes[q], 0.0, need[q], fz), 0.0)
+        if ok_hi[q]:
+            hi[q] = lo[q] + 1.0
+            f_hi[q] = -1.0
+        else:
+            f_hi[q] = m_hi[q]
+    # ggv._illinois (xtol 1e-12, ftol 1e-9·m, 60 iterations)
+    xtol = 1e-12
+    ftol = 1e-9 * m
+    side = np.zeros(E)
+    found = np.zeros(E, dtype=np.bool_)
+    root = lo.copy()
+    for _ in range(60):
+        done = True
+        for q in range(E):
+            den = f_lo[q] - f_hi[q]
+            x = lo[q] + f_lo[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
+            x = _mn(_mx(x, lo[q]), hi[q])
+            fx = _margin_lift(F, I, k, TB, el, nodes[q], x, need[q], fz)
+            if (not found[q]) and abs(fx) <= ftol:
+                root[q] = x
+                found[q] = True
+            if fx >= 0.0:
+                lo[q] = x
+                f_lo[q] = fx
+                if side[q] > 0:
+                    f_hi[q] = 0.5 * f_hi[q]
+                side[q] = 1.0
+            else:
+                hi[q] = x
+                f_hi[q] = fx
+                if side[q] < 0:
+                    f_lo[q] = 0.5 * f_lo[q]
+                side[q] = -1.0
+            if not (found[q] or (hi[q] - lo[q] <= xtol * (1.0 + abs(hi[q])))):
+                done = False
+        if done:
+            break
+    for q in range(E):
+        rt = root[q] if found[q] else lo[q]
+        out[q] = lift[q] if ok_hi[q] else _mn(rt, lift[q])
+
+
+@njit
+def _context(F, I, k, R, v, gear, sh, el):
+    """The per-element context of a Longitudinal call (Longitudinal._slip_context): v, ratio, motor mass
+    motors·I·N²/r², drive cut, drag, r0 and the straight front lift; a_t, a_shift and κ_ref are set later."""
+    E = v.shape[0]
+    roff = I[k, I_ROFF]
+    for e in range(E):
+        ve = v[e]
+        n = R[roff + gear[e]]
+        el[e, E_V] = ve
+        el[e, E_N] = n
+        el[e, E_MMG] = (((F[k, F_MOTORS] * F[k, F_INERTIA]) * n) * n) / F[k, F_RADIUS2]
+        el[e, E_SH] = 1.0 if sh[e] else 0.0
+        el[e, E_DRAG] = (F[k, F_KDRAG] * ve) * ve
+        el[e, E_R0] = _r0(F, k, ve)
+        el[e, E_LIFT] = _lift_straight(F, k, ve)
+
+
+@njit
+def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, need, fzay, rep, kiter, ktol,
+              kscan, xtol, rtol, fb_iter, newton_iter, newton_tol, P, kappa, conv):
+    """:meth:`Longitudinal.state` (non-mixed layouts) of one car at elements (v, gear, drive cut ``sh``):
+    the pass channels at the solution into P (E, NO), the slip into ``kappa``, the converged flags into
+    ``conv``; returns the tire-only acceleration a_t and the front-lift acceleration (E,) each.
+
+    ``comb``: the combined model with lateral acceleration |ay| (``ay_abs``), lateral force per axle ``need``
+    (E, 2) and lateral load transfer ``fzay`` (E, 4) (the call has some ay ≠ 0); ``has_at``: ``a_t_in`` is the
+    tire-only acceleration already known.  ``rep`` > 1: the elements are ``rep`` gears of each (v, ay) node
+    (element e of node e // rep): the gear-independent front lift and tire-only roots are solved on the nodes
+    (the same numbers: the all-together stopping rules see the same set of trajectories)."""
+    E = v.shape[0]
+    k = 0
+    el = np.zeros((E, NE))
+    fz = np.empty(4)
+    p = np.empty(4)
+    _context(F, I, k, R, v, gear, sh, el)
+    if comb:
+        for e in range(E):
+            el[e, E_NEED0] = need[e, 0]
+            el[e, E_NEED1] = need[e, 1]
+            for i in range(4):
+                el[e, E_FZAY + i] = fzay[e, i]
+    nn = E // rep
+    nodes = np.arange(nn) * rep
+    tmp = np.empty(nn)
+    if comb and I[k, I_DRIVE] == 0:
+        _lift_combined(F, I, k, TB, el, nodes, ay_abs, tmp, fz)
+        for e in range(E):
+            el[e, E_LIFT] = tmp[e // rep]
+    if has_at:
+        for e in range(E):
+            el[e, E_AT] = a_t_in[e]
+    else:
+        at = np.full(nn, INF)
+        for c in range(I[k, I_NTC]):
+            if comb:
+                _traction_illinois(F, I, k, TB, el, nodes, c, tmp, fz, p)
+            else:
+                _traction_secant(F, I, k, TB, el, nodes, c, newton_iter, newton_tol, tmp, fz, p)
+            for q in range(nn):
+                at[q] = _mn(at[q], tmp[q])
+        for e in range(E):
+            el[e, E_AT] = at[e // rep]
+    m = F[k, F_M]
+    for e in range(E):
+        el[e, E_ASHIFT] = _mn(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
+                              el[e, E_LIFT])
+        kappa[e] = 0.0
+    err = np.empty(E)
+    converged = False
+    for it in range(kiter):
+        mxe = 0.0
+        nan = False
+        for e in range(E):
+            _lon_pass(kappa[e], F, I, k, cx, cy, TB, comb, el, e, it == 0, P, e, fz, p)
+            d = abs(P[e, O_KNEW] - kappa[e])
+            err[e] = d
+            if d != d:
+                nan = True
+            elif d > mxe:
+                mxe = d
+            kappa[e] = P[e, O_KNEW]
+        converged = (not nan) and mxe < ktol
+        if converged:
+            break
+    W = np.empty((2, NO))
+    pts = np.empty(kscan + 4)
+    for e in range(E):
+        conv[e] = True
+        if (not converged) and err[e] >= ktol:
+            kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
+            kappa[e] = kap
+            conv[e] = ok
+    lift = np.empty(E)
+    for e in range(E):
+        lift[e] = el[e, E_LIFT]
+    return lift
+
+
+@njit
+def lon_slip_elements(F, I, R, cx, cy, TB, v, gear, a_t, kref, kscan, xtol, rtol, fb_iter, P, kappa, conv):
+    """:meth:`Longitudinal.slip_elements`: the bracketed slip solve of straight-line drive elements."""
+    E = v.shape[0]
+    k = 0
+    el = np.zeros((E, NE))
+    fz = np.empty(4)
+    p = np.empty(4)
+    sh = np.zeros(E, dtype=np.bool_)
+    _context(F, I, k, R, v, gear, sh, el)
+    m = F[k, F_M]
+    W = np.empty((2, NO))
+    pts = np.empty(kscan + 4)
+    for e in range(E):
+        el[e, E_AT] = a_t[e]
+        el[e, E_KREF] = kref[e]
+        el[e, E_ASHIFT] = _mn(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
+                              el[e, E_LIFT])
+        kap, ok = _slip_solve(F, I, k, cx, cy, TB, False, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
+        kappa[e] = kap
+        conv[e] = ok
+
+
+# ==============================================================================================================
+# DriveBatch
+# ==============================================================================================================
+@njit
+def _g_batch(F, I, TB, k, c, a, L, e, q0, q1):
+    """DriveBatch._traction_root's g(a) = Q0 + Q1·a − Σ c_j·cap_j(a) of tire-only combination c
+    (Q0 = r0 − 0 + D, Q1 = m + m_extra + r1; the loads L + cax·a of the combination's corners)."""
+    o = F_TC + c * TC_N
+    tot = q0 + q1 * a
+    nt = int(F[k, o])
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    rule = I[k, I_RULE]
+    for t in range(nt):
+        j = int(F[k, o + 1 + 2 * t])
+        pv0 = 0.0
+        pv1 = 0.0
+        for s in range(2):
+            i = 2 * j + s
+            xc = _mn(_mx((L[e, i] + F[k, F_CAX + i] * a) * inv, 0.0), xtop)
+            if xc != xc:
+                pv = xc
+            else:
+                jj = int(xc)
+                ix = goff + i * nf + jj
+                pv = TB[T_DRIVE, ix] + TB[T_DRIVE + 1, ix] * (xc - jj)
+            if s == 0:
+                pv0 = pv
+            else:
+                pv1 = pv
+        cap_j = _axle(pv0, pv1, rule, F[k, F_TBR], F[k, F_PRE_F] if j == 0 else F[k, F_PRE_R])
+        tot = tot - F[k, o + 2 + 2 * t] * cap_j
+    return tot
+
+
+@njit
+def batch_traction(F, I, TB, ev, L, r0, drag, lift, iters, tol, out):
+    """DriveBatch.traction_accel: min over the tire-only combinations of the secant root from the cap, each
+    element stopping on its own (DriveBatch._traction_root); L (E, 4) the loads at a = 0."""
+    E = ev.shape[0]
+    for e in range(E):
+        k = ev[e]
+        a_t = INF
+        for c in range(I[k, I_NTC]):
+            o = F_TC + c * TC_N
+            q0 = (r0[e] - 0.0) + drag[e]
+            q1 = F[k, o + 6]
+            m_tot = F[k, o + 7]
+            cap = lift[e] if math.isfinite(lift[e]) else CAP_DEFAULT
+            g0 = _g_batch(F, I, TB, k, c, cap, L, e, q0, q1)
+            if not (g0 > 0.0):
+                res = cap
+            else:
+                a0 = cap
+                a1 = a0 - g0 / m_tot
+                g1 = _g_batch(F, I, TB, k, c, a1, L, e, q0, q1)
+                res = a1
+                for _ in range(iters):
+                    den = g1 - g0
+                    a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
+                    step = abs(a2 - a1)
+                    a0 = a1
+                    g0 = g1
+                    a1 = a2
+                    res = a1
+                    if not (step > tol * (1.0 + abs(a1))):
+                        break
+                    g1 = _g_batch(F, I, TB, k, c, a1, L, e, q0, q1)
+            a_t = _mn(a_t, res)
+        out[e] = a_t
+
+
+@njit
+def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L, kiter, ktol, out, kref,
+                      stalled):
+    """DriveBatch._drive_point (non-mixed layouts): each element's slip fixed point iterated on its own until
+    its slip changes by < ``ktol`` or ``kiter`` passes; out (E, 7) = ax, M, f_t, f_p, m_mot, a_m, κ; the
+    elements still unconverged flagged in ``stalled`` with their reference slip in ``kref``."""
+    E = ev.shape[0]
+    for e in range(E):
+        k = ev[e]
+        radius = F[k, F_RADIUS]
+        nge = n_g[e]
+        ve = v[e]
+        cr = ((ve / radius) * nge) * RPM
+        cl = F[k, F_CLUTCH]
+        rev = F[k, F_REV]
+        cft = ((F[k, F_MOTORS] * nge) * F[k, F_EFF]) / radius
+        r0d = r0[e] + drag[e]
+        lif = lift[e]
+        atl = _mn(a_t[e], lif)
+        hasp = F[k, F_HASP] != 0.0
+        pe = F[k, F_PE]
+        inv = F[k, F_INV]
+        xtop = F[k, F_XTOP]
+        nf = I[k, I_NF]
+        goff = I[k, I_GOFF]
+        nd = I[k, I_ND]
+        rule = I[k, I_RULE]
+        fda = F[k, F_FDA]
+        coff = I[k, I_COFF]
+        clen = I[k, I_CLEN]
+        kq = 0.0
+        kr = 0.0
+        st = False
+        ax = M = f_t = f_p = m_mot = a_m = k_new = 0.0
+        for it in range(kiter):
+            opk = 1.0 + kq
+            rpm = cr * opk
+            q = _mx(rpm, cl)
+            tq = _interp(q, cx, cy, coff, clen)
+            f_t = cft * (0.0 if q > rev else tq)
+            if hasp:
+                vs = ve * opk
+                f_p = pe / _mx(vs, 1e-300) if vs > 0.0 else INF
+                M = _mn(f_t, f_p)
+            else:
+                f_p = INF
+                M = f_t
+            m_mot = 0.0 if rpm < cl else mmg[e]
+            a_m = 0.0
+            for c in range(I[k, I_NMC]):
+                o = F_MC + c * MC_N
+                am = _mn((F[k, o] * M - r0d) / (F[k, o + 6] + F[k, o + 5] * m_mot), lif)
+                a_m = am if c == 0 else _mn(a_m, am)
+            ax = _mn(atl, a_m)
+            cap = 0.0
+            ks = 0.0
+            pv0 = 0.0
+            for t in range(nd):
+                i = I[k, I_D0 + t]
+                xc = _mn(_mx((L[e, i] + F[k, F_CAX + i] * ax) * inv, 0.0), xtop)
+                if xc != xc:
+                    pv = xc
+                    kv = xc
+                else:
+                    jj = int(xc)
+                    w = xc - jj
+                    ix = goff + i * nf + jj
+                    pv = TB[T_DRIVE, ix] + TB[T_DRIVE + 1, ix] * w
+                    kv = TB[T_KREF, ix] + TB[T_KREF + 1, ix] * w
+                ks = kv if t == 0 else ks + kv
+                if t % 2 == 0:
+                    pv0 = pv
+                else:
+                    cj = _axle(pv0, pv, rule, F[k, F_TBR], F[k, F_PRE_F] if i // 2 == 0 else F[k, F_PRE_R])
+                    cap = cj if t == 1 else cap + cj
+            f_drive = fda * ax + r0d
+            u = _mx(f_drive, 0.0) / cap if cap > 0 else 1.0
+            if it == 0:
+                kr = ks / nd
+            k_new = kr * _slip_shape(u)
+            if not (abs(k_new - kq) >= ktol):
+                break
+            if it == kiter - 1:
+                st = True
+                break
+            kq = k_new
+        out[e, 0] = ax
+        out[e, 1] = M
+        out[e, 2] = f_t
+        out[e, 3] = f_p
+        out[e, 4] = m_mot
+        out[e, 5] = a_m
+        out[e, 6] = k_new
+        kref[e] = kr
+        stalled[e] = st
