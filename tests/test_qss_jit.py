@@ -226,9 +226,12 @@ def test_interp_matches_numpy():
     e = qss._kernel_envelope(grid, qss_jit)
     nv = grid.speed.size
     xs = np.concatenate((grid.speed, np.linspace(-3.0, 45.0, 997), [np.nan, np.inf, -np.inf, -0.0]))
+    nl = grid.levels.size
+    slopes = qss_jit.HEADER + 3 * nv - 1 + nl + 2 * nv * nl
     for x in xs:
-        assert same(qss_jit._interp(float(x), e, qss_jit.HEADER, qss_jit.HEADER + nv, nv),
-                    np.interp(x, grid.speed, grid.ay_max_table)), x
+        ref = np.interp(x, grid.speed, grid.ay_max_table)
+        for where in (-1, slopes):       # slopes computed inline / precomputed in the pack
+            assert same(qss_jit._interp(float(x), e, qss_jit.HEADER, qss_jit.HEADER + nv, nv, where), ref), x
 
 
 def test_rest_error_identical():
@@ -296,7 +299,7 @@ def test_grid_kernel_pack_is_cached_and_consistent():
     grid = aero_grid()
     e1 = qss._kernel_envelope(grid, qss_jit)
     assert qss._kernel_envelope(grid, qss_jit) is e1
-    assert e1.size == qss_jit.HEADER + 3 * grid.speed.size - 1 + grid.levels.size + 2 * grid.ax_max_table.size
+    assert e1.size == qss_jit.HEADER + 4 * grid.speed.size - 2 + grid.levels.size + 2 * grid.ax_max_table.size
     assert e1[qss_jit.UNIFORM_V] == 1.0 and e1[qss_jit.UNIFORM_L] == 1.0
     e2 = qss._kernel_envelope(nonuniform_grid(), qss_jit)
     assert e2[qss_jit.UNIFORM_V] == 0.0 and e2[qss_jit.UNIFORM_L] == 0.0

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, on_line, profile_summary, require_circuit,
-                               soc_note, trace_frame)
+from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, make_frame, on_line, profile_summary,
+                               require_circuit, soc_note, trace_columns)
 
 DEFAULT_TRACK = "endurance"
 
@@ -38,8 +38,6 @@ def scored_time(lap_times, excluded) -> float:
 
 def solve(car, track, options, ggv=None):
     """Endurance event (see the module docstring); ``ggv``: the car's GGV if already built."""
-    import pandas as pd
-
     from lapsim.events import reject_options
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
@@ -60,7 +58,8 @@ def solve(car, track, options, ggv=None):
     excluded = list(circuit.excluded_laps)
     e_lap_s = float(ch_s["energy_J"][-1])
     e_lap_f = float(ch_f["energy_J"][-1])
-    frames, e0, t0 = [], 0.0, 0.0
+    cols: dict = {}
+    e0, t0 = 0.0, 0.0
     notes = []
     soc_all = []
     for k, kind in enumerate(kinds, start=1):
@@ -69,14 +68,15 @@ def solve(car, track, options, ggv=None):
         soc = em.soc(ch["energy_J"])
         if soc is not None:
             soc_all.append(soc)
-        frames.append(trace_frame(circuit, res, ch, soc, s_offset=(k - 1) * circuit.length, t_offset=t0,
-                                  extra={"lap": np.full(res.s.size, k, dtype=np.int64), "s_lap_m": res.s,
-                                         **line_cols}))
+        lap_cols = {"lap": np.full(res.s.size, k, dtype=np.int64), "s_lap_m": res.s, **line_cols,
+                    **trace_columns(circuit, res, ch, soc, s_offset=(k - 1) * circuit.length, t_offset=t0)}
+        for name, col in lap_cols.items():
+            cols.setdefault(name, []).append(col)
         if soc is not None and not notes:
             notes.extend(soc_note(em, soc, res.s, label=f" during lap {k}"))
         e0 = float(ch["energy_J"][-1])
         t0 += res.time
-    trace = pd.concat(frames, ignore_index=True)
+    trace = make_frame({name: np.concatenate(parts) for name, parts in cols.items()})  # one frame, all laps
     summary = {"time_s": scored_time(lap_times, excluded), "time_total_s": float(np.sum(lap_times)),
                "laps": laps, "stints": stints, "excluded_laps": ",".join(str(x) for x in excluded),
                "lap_time_s": flying.time, "lap_time_standing_s": standing.time}

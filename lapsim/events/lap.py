@@ -185,23 +185,76 @@ class EnergyModel:
         return self.soc0 - np.asarray(energy_J) / (self.capacity_kWh * J_PER_KWH)
 
 
-def trace_frame(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0, extra=None):
-    """The trace table of one lap (pandas DataFrame)."""
-    import pandas as pd
-
-    from lapsim.solvers.qss import LIMIT_NAMES
-
+def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0) -> dict:
+    """The trace columns of one lap as numpy arrays, in the trace's order; ``limit`` as its int8 codes
+    (:data:`lapsim.solvers.qss.LIMIT_NAMES`; :func:`make_frame` turns them into the names)."""
     cols = {"s_m": res.s + s_offset, "x_m": circuit.x, "y_m": circuit.y,
             "curvature_1pm": circuit.curvature_node, "v_mps": res.v, "ax_mps2": res.ax, "ay_mps2": res.ay,
             "t_s": res.t + t_offset, "gear": ch["gear"].astype(np.int64), "rpm": ch["rpm"],
-            "limit": np.asarray(LIMIT_NAMES, dtype=object)[res.limit], "throttle": ch["throttle"],
+            "limit": res.limit, "throttle": ch["throttle"],
             "brake": ch["brake"], "power_W": ch["power_W"], "energy_kWh": ch["energy_J"] / J_PER_KWH}
     if soc is not None:
         cols["soc"] = soc
     cols["v_max_mps"] = res.v_max
+    return cols
+
+
+def trace_frame(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0, extra=None):
+    """The trace table of one lap (pandas DataFrame); ``extra`` columns first."""
+    cols = trace_columns(circuit, res, ch, soc, s_offset, t_offset)
     if extra:
         cols = {**extra, **cols}
+    return make_frame(cols)
+
+
+def make_frame(cols: dict):
+    """DataFrame of trace columns whose ``limit`` holds int8 codes: the codes become the limit names with the
+    dtype pandas gives an object array of those strings (built from the codes directly when that dtype is
+    pandas' pyarrow string: the same values and dtype as inferring it from Python strings, ~4x faster)."""
+    import pandas as pd
+
+    cols = dict(cols, limit=_limit_names(np.asarray(cols["limit"])))
     return pd.DataFrame(cols)
+
+
+_LIMIT_COLUMN: dict = {}
+
+
+def _limit_names(codes):
+    """The limit names of ``codes`` as the trace's column (see :func:`make_frame`)."""
+    from lapsim.solvers.qss import LIMIT_NAMES
+
+    mode = _LIMIT_COLUMN.get("mode")
+    if mode is None:
+        mode = _LIMIT_COLUMN["mode"] = _limit_mode(LIMIT_NAMES)
+    if mode[0] == "arrow":
+        _, pa, names, dtype = mode
+        import pandas as pd
+
+        return pd.array(names.take(pa.array(codes)), dtype=dtype)
+    return np.asarray(LIMIT_NAMES, dtype=object)[codes]
+
+
+def _limit_mode(names_list) -> tuple:
+    """("arrow", pyarrow, the names, dtype) when pandas stores strings as pyarrow strings and the direct build
+    reproduces its inference exactly (checked once); else ("object",)."""
+    import pandas as pd
+
+    probe = np.array([0, 1, 2, 2, 1, 0], dtype=np.int8)
+    inferred = pd.Series(np.asarray(names_list, dtype=object)[probe])
+    dtype = inferred.dtype
+    if not (isinstance(dtype, pd.StringDtype) and dtype.storage == "pyarrow"):
+        return ("object",)
+    try:
+        import pyarrow as pa
+
+        names = pa.array(list(names_list), type=pa.large_string())
+        built = pd.Series(pd.array(names.take(pa.array(probe)), dtype=dtype))
+    except Exception:  # noqa: BLE001 - any mismatch of versions: the plain path
+        return ("object",)
+    if built.dtype != dtype or not built.equals(inferred):
+        return ("object",)
+    return ("arrow", pa, names, dtype)
 
 
 def profile_summary(circuit, res, distance=None) -> dict:

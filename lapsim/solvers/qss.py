@@ -447,32 +447,55 @@ def _kernel_envelope(ggv, kj):
 
 
 def _prepare(circuit, ggv) -> _Prepared:
+    """The recurrence's constants (the interval means, cornering limits, node limits) and the passes' envelope:
+    numpy, or with the kernels :func:`lapsim.solvers.qss_jit.track_intervals` / ``node_limits`` (the same values)."""
     kj = _jit()
-    ds = np.diff(circuit.s)
-    kap = np.asarray(circuit.curvature_interval, dtype=float)
-    bank = 0.5 * (circuit.banking[1:] + circuit.banking[:-1])
-    grip = 0.5 * (circuit.grip[1:] + circuit.grip[:-1])
-    grade = G * np.diff(circuit.elevation) / ds
-    if np.any(grip <= 0):
-        raise ValueError("grip factor must be > 0")
-    g_lat = G * np.sin(bank)
-    kc = kap * np.cos(bank)
-    v_top = float(getattr(ggv, "v_top", DEFAULT_V_TOP))
-    vlim_int = cornering_limit(ggv, kc, g_lat, grip, v_top)
-    vn = np.empty(kap.size + 1)
-    vn[1:-1] = np.minimum(vlim_int[1:], vlim_int[:-1])
-    if circuit.closed:
-        vn[0] = vn[-1] = min(vlim_int[0], vlim_int[-1])
+    if kj is None:
+        ds = np.diff(circuit.s)
+        kap = np.asarray(circuit.curvature_interval, dtype=float)
+        bank = 0.5 * (circuit.banking[1:] + circuit.banking[:-1])
+        grip = 0.5 * (circuit.grip[1:] + circuit.grip[:-1])
+        grade = G * np.diff(circuit.elevation) / ds
+        if np.any(grip <= 0):
+            raise ValueError("grip factor must be > 0")
+        g_lat = G * np.sin(bank)
+        kc = kap * np.cos(bank)
+        inv_grip = 1.0 / grip
+        flat = _flat(g_lat, grade, grip, inv_grip)
     else:
-        vn[0], vn[-1] = vlim_int[0], vlim_int[-1]
+        kap = _flat_f64(circuit.curvature_interval)
+        ds, bank, grip, inv_grip, grade, g_lat, kc = (np.empty(kap.size) for _ in range(7))
+        banked, bad, flat = kj.track_intervals(_flat_f64(circuit.s), kap, _flat_f64(circuit.banking),
+                                               _flat_f64(circuit.grip), _flat_f64(circuit.elevation), G, ds, bank,
+                                               grip, inv_grip, grade, g_lat, kc)
+        if bad:
+            raise ValueError("grip factor must be > 0")
+        if banked:
+            g_lat = G * np.sin(bank)
+            kc = kap * np.cos(bank)
+            flat = _flat(g_lat, grade, grip, inv_grip)
+        flat = bool(flat)
+    v_top = float(getattr(ggv, "v_top", DEFAULT_V_TOP))
+    vlim_int = _cornering_kernel(ggv, kc, g_lat, grip, v_top, kj)
+    if vlim_int is None:
+        vlim_int = cornering_limit(ggv, kc, g_lat, grip, v_top)
+    vn = np.empty(kap.size + 1)
+    if kj is None:
+        vn[1:-1] = np.minimum(vlim_int[1:], vlim_int[:-1])
+        if circuit.closed:
+            vn[0] = vn[-1] = min(vlim_int[0], vlim_int[-1])
+        else:
+            vn[0], vn[-1] = vlim_int[0], vlim_int[-1]
+        ulim = vn * vn
+    else:
+        ulim = np.empty(vn.size)
+        kj.node_limits(_flat_f64(vlim_int), bool(circuit.closed), vn, ulim)
     if hasattr(ggv, "scalar_functions"):
         pass_ggv = ggv
     else:
         pass_ggv = GGVGrid.from_ggv(ggv, np.linspace(0.0, v_top, 41))
-    inv_grip = 1.0 / grip
-    flat = _flat(g_lat, grade, grip, inv_grip)
     kernel = None if kj is None else _kernel_envelope(pass_ggv, kj)
-    return _Prepared(ds=ds, kc=kc, gs=g_lat, inv_grip=inv_grip, grip=grip, grade=grade, ulim=vn * vn,
+    return _Prepared(ds=ds, kc=kc, gs=g_lat, inv_grip=inv_grip, grip=grip, grade=grade, ulim=ulim,
                      vlim_node=vn, flat=flat, pass_ggv=pass_ggv, kernel=kernel)
 
 
@@ -488,15 +511,9 @@ def cornering_limit(ggv, kappa, g_lat=0.0, grip=1.0, v_top: float = DEFAULT_V_TO
     """
     kappa, g_lat, grip = np.broadcast_arrays(np.asarray(kappa, float), np.asarray(g_lat, float),
                                              np.asarray(grip, float))
-    kind = type(ggv)
-    if kind is GGVGrid or kind is ConstantGGV:
-        kj = _jit()
-        if kj is not None:
-            out = np.empty(kappa.size)
-            vs = np.linspace(0.0, v_top, _BRACKET_SAMPLES + 1)
-            kj.cornering(_flat_f64(kappa), _flat_f64(g_lat), _flat_f64(grip), vs, float(v_top), _BISECTION_STEPS,
-                         _kernel_envelope(ggv, kj), out)
-            return out.reshape(kappa.shape)
+    out = _cornering_kernel(ggv, _flat_f64(kappa), _flat_f64(g_lat), _flat_f64(grip), v_top, _jit())
+    if out is not None:
+        return out.reshape(kappa.shape)
     out = np.full(kappa.shape, v_top)
     curved = np.abs(kappa) > 1e-12
     if not np.any(curved):
@@ -525,6 +542,31 @@ def cornering_limit(ggv, kappa, g_lat=0.0, grip=1.0, v_top: float = DEFAULT_V_TO
     sol = np.where(has, lo, v_top)
     out[curved] = sol[inverse.ravel()]
     return out
+
+
+def _cornering_kernel(ggv, kappa, g_lat, grip, v_top, kj):
+    """:func:`cornering_limit` of flat float64 arrays by :func:`lapsim.solvers.qss_jit.cornering` (a GGVGrid or
+    ConstantGGV, kernels enabled: ``kj`` the kernel module), else None."""
+    kind = type(ggv)
+    if kj is None or not (kind is GGVGrid or kind is ConstantGGV):
+        return None
+    out = np.empty(kappa.size)
+    kj.cornering(kappa, g_lat, grip, _bracket_speeds(float(v_top)), float(v_top), _BISECTION_STEPS,
+                 _kernel_envelope(ggv, kj), out)
+    return out
+
+
+_BRACKETS: dict = {}
+
+
+def _bracket_speeds(v_top: float) -> np.ndarray:
+    """``np.linspace(0, v_top, _BRACKET_SAMPLES + 1)`` (cached per v_top; the kernel only reads it)."""
+    vs = _BRACKETS.get(v_top)
+    if vs is None:
+        if len(_BRACKETS) >= 256:
+            _BRACKETS.clear()
+        vs = _BRACKETS[v_top] = np.linspace(0.0, v_top, _BRACKET_SAMPLES + 1)
+    return vs
 
 
 def _flat_f64(a) -> np.ndarray:

@@ -39,7 +39,8 @@ from lapsim.jit import njit
 #: The envelope is one float64 array (one array argument: numba reference-counts every array handed to a helper,
 #: and with several arrays and branches those counts stay inside the hot loop).  Header slots:
 KIND, NV, NL, UNIFORM_V, UNIFORM_L, V0, V1, INV_DV, INV_DL, TOP, C_AX, C_INV, C_CAP, C_AY = range(14)
-#: then, for a grid: speed (nv), ay_max (nv), diff(ay_max) (nv - 1), levels (nl), ax_max (nv*nl), ax_min (nv*nl)
+#: then, for a grid: speed (nv), ay_max (nv), diff(ay_max) (nv - 1), levels (nl), ax_max (nv*nl), ax_min (nv*nl),
+#: and the slopes of ay_max over speed (nv - 1, np.interp's (y_i+1 - y_i) / (x_i+1 - x_i))
 HEADER = 14
 GRID, ELLIPSE = 0.0, 1.0
 
@@ -54,8 +55,10 @@ def pack_grid(grid) -> np.ndarray:
     h[UNIFORM_L] = bool(np.allclose(np.diff(grid.levels), 1.0 / (nl - 1), rtol=0, atol=1e-12))
     v0, v1 = float(sp[0]), float(sp[-1])
     h[V0], h[V1], h[INV_DV], h[INV_DL], h[TOP] = v0, v1, (nv - 1) / (v1 - v0), float(nl - 1), float(nv - 1)
-    return np.concatenate((h, sp, grid.ay_max_table, np.diff(grid.ay_max_table), grid.levels,
-                           np.ravel(grid.ax_max_table), np.ravel(grid.ax_min_table))).astype(np.float64)
+    aym = np.asarray(grid.ay_max_table, dtype=np.float64)
+    slopes = (aym[1:] - aym[:-1]) / (sp[1:] - sp[:-1])      # numpy's interp slope, elementwise (same values)
+    return np.concatenate((h, sp, aym, np.diff(aym), grid.levels, np.ravel(grid.ax_max_table),
+                           np.ravel(grid.ax_min_table), slopes)).astype(np.float64)
 
 
 def pack_ellipse(ggv) -> np.ndarray:
@@ -82,6 +85,25 @@ def _bisect_right(a, x, lo, hi):
         else:
             lo = mid + 1
     return lo
+
+
+@njit
+def _locate(e, x, xp, n, uniform, x0, inv):
+    """``bisect_right(e[xp:xp+n], x) - 1 + xp`` for a non-NaN x >= e[xp] (the last node <= x): on a (nearly)
+    uniform grid from the guess (x - x0) * inv, moved until e[j] <= x < e[j+1] holds (so the same index as the
+    bisection whatever the rounding of the guess); otherwise by bisection."""
+    if not uniform:
+        return _bisect_right(e, x, xp, xp + n) - 1
+    g = (x - x0) * inv
+    j = int(g) if g < n else n - 1
+    if j < 0:
+        j = 0
+    j += xp
+    while j > xp and x < e[j]:
+        j -= 1
+    while j < xp + n - 1 and e[j + 1] <= x:
+        j += 1
+    return j
 
 
 @njit(inline="always")
@@ -171,15 +193,22 @@ def grid_table(v, ay, e, which, out):
     sp, aym = HEADER, HEADER + nv
     lev = aym + 2 * nv - 1
     table = lev + nl + which * nv * nl
+    uv, ul = e[UNIFORM_V] != 0.0, e[UNIFORM_L] != 0.0
     for m in range(v.size):
         x = _clip(v[m], e[sp], e[sp + nv - 1])
-        i = _bisect_right(e, x, sp, sp + nv) - 1 - sp      # searchsorted(speed, x, 'right') - 1 (NaN: nv - 1)
+        if math.isnan(x):
+            i = nv - 1                                     # searchsorted puts NaN last
+        else:                                              # searchsorted(speed, x, 'right') - 1
+            i = _locate(e, x, sp, nv, uv, e[V0], e[INV_DV]) - sp
         i = 0 if i < 0 else (nv - 2 if i > nv - 2 else i)
         w = (x - e[sp + i]) / (e[sp + i + 1] - e[sp + i])
         a = e[aym + i] * (1 - w) + e[aym + i + 1] * w
         y = ay[m]
         r = _clip(abs(y) / a, 0.0, 1.0)
-        j = _bisect_right(e, r, lev, lev + nl) - 1 - lev
+        if math.isnan(r):
+            j = nl - 1
+        else:
+            j = _locate(e, r, lev, nl, ul, 0.0, e[INV_DL]) - lev
         j = 0 if j < 0 else (nl - 2 if j > nl - 2 else j)
         q = (r - e[lev + j]) / (e[lev + j + 1] - e[lev + j])
         k = table + i * nl + j
@@ -235,7 +264,7 @@ def backward(fwd, u_end, ds, kc, gs, ig, gp, gr, flat, e, out):
     grip ax_min(v, ay/grip) >= 0, clipped to [0, forward pass]."""
     sqrt = math.sqrt
     n = fwd.size
-    u = u_end if u_end < fwd[n - 1] else fwd[n - 1]   # Python's min(u_end, fwd[-1])
+    u = fwd[n - 1] if fwd[n - 1] < u_end else u_end   # Python's min(u_end, fwd[-1])
     out[n - 1] = u
     if flat:
         for j in range(n - 2, -1, -1):
@@ -286,23 +315,85 @@ def periodic(ds, kc, gs, ig, gp, gr, ulim, flat, tol, max_iter, e, fwd, out):
 
 
 # ----------------------------------------------------------------------------------------------------------
+# per-interval constants
+# ----------------------------------------------------------------------------------------------------------
+@njit
+def track_intervals(s, kap, banking, grip_n, elev, g, ds, bank, grip, inv_grip, grade, g_lat, kc):
+    """The recurrence's per-interval constants, numpy's expressions element by element: ds = s_j+1 - s_j, bank and
+    grip the means of their node values, grade = g dz / ds, 1 / grip; g_lat = g sin(bank) and kc = kappa cos(bank)
+    written for an unbanked interval (bank = +-0: g * bank and kappa exactly).  Returns (banked, bad_grip, flat):
+    any bank != 0 (the caller then takes sin/cos from numpy), any grip <= 0, and no bank/grade/grip factor at all
+    (qss._flat)."""
+    banked = False
+    bad = False
+    flat = True
+    for j in range(kap.size):
+        d = s[j + 1] - s[j]
+        ds[j] = d
+        b = 0.5 * (banking[j + 1] + banking[j])
+        bank[j] = b
+        gp = 0.5 * (grip_n[j + 1] + grip_n[j])
+        grip[j] = gp
+        gr = g * (elev[j + 1] - elev[j]) / d
+        grade[j] = gr
+        if gp <= 0:
+            bad = True
+        ig = 1.0 / gp
+        inv_grip[j] = ig
+        if b != 0.0:
+            banked = True
+        g_lat[j] = g * b
+        kc[j] = kap[j]
+        if gr != 0.0 or gp != 1.0 or ig != 1.0 or b != 0.0:
+            flat = False
+    return banked, bad, flat
+
+
+@njit
+def node_limits(vlim, closed, vn, ulim):
+    """Node limits from the intervals' cornering limits: np.minimum of the two adjacent intervals (numpy's NaN and
+    tie rules), the ends one-sided, or Python's min of the first and last interval on a closed lap; ulim = vn^2."""
+    n1 = vlim.size
+    for i in range(1, n1):
+        a, b = vlim[i], vlim[i - 1]
+        if math.isnan(a):
+            vn[i] = a
+        elif math.isnan(b):
+            vn[i] = b
+        else:
+            vn[i] = a if a < b else b
+    if closed:
+        a, b = vlim[0], vlim[n1 - 1]
+        vn[0] = vn[n1] = b if b < a else a
+    else:
+        vn[0], vn[n1] = vlim[0], vlim[n1 - 1]
+    for i in range(n1 + 1):
+        ulim[i] = vn[i] * vn[i]
+
+
+# ----------------------------------------------------------------------------------------------------------
 # cornering limit
 # ----------------------------------------------------------------------------------------------------------
 @njit
-def _interp(x, e, xp, yp, n):
-    """``np.interp(x, e[xp:xp+n], e[yp:yp+n])`` for one x (numpy's compiled_base formula and special cases)."""
+def _interp(x, e, xp, yp, n, slopes):
+    """``np.interp(x, e[xp:xp+n], e[yp:yp+n])`` for one x (numpy's compiled_base formula and special cases);
+    ``slopes`` >= 0: the offset of the precomputed slopes (y_i+1 - y_i) / (x_i+1 - x_i), else computed here."""
     if math.isnan(x):
         return x
     if x < e[xp]:
         return e[yp]
     if x > e[xp + n - 1]:
         return e[yp + n - 1]
-    j = _bisect_right(e, x, xp, xp + n) - 1 - xp      # xp[j] <= x < xp[j+1]
+    uniform = xp == HEADER and e[UNIFORM_V] != 0.0      # the grid's own speeds: index from the guess
+    j = _locate(e, x, xp, n, uniform, e[V0], e[INV_DV]) - xp      # xp[j] <= x < xp[j+1]
     if j >= n - 1:
         return e[yp + n - 1]
     if e[xp + j] == x:
         return e[yp + j]
-    slope = (e[yp + j + 1] - e[yp + j]) / (e[xp + j + 1] - e[xp + j])
+    if slopes >= 0:
+        slope = e[slopes + j]
+    else:
+        slope = (e[yp + j + 1] - e[yp + j]) / (e[xp + j + 1] - e[xp + j])
     r = slope * (x - e[xp + j]) + e[yp + j]
     if math.isnan(r):
         r = slope * (x - e[xp + j + 1]) + e[yp + j + 1]
@@ -318,8 +409,8 @@ def _margin(v, k, gl, gr, e):
     if e[KIND] == ELLIPSE:
         ay = e[C_AY]
     else:
-        nv = int(e[NV])
-        ay = _interp(v, e, HEADER, HEADER + nv, nv)
+        nv, nl = int(e[NV]), int(e[NL])
+        ay = _interp(v, e, HEADER, HEADER + nv, nv, HEADER + 3 * nv - 1 + nl + 2 * nv * nl)
     return gr * ay - abs(v * v * k - gl)
 
 
