@@ -366,8 +366,8 @@ def test_results_independent_of_chunking(bundled):
     _check(bundled, (*cols, -1), "(n, 1)", ("forces",))
 
 
-def test_more_chunks_than_threads(bundled, monkeypatch):
-    """The chunk bounds of the threaded call (small chunks, so several per worker)."""
+def test_threaded_path_small_chunks(bundled, monkeypatch):
+    """The threaded path with a small chunk threshold (a call of 3001 points is split), element by element."""
     monkeypatch.setattr(mf, "_CHUNK_MIN", 300)
     rng = np.random.default_rng(10)
     fz, kappa, alpha, gamma, side = _inputs(rng, 3001, clipped=True)

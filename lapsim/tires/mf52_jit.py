@@ -591,7 +591,7 @@ def forces(tire, fz, kappa, alpha, gamma, side, combined, alpha_sign):
     if flat is not None:
         X = X.reshape(flat)
     out = np.empty((3, n))
-    if n >= _BIG:
+    if n >= 2 * _m._CHUNK_MIN and _m._THREADS > 1:
         counts = _threaded(P, X, alpha_sign, combined, out, n)
     else:
         counts = mf52_array(P, X, alpha_sign, combined, out, 0, n)
@@ -605,8 +605,6 @@ def forces(tire, fz, kappa, alpha, gamma, side, combined, alpha_sign):
     return out[0], out[1], out[2]
 
 
-#: inputs of at least this many points are split over the thread pool (as ``_evaluate_parallel`` does)
-_BIG = 2 * _m._CHUNK_MIN if _m._THREADS > 1 else 1 << 62
 _SCALAR = (3,)
 _SHAPES: dict = {}
 
