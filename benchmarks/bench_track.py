@@ -3,14 +3,21 @@
 * ``load_autocross`` -- parse and sample the bundled autocross (segments, 0.5 m mesh).
 * ``load_conemap`` -- cone map -> centreline -> smoothing spline -> 0.5 m mesh.
 * ``qss_autocross_0.5m_ggvgrid`` -- one QSS run on the bundled autocross at 0.5 m with a prepared
-  30-speed x 21-level :class:`GGVGrid` (target <= 20 ms in-process; issue 6).
+  30-speed x 21-level :class:`GGVGrid` (compiled kernels, lapsim.solvers.qss_jit; target <= 2 ms).
+* ``qss_autocross_0.5m_ggvgrid_python`` -- the same inside ``lapsim.jit.disabled()``: the Python/numpy reference
+  (and the fallback without numba).
+* ``qss_autocross_0.5m_constant`` -- the same with a :class:`ConstantGGV`.
 * ``qss_endurance_flying_lap`` -- the periodic flying lap on the bundled endurance.
+
+Measured (min of 7, 2-core shared machine): before the kernels 12.5 / 5.1 / 13.7 ms; with them 0.34 ms (the
+Python reference unchanged, ~12.5 ms) / 0.16 / 0.35 ms.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from lapsim import jit
 from lapsim.constants import G
 from lapsim.solvers.qss import ConstantGGV, GGVGrid, solve_qss
 from lapsim.track import load_track
@@ -47,6 +54,11 @@ def prepared_grid() -> GGVGrid:
     return GGVGrid.from_ggv(_AeroEnvelope(), np.linspace(0.0, 40.0, 30), 21)
 
 
+def _python(fn, *args):
+    with jit.disabled():
+        return fn(*args)
+
+
 def cases():
     grid = prepared_grid()
     auto = load_track("autocross", mesh=0.5)
@@ -56,6 +68,7 @@ def cases():
         ("load_autocross", lambda: load_track("autocross")),
         ("load_conemap", lambda: load_track("conemap-example")),
         ("qss_autocross_0.5m_ggvgrid", lambda: solve_qss(auto, grid)),
+        ("qss_autocross_0.5m_ggvgrid_python", lambda: _python(solve_qss, auto, grid)),
         ("qss_autocross_0.5m_constant", lambda: solve_qss(auto, const)),
         ("qss_endurance_flying_lap", lambda: solve_qss(endu, grid)),
     ]

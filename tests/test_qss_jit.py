@@ -362,3 +362,19 @@ def test_energy_channels_bit_for_bit_with_regen():
         for key in ref:
             assert same(fast[key], ref[key]), key
         assert fast["e_regen_J"] > 0.0
+
+
+def test_trace_limit_column_fast_path_equals_inference(monkeypatch):
+    """The limit column built from the codes equals pandas' own inference from the names (and the object path)."""
+    import pandas as pd
+
+    from lapsim.events import lap
+    from lapsim.solvers.qss import LIMIT_NAMES
+
+    codes = solve_qss(track("autocross"), aero_grid()).limit
+    inferred = pd.DataFrame({"limit": np.asarray(LIMIT_NAMES, dtype=object)[codes]})
+    fast = lap.make_frame({"limit": codes})
+    assert fast.dtypes.equals(inferred.dtypes) and fast.equals(inferred)
+    monkeypatch.setitem(lap._LIMIT_COLUMN, "mode", ("object",))
+    plain = lap.make_frame({"limit": codes})
+    assert plain.dtypes.equals(inferred.dtypes) and plain.equals(inferred)

@@ -99,8 +99,9 @@ class EnergyModel:
         """Per-node channels and per-interval energy (J) of a QSS result on ``circuit``.
 
         With :func:`lapsim.jit.enabled` the arithmetic runs in :mod:`lapsim.events.lap_jit` (bit for bit
-        :meth:`_channels_numpy`, the reference); the powertrain and envelope look-ups are batched (one best-gear
-        and one wheel-force call for the intervals and the nodes together).
+        :meth:`_channels_numpy`, the reference); the powertrain look-ups are batched: one all-gears wheel-force
+        call for the intervals and the nodes together gives the best gear (its argmax, as
+        :meth:`Powertrain.best_gear`) and the node's largest drive force (its max, as ``max_drive_force``).
         """
         from lapsim import jit
 
@@ -115,14 +116,15 @@ class EnergyModel:
         lap_jit.intervals(v, np.ascontiguousarray(res.s, dtype=float),
                           np.ascontiguousarray(circuit.elevation, dtype=float), G, u, ds, grade, a_int, u_mid, v_mid)
         v_all = np.concatenate((v_mid, v))           # intervals, then nodes: elementwise look-ups in one call
-        g_all = self.gear(v_all)
+        wf = self.pt.wheel_force(v_all, None)        # (n-1+n, gears): best_gear's argmax, max_drive_force's max
+        g_all = np.argmax(wf, axis=-1)
         m_mot = np.asarray(self.pt.motor_equivalent_mass(g_all), dtype=float)
         if self.regen:
             cap = np.asarray(self.pt.wheel_force(v_all, g_all) / (self.eta * self.eta), dtype=float)
         else:
             cap = m_mot  # not read
         gear = g_all[n - 1:]
-        f_max = np.asarray(self.pt.max_drive_force(v), dtype=float)
+        f_max = np.ascontiguousarray(np.max(wf[n - 1:], axis=-1), dtype=float)
         ax_min = np.asarray(ggv.ax_min(v, res.ay), dtype=float)
         f_int, b_int, e_int, er_int = (np.empty(n - 1) for _ in range(4))
         power, throttle, brake, energy = (np.empty(n) for _ in range(4))
