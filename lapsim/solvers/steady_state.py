@@ -134,7 +134,7 @@ class _JitTrim:
         self._merge(counts)
         return F, (J if want_jac else None)
 
-    def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups):
+    def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups, chain=False):
         x0 = np.ascontiguousarray(x0, dtype=float)
         n, k = x0.shape
         ps = [np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (n,))) for p in params]
@@ -149,8 +149,8 @@ class _JitTrim:
         sn, sf = (-1, 0.0) if stall is None else (int(stall[0]), float(stall[1]))
         self._mod.trim_newton(x0, ps[0], ps[1], self._cars(ps, n), self.PAR, self.TFP, self.TRP, self.side,
                               self.kidx, self.dint, self.dflt, self.compliant, _FD_STEP, float(tol), int(max_iter),
-                              step, float(lam_fail), sn, sf, 0 if groups is None else int(groups), X, OK, NORM,
-                              ITERS, F, J, counts)
+                              step, float(lam_fail), sn, sf, 0 if groups is None else int(groups), bool(chain), X,
+                              OK, NORM, ITERS, F, J, counts)
         self._merge(counts)
         return X, OK, NORM, ITERS, F, J
 
@@ -566,12 +566,15 @@ def solve_batch(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1
 _NEWTON_CONST: dict = {}
 
 
-def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, stall=None, groups=None):
+def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, stall=None, groups=None,
+            chain=False):
     """:func:`solve_batch`, also returning the last residuals and forward-difference Jacobians.
 
     ``groups`` = K: the rows are consecutive blocks of K candidates of one search element in increasing order of
     the searched parameter; once a candidate of a block has failed, the block's later candidates are dropped
-    (reported as failed: only the first failure of a block is used by the limit search)."""
+    (reported as failed: only the first failure of a block is used by the limit search).  ``chain``: the
+    compiled kernel solves a block's candidates in order, each warm-started from its predecessor's trim
+    (:func:`lapsim.solvers.trim_jit.trim_newton`); the numpy path, which solves them side by side, ignores it."""
     x = np.array(x0, dtype=float)
     N, k = x.shape
     params = [np.broadcast_to(np.asarray(p, dtype=float), (N,)).copy() for p in params]
@@ -591,7 +594,7 @@ def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, 
     jit_fun = fun.__self__.jit_eval() if fd_kw else None
     if jit_fun is not None:
         return jit_fun.newton(x, params, tol, max_iter, step_default if step_max is None else step_max, lam_fail,
-                              stall, groups)
+                              stall, groups, chain)
 
     def eval_with_jac(xs, ps):
         n = xs.shape[0]
@@ -896,7 +899,7 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
             shift = model.linear_guess(vv, cc, _sub(ci, idx)) - np.repeat(lin_lo, n_cand, axis=0)
             X0 = X0 + np.where(np.repeat(sec, n_cand)[:, None], 0.0, shift)
         X, conv, _, _, _, J = _newton(model.trim_residuals, X0, _pp(vv, cc, _sub(ci, idx)), max_iter=max_iter,
-                                      lam_fail=1e2, stall=(4, 1e-3), groups=n_cand)
+                                      lam_fail=1e2, stall=(4, 1e-3), groups=n_cand, chain=True)
         conv = (conv & (np.max(np.abs(X - X0), axis=1) <= _JUMP_FAST)).reshape(-1, n_cand)
         X = X.reshape(-1, n_cand, k)
         D = _det(J).reshape(-1, n_cand)

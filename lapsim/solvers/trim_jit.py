@@ -435,14 +435,18 @@ def _absmax(f):
 
 @njit
 def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compliant, h, tol, max_iter,
-                step_max, lam_fail, stall_n, stall_f, groups, X, OK, NORM, ITERS, F, J, counts):
+                step_max, lam_fail, stall_n, stall_f, groups, chain, X, OK, NORM, ITERS, F, J, counts):
     """The damped Newton (Levenberg–Marquardt) iteration of ``steady_state._newton`` on the trim residuals,
     element by element (each element's iterates depend only on its own inputs, as there).
 
     ``stall_n`` < 0: no stall test; ``groups`` > 0: rows are blocks of that many candidates of one search element
     in increasing order of the searched parameter, and a candidate not converged by the end of the iteration in
     which an earlier candidate of its block has failed is dropped (failed), exactly the numpy path's rule.
-    Outputs X (n, k), OK (n,) converged and not failed, NORM, ITERS, F (n, k) last residuals, J (n, k, k)."""
+    ``chain`` (with ``groups``): the candidates of a block are solved in order, each from its predecessor's
+    converged trim shifted by the difference of their warm starts (X[j−1] + X0[j] − X0[j−1], a much closer
+    start than X0[j] alone), and the candidates after a block's first failure are not solved (reported failed
+    with ITERS 0, their Jacobians zero): the limit search uses only the leading run of converged candidates and
+    the first failure.  Outputs X (n, k), OK (n,) converged and not failed, NORM, ITERS, F (n, k) last residuals, J (n, k, k)."""
     n, k = X0.shape
     n_drv = dint[0]
     bufs = _new_bufs(k)
@@ -453,17 +457,33 @@ def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compli
     gsize = groups if groups > 0 else 1
     never = max_iter + 1
     fmin = never
+    prev_ok = False
     for e in range(n):
-        if e % gsize == 0:
+        first = e % gsize == 0
+        if first:
             fmin = never            # a new block: no earlier failure
         par = PAR[CI[e]]
         v = V[e]
         c = C[e]
         x = X[e]
-        for q in range(k):
-            x[q] = X0[e, q]
         f = F[e]
         jac = J[e]
+        if chain and groups > 0 and not first and not prev_ok:
+            for q in range(k):      # after the block's first failure: not solved
+                x[q] = X0[e, q]
+                f[q] = np.nan
+                for j in range(k):
+                    jac[q, j] = 0.0
+            OK[e] = False
+            NORM[e] = np.nan
+            ITERS[e] = 0
+            continue
+        if chain and groups > 0 and not first:
+            for q in range(k):
+                x[q] = X[e - 1, q] + (X0[e, q] - X0[e - 1, q])
+        else:
+            for q in range(k):
+                x[q] = X0[e, q]
         _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
                   True, bufs)
         s = 0.0
@@ -523,5 +543,6 @@ def trim_newton(X0, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compli
         if groups > 0 and fail and fail_at < fmin:
             fmin = max(fail_at, 0)
         OK[e] = conv and not fail
+        prev_ok = OK[e]
         NORM[e] = norm
         ITERS[e] = iters
