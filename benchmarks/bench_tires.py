@@ -1,14 +1,18 @@
 """Tire benchmarks: one combined-slip Magic Formula evaluation over 10^6 points (target <= 0.5 s), and the small
 calls the steady-state and transient solvers make (4, 40 and 400 wheel states as (n/4, 4) blocks with the car's
-sides +1, -1, +1, -1; each case is 100 calls, so its time in ms is the per-call cost in units of 10 µs).
+sides +1, -1, +1, -1; each case is 100 calls, so its time in ms is the per-call cost in units of 10 µs).  The
+``*_numpy`` cases are the same calls on the numpy implementation (``lapsim.jit.disabled()``); the others use the
+compiled kernel (``lapsim.tires.mf52_jit``) where numba is available.
 
-Per call (bundled fsae_10in_generic.tir, 2-core development machine; docs/tires.md "Speed"):
+Per call (bundled fsae_10in_generic.tir, 2-core development machine, min of 7 runs; docs/tires.md "Speed"):
 
-    states      before     after      (median of 7 runs of 100 calls)
-    4           488 µs     248 µs
-    40          501 µs     262 µs
-    400         640 µs     392 µs
-    10^6        348 ms     314 ms     (mf52_combined_1e6, one call)
+    states      numpy path    compiled kernel
+    4           247 µs        15.8 µs
+    40          263 µs        34.3 µs
+    400         392 µs         218 µs
+    10^6        308 ms         261 ms     (mf52_combined_1e6, one call, 2 threads)
+
+(The numpy path itself: 488 / 501 / 640 µs and 348 ms before its small-call optimisation.)
 """
 
 from __future__ import annotations
@@ -19,7 +23,17 @@ N_POINTS = 1_000_000
 TIR = Path(__file__).resolve().parents[1] / "tires" / "fsae_10in_generic.tir"
 
 
-def _mf_case():
+def _path(numpy_path):
+    """The context of a case: the numpy implementation (``lapsim.jit.disabled()``) or the default (the compiled
+    kernel where numba is available)."""
+    import contextlib
+
+    from lapsim import jit
+
+    return jit.disabled() if numpy_path else contextlib.nullcontext()
+
+
+def _mf_case(numpy_path=False):
     import numpy as np
 
     from lapsim.tires.mf52 import MagicFormula52
@@ -32,13 +46,14 @@ def _mf_case():
     gamma = rng.uniform(-0.05, 0.05, N_POINTS)
 
     def run():
-        tire.forces(fz, kappa, alpha, gamma, 1)
+        with _path(numpy_path):
+            tire.forces(fz, kappa, alpha, gamma, 1)
         tire.warnings()
 
     return run
 
 
-def _mf_small_case(states):
+def _mf_small_case(states, numpy_path=False):
     import numpy as np
 
     from lapsim.tires.mf52 import MagicFormula52
@@ -53,8 +68,9 @@ def _mf_small_case(states):
     side = np.array([1.0, -1.0, 1.0, -1.0])
 
     def run():
-        for _ in range(100):
-            tire.forces(fz, kappa, alpha, gamma, side)
+        with _path(numpy_path):
+            for _ in range(100):
+                tire.forces(fz, kappa, alpha, gamma, side)
         tire.warnings()
 
     return run
@@ -75,4 +91,6 @@ def _friction_case():
 
 def cases():
     return [("mf52_combined_1e6", _mf_case()), ("friction_combined_1e6", _friction_case()),
-            *((f"mf52_combined_{n}_states_x100", _mf_small_case(n)) for n in (4, 40, 400))]
+            *((f"mf52_combined_{n}_states_x100", _mf_small_case(n)) for n in (4, 40, 400)),
+            ("mf52_combined_1e6_numpy", _mf_case(numpy_path=True)),
+            *((f"mf52_combined_{n}_states_x100_numpy", _mf_small_case(n, numpy_path=True)) for n in (4, 40, 400))]
