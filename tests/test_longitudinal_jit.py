@@ -179,3 +179,81 @@ def test_acceleration_batch():
         for key in ("time_s", "trap_speed_mps", "time_0_100_s", "traction_limited_s", "power_peak_W"):
             assert r.summary[key] == pytest.approx(q.summary[key], rel=RTOL, abs=1e-12), key
         assert r.summary["shifts"] == q.summary["shifts"]
+
+
+CHAIN = {"pedal_ratio": 4.0, "balance_bar_front": 0.5, "master_cylinder_diameter_front": 0.0159,
+         "master_cylinder_diameter_rear": 0.0191, "caliper_piston_diameter_front": 0.025,
+         "caliper_piston_diameter_rear": 0.025, "pad_mu_front": 0.45, "pad_mu_rear": 0.45,
+         "rotor_radius_front": 0.09, "rotor_radius_rear": 0.08, "pedal_force_max": 300.0}
+
+
+@pytest.mark.parametrize("name", BUNDLED + ["hydraulic", "front-only", "rear-only"])
+def test_braking_event(name):
+    from lapsim.events.braking import solve
+
+    cars = {"hydraulic": lambda: closed_car(brakes=CHAIN, aero={"cl_a": 3.0, "cd_a": 1.2}),
+            "front-only": lambda: closed_car(brakes={"balance_front": 1.0}),
+            "rear-only": lambda: closed_car(brakes={"balance_front": 0.0})}
+    car = cars[name]() if name in cars else _car(name)
+    r = solve(car, None, {})
+    with jit.disabled():
+        ref = solve(car, None, {})
+    for key, val in ref.summary.items():
+        if isinstance(val, float):
+            assert r.summary[key] == pytest.approx(val, rel=RTOL, abs=1e-12), key
+        else:
+            assert r.summary[key] == val, key
+    for col in ref.trace.columns:
+        if ref.trace[col].dtype == object:
+            assert (r.trace[col] == ref.trace[col]).all(), col
+        else:
+            _close(r.trace[col].to_numpy(), ref.trace[col].to_numpy(), col)
+
+
+def _envelope_tables(env, car):
+    from lapsim.solvers import ggv
+
+    vt = ggv.top_speed(car, env.lon)
+    sp = np.linspace(ggv.DEFAULT_V_MIN, vt, 12)
+    ay_pm = env.ay_pm(sp)
+    ay = ay_pm[:, None] * np.linspace(0.0, 1.0, 9)[None, :]
+    vv = np.broadcast_to(sp[:, None], ay.shape)
+    st, best, _pick = env.state(vv, ay)
+    return {"v_top": np.array(vt), "ay_pm": ay_pm, "ax_max": env.ax_max(vv, ay), "ax_min": env.ax_min(vv, ay),
+            "ax_max_neg_ay": env.ax_max(vv, -ay), "best": best, "kappa": st.kappa, "fz": st.fz}
+
+
+@pytest.mark.parametrize("name", BUNDLED + ["front", "awd-split", "awd-ideal", "lsd-asym", "hydraulic",
+                                            "awd-ideal-per-axle"])
+def test_combined_envelope(name):
+    """The GGV's point-mass envelope: top speed, ay_pm, the combined ax_max/ax_min tables, the drive state."""
+    from lapsim.solvers.ggv import CombinedEnvelope
+
+    if name == "hydraulic":
+        car = closed_car(brakes=CHAIN, aero={"cl_a": 3.0, "cd_a": 1.2})
+    elif name == "awd-ideal-per-axle":  # a mixed layout: the drive state stays numpy, the envelope roots compile
+        car = closed_car(**{**_BASE, "drive": "all", "layout": "per_axle", "motors": 2})
+    else:
+        car = _car(name)
+    env = CombinedEnvelope(car)
+    got = _envelope_tables(env, car)
+    with jit.disabled():
+        ref = _envelope_tables(CombinedEnvelope(car), car)
+    for key in ref:
+        _close(got[key], ref[key], key)
+
+
+def test_ggv_build_without_the_trim():
+    """build_ggv's tables given the trimmed lateral limit (the part compiled here)."""
+    from lapsim.solvers import ggv
+
+    car = load_car("fst05e")
+    ay_max = np.linspace(15.0, 20.0, 30)
+    env, speeds = ggv._prepare(car, None, 30, 3.0, None)
+    grid = ggv._finish(car, env, speeds, 21, ay_max)
+    with jit.disabled():
+        env0, speeds0 = ggv._prepare(car, None, 30, 3.0, None)
+        ref = ggv._finish(car, env0, speeds0, 21, ay_max)
+    _close(speeds, speeds0)
+    for f in ("ax_max_table", "ax_min_table"):
+        _close(getattr(grid, f), getattr(ref, f), f)

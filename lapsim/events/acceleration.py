@@ -547,11 +547,50 @@ def solve_batch(cars, track, options=None):
         tables[k, g:] = tables[k, g - 1]
         v_up[k, :len(vu)] = vu
     shift_time = np.array([lon.pt.shift_time for lon in lons])
-    if n == 1 and not options.get("batched"):
+    single = n == 1 and not options.get("batched")
+    sim = _simulate_jit(preps, shift_time, staging, length, dt, dv, single)
+    if sim is not None:  # the compiled integrator: each variant's run as simulate_one's, to rounding
+        pass
+    elif single:
         sim = simulate_one(tables[0], dv, v_up[0], shift_time[0], staging, length, dt)
     else:
         sim = simulate(tables, dv, v_up, shift_time, staging, length, dt, nv=nv_k)
     return _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv)
+
+
+def _simulate_jit(preps, shift_time, staging, length, dt, dv, single, v_mark=V_100, t_max=T_MAX):
+    """The runs of the variants by :func:`lapsim.events.acceleration_jit.run` (one call per variant), as
+    :func:`simulate`'s dict with the step history per variant (``hist_each``); None when
+    :func:`lapsim.jit.enabled` is false."""
+    from lapsim import jit
+
+    if not jit.enabled():
+        return None
+    from lapsim.events import acceleration_jit as kern
+
+    n = len(preps)
+    out = {"t_line": np.empty(n), "t_finish": np.empty(n), "v_finish": np.empty(n), "t_mark": np.empty(n),
+           "shifts": [], "events": [], "hist_each": [], "steps": 0}
+    bad = []
+    for k, (table, vu) in enumerate(preps):
+        ok, t_line, t_fin, v_fin, t_mark, steps, hist, ev, sh = kern.run(
+            np.ascontiguousarray(table, dtype=float), float(dv), np.ascontiguousarray(vu, dtype=float),
+            float(shift_time[k]), float(staging), float(length), float(dt), float(v_mark), float(t_max))
+        if not ok:
+            bad.append(k)
+            continue
+        out["t_line"][k], out["t_finish"][k], out["v_finish"][k], out["t_mark"][k] = t_line, t_fin, v_fin, t_mark
+        out["steps"] = max(out["steps"], steps)
+        out["shifts"].append([(float(a), float(b), int(c)) for a, b, c in sh])
+        out["events"].append([(float(a), float(b), float(c), int(d), bool(e)) for a, b, c, d, e in ev])
+        out["hist_each"].append((hist[:, 0], hist[:, 1], hist[:, 2], hist[:, 3].astype(np.int64), hist[:, 4] != 0.0))
+    if bad:
+        if single:
+            raise SolverError(f"acceleration: did not reach the finish within {t_max:g} s (top speed too low or "
+                              "no drive force)")
+        raise SolverError(f"acceleration: variant(s) {bad} did not reach the finish within {t_max:g} s (top speed "
+                          "too low or no drive force)")
+    return out
 
 
 def solve(car, track, options):
@@ -571,7 +610,10 @@ def _fraction_positive(m0, m1):
 def _trace_rows(sim, k):
     """(t, x, v, gear, shifting) arrays of variant k: the steps before the finish and the exact events, in time
     order (stable: the two rows of a shift boundary keep their order), exact repeats dropped."""
-    ht, hx, hv, hg, hs = (c[:, k] for c in sim["hist"])
+    if "hist_each" in sim:  # the compiled integrator's per-variant history
+        ht, hx, hv, hg, hs = sim["hist_each"][k]
+    else:
+        ht, hx, hv, hg, hs = (c[:, k] for c in sim["hist"])
     t_fin = float(sim["t_finish"][k])
     keep = ht < t_fin - 1e-12
     ev = sim["events"][k]

@@ -364,6 +364,13 @@ class CombinedEnvelope:
         fz_tot = np.sum(lon.c0) + np.sum(lon.cv2) * v * v
         lo = np.zeros_like(v)
         hi = 1.5 * mu * fz_tot / lon.m + 1.0
+        jp = _envelope_kernels(lon)
+        if jp is not None:  # the compiled Illinois (the same arithmetic and stopping rule)
+            kern, (F, I, _R, (_cx, _cy, TB)) = jp
+            out = np.empty(v.size)
+            kern.ay_pm(F, I, TB, np.ascontiguousarray(v.ravel()), np.ascontiguousarray(lo.ravel()),
+                       np.ascontiguousarray(hi.ravel()), 1e-9 * lon.m, out)
+            return out.reshape(v.shape)
         f = lambda ay: self._steady_margin(v, ay)  # noqa: E731
         return _illinois(f, lo, hi, np.maximum(f(lo), 0.0), f(hi), ftol=1e-9 * lon.m)
 
@@ -418,9 +425,17 @@ class CombinedEnvelope:
         ay = ay.ravel()
         beta = float(br.beta)
         m_tot = br.m + br.m_wf + br.m_wr
+        kinds = [k for k, on in ((0, beta > 0.0), (1, beta < 1.0), (2, bool(np.isfinite(br.b_max)))) if on]
+        jp = _envelope_kernels(lon)
+        if jp is not None:  # the compiled secant + Illinois (the same arithmetic and stopping rules)
+            kern, (F, I, _R, (_cx, _cy, TB)) = jp
+            out = np.empty(v.size)
+            kern.decel(F, I, TB, np.ascontiguousarray(v), np.ascontiguousarray(ay), bool(np.any(ay)),
+                       np.array(kinds, dtype=np.int64), beta, m_tot, br.m_wf, br.m_wr,
+                       float(br.b_max) if np.isfinite(br.b_max) else 0.0, br.TOL, _SECANT_ITER, out)
+            return out.reshape(shape)
         lift = br.d_lift(v)
         cap = np.where(np.isfinite(lift), lift, 100.0 * G)
-        kinds = [k for k, on in ((0, beta > 0.0), (1, beta < 1.0), (2, bool(np.isfinite(br.b_max)))) if on]
         n = v.size
         kind = np.repeat(np.array(kinds), n)
         ve = np.tile(v, len(kinds))
@@ -481,6 +496,16 @@ class CombinedEnvelope:
             out[ix] = _illinois(f, lo, hi, np.maximum(f(lo), 0.0), f(hi), xtol=br.TOL, ftol=1e-9 * m_tot)
         d = np.min(np.concatenate([out.reshape(len(kinds), n), lift[None, :]]), axis=0)
         return d.reshape(shape)
+
+
+def _envelope_kernels(lon):
+    """(lapsim.solvers.ggv_jit, the straight-line model's packed rows) when :func:`lapsim.jit.enabled`, else None."""
+    jp = lon._jit_pack(lean=False)
+    if jp is None:
+        return None
+    from lapsim.solvers import ggv_jit
+
+    return ggv_jit, jp[1]
 
 
 def combined_envelope(car) -> CombinedEnvelope:

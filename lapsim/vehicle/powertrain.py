@@ -767,15 +767,16 @@ class Longitudinal:
                 "m_mot": p["m_mot"], "a_m": p["a_m"], "a_tm": p["a_tm"], "kappa": p["kappa_new"], "converged": ok}
 
     # -- the compiled path (lapsim.vehicle.powertrain_jit) ---------------------------------------------------
-    def _jit_pack(self):
-        """(kernels, packed rows) for the compiled kernels, or None (numba off, or a mixed layout); packed once."""
+    def _jit_pack(self, lean=True):
+        """(kernels, packed rows) for the compiled kernels, or None: numba off, or (``lean``) a layout with a
+        mixed tire/motor combination, which the drive-state kernels do not cover; packed once."""
         kern = _kernels()
         if kern is None:
             return None
-        pk = self.__dict__.get("_jit_rows", False)
-        if pk is False:
+        pk = self.__dict__.get("_jit_rows")
+        if pk is None:
             pk = self._jit_rows = kern.pack_lon(self)
-        return None if pk is None else (kern, pk)
+        return None if lean and not pk[1][0, kern.I_LEAN] else (kern, pk)
 
     def _jit_lateral(self, shape):
         """The combined model's per-element lateral inputs for a call on ``shape``: (comb, |ay|, lateral force per
@@ -1320,6 +1321,9 @@ class DriveBatch:
         An element still unconverged after KAPPA_ITER passes is handed to its car's bracketed solve
         (:meth:`Longitudinal.slip_elements`, with this iteration's reference slip).
         Returns flat (E,) arrays ax, M, f_t, f_p, m_mot, a_m, kappa, converged."""
+        jp = self._jit_pack()
+        if jp is not None and len(sel):  # the compiled kernel (no blocks: it holds one element at a time)
+            return self._drive_point_jit(jp, v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel, gear)
         if len(sel) > self.BLOCK:
             parts = [self._drive_point(v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel[i:i + self.BLOCK], gear)
                      for i in range(0, len(sel), self.BLOCK)]
@@ -1330,9 +1334,6 @@ class DriveBatch:
             out = {k: np.empty(0) for k in ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")}
             out["converged"] = np.ones(0, dtype=bool)
             return out
-        jp = self._jit_pack()
-        if jp is not None:
-            return self._drive_point_jit(jp, v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel, gear)
         contiguous = int(sel[-1]) - int(sel[0]) + 1 == E
         s0 = int(sel[0])
         if contiguous:  # a slice of the flat arrays (views), per-variant values repeated over their runs
@@ -1490,18 +1491,23 @@ class DriveBatch:
         own, the same arithmetic); the stalled elements go to their car's :meth:`Longitudinal.slip_elements`."""
         kern, (F, I, (cx, cy, TB)) = jp
         n, K = v.shape
-        fl = lambda x: np.ascontiguousarray(_bcast(x, (n, K)).reshape(-1)[sel])  # noqa: E731
-        ev = (sel // K).astype(np.int64)
-        ve, a_te = fl(v), fl(a_t)
         E = len(sel)
-        res = np.empty((E, 7))
+        if E == n * K:  # every element (the tables): no gather
+            fl = lambda x: np.ascontiguousarray(_bcast(x, (n, K))).reshape(-1)  # noqa: E731
+            ev = np.repeat(np.arange(n, dtype=np.int64), K)
+            L = np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4))).reshape(E, 4)
+        else:
+            fl = lambda x: np.ascontiguousarray(_bcast(x, (n, K)).reshape(-1)[sel])  # noqa: E731
+            ev = (sel // K).astype(np.int64)
+            L = np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4)).reshape(n * K, 4)[sel])
+        ve, a_te = fl(v), fl(a_t)
+        res = np.empty((7, E))
         kref = np.empty(E)
         stalled = np.empty(E, dtype=bool)
-        kern.batch_drive_point(F, I, cx, cy, TB, ev, ve, fl(n_g), fl(m_mot_g), a_te, fl(lift), fl(drag), fl(r0),
-                               np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4)).reshape(n * K, 4)[sel]),
+        kern.batch_drive_point(F, I, cx, cy, TB, ev, ve, fl(n_g), fl(m_mot_g), a_te, fl(lift), fl(drag), fl(r0), L,
                                self.KAPPA_ITER, 1e-9, res, kref, stalled)
         keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
-        out = {key: res[:, i] for i, key in enumerate(keys)}
+        out = dict(zip(keys, res))
         out["converged"] = np.ones(E, dtype=bool)
         if stalled.any():
             pos = np.flatnonzero(stalled)

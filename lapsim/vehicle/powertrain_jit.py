@@ -51,7 +51,8 @@ MC_N = 7
 NFP = F_MC + 2 * MC_N
 # ---- the packed per-car int row ------------------------------------------------------------------------------
 (I_DRIVE, I_RULE, I_NF, I_GOFF, I_COFF, I_CLEN, I_ROFF, I_NG, I_NTC, I_NMC, I_ND, I_D0) = range(12)
-NIP = I_D0 + 4
+I_LEAN = I_D0 + 4             #: 1: no mixed tire/motor combination (the drive-state kernels apply)
+NIP = I_LEAN + 1
 # ---- columns of a pass (the channels of Longitudinal._slip_pass / DriveBatch._drive_point) -------------------
 O_FT, O_FP, O_M, O_MMOT, O_AM, O_ATM, O_AX, O_FZ, O_CAP, O_ROLL, O_FDRIVE, O_FHUB, O_KNEW = (0, 1, 2, 3, 4, 5, 6,
                                                                                            7, 11, 12, 13, 14, 15)
@@ -134,11 +135,10 @@ def pack_lon(lon):
     """(F, I, R, (crx, cry, TB)): the float and int rows (1, NFP), (1, NIP) of a single :class:`Longitudinal`
     (its ``_CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
     T_DRIVE, T_KREF, T_BRAKE, T_LAT: value and slope; the lateral rows zero for the straight-line model).
-    None for a mixed layout."""
+    For a mixed layout (I_LEAN = 0) the combinations are left out: only the envelope's own roots
+    (lapsim.solvers.ggv_jit, lapsim.vehicle.brakes_jit) use such a pack."""
     cb = lon_combos(lon)
-    if cb is None:
-        return None
-    tire, motor = cb
+    tire, motor = ([], []) if cb is None else cb
     pt = lon.pt
     F = np.zeros(NFP)
     F[F_M] = lon.m
@@ -177,7 +177,8 @@ def pack_lon(lon):
     I[I_NTC], I[I_NMC] = len(tire), len(motor)
     I[I_ND] = len(lon.driven)
     I[I_D0:I_D0 + len(lon.driven)] = lon.driven
-    I[I_D0 + len(lon.driven):] = -1
+    I[I_D0 + len(lon.driven):I_LEAN] = -1
+    I[I_LEAN] = cb is not None
     lat = lon._tab["lat"] if hasattr(lon, "lat_table") else None  # the combined model's lateral table
     gd, gs = g._flat[id(g.drive)]
     gk, gks = g._flat[id(g.kappa_ref)]
@@ -244,7 +245,8 @@ def pack_batch(batch):
     I[:, I_NTC], I[:, I_NMC] = tire, motor
     I[:, I_ND] = len(batch.driven)
     I[:, I_D0:I_D0 + len(batch.driven)] = batch.driven
-    I[:, I_D0 + len(batch.driven):] = -1
+    I[:, I_D0 + len(batch.driven):I_LEAN] = -1
+    I[:, I_LEAN] = 1
     crx, cry, off = [], [], 0
     for k, pt in enumerate(batch.pts):
         crx.append(pt.rpm)
@@ -262,7 +264,7 @@ def pack_batch(batch):
 # ==============================================================================================================
 # element primitives
 # ==============================================================================================================
-@njit(inline="always")
+@njit
 def _mn(a, b):
     """np.minimum (NaN propagates)."""
     if a != a or b != b:
@@ -270,7 +272,7 @@ def _mn(a, b):
     return a if a <= b else b
 
 
-@njit(inline="always")
+@njit
 def _mx(a, b):
     """np.maximum (NaN propagates)."""
     if a != a or b != b:
@@ -306,14 +308,14 @@ def _interp(x, xp, fp, off, n):
     return r
 
 
-@njit(inline="always")
+@njit
 def _slip_shape(u):
     """slip_shape: 2·sin(asin(clip(u, 0, 1))/3)."""
     u = _mn(_mx(u, 0.0), 1.0)
     return 2.0 * math.sin(math.asin(u) / 3.0)
 
 
-@njit(inline="always")
+@njit
 def _axle(a, b, rule, tbr, pre):
     """axle_capacity of one axle from its wheels' capacities."""
     lo = _mn(a, b)
@@ -325,7 +327,7 @@ def _axle(a, b, rule, tbr, pre):
     return lo + _mn(hi, tbr * lo + pre)
 
 
-@njit(inline="always")
+@njit
 def _cell(fz, inv, xtop):
     """GripTable._lookup's clamped table coordinate x and the unclamped one (the lateral extrapolation)."""
     x = _mx(fz * inv, 0.0)
@@ -402,6 +404,35 @@ def _lat_front(F, I, k, TB, fz):
 
 
 @njit
+def _lat_axles(F, I, k, TB, fz):
+    """(front, rear) lateral capacity Σ μy·Fz of the axles at loads fz (the combined model's lateral lookup,
+    extrapolated above the table)."""
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    a0 = 0.0
+    a1 = 0.0
+    for i in range(4):
+        xc, x = _cell(fz[i], inv, xtop)
+        if xc != xc:
+            lt = xc
+        else:
+            j = int(xc)
+            ix = goff + i * nf + j
+            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
+        if i == 0:
+            a0 = lt
+        elif i == 1:
+            a0 = a0 + lt
+        elif i == 2:
+            a1 = lt
+        else:
+            a1 = a1 + lt
+    return a0, a1
+
+
+@njit
 def _axle_caps(F, I, k, TB, comb, el, e, fz, p):
     """Longitudinal.axle_caps: (front, rear) drive capacities at loads fz."""
     _capacities(F, I, k, TB, T_DRIVE, comb, el, e, fz, p)
@@ -410,7 +441,7 @@ def _axle_caps(F, I, k, TB, comb, el, e, fz, p):
     return (_axle(p[0], p[1], rule, tbr, F[k, F_PRE_F]), _axle(p[2], p[3], rule, tbr, F[k, F_PRE_R]))
 
 
-@njit(inline="always")
+@njit
 def _by_drive(drive, cf, cr):
     if drive == 0:
         return cr
@@ -419,7 +450,7 @@ def _by_drive(drive, cf, cr):
     return cf + cr
 
 
-@njit(inline="always")
+@njit
 def _rolling(F, k, fz):
     return ((F[k, F_CRR] * fz[0] + F[k, F_CRR + 1] * fz[1]) + F[k, F_CRR + 2] * fz[2]) + F[k, F_CRR + 3] * fz[3]
 
@@ -447,7 +478,7 @@ def _r0(F, k, v):
     return s
 
 
-@njit(inline="always")
+@njit
 def _m_extra(F, k, o, m_mot):
     """A motor combination's m_extra(m_mot) as Longitudinal._combos writes it (lon_combos)."""
     if F[k, o + 1] == 0.0:
@@ -1126,7 +1157,7 @@ def batch_traction(F, I, TB, ev, L, r0, drag, lift, iters, tol, out):
 def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L, kiter, ktol, out, kref,
                       stalled):
     """DriveBatch._drive_point (non-mixed layouts): each element's slip fixed point iterated on its own until
-    its slip changes by < ``ktol`` or ``kiter`` passes; out (E, 7) = ax, M, f_t, f_p, m_mot, a_m, κ; the
+    its slip changes by < ``ktol`` or ``kiter`` passes; out (7, E) = ax, M, f_t, f_p, m_mot, a_m, κ; the
     elements still unconverged flagged in ``stalled`` with their reference slip in ``kref``."""
     E = ev.shape[0]
     for e in range(E):
@@ -1208,12 +1239,12 @@ def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L,
                 st = True
                 break
             kq = k_new
-        out[e, 0] = ax
-        out[e, 1] = M
-        out[e, 2] = f_t
-        out[e, 3] = f_p
-        out[e, 4] = m_mot
-        out[e, 5] = a_m
-        out[e, 6] = k_new
+        out[0, e] = ax
+        out[1, e] = M
+        out[2, e] = f_t
+        out[3, e] = f_p
+        out[4, e] = m_mot
+        out[5, e] = a_m
+        out[6, e] = k_new
         kref[e] = kr
         stalled[e] = st
