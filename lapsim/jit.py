@@ -6,7 +6,8 @@ QSS passes) are small per-element computations called many times on small batche
 (a dependency of lapsim; BSD licensed, wheels for every platform lapsim supports) those loops run as compiled
 per-element kernels; the numpy implementations stay as the reference and as the fallback.
 
-* :func:`enabled` -- use the kernels?  True when numba imports and ``LAPSIM_JIT`` is not ``0``.
+* :func:`enabled` -- use the kernels?  True when numba imports and ``LAPSIM_JIT`` is not ``0`` (read once, at
+  the first call in a process).
 * :func:`disabled` -- a context manager that forces the numpy paths (tests compare both).
 * :func:`njit` -- numba's ``njit`` with lapsim's options: ``cache=True`` (compiled once per machine, stored
   beside the module or in numba's user cache), ``nogil=True``, ``error_model="numpy"`` (x/0 gives inf/nan as
@@ -21,7 +22,7 @@ from __future__ import annotations
 import contextlib
 import os
 
-_STATE = {"forced_off": 0, "available": None}
+_STATE = {"forced_off": 0, "available": None, "env_on": None}
 
 
 def available() -> bool:
@@ -41,9 +42,10 @@ def enabled() -> bool:
     active."""
     if _STATE["forced_off"]:
         return False
-    if os.environ.get("LAPSIM_JIT", "1").strip() == "0":
-        return False
-    return available()
+    on = _STATE["env_on"]
+    if on is None:      # read once per process (an environment lookup costs ~2 µs: kernels are called often)
+        on = _STATE["env_on"] = os.environ.get("LAPSIM_JIT", "1").strip() != "0" and available()
+    return on
 
 
 @contextlib.contextmanager
