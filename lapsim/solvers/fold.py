@@ -1,0 +1,178 @@
+"""The steady-state cornering limit as the fold of the trim branch: a fast, certified alternative to the limit
+multisection of :mod:`lapsim.solvers.steady_state`.
+
+The limit searched by ``steady_state._limit_search`` — the largest speed v on a curvature c (the skid pad), or
+the largest |c| at a speed v (the GGV's lateral limit) — is the end of the branch of trims R(x; v, c) = 0
+followed upwards from a low-slip start trim (docs/physics-cornering.md, **Limit**).  At a smooth end the trim
+Jacobian J = ∂R/∂x is singular and the searched parameter p has a quadratic maximum along the branch: a turning
+point (fold).  :func:`fold_limits` follows the branch with pseudo-arclength steps and converges on that maximum
+(the compiled kernel :func:`lapsim.solvers.fold_jit.fold_search`; method and equations in its docstring:
+Keller's bordered tangent/corrector system, the fold condition du/ds = 0 of Seydel, *Practical Bifurcation and
+Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then certifies the answer per element:
+
+1. the search converged to a fold approached with p growing (du/ds > 0 before it, du/ds → 0 with
+   d²u/ds² < 0 there: a maximum), at a trim (|R|∞ < steady_state.TOL) — or the branch reached p_hi with a trim
+   there (the limit is the caller's bound);
+2. the model is smooth around it: the states ±PROBE along the tangent lie on the same piece of every non-smooth
+   operation of the model as the fold (tire clipping at the validity range, the Magic Formula's E ≤ 1 and G ≥ 0
+   clamps and sign switches, a lifted wheel, the limited-slip differential's clip: ``fold_jit._branch``);
+3. (``verify``) a trim at p·(1 + 2e-5) fails from the fold state, with the corrector settings of
+   ``steady_state._retry``'s verified brackets (15 iterations, λ_fail 1e2, stall (4, 1e-2)).
+
+Elements that fail any of these are returned with ``ok`` False (and the highest trim the search met, a valid lower
+bound and warm start); :func:`limit_search` solves those with the existing multisection.  Every element's result
+depends only on its own inputs: a batch equals the single solves bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lapsim.solvers import steady_state as ss
+
+#: The bracket the certification's failing trim stands for (relative to the fold): twice steady_state.LIMIT_RTOL.
+VERIFY_REL = 2e-5
+
+
+@dataclass
+class FoldResult:
+    """Per element: the limit ``p``, the trim ``x`` there, ``ok`` (certified), and the diagnostics."""
+
+    p: np.ndarray
+    x: np.ndarray
+    ok: np.ndarray
+    status: np.ndarray      #: fold_jit status code (FOLD, CAP, or the reason of a failure)
+    verified: np.ndarray    #: the trim at p·(1 + VERIFY_REL) failed (True where not run: ``verify`` off or not a fold)
+    n_jac: np.ndarray       #: residual + Jacobian evaluations of the search (as counted for steady_state._newton)
+    n_res: np.ndarray       #: residual-only evaluations (∂R/∂u, the smoothness probes)
+    n_verify: np.ndarray    #: residual + Jacobian evaluations of the certification's failing trim
+    dg: np.ndarray          #: d(du/ds)/ds at the end (< 0 at a maximum)
+    info: np.ndarray        #: fold_jit._fold_one's ``info`` (n, 7)
+
+    @property
+    def evaluations(self) -> int:
+        """All residual + Jacobian evaluations (search and certification)."""
+        return int(self.n_jac.sum() + self.n_verify.sum())
+
+
+def _vc(p, mv, vfix, cfix):
+    return np.where(mv, p, vfix), cfix * np.where(mv, 1.0, p)
+
+
+def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True, trace=0,
+                config=None) -> FoldResult | None:
+    """:func:`fold_limits` with its diagnostics (a :class:`FoldResult`), or None where the compiled kernels do not
+    apply (``model.jit_eval()`` is None: numba missing or disabled, or not Magic Formula tires).  ``trace`` > 0
+    records the first ``trace`` trial points per element in ``result.trace`` (n, trace, 8); ``config``: a
+    ``fold_jit.default_config()`` vector with changed tunables."""
+    jt = model.jit_eval()
+    if jt is None:
+        return None
+    from lapsim.solvers import fold_jit
+
+    x0 = np.ascontiguousarray(np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns))
+    n, k = x0.shape
+    b = [np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=float), (n,))) for a in (vfix, cfix, p_start, p_hi)]
+    vfix, cfix, p0, phi = b
+    mv = np.ascontiguousarray(np.broadcast_to(np.asarray(mv, dtype=bool), (n,)))
+    cars = np.zeros(n, dtype=np.int64) if ci is None else np.ascontiguousarray(np.asarray(ci).astype(np.int64))
+    cfg = fold_jit.default_config() if config is None else np.ascontiguousarray(config, dtype=float)
+    P = np.empty(n)
+    X = np.empty((n, k))
+    status = np.empty(n, dtype=np.int64)
+    acc = np.empty(n, dtype=np.int64)
+    ne = np.empty(n, dtype=np.int64)
+    nr = np.empty(n, dtype=np.int64)
+    dg = np.empty(n)
+    info = np.empty((n, 7))
+    tr = np.full((n, int(trace), 8), np.nan)
+    counts = np.zeros((2, 5), dtype=np.int64)
+    fold_jit.fold_search(x0, p0, phi, mv, vfix, cfix, cars, jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint,
+                         jt.dflt, jt.compliant, ss._FD_STEP, cfg, P, X, status, acc, ne, nr, dg, info, tr, counts)
+    jt._merge(counts)
+    finite = np.isfinite(P) & np.all(np.isfinite(X), axis=1)
+    fold = (status == fold_jit.FOLD) & (dg < 0.0)
+    ok = finite & (fold | (status == fold_jit.CAP)) & (P <= phi)
+    verified = np.ones(n, dtype=bool)
+    n_verify = np.zeros(n, dtype=np.int64)
+    if verify:
+        # a trim just above the fold fails from the fold state (steady_state._retry's corrector settings)
+        e = np.nonzero(ok & fold & (P * (1.0 + VERIFY_REL) <= phi))[0]
+        if e.size:
+            pt = P[e] * (1.0 + VERIFY_REL)
+            vt, ct = _vc(pt, mv[e], vfix[e], cfix[e])
+            params = [vt, ct] if ci is None else [vt, ct, cars[e]]
+            _, conv, _, iters, _, _ = ss._newton(model.trim_residuals, X[e], params, max_iter=ss._RETRY_ITER,
+                                                 lam_fail=1e2, stall=(4, 1e-2))
+            verified[e] = ~conv
+            n_verify[e] = iters + 1
+            ok[e] &= ~conv
+    # where not certified: the highest trim met (the start at worst), never NaN
+    bad = ~finite
+    P = np.where(bad, p0, P)
+    X = np.where(bad[:, None], x0, X)
+    res = FoldResult(p=P, x=X, ok=ok, status=status, verified=verified, n_jac=ne, n_res=nr, n_verify=n_verify,
+                     dg=dg, info=info)
+    res.trace = tr
+    res.accepted = acc
+    return res
+
+
+def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True):
+    """The limit per element by the fold search, certified: ``(p, x, ok)``.
+
+    Arguments as the internals of ``steady_state._limit_search``: per element either ``mv`` True (search v at
+    curvature ``cfix``) or False (search |c| = p at speed ``vfix``, curvature ``cfix``·p with ``cfix`` = ±1), from
+    the converged start trim ``x_start`` (n, k) at ``p_start`` (what ``steady_state._start`` returns), never above
+    ``p_hi``; ``ci`` the car of each element of a stacked model.  Returns the limit p, the trim x there and ``ok``:
+    False where the answer is not certified (module docstring) — there p, x are the highest trim the search met on
+    the branch (at least the start), a lower bound of the limit; the caller solves those elements by the
+    multisection (:func:`limit_search`).  Where the compiled kernels do not apply every element is returned not
+    ok, with the start.  ``verify``: run certification step 3 (≈ 5 evaluations per element)."""
+    r = fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=ci, verify=verify)
+    if r is None:
+        x0 = np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns).copy()
+        p0 = np.broadcast_to(np.asarray(p_start, dtype=float), (x0.shape[0],)).copy()
+        return p0, x0, np.zeros(x0.shape[0], dtype=bool)
+    return r.p, r.x, r.ok
+
+
+def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, warm=False, stats=None):
+    """``steady_state._limit_search`` with the fold search first: the start trims (``_start``), :func:`fold_limits`,
+    and the multisection for the elements that are not certified — the drop-in form (returns (p, x)).
+
+    ``warm``: the multisection of an uncertified element starts from the highest trim the fold search met instead
+    of the start trim.  ``stats`` (a dict, optional) receives the :class:`FoldResult` and the fallback's elements.
+    Torque-vectoring models go to the plain multisection unchanged (their refinement starts from it)."""
+    if model.drive.torque_vectoring:
+        return ss._limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=ci)
+    vfix, cfix, p_start, p_hi = (np.asarray(a, dtype=float) for a in (vfix, cfix, p_start, p_hi))
+    mv = np.asarray(mv, dtype=bool)
+    v_s = np.where(mv, p_start, vfix)
+    c_s = cfix * np.where(mv, 1.0, p_start)
+    v_s, c_s, x_s = ss._start(model, v_s, c_s, mode=mv, ci=ci)
+    p_lo = np.where(mv, v_s, np.abs(c_s))
+    r = fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=ci, verify=verify)
+    if r is None:
+        p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
+    else:
+        p, x, ok = r.p.copy(), r.x.copy(), r.ok
+    rest = np.nonzero(~ok)[0]
+    if stats is not None:
+        stats["fold"] = r
+        stats["fallback"] = rest
+    if rest.size:
+        sub = None if ci is None else np.asarray(ci)[rest]
+
+        def v_of(q, i):
+            return np.where(mv[rest][i], q, vfix[rest][i])
+
+        def c_of(q, i):
+            return cfix[rest][i] * np.where(mv[rest][i], 1.0, q)
+
+        lo, xlo = (p[rest], x[rest]) if warm else (p_lo[rest], x_s[rest])
+        pm, xm = ss._multisection(model, v_of, c_of, lo.copy(), p_hi[rest].copy(), xlo.copy(), ci=sub)
+        p[rest], x[rest] = pm, xm
+    return p, x
