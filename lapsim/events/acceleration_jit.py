@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from lapsim.jit import njit
+from lapsim.vehicle.powertrain_jit import _keep
 
 
 @njit
@@ -52,7 +53,7 @@ def _hermite_root(y0, d0, y1, d1, h, target):
     return th
 
 
-@njit
+@njit(inline="always")
 def _push(buf, n, a, b, c, d, e):
     """Append the row (a, b, c, d, e) at row n of buf (doubled when full); returns buf."""
     if n >= buf.shape[0]:
@@ -65,10 +66,11 @@ def _push(buf, n, a, b, c, d, e):
     if buf.shape[1] > 3:
         buf[n, 3] = d
         buf[n, 4] = e
+    _keep(buf)
     return buf
 
 
-@njit
+@njit(inline="always")
 def _acc(table, slopes, row, v, inv_dv, i_max):
     xg = v * inv_dv
     i = int(xg)

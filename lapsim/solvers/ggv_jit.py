@@ -23,10 +23,10 @@ from lapsim.constants import G
 from lapsim.jit import njit
 from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX, F_CAY, F_CV2,
                                            F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, NE, T_BRAKE, _axle_caps,
-                                           _capacities, _lat_axles, _loads, _mn, _mx, _rolling)
+                                           _capacities, _keep, _lat_axles, _loads, _mn, _mx, _rolling)
 
 
-@njit
+@njit(inline="always")
 def _set_ay(F, k, ay, el, e):
     """The combined model's ``ay`` setter for row e of el: lateral force per axle (m·|ay|)·share and lateral load
     transfer c_ay·ay."""
@@ -36,9 +36,10 @@ def _set_ay(F, k, ay, el, e):
     el[e, E_NEED1] = (m * a) * F[k, F_SHARE + 1]
     for i in range(4):
         el[e, E_FZAY + i] = F[k, F_CAY + i] * ay
+    _keep(F, el)
 
 
-@njit
+@njit(inline="always")
 def _steady_margin(F, I, k, TB, v, ay, el, fz, p):
     """CombinedEnvelope._steady_margin at (v, ay): the drive margin P_drive − R − D at ax = 0 or the lateral margin
     m·g·(1 − min(max ρ, 10)) of the worst axle, whichever is smaller (> 0: the car holds speed v at ay)."""
@@ -72,7 +73,9 @@ def _steady_margin(F, I, k, TB, v, ay, el, fz, p):
             cap = cf
         else:
             cap = _mn(cf / s, cr / (1.0 - s))
-    return _mn(cap - need_d, (F[k, F_M] * G) * (1.0 - _mn(rho, 10.0)))
+    out = _mn(cap - need_d, (F[k, F_M] * G) * (1.0 - _mn(rho, 10.0)))
+    _keep(F, I, TB, el, fz, p)
+    return out
 
 
 @njit
@@ -125,7 +128,7 @@ def ay_pm(F, I, TB, v, lo, hi, ftol, out):
         out[e] = root[e] if found[e] else lo[e]
 
 
-@njit
+@njit(inline="always")
 def _resid(F, I, k, TB, comb, el, q, vq, dragq, kind, cf, cw, m_tot, b_max, d, fz, p):
     """CombinedEnvelope._decel's residual of limit ``kind`` (0 front, 1 rear, 2 hydraulic) at deceleration d:
     cf·B − cap − cw·d, B = m_tot·d − D − R(d) (> 0: d is beyond the limit)."""
@@ -139,10 +142,12 @@ def _resid(F, I, k, TB, comb, el, q, vq, dragq, kind, cf, cw, m_tot, b_max, d, f
         cap = p[2] + p[3]
     else:
         cap = b_max
-    return ((cf * b) - cap) - (cw * d)
+    r = ((cf * b) - cap) - (cw * d)
+    _keep(F, I, TB, el, fz, p)
+    return r
 
 
-@njit
+@njit(inline="always")
 def _d_lift(F, k, v):
     """BrakeModel.d_lift: the deceleration at which the first rear wheel unloads (inf if none can)."""
     out = math.inf
@@ -151,6 +156,7 @@ def _d_lift(F, k, v):
         cax = F[k, F_CAX + i]
         lim = base / _mx(cax, 1e-300) if cax > 0 else math.inf
         out = lim if i == 2 else _mn(out, lim)
+    _keep(F)
     return out
 
 

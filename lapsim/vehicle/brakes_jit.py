@@ -19,26 +19,29 @@ import math
 import numpy as np
 
 from lapsim.jit import njit
-from lapsim.vehicle.powertrain_jit import CAP_DEFAULT, F_KDRAG, NE, T_BRAKE, _capacities, _loads, _rolling
+from lapsim.vehicle.powertrain_jit import CAP_DEFAULT, F_KDRAG, NE, T_BRAKE, _capacities, _keep, _loads, _rolling
 
 FRONT, REAR, HYDRAULIC, BOTH = 0, 1, 2, 3
 
 
-@njit
+@njit(inline="always")
 def _resid(F, I, TB, el, kind, v, d, beta, m_tot, m_wf, m_wr, b_max, fz, p):
     """The residual of limit ``kind`` at deceleration d (BrakeModel.state's front/rear/hydraulic, ideal's both)."""
     _loads(F, 0, v, -d, False, el, 0, fz)
     rolling = _rolling(F, 0, fz)
     drag = (F[0, F_KDRAG] * v) * v
     b = ((m_tot * d) - drag) - rolling
-    if kind == HYDRAULIC:
-        return b - b_max
     _capacities(F, I, 0, TB, T_BRAKE, False, el, 0, fz, p)
-    if kind == FRONT:
-        return ((beta * b) - (p[0] + p[1])) - m_wf * d
-    if kind == REAR:
-        return (((1.0 - beta) * b) - (p[2] + p[3])) - m_wr * d
-    return ((b - (p[0] + p[1])) - (p[2] + p[3])) - (m_wf + m_wr) * d
+    if kind == HYDRAULIC:
+        r = b - b_max
+    elif kind == FRONT:
+        r = ((beta * b) - (p[0] + p[1])) - m_wf * d
+    elif kind == REAR:
+        r = (((1.0 - beta) * b) - (p[2] + p[3])) - m_wr * d
+    else:
+        r = ((b - (p[0] + p[1])) - (p[2] + p[3])) - (m_wf + m_wr) * d
+    _keep(F, I, TB, el, fz, p)
+    return r
 
 
 @njit

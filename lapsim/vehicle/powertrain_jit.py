@@ -281,30 +281,42 @@ def _mx(a, b):
 
 
 @njit
+def _keep(*arrays):
+    """A no-op use of its arguments.  Numba increments an array argument's reference count at entry and
+    decrements it at its last use; when that use is inside a branch the pair survives LLVM's refcount pruning
+    (two atomics per array and call, the larger part of a small helper's cost).  A call to this at a helper's
+    single exit makes the last use unconditional, and the pair is pruned."""
+    return None
+
+
+@njit(inline="always")
 def _interp(x, xp, fp, off, n):
     """np.interp(x, xp[off:off+n], fp[off:off+n]) (its arithmetic: slope Δy/Δx, y_j + slope·(x − x_j))."""
-    if x != x:
-        return x
     last = off + n - 1
-    if n == 1:
-        return fp[off]
-    if x > xp[last]:
-        return fp[last]
-    if x < xp[off]:
-        return fp[off]
-    if x == xp[last]:
-        return fp[last]
-    j = off  # the cell xp[j] <= x < xp[j + 1] (linear: the curves are short)
-    while xp[j + 1] <= x:
-        j += 1
-    if xp[j] == x:
-        return fp[j]
-    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
-    r = slope * (x - xp[j]) + fp[j]
-    if r != r:
-        r = slope * (x - xp[j + 1]) + fp[j + 1]
-        if r != r and fp[j] == fp[j + 1]:
+    if x != x:
+        r = x
+    elif n == 1:
+        r = fp[off]
+    elif x > xp[last]:
+        r = fp[last]
+    elif x < xp[off]:
+        r = fp[off]
+    elif x == xp[last]:
+        r = fp[last]
+    else:
+        j = off  # the cell xp[j] <= x < xp[j + 1] (linear: the curves are short)
+        while xp[j + 1] <= x:
+            j += 1
+        if xp[j] == x:
             r = fp[j]
+        else:
+            slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+            r = slope * (x - xp[j]) + fp[j]
+            if r != r:
+                r = slope * (x - xp[j + 1]) + fp[j + 1]
+                if r != r and fp[j] == fp[j + 1]:
+                    r = fp[j]
+    _keep(xp, fp)
     return r
 
 
@@ -334,7 +346,7 @@ def _cell(fz, inv, xtop):
     return _mn(x, xtop), x
 
 
-@njit
+@njit(inline="always")
 def _loads(F, k, v, a, comb, el, e, fz):
     """Longitudinal.loads (+ the lateral transfer of the combined model) into fz[4]."""
     for i in range(4):
@@ -342,9 +354,10 @@ def _loads(F, k, v, a, comb, el, e, fz):
         if comb:
             f = f + el[e, E_FZAY + i]
         fz[i] = f
+    _keep(F, el, fz)
 
 
-@njit
+@njit(inline="always")
 def _capacities(F, I, k, TB, tab, comb, el, e, fz, p):
     """Longitudinal capacities of the four tires at loads fz into p[4] (TB rows ``tab``, ``tab + 1``: T_DRIVE or
     T_BRAKE), reduced by the friction ellipse sqrt(1 − ρ²) of their axle when ``comb``
@@ -382,9 +395,10 @@ def _capacities(F, I, k, TB, tab, comb, el, e, fz, p):
         p[1] = p[1] * ef
         p[2] = p[2] * er
         p[3] = p[3] * er
+    _keep(F, I, TB, el, fz, p)
 
 
-@njit
+@njit(inline="always")
 def _lat_front(F, I, k, TB, fz):
     """Lateral capacity μy·Fz of the two front tires (the combined model's lateral lookup, extrapolated)."""
     inv = F[k, F_INV]
@@ -395,15 +409,17 @@ def _lat_front(F, I, k, TB, fz):
     for i in range(2):
         xc, x = _cell(fz[i], inv, xtop)
         if xc != xc:
-            return xc
-        j = int(xc)
-        ix = goff + i * nf + j
-        lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
+            lt = xc
+        else:
+            j = int(xc)
+            ix = goff + i * nf + j
+            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
         s = lt if i == 0 else s + lt
+    _keep(F, I, TB, fz)
     return s
 
 
-@njit
+@njit(inline="always")
 def _lat_axles(F, I, k, TB, fz):
     """(front, rear) lateral capacity Σ μy·Fz of the axles at loads fz (the combined model's lateral lookup,
     extrapolated above the table)."""
@@ -429,16 +445,20 @@ def _lat_axles(F, I, k, TB, fz):
             a1 = lt
         else:
             a1 = a1 + lt
+    _keep(F, I, TB, fz)
     return a0, a1
 
 
-@njit
+@njit(inline="always")
 def _axle_caps(F, I, k, TB, comb, el, e, fz, p):
     """Longitudinal.axle_caps: (front, rear) drive capacities at loads fz."""
     _capacities(F, I, k, TB, T_DRIVE, comb, el, e, fz, p)
     rule = I[k, I_RULE]
     tbr = F[k, F_TBR]
-    return (_axle(p[0], p[1], rule, tbr, F[k, F_PRE_F]), _axle(p[2], p[3], rule, tbr, F[k, F_PRE_R]))
+    cf = _axle(p[0], p[1], rule, tbr, F[k, F_PRE_F])
+    cr = _axle(p[2], p[3], rule, tbr, F[k, F_PRE_R])
+    _keep(F, I, TB, el, fz, p)
+    return cf, cr
 
 
 @njit
@@ -450,12 +470,12 @@ def _by_drive(drive, cf, cr):
     return cf + cr
 
 
-@njit
+@njit(inline="always")
 def _rolling(F, k, fz):
     return ((F[k, F_CRR] * fz[0] + F[k, F_CRR + 1] * fz[1]) + F[k, F_CRR + 2] * fz[2]) + F[k, F_CRR + 3] * fz[3]
 
 
-@njit
+@njit(inline="always")
 def _lift_straight(F, k, v):
     """Longitudinal.a_lift: the acceleration at which the first front wheel unloads (inf if none can)."""
     out = INF
@@ -464,10 +484,11 @@ def _lift_straight(F, k, v):
         cax = F[k, F_CAX + i]
         lim = base / _mx(-cax, 1e-300) if cax < 0 else INF
         out = _mn(out, lim) if i == 1 else lim
+    _keep(F)
     return out
 
 
-@njit
+@njit(inline="always")
 def _r0(F, k, v):
     """R(a) = r0 + r1·a: r0 = Σ crr·(c0 + cv2·v²)."""
     v2 = v * v
@@ -478,18 +499,21 @@ def _r0(F, k, v):
     return s
 
 
-@njit
+@njit(inline="always")
 def _m_extra(F, k, o, m_mot):
     """A motor combination's m_extra(m_mot) as Longitudinal._combos writes it (lon_combos)."""
     if F[k, o + 1] == 0.0:
-        return (m_mot + F[k, o + 2]) + F[k, o + 3]
-    return (F[k, o + 2] + F[k, o + 3]) + (0.5 * m_mot) / F[k, o + 4]
+        mx = (m_mot + F[k, o + 2]) + F[k, o + 3]
+    else:
+        mx = (F[k, o + 2] + F[k, o + 3]) + (0.5 * m_mot) / F[k, o + 4]
+    _keep(F)
+    return mx
 
 
 # ==============================================================================================================
 # Longitudinal: one pass of the slip fixed point
 # ==============================================================================================================
-@njit
+@njit(inline="always")
 def _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, first, O, oi, fz, p):
     """Longitudinal._slip_pass of element e at slip ``kap`` into row ``oi`` of O (NO columns): F_T at the motor
     speed v·(1 + κ)·N/r, F_P = P·η/(v·(1 + κ)), the motor-only roots (m + m_extra)·a = mcoef·M − R(a) − D, ax,
@@ -562,14 +586,17 @@ def _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, first, O, oi, fz, p):
     O[oi, O_FDRIVE] = f_drive
     O[oi, O_FHUB] = f_hub
     O[oi, O_KNEW] = knew
+    _keep(F, I, cx, cy, TB, el, O, fz, p)
 
 
-@njit
+@njit(inline="always")
 def _g_slide(F, I, k, TB, comb, el, e, a, m_u, u_s, fz, p):
     """Longitudinal._sliding's g(a) = (m + m_wu)·a + R(a) + D − u*·P(a)."""
     _loads(F, k, el[e, E_V], a, comb, el, e, fz)
     cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
-    return ((m_u * a + _rolling(F, k, fz)) + el[e, E_DRAG]) - u_s * _by_drive(I[k, I_DRIVE], cf, cr)
+    g = ((m_u * a + _rolling(F, k, fz)) + el[e, E_DRAG]) - u_s * _by_drive(I[k, I_DRIVE], cf, cr)
+    _keep(F, I, TB, el, fz, p)
+    return g
 
 
 @njit
@@ -586,21 +613,34 @@ def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
     m_u = m + F[k, F_MWU]
     a_hi = W[0, O_AX]
     a_lo = W[1, O_AX]
-    g_hi = _g_slide(F, I, k, TB, comb, el, e, a_hi, m_u, u_s, fz, p)
-    g_lo = _g_slide(F, I, k, TB, comb, el, e, a_lo, m_u, u_s, fz, p)
-    ok = (g_hi >= 0.0) and (g_lo <= 0.0)
-    a = a_hi if g_hi == 0.0 else a_lo
-    act = ok and (g_hi != 0.0) and (g_lo != 0.0)
-    side = 0.0
-    tol = 1e-13 * (1.0 + abs(a_hi))
-    for _ in range(200):
-        if not act:
-            break
-        den = g_hi - g_lo
-        an = a_hi - g_hi * (a_hi - a_lo) / den if den > 0 else 0.5 * (a_lo + a_hi)
-        if not ((an > a_lo) and (an < a_hi)):
-            an = 0.5 * (a_lo + a_hi)
+    g_hi = g_lo = 0.0
+    ok = act = False
+    a = side = tol = 0.0
+    # g at a_hi, at a_lo, then up to 200 Illinois steps (one loop around a single evaluation)
+    for step in range(202):
+        if step == 0:
+            an = a_hi
+        elif step == 1:
+            an = a_lo
+        else:
+            if not act:
+                break
+            den = g_hi - g_lo
+            an = a_hi - g_hi * (a_hi - a_lo) / den if den > 0 else 0.5 * (a_lo + a_hi)
+            if not ((an > a_lo) and (an < a_hi)):
+                an = 0.5 * (a_lo + a_hi)
         gn = _g_slide(F, I, k, TB, comb, el, e, an, m_u, u_s, fz, p)
+        if step == 0:
+            g_hi = gn
+            continue
+        if step == 1:
+            g_lo = gn
+            ok = (g_hi >= 0.0) and (g_lo <= 0.0)
+            a = a_hi if g_hi == 0.0 else a_lo
+            act = ok and (g_hi != 0.0) and (g_lo != 0.0)
+            side = 0.0
+            tol = 1e-13 * (1.0 + abs(a_hi))
+            continue
         pos = gn > 0.0
         neg = gn < 0.0
         if pos and side > 0:
@@ -644,6 +684,7 @@ def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
     O[oi, O_ROLL] = rolling
     O[oi, O_FDRIVE] = f_drive
     O[oi, O_FHUB] = f_drive + F[k, F_MWD] * a
+    _keep(F, I, TB, el, W, O, fz, p)
     return ok
 
 
@@ -665,16 +706,12 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
     """Longitudinal._slip_solve of element e (its κ_ref in el[e, E_KREF]): the root of r(κ) = Φ(κ) − κ on
     [0, κ_ref] (scan of ``kscan`` + 1 points and both sides of the rev-limit and clutch slips, Illinois with a
     bisection every third step if the bracket has not halved, to ``xtol``/``rtol``), the bracket's middle where
-    the two ends' states agree, else the sliding state.  The pass at the solution into row e of P (W: two scratch
-    rows, pts: kscan + 4 scratch); returns (κ, converged)."""
+    the two ends' states agree, else the sliding state.  The pass at the solution into row e of P (W: three
+    scratch rows, pts: kscan + 4 scratch); returns (κ, converged).
+
+    Written as one loop around a single pass (the same passes in the same order as numpy's: Φ(0), the scan, the
+    Illinois steps, the bracket's two ends, the solution), so the inlined pass is compiled once."""
     kref = el[e, E_KREF]
-    _lon_pass(0.0, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
-    lo = 0.0
-    r_lo = W[0, O_KNEW] - 0.0
-    exact = r_lo <= 0.0
-    found = exact
-    hi = kref
-    r_hi = -1.0
     npt = kscan + 4
     for j in range(1, kscan):
         pts[j - 1] = kref * (j / kscan)
@@ -690,81 +727,123 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
         pts[kscan + 2 * s] = ks - d
         pts[kscan + 2 * s + 1] = ks + d
     _sort_nan_last(pts)
-    for j in range(npt):
-        kj = pts[j]
-        if found or not math.isfinite(kj):
-            break
-        _lon_pass(kj, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
-        r = W[0, O_KNEW] - kj
-        if r <= 0.0:
-            hi = kj
-            r_hi = r
-            found = True
-        else:
-            lo = kj
-            r_lo = r
-    root = exact or (r_hi == 0.0)
-    x = 0.0 if exact else hi
-    act = not root
+    lo = 0.0
+    r_lo = 0.0
+    hi = kref
+    r_hi = -1.0
+    exact = False
+    found = False
+    root = False
+    x = 0.0
+    act = False
     side = 0.0
-    width_old = hi - lo
+    width_old = 0.0
     it = 0
-    while act and it < fb_iter:
-        it += 1
-        den = r_lo - r_hi
-        xs = hi + r_hi * (hi - lo) / den if den > 0 else 0.5 * (lo + hi)
-        bis = (it % 3 == 0) and ((hi - lo) > 0.5 * width_old)
-        if bis or not ((xs > lo) and (xs < hi)):
-            xs = 0.5 * (lo + hi)
-        if it % 3 == 0:
-            width_old = hi - lo
-        _lon_pass(xs, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
-        r = W[0, O_KNEW] - xs
-        hit = abs(r) <= rtol
-        pos = r > 0.0
-        neg = r < 0.0
-        if pos and side > 0:
-            r_hi = 0.5 * r_hi
-        if neg and side < 0:
-            r_lo = 0.5 * r_lo
-        if pos:
-            lo = xs
-            r_lo = r
-            side = 1.0
-        elif neg:
-            hi = xs
-            r_hi = r
-            side = -1.0
-        if hit:
-            root = True
-            x = xs
-        act = (not hit) and ((hi - lo) > xtol)
+    j = 0
     cont = False
     jump = False
-    if not root:
-        _lon_pass(lo, F, I, k, cx, cy, TB, comb, el, e, False, W, 0, fz, p)
-        _lon_pass(hi, F, I, k, cx, cy, TB, comb, el, e, False, W, 1, fz, p)
-        da = abs(W[1, O_AX] - W[0, O_AX])
-        closed = (hi - lo) <= xtol
-        cont = closed and (da <= 1e-9 * (1.0 + abs(W[0, O_AX])))
-        jump = closed and not cont
-    if cont:
-        x = 0.5 * (lo + hi)
+    phase = 0  # 0: Φ(0), 1: scan, 2: Illinois, 3: the bracket's low end, 4: its high end, 5: the solution
+    kap = 0.0
+    row = 0
+    while True:
+        _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, W, row, fz, p)
+        r = W[row, O_KNEW] - kap
+        if phase == 5:
+            break
+        if phase == 0:
+            r_lo = r
+            exact = r_lo <= 0.0
+            found = exact
+        elif phase == 1:
+            if r <= 0.0:
+                hi = kap
+                r_hi = r
+                found = True
+            else:
+                lo = kap
+                r_lo = r
+            j += 1
+        elif phase == 2:
+            hit = abs(r) <= rtol
+            pos = r > 0.0
+            neg = r < 0.0
+            if pos and side > 0:
+                r_hi = 0.5 * r_hi
+            if neg and side < 0:
+                r_lo = 0.5 * r_lo
+            if pos:
+                lo = kap
+                r_lo = r
+                side = 1.0
+            elif neg:
+                hi = kap
+                r_hi = r
+                side = -1.0
+            if hit:
+                root = True
+                x = kap
+            act = (not hit) and ((hi - lo) > xtol)
+        elif phase == 4:
+            da = abs(W[1, O_AX] - W[0, O_AX])
+            closed = (hi - lo) <= xtol
+            cont = closed and (da <= 1e-9 * (1.0 + abs(W[0, O_AX])))
+            jump = closed and not cont
+        # the next pass
+        if phase <= 1:
+            if j < npt and not found and math.isfinite(pts[j]):
+                phase = 1
+                kap = pts[j]
+                continue
+            root = exact or (r_hi == 0.0)
+            x = 0.0 if exact else hi
+            act = not root
+            side = 0.0
+            width_old = hi - lo
+            it = 0
+            phase = 2
+        if phase == 2:
+            if act and it < fb_iter:
+                it += 1
+                den = r_lo - r_hi
+                xs = hi + r_hi * (hi - lo) / den if den > 0 else 0.5 * (lo + hi)
+                bis = (it % 3 == 0) and ((hi - lo) > 0.5 * width_old)
+                if bis or not ((xs > lo) and (xs < hi)):
+                    xs = 0.5 * (lo + hi)
+                if it % 3 == 0:
+                    width_old = hi - lo
+                kap = xs
+                continue
+            if not root:
+                phase = 3
+                kap = lo
+                continue
+        elif phase == 3:
+            phase = 4
+            kap = hi
+            row = 1
+            continue
+        if cont:
+            x = 0.5 * (lo + hi)
+        phase = 5
+        kap = x if (root or cont) else 0.0
+        row = 2
     sol = root or cont
-    _lon_pass(x if sol else 0.0, F, I, k, cx, cy, TB, comb, el, e, False, P, e, fz, p)
-    kappa = x if sol else P[e, O_KNEW]
+    for c in range(NO):
+        P[e, c] = W[2, c]
+    kappa = x if sol else W[2, O_KNEW]
     ok = sol
     if jump:
         ks = 0.5 * (lo + hi)
         ok = _sliding(F, I, k, TB, comb, el, e, W, ks, P, e, fz, p)
         kappa = ks
+    _keep(F, I, cx, cy, TB, el, P, W, fz, p, pts)
     return kappa, ok
 
 
 # ==============================================================================================================
 # Longitudinal: the traction roots and the state
 # ==============================================================================================================
-@njit
+@njit(inline="always")
 def _g_trac(F, I, k, TB, comb, el, e, c, a, fz, p):
     """Longitudinal._traction_root's g(a) of tire-only combination c: m_tot·a − Σ c_j·P_j(a) − 0 + R(a) + D."""
     o = F_TC + c * TC_N
@@ -776,7 +855,9 @@ def _g_trac(F, I, k, TB, comb, el, e, c, a, fz, p):
         j = int(F[k, o + 1 + 2 * t])
         term = F[k, o + 2 + 2 * t] * (cf if j == 0 else cr)
         s = 0 + term if t == 0 else s + term
-    return (((F[k, o + 7] * a - s) - 0.0) + _rolling(F, k, fz)) + el[e, E_DRAG]
+    g = (((F[k, o + 7] * a - s) - 0.0) + _rolling(F, k, fz)) + el[e, E_DRAG]
+    _keep(F, I, TB, el, fz, p)
+    return g
 
 
 @njit
@@ -878,11 +959,13 @@ def _traction_illinois(F, I, k, TB, el, nodes, c, out, fz, p):
         out[q] = a[q] if below[q] else hi[q]
 
 
-@njit
+@njit(inline="always")
 def _margin_lift(F, I, k, TB, el, e, a, need, fz):
     """_CombinedLongitudinal.a_lift's margin: front lateral capacity at the loads of a minus m·|ay|·b/l."""
     _loads(F, k, el[e, E_V], a, True, el, e, fz)
-    return _lat_front(F, I, k, TB, fz) - need
+    m = _lat_front(F, I, k, TB, fz) - need
+    _keep(F, I, TB, el, fz)
+    return m
 
 
 @njit
@@ -1042,7 +1125,7 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
         converged = (not nan) and mxe < ktol
         if converged:
             break
-    W = np.empty((2, NO))
+    W = np.empty((3, NO))
     pts = np.empty(kscan + 4)
     for e in range(E):
         conv[e] = True
@@ -1061,20 +1144,21 @@ def lon_slip_elements(F, I, R, cx, cy, TB, v, gear, a_t, kref, kscan, xtol, rtol
     """:meth:`Longitudinal.slip_elements`: the bracketed slip solve of straight-line drive elements."""
     E = v.shape[0]
     k = 0
+    comb = E < 0  # False, typed as lon_state's runtime flag (one compiled _slip_solve for both)
     el = np.zeros((E, NE))
     fz = np.empty(4)
     p = np.empty(4)
     sh = np.zeros(E, dtype=np.bool_)
     _context(F, I, k, R, v, gear, sh, el)
     m = F[k, F_M]
-    W = np.empty((2, NO))
+    W = np.empty((3, NO))
     pts = np.empty(kscan + 4)
     for e in range(E):
         el[e, E_AT] = a_t[e]
         el[e, E_KREF] = kref[e]
         el[e, E_ASHIFT] = _mn(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
                               el[e, E_LIFT])
-        kap, ok = _slip_solve(F, I, k, cx, cy, TB, False, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
+        kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
         kappa[e] = kap
         conv[e] = ok
 
@@ -1082,7 +1166,7 @@ def lon_slip_elements(F, I, R, cx, cy, TB, v, gear, a_t, kref, kscan, xtol, rtol
 # ==============================================================================================================
 # DriveBatch
 # ==============================================================================================================
-@njit
+@njit(inline="always")
 def _g_batch(F, I, TB, k, c, a, L, e, q0, q1):
     """DriveBatch._traction_root's g(a) = Q0 + Q1·a − Σ c_j·cap_j(a) of tire-only combination c
     (Q0 = r0 − 0 + D, Q1 = m + m_extra + r1; the loads L + cax·a of the combination's corners)."""
@@ -1113,6 +1197,7 @@ def _g_batch(F, I, TB, k, c, a, L, e, q0, q1):
                 pv1 = pv
         cap_j = _axle(pv0, pv1, rule, F[k, F_TBR], F[k, F_PRE_F] if j == 0 else F[k, F_PRE_R])
         tot = tot - F[k, o + 2 + 2 * t] * cap_j
+    _keep(F, I, TB, L)
     return tot
 
 
