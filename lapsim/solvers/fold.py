@@ -16,8 +16,9 @@ Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then 
 2. the model is smooth around it: the states ±PROBE along the tangent lie on the same piece of every non-smooth
    operation of the model as the fold (tire clipping at the validity range, the Magic Formula's E ≤ 1 and G ≥ 0
    clamps and sign switches, a lifted wheel, the limited-slip differential's clip: ``fold_jit._branch``);
-3. (``verify``) a trim at p·(1 + 2e-5) fails from the fold state, with the corrector settings of
-   ``steady_state._retry``'s verified brackets (15 iterations, λ_fail 1e2, stall (4, 1e-2)).
+3. (``verify``) a trim at p·(1 + 2e-5) fails from the fold state, with the corrector of ``steady_state._retry``'s
+   verified brackets (the damped Newton of ``trim_jit.trim_newton``: 15 iterations, λ_fail 1e2, stall (4, 1e-2);
+   ``fold_jit.lm_trims``, the same iterates with a trial point's Jacobian only evaluated when a step follows).
 
 Elements that fail any of these are returned with ``ok`` False (and the highest trim the search met, a valid lower
 bound and warm start); :func:`limit_search` solves those with the existing multisection.  Every element's result
@@ -32,10 +33,6 @@ import numpy as np
 
 from lapsim.solvers import steady_state as ss
 
-#: The bracket the certification's failing trim stands for (relative to the fold): twice steady_state.LIMIT_RTOL.
-VERIFY_REL = 2e-5
-
-
 @dataclass
 class FoldResult:
     """Per element: the limit ``p``, the trim ``x`` there, ``ok`` (certified), and the diagnostics."""
@@ -44,12 +41,13 @@ class FoldResult:
     x: np.ndarray
     ok: np.ndarray
     status: np.ndarray      #: fold_jit status code (FOLD, CAP, or the reason of a failure)
-    verified: np.ndarray    #: the trim at p·(1 + VERIFY_REL) failed (True where not run: ``verify`` off or not a fold)
+    verified: np.ndarray    #: the trim at p·(1 + fold_jit.V_REL) failed (True where it did not run)
     n_jac: np.ndarray       #: residual + Jacobian evaluations of the search (as counted for steady_state._newton)
     n_res: np.ndarray       #: residual-only evaluations (∂R/∂u, the smoothness probes)
     n_verify: np.ndarray    #: residual + Jacobian evaluations of the certification's failing trim
+    n_verify_res: np.ndarray  #: its residual-only evaluations (trial points; a Jacobian only where a step follows)
     dg: np.ndarray          #: d(du/ds)/ds at the end (< 0 at a maximum)
-    info: np.ndarray        #: fold_jit._fold_one's ``info`` (n, 7)
+    info: np.ndarray        #: fold_jit._fold_one's ``info`` (n, 9)
 
     @property
     def evaluations(self) -> int:
@@ -78,7 +76,10 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     vfix, cfix, p0, phi = b
     mv = np.ascontiguousarray(np.broadcast_to(np.asarray(mv, dtype=bool), (n,)))
     cars = np.zeros(n, dtype=np.int64) if ci is None else np.ascontiguousarray(np.asarray(ci).astype(np.int64))
-    cfg = fold_jit.default_config() if config is None else np.ascontiguousarray(config, dtype=float)
+    cfg = fold_jit.default_config() if config is None else np.array(config, dtype=float)
+    cfg[fold_jit.C_VERIFY] = 1.0 if verify else 0.0
+    cfg[fold_jit.C_V_ITER] = ss._RETRY_ITER      # steady_state._retry's corrector
+    cfg[fold_jit.C_TOL] = ss.TOL
     P = np.empty(n)
     X = np.empty((n, k))
     status = np.empty(n, dtype=np.int64)
@@ -86,7 +87,7 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     ne = np.empty(n, dtype=np.int64)
     nr = np.empty(n, dtype=np.int64)
     dg = np.empty(n)
-    info = np.empty((n, 7))
+    info = np.empty((n, 9))
     tr = np.full((n, int(trace), 8), np.nan)
     counts = np.zeros((2, 5), dtype=np.int64)
     fold_jit.fold_search(x0, p0, phi, mv, vfix, cfix, cars, jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint,
@@ -95,26 +96,16 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     finite = np.isfinite(P) & np.all(np.isfinite(X), axis=1)
     fold = (status == fold_jit.FOLD) & (dg < 0.0)
     ok = finite & (fold | (status == fold_jit.CAP)) & (P <= phi)
-    verified = np.ones(n, dtype=bool)
-    n_verify = np.zeros(n, dtype=np.int64)
-    if verify:
-        # a trim just above the fold fails from the fold state (steady_state._retry's corrector settings)
-        e = np.nonzero(ok & fold & (P * (1.0 + VERIFY_REL) <= phi))[0]
-        if e.size:
-            pt = P[e] * (1.0 + VERIFY_REL)
-            vt, ct = _vc(pt, mv[e], vfix[e], cfix[e])
-            params = [vt, ct] if ci is None else [vt, ct, cars[e]]
-            _, conv, _, iters, _, _ = ss._newton(model.trim_residuals, X[e], params, max_iter=ss._RETRY_ITER,
-                                                 lam_fail=1e2, stall=(4, 1e-2))
-            verified[e] = ~conv
-            n_verify[e] = iters + 1
-            ok[e] &= ~conv
+    ran = (status == fold_jit.FOLD) | (status == fold_jit.TRIMS_ABOVE)
+    verified = np.where(ran, status == fold_jit.FOLD, True)
+    n_verify = np.where(ran, np.nan_to_num(info[:, 7]), 0).astype(np.int64)
+    n_verify_res = np.where(ran, np.nan_to_num(info[:, 8]), 0).astype(np.int64)
     # where not certified: the highest trim met (the start at worst), never NaN
     bad = ~finite
     P = np.where(bad, p0, P)
     X = np.where(bad[:, None], x0, X)
     res = FoldResult(p=P, x=X, ok=ok, status=status, verified=verified, n_jac=ne, n_res=nr, n_verify=n_verify,
-                     dg=dg, info=info)
+                     n_verify_res=n_verify_res, dg=dg, info=info)
     res.trace = tr
     res.accepted = acc
     return res

@@ -40,7 +40,7 @@ import numpy as np
 
 from lapsim.jit import njit
 from lapsim.solvers.trim_jit import M as M_CAR
-from lapsim.solvers.trim_jit import WR, _cos_sin, _eval_one, _new_bufs, _residuals, _state
+from lapsim.solvers.trim_jit import WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state
 from lapsim.tires import mf52_jit as _mf
 from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_L, BXA_0, BXA_1, BYK_0, BYK_1, CAMMAX,
                                    CAMMIN, CT, ET_0, ET_1, ET_2, ET_G, ET_G2PI, ETG_0, ETG_1, EX_0, EX_1, EX_2,
@@ -54,14 +54,16 @@ from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_
 #: Weight of u = W·ln p in the arclength metric (a 10 % change of p counts like 0.03 rad or slip ratio).
 W = 0.3
 #: First trust radius (arclength) and its cap.
-A_FIRST = 0.15
+A_FIRST = 0.1
 A_CAP = 1.0
 #: A step is accepted when the Newton correction at its end is ≤ DTOL (rad, slip ratio: the iterates stay that
 #: close to the branch, cf. steady_state._JUMP) and ≤ THETA × the step.
 DTOL = 0.01
 THETA = 0.8
-#: The trust radius doubles after a step whose correction is below GROW × DTOL and GROW × the step.
-GROW = 0.25
+#: Trust radius: after an accepted step of length a with the correction d at its end, the next radius is
+#: a·(GROW·DTOL/d)^EXPO (between ½ and 3 × a; the predictor's error grows like a^(1/EXPO)).
+GROW = 0.15
+EXPO = 0.5
 #: Forward-difference step in ln p for ∂R/∂u; ∂R/∂u is re-evaluated at every RU_EVERY-th accepted point and at
 #: every point of the fold's final convergence (else the last one is used).
 ETA = 1e-6
@@ -85,13 +87,23 @@ MAX_HALVINGS = 30
 #: multisection's candidates (steady_state._JUMP is 0.02) — a non-smooth fold, or a smooth one next to a kink
 #: beyond which the branch may rise again, is left to the multisection.
 PROBE = 0.02
+#: Certification: a trim at p·(1 + V_REL) must fail from the fold state, with the corrector of
+#: steady_state._retry's verified brackets (steady_state._RETRY_ITER iterations, λ_fail 1e2, stall (4, 1e-2),
+#: the default step cap 0.15 of steady_state._newton).
+V_REL = 2e-5
+V_ITER = 15
+V_LAM = 1e2
+V_STALL_N = 4
+V_STALL_F = 1e-2
+V_STEP = 0.15
 #: An element that has not converged after this many evaluations with Jacobian is given up (the caller's fallback
 #: solves it): a failing search costs at most about this much.
 MAX_EVALS = 40
 
 #: The tunables above as the configuration vector of :func:`fold_search` (indices C_*), :func:`default_config`.
 (C_W, C_A_FIRST, C_A_CAP, C_DTOL, C_THETA, C_GROW, C_ETA, C_RU_EVERY, C_TOL, C_A_TOL, C_DN_TOL, C_G_FINE, C_MAX_IT,
- C_MAX_HALVINGS, C_G_TOL, C_BR_TOL, C_MAX_EVALS, C_PROBE, N_CONFIG) = range(19)
+ C_MAX_HALVINGS, C_G_TOL, C_BR_TOL, C_MAX_EVALS, C_PROBE, C_EXPO, C_VERIFY, C_V_REL, C_V_ITER, C_V_LAM, C_V_STALL_N,
+ C_V_STALL_F, C_V_STEP, N_CONFIG) = range(27)
 
 
 def default_config() -> np.ndarray:
@@ -101,6 +113,9 @@ def default_config() -> np.ndarray:
     cfg[C_ETA], cfg[C_RU_EVERY], cfg[C_TOL], cfg[C_A_TOL], cfg[C_DN_TOL] = ETA, RU_EVERY, TOL, A_TOL, DN_TOL
     cfg[C_G_FINE], cfg[C_MAX_IT], cfg[C_MAX_HALVINGS] = G_FINE, MAX_IT, MAX_HALVINGS
     cfg[C_G_TOL], cfg[C_BR_TOL], cfg[C_MAX_EVALS], cfg[C_PROBE] = G_TOL, BR_TOL, MAX_EVALS, PROBE
+    cfg[C_EXPO] = EXPO
+    cfg[C_VERIFY], cfg[C_V_REL], cfg[C_V_ITER], cfg[C_V_LAM] = 1.0, V_REL, V_ITER, V_LAM
+    cfg[C_V_STALL_N], cfg[C_V_STALL_F], cfg[C_V_STEP] = V_STALL_N, V_STALL_F, V_STEP
     return cfg
 
 
@@ -113,6 +128,7 @@ NO_CONV = -3      #: no convergence within MAX_IT accepted steps
 SINGULAR = -4     #: a bordered system was singular or not finite
 CAP_FAIL = -5     #: p_hi was reached but the trim there did not converge
 KINK = -6         #: a fold, but the model is not smooth within PROBE of it (:func:`_branch`)
+TRIMS_ABOVE = -7  #: a fold, but the trim at p·(1 + V_REL) converged from it
 
 
 # ---- the smooth piece of the model a state lies on ------------------------------------------------------
@@ -259,6 +275,94 @@ def _branch(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dfl
 
 
 @njit
+def lm_trims(x0, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, tol, max_iter, step_max,
+             lam_fail, stall_n, stall_f, counts, bufs, x):
+    """The damped Newton (Levenberg–Marquardt) iteration of ``trim_jit.trim_newton`` for one element (no blocks),
+    with the same decisions and iterates, but a trial point's Jacobian is evaluated only once it is accepted and
+    another step follows (a rejected trial costs one residual evaluation).  ``x`` receives the last iterate.
+    Returns (converged and not failed, iterations, evaluations with Jacobian, residual-only evaluations)."""
+    k = x0.size
+    f = np.empty(k)
+    ft = np.empty(k)
+    jac = np.empty((k, k))
+    dx = np.empty(k)
+    xt = np.empty(k)
+    for q in range(k):
+        x[q] = x0[q]
+    _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, True, bufs)
+    n_e = 1
+    n_r = 0
+    s = 0.0
+    for q in range(k):
+        s += f[q] * f[q]
+    norm = math.sqrt(s)
+    norm0 = norm
+    lam = 1e-9
+    conv = _absmax_nan(f) < tol
+    fail = not np.isfinite(norm)
+    have_jac = True
+    iters = 0
+    for it in range(max_iter):
+        if conv or fail:
+            break
+        if not have_jac:        # the accepted point's Jacobian (its residuals again, bit for bit the same)
+            _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
+                      True, bufs)
+            n_e += 1
+            have_jac = True
+        _lm_step(jac, f, lam, dx)
+        scale = 0.0
+        for q in range(k):
+            r = abs(dx[q]) / step_max[q]
+            if r != r:
+                scale = np.nan
+                break
+            if r > scale:
+                scale = r
+        if not (scale <= 1.0):
+            for q in range(k):
+                dx[q] = dx[q] / scale
+        for q in range(k):
+            xt[q] = x[q] + dx[q]
+        _eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft, jac,
+                  False, bufs)
+        n_r += 1
+        st = 0.0
+        for q in range(k):
+            st += ft[q] * ft[q]
+        nt = math.sqrt(st)
+        if np.isfinite(nt) and nt < norm:
+            for q in range(k):
+                x[q] = xt[q]
+                f[q] = ft[q]
+            norm = nt
+            lam = max(lam / 5.0, 1e-12)
+            have_jac = False
+        else:
+            lam = lam * 8.0
+        iters += 1
+        conv = _absmax_nan(f) < tol
+        if lam > lam_fail or not np.isfinite(norm):
+            fail = True
+        if stall_n >= 0 and it + 1 >= stall_n and not conv and norm > stall_f * norm0:
+            fail = True
+    return conv and not fail, iters, n_e, n_r
+
+
+@njit
+def _absmax_nan(f):
+    """numpy's ``np.abs(f).max()`` (NaN if any element is NaN), as ``trim_jit._absmax``."""
+    mx = 0.0
+    for q in range(f.size):
+        a = abs(f[q])
+        if a != a:
+            return np.nan
+        if a > mx:
+            mx = a
+    return mx
+
+
+@njit
 def _solve(M, b, out, n):
     """out = M⁻¹ b for the leading n × n block (Gaussian elimination with partial pivoting, M and b are
     overwritten).  Returns False when a pivot is zero or not finite."""
@@ -365,12 +469,15 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
     ``x_out`` and returns (p, status, accepted steps, evaluations with Jacobian, residual-only evaluations,
     ∂g/∂s at the end).  ``info`` (7,): p of the last point with g > 0, its g, p of the first with g < 0, its g
     (points on the branch in the final convergence), the :func:`_branch` bits at the fold, at −PROBE and +PROBE
-    along the tangent (exact integers below 2**53)."""
+    along the tangent (exact integers below 2**53), the certification's evaluations (with Jacobian, residual only;
+    NaN where it did not run)."""
     W = cfg[C_W]
     A_FIRST, A_CAP, DTOL, THETA, GROW = cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW]
     ETA, RU_EVERY, TOL, A_TOL, DN_TOL = cfg[C_ETA], int(cfg[C_RU_EVERY]), cfg[C_TOL], cfg[C_A_TOL], cfg[C_DN_TOL]
     G_FINE, MAX_IT, MAX_HALVINGS = cfg[C_G_FINE], int(cfg[C_MAX_IT]), int(cfg[C_MAX_HALVINGS])
     G_TOL, BR_TOL, MAX_EVALS, PROBE = cfg[C_G_TOL], cfg[C_BR_TOL], int(cfg[C_MAX_EVALS]), cfg[C_PROBE]
+    EXPO = cfg[C_EXPO]
+    VERIFY = cfg[C_VERIFY] != 0.0
     k = x0.size
     k1 = k + 1
     z = np.empty(k1)
@@ -581,7 +688,23 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
                 info[5 if sg < 0.0 else 6] = bt
                 if bt != bits:
                     same = False
-            return p_f, FOLD if same else KINK, acc, n_e, n_r, c
+            if not same:
+                return p_f, KINK, acc, n_e, n_r, c
+            info[7] = 0.0
+            info[8] = 0.0
+            p_v = p_f * (1.0 + cfg[C_V_REL])
+            if VERIFY and p_v <= p_hi:
+                v, cc = _vc(p_v, mv, vfix, cfix)
+                for j in range(k):
+                    fq[j] = cfg[C_V_STEP]
+                trims, _, ve, vr = lm_trims(z[:k], v, cc, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint,
+                                            dflt, h, TOL, int(cfg[C_V_ITER]), fq, cfg[C_V_LAM],
+                                            int(cfg[C_V_STALL_N]), cfg[C_V_STALL_F], counts, bufs, zt[:k])
+                info[7] = ve
+                info[8] = vr
+                if trims:
+                    return p_f, TRIMS_ABOVE, acc, n_e, n_r, c
+            return p_f, FOLD, acc, n_e, n_r, c
         # the trial point (halved until acceptable)
         fresh = since + 1 >= RU_EVERY or abs(g) < G_FINE
         accepted = False
@@ -633,8 +756,14 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
             return p_best, NO_CONV, acc, n_e, n_r, c
         acc += 1
         since = 0 if fresh else since + 1
-        if corr < GROW * DTOL and corr < GROW * step:
-            amax = min(2.0 * amax, A_CAP)
+        # the trust radius from the correction: the predictor's error grows like |a|^(1/EXPO), the next radius
+        # aims at GROW × DTOL (between ½ and 3 × the step)
+        fac = (GROW * DTOL / max(corr, 1e-300)) ** EXPO
+        fac = min(max(fac, 0.5), 3.0)
+        if fac >= 1.0:
+            amax = min(max(amax, abs(a) * fac), A_CAP)
+        else:
+            amax = abs(a) * fac
         for j in range(k1):
             zp[j] = z[j]
             tprev[j] = tau[j]
@@ -682,7 +811,8 @@ def fold_search(X0, P0, PHI, MV, VFIX, CFIX, CI, PAR, TFP, TRP, side, kappa_idx,
                 cfg, P, X, STATUS, ACC, NE, NR, DG, INFO, TRACE, counts):
     """:func:`_fold_one` for every element: start trims X0 (n, k) at P0, bounds PHI, searches MV (v at curvature
     CFIX, else |c| at speed VFIX), cars CI (rows of PAR).  Outputs P, X (the trims at the results), STATUS, ACC
-    (accepted steps), NE/NR (evaluations with Jacobian / residual only), DG (∂g/∂s at the end), INFO (n, 7);
+    (accepted steps), NE/NR (evaluations with Jacobian / residual only, the certification's not included), DG
+    (∂g/∂s at the end), INFO (n, 9);
     TRACE (n, T, 8): the first T trial points (iteration, p, g, a, |R| before, correction after, p of the trial,
     ∂g/∂s), T = 0 for none."""
     n, k = X0.shape

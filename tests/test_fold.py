@@ -1,0 +1,255 @@
+"""The fold search for the cornering limit (lapsim/solvers/fold.py, fold_jit.py) against the limit multisection.
+
+Both searches of steady_state._limit_search: v on the 9.125 m skid pad in both directions, and |c| at 30 speeds
+8..35 m/s with the limit speed on R_MIN (the elements of lateral_limit).  The reference is
+steady_state._multisection from the same start trims, which stops within LIMIT_RTOL = 1e-5 below the limit: where
+the fold search certifies its answer (ok) it must be at or above the multisection's and within 3e-5 of it.  The
+share of certified elements per car is printed (pytest -s) and bounded from below as a regression guard.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cornering_cars import car as build_car
+from cornering_cars import mf_dict
+from lapsim import jit
+from lapsim.config.loader import load_car
+from lapsim.constants import G
+from lapsim.solvers import steady_state as ss
+
+pytestmark = pytest.mark.skipif(not jit.enabled(), reason="numba not available (or LAPSIM_JIT=0)")
+
+from lapsim.solvers import fold  # noqa: E402
+
+CARS = {
+    "fst05e": lambda: load_car("fst05e"),
+    "fsae-combustion": lambda: load_car("fsae-combustion"),          # limited-slip differential
+    "locked": lambda: build_car(mf_dict(powertrain={"layout": "central", "motors": 1, "differential": "locked"})),
+    "compliant": lambda: build_car(mf_dict(compliance={"toe_fy_front_deg_per_kN": 0.25,
+                                                       "camber_fy_rear_deg_per_kN": 0.3,
+                                                       "toe_mz_front_deg_per_kNm": 5.0,
+                                                       "toe_fx_rear_deg_per_kN": 0.1})),
+    "awd": lambda: build_car(mf_dict(powertrain={"drive": "all", "layout": "per_wheel", "motors": 4})),
+}
+#: Lower bounds of the certified share (regression guards; the measured shares are printed).
+MIN_OK_SHARE = {"fst05e": 1.0, "fsae-combustion": 0.85, "locked": 0.9, "compliant": 0.9, "awd": 0.9}
+SPEEDS = np.linspace(8.0, 35.0, 30)
+
+
+def skid_problem(model, radius=9.125):
+    """The elements of limit_on_radius on the skid pad, both directions (steady_state._limit_on_radius)."""
+    R = np.array([radius, radius])
+    c = np.array([-1.0, 1.0]) / R
+    v_hi, v_start = ss._radius_bounds(model, R)
+    return np.zeros(2), c, np.ones(2, bool), v_start, v_hi
+
+
+def lateral_problem(model, speeds=SPEEDS, sgn=1.0, r_min=ss.R_MIN):
+    """The elements of lateral_limit (steady_state._lateral_limit): the limit speed on r_min, then |c| per speed."""
+    v = np.asarray(speeds, dtype=float)
+    c_cap = 1.0 / r_min
+    mu = ss._mu_bound(model)
+    v_hi0, v_start0 = ss._radius_bounds(model, np.array([r_min]))
+    c_hi = np.minimum(1.5 * mu * (model.mg + model.q_cl * v * v) / (model.m * v * v), c_cap)
+    c_lo0 = np.minimum(0.3 * mu * G / (v * v), 0.5 * c_cap)
+    mv = np.r_[True, np.zeros(v.size, bool)]
+    return (np.r_[0.0, v], np.r_[sgn * c_cap, np.full(v.size, sgn)], mv, np.r_[v_start0, c_lo0],
+            np.r_[v_hi0, c_hi])
+
+
+def start_trims(model, vfix, cfix, mv, p_start, ci=None):
+    """steady_state._start as _limit_search calls it: (x_start, p_start)."""
+    v_s, c_s, x_s = ss._start(model, np.where(mv, p_start, vfix), cfix * np.where(mv, 1.0, p_start), mode=mv,
+                              ci=ci)
+    return x_s, np.where(mv, v_s, np.abs(c_s))
+
+
+def multisection(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=None):
+    """steady_state._multisection through the internals of _limit_search."""
+    def v_of(p, i):
+        return np.where(mv[i], p, vfix[i])
+
+    def c_of(p, i):
+        return cfix[i] * np.where(mv[i], 1.0, p)
+
+    return ss._multisection(model, v_of, c_of, p_lo.copy(), p_hi.copy(), x_s.copy(), ci=ci)
+
+
+def residual(model, p, x, vfix, cfix, mv):
+    v = np.where(mv, p, vfix)
+    c = cfix * np.where(mv, 1.0, p)
+    return np.abs(model.trim_residuals(x, v, c)).max(axis=1)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    """Per car: the model and, per search, (problem, start, multisection result, fold result)."""
+    out = {}
+    for name, make in CARS.items():
+        model = ss.CorneringModel(make())
+        runs = {}
+        for kind, prob in (("skid", skid_problem(model)), ("lateral", lateral_problem(model))):
+            vfix, cfix, mv, p_start, p_hi = prob
+            x_s, p_lo = start_trims(model, vfix, cfix, mv, p_start)
+            p_ms, x_ms = multisection(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+            r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+            runs[kind] = (prob, (x_s, p_lo), (p_ms, x_ms), r)
+        out[name] = (model, runs)
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(CARS))
+def test_certified_limits_agree_with_the_multisection(solved, name):
+    model, runs = solved[name]
+    n_ok = n = 0
+    for kind, (prob, _start, (p_ms, _x_ms), r) in runs.items():
+        vfix, cfix, mv, p_start, p_hi = prob
+        ok = r.ok
+        d = r.p / p_ms - 1.0
+        # at or above the multisection (within LIMIT_RTOL below the limit) and within 3e-5 of it
+        assert np.all(r.p[ok] >= p_ms[ok]), (kind, d[ok].min())
+        assert np.all(d[ok] <= 3e-5), (kind, d[ok].max())
+        assert np.all(r.p <= p_hi)
+        # the returned states are trims at the returned p, certified or not (never a silent NaN)
+        assert np.all(np.isfinite(r.p)) and np.all(np.isfinite(r.x))
+        assert np.all(residual(model, r.p, r.x, vfix, cfix, mv) < ss.TOL)
+        # not certified: a trim on the branch at or above the start, a lower bound of the limit
+        assert np.all(r.p[~ok] >= _start[1][~ok])
+        assert np.all(r.p[~ok] <= p_ms[~ok] * (1.0 + 3e-5))
+        n_ok += int(ok.sum())
+        n += ok.size
+        print("%s %s: %d/%d certified, evaluations per element %.1f (+ %.1f residual-only), certification %.1f"
+              % (name, kind, ok.sum(), ok.size, r.n_jac.mean(), r.n_res.mean(), r.n_verify.mean()))
+    assert n_ok / n >= MIN_OK_SHARE[name]
+
+
+@pytest.mark.parametrize("name", ["fst05e", "fsae-combustion"])
+def test_batch_equals_single_solves_bit_for_bit(solved, name):
+    model, runs = solved[name]
+    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), _, r = runs["lateral"]
+    order = np.arange(vfix.size)[::-1]      # another batch: reversed, every element alone
+    rr = fold.fold_search(model, vfix[order], cfix[order], mv[order], x_s[order], p_lo[order], p_hi[order])
+    for a, b in ((r.p[order], rr.p), (r.x[order], rr.x), (r.ok[order], rr.ok), (r.status[order], rr.status),
+                 (r.n_jac[order], rr.n_jac)):
+        assert np.array_equal(a, b)
+    for i in (0, 7, 19):
+        s = fold.fold_search(model, vfix[i:i + 1], cfix[i:i + 1], mv[i:i + 1], x_s[i:i + 1], p_lo[i:i + 1],
+                             p_hi[i:i + 1])
+        assert np.array_equal(s.p, r.p[i:i + 1]) and np.array_equal(s.x, r.x[i:i + 1])
+        assert np.array_equal(s.ok, r.ok[i:i + 1]) and np.array_equal(s.status, r.status[i:i + 1])
+
+
+def test_stacked_model_equals_single_cars():
+    cars = [load_car("fst05e", ["aero.cl_a=%.2f" % cl]) for cl in (2.5, 3.5)]
+    models = [ss.CorneringModel(c) for c in cars]
+    stacked = ss.CorneringModel.stacked(models)
+    single = []
+    for m in models:
+        prob = lateral_problem(m, SPEEDS[::5])
+        x_s, p_lo = start_trims(m, *prob[:4])
+        single.append((prob, x_s, p_lo, fold.fold_search(m, *prob[:3], x_s, p_lo, prob[4])))
+    cat = [np.concatenate([s[0][j] for s in single]) for j in range(5)]
+    x_s = np.concatenate([s[1] for s in single])
+    p_lo = np.concatenate([s[2] for s in single])
+    ci = np.repeat(np.arange(2), [s[1].shape[0] for s in single])
+    r = fold.fold_search(stacked, *cat[:3], x_s, p_lo, cat[4], ci=ci)
+    assert np.array_equal(r.p, np.concatenate([s[3].p for s in single]))
+    assert np.array_equal(r.x, np.concatenate([s[3].x for s in single]))
+    assert np.array_equal(r.ok, np.concatenate([s[3].ok for s in single]))
+
+
+def test_fold_limits_signature_and_drop_in(solved):
+    model, runs = solved["fsae-combustion"]
+    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), (p_ms, _), r = runs["lateral"]
+    p, x, ok = fold.fold_limits(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+    assert np.array_equal(p, r.p) and np.array_equal(x, r.x) and np.array_equal(ok, r.ok)
+    assert p.shape == (vfix.size,) and x.shape == (vfix.size, model.n_unknowns) and ok.dtype == bool
+    # the drop-in search: certified elements from the fold search, the others by the multisection (from the
+    # same start trims, so those equal the multisection's bit for bit)
+    stats = {}
+    pl, xl = fold.limit_search(model, vfix, cfix, mv, p_start, p_hi, stats=stats)
+    rest = stats["fallback"]
+    assert np.array_equal(rest, np.nonzero(~r.ok)[0])
+    assert np.array_equal(pl[rest], p_ms[rest]) and np.array_equal(pl[r.ok], r.p[r.ok])
+    assert np.all(np.abs(pl / p_ms - 1.0) <= 3e-5)
+
+
+def test_fold_next_to_the_differential_clip_is_left_to_the_multisection():
+    """A limited-slip car whose branch peaks on the slipping piece 5e-6 before the clip, dips and rises again on
+    the locked piece to a limit 0.6 % higher (which the multisection's candidates reach): the first maximum is a
+    genuine smooth fold, but the states PROBE along the tangent are on another piece of the differential's clip,
+    so it is not certified."""
+    model = ss.CorneringModel(build_car(mf_dict(powertrain={"layout": "central", "motors": 1,
+                                                            "differential": "limited_slip", "lsd_bias_ratio": 2.0,
+                                                            "lsd_preload": 10.0})))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model)
+    i = slice(10, 11)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    p_ms, _ = multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    r = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    from lapsim.solvers import fold_jit
+
+    assert r.status[0] == fold_jit.KINK and not r.ok[0]
+    assert r.p[0] < p_ms[0] * (1.0 - 1e-3)          # the first maximum, below the multisection's limit
+    assert r.info[0, 4] != r.info[0, 6]              # the differential's state beyond the fold differs
+
+
+def test_the_bound_is_the_limit_when_the_branch_reaches_it(solved):
+    model, runs = solved["fst05e"]
+    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), (p_ms, _), _ = runs["lateral"]
+    cap = 0.97 * p_ms
+    r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, cap)
+    from lapsim.solvers import fold_jit
+
+    assert np.all(r.ok) and np.all(r.status == fold_jit.CAP)
+    assert np.array_equal(r.p, cap)
+    assert np.all(residual(model, r.p, r.x, vfix, cfix, mv) < ss.TOL)
+
+
+def test_lm_trims_is_the_trim_newton_iteration():
+    """fold_jit.lm_trims (the certification's corrector, lazy Jacobians) takes the decisions and iterates of the
+    trim kernel's damped Newton (steady_state._newton on the kernel path)."""
+    from lapsim.solvers import fold_jit
+    from lapsim.solvers import trim_jit
+
+    model = ss.CorneringModel(load_car("fsae-combustion"))
+    jt = model.jit_eval()
+    rng = np.random.default_rng(1)
+    n = 40
+    v = rng.uniform(5.0, 25.0, n)
+    c = rng.uniform(-0.12, 0.12, n)
+    x0 = model.linear_guess(v, c) + rng.normal(0.0, 0.02, (n, model.n_unknowns))
+    for stall in ((4, 1e-2), None):
+        X, OK, NORM, ITERS, _, _ = ss._newton(model.trim_residuals, x0, [v, c], max_iter=15, lam_fail=1e2,
+                                              stall=stall)
+        bufs = trim_jit._new_bufs(model.n_unknowns)
+        counts = np.zeros((2, 5), dtype=np.int64)
+        step = np.full(model.n_unknowns, 0.15)
+        for e in range(n):
+            x = np.empty(model.n_unknowns)
+            ok, iters, ne, nr = fold_jit.lm_trims(
+                x0[e], v[e], c[e], jt.PAR[0], jt.kidx, jt.dint[0], jt.TFP, jt.TRP, jt.side, jt.compliant, jt.dint,
+                jt.dflt, ss._FD_STEP, ss.TOL, 15, step, 1e2, -1 if stall is None else stall[0],
+                0.0 if stall is None else stall[1], counts, bufs, x)
+            assert ok == OK[e] and iters == ITERS[e]
+            assert np.array_equal(x, X[e])
+            assert ne <= iters + 1 and nr == iters
+
+
+def test_without_the_kernels_nothing_is_certified(solved):
+    model, runs = solved["fst05e"]
+    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), _, _ = runs["skid"]
+    with jit.disabled():
+        m = ss.CorneringModel(model.car)
+        p, x, ok = fold.fold_limits(m, vfix, cfix, mv, x_s, p_lo, p_hi)
+    assert not ok.any() and np.array_equal(p, p_lo) and np.array_equal(x, x_s)
+
+
+def test_evaluations_per_element(solved):
+    """Regression guard on the cost (deterministic counts; the multisection needs ≈ 134 per element here)."""
+    _, runs = solved["fst05e"]
+    r = runs["lateral"][3]
+    per = (r.n_jac.sum() + r.n_verify.sum()) / r.p.size
+    assert per <= 22.0, per
