@@ -1521,8 +1521,52 @@ class DriveBatch:
                 out["converged"][pos[mk]] = q["converged"]
         return out
 
+    def _tiles_jit(self, v, gear, shifting, a_traction, tiles, lift_nodes):
+        """The ``full=False`` channels of a tiled call (the a(v, gear) tables) by
+        :func:`lapsim.vehicle.powertrain_jit.batch_drive_tiles`: the per-node terms once, nothing tiled; None
+        where it does not apply (numba off, a mixed layout, a drive cut, the tire-only roots not given)."""
+        jp = self._jit_pack()
+        if jp is None or a_traction is None or shifting.any():
+            return None
+        kern, (F, I, (cx, cy, TB)) = jp
+        n, K = v.shape
+        vn = np.ascontiguousarray(v[:, :K // tiles])
+        lift = self.a_lift(vn) if lift_nodes is None else lift_nodes
+        vv = vn[..., None]
+        L0 = self.c0 + self.cv2 * vv * vv
+        c = lambda x: np.ascontiguousarray(np.broadcast_to(x, (n, K // tiles)))  # noqa: E731
+        a_t = np.ascontiguousarray(np.broadcast_to(a_traction, (n, K)))
+        gear = np.ascontiguousarray(gear, dtype=np.int64)
+        res = np.empty((7, n * K))
+        kref = np.empty(n * K)
+        stalled = np.empty(n * K, dtype=bool)
+        kern.batch_drive_tiles(F, I, cx, cy, TB, gear, np.ascontiguousarray(self.ratios, dtype=float), a_t, vn,
+                               c(lift), c(self.k_drag * vn * vn), c(self._rolling_coefs(vn)[0]),
+                               np.ascontiguousarray(np.broadcast_to(L0, (n, K // tiles, 4))), self.KAPPA_ITER,
+                               1e-9, res, kref, stalled)
+        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
+        out = dict(zip(keys, res))
+        conv = np.ones(n * K, dtype=bool)
+        if stalled.any():
+            pos = np.flatnonzero(stalled)
+            ep = pos // K
+            vf, gf, af = v.reshape(-1)[pos], gear.reshape(-1)[pos], a_t.reshape(-1)[pos]
+            for k in np.unique(ep):
+                mk = ep == k
+                q = self.lons[int(k)].slip_elements(vf[mk], gf[mk], af[mk], kref[pos[mk]])
+                for key in keys:
+                    out[key][pos[mk]] = q[key]
+                conv[pos[mk]] = q["converged"]
+        return {"ax": out["ax"].reshape(n, K), "M": out["M"].reshape(n, K), "f_t": out["f_t"].reshape(n, K),
+                "f_p": out["f_p"].reshape(n, K), "a_m": out["a_m"].reshape(n, K),
+                "kappa": out["kappa"].reshape(n, K), "a_t": a_t, "converged": conv.reshape(n, K)}
+
     def _state_lean(self, v, gear, shifting, valid, a_traction, full=True, tiles=1, lift_nodes=None):
         n, K = v.shape
+        if tiles > 1 and not full:
+            jt = self._tiles_jit(v, gear, shifting, a_traction, tiles, lift_nodes)
+            if jt is not None:
+                return jt
         if tiles > 1:  # v = the same nodes repeated ``tiles`` times (one block per gear): per-node work once
             vn = v[:, :K // tiles]
             drag, lift = (np.tile(x, (1, tiles)) for x in

@@ -1238,66 +1238,65 @@ def batch_traction(F, I, TB, ev, L, r0, drag, lift, iters, tol, out):
         out[e] = a_t
 
 
-@njit
-def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L, kiter, ktol, out, kref,
-                      stalled):
-    """DriveBatch._drive_point (non-mixed layouts): each element's slip fixed point iterated on its own until
-    its slip changes by < ``ktol`` or ``kiter`` passes; out (7, E) = ax, M, f_t, f_p, m_mot, a_m, κ; the
-    elements still unconverged flagged in ``stalled`` with their reference slip in ``kref``."""
-    E = ev.shape[0]
-    for e in range(E):
-        k = ev[e]
-        radius = F[k, F_RADIUS]
-        nge = n_g[e]
-        ve = v[e]
-        cr = ((ve / radius) * nge) * RPM
-        cl = F[k, F_CLUTCH]
-        rev = F[k, F_REV]
-        cft = ((F[k, F_MOTORS] * nge) * F[k, F_EFF]) / radius
-        r0d = r0[e] + drag[e]
-        lif = lift[e]
-        atl = _mn(a_t[e], lif)
-        hasp = F[k, F_HASP] != 0.0
-        pe = F[k, F_PE]
-        inv = F[k, F_INV]
-        xtop = F[k, F_XTOP]
-        nf = I[k, I_NF]
-        goff = I[k, I_GOFF]
-        nd = I[k, I_ND]
-        rule = I[k, I_RULE]
-        fda = F[k, F_FDA]
-        coff = I[k, I_COFF]
-        clen = I[k, I_CLEN]
-        kq = 0.0
-        kr = 0.0
-        st = False
-        ax = M = f_t = f_p = m_mot = a_m = k_new = 0.0
-        for it in range(kiter):
-            opk = 1.0 + kq
-            rpm = cr * opk
-            q = _mx(rpm, cl)
-            tq = _interp(q, cx, cy, coff, clen)
-            f_t = cft * (0.0 if q > rev else tq)
-            if hasp:
-                vs = ve * opk
-                f_p = pe / _mx(vs, 1e-300) if vs > 0.0 else INF
-                M = _mn(f_t, f_p)
-            else:
-                f_p = INF
-                M = f_t
-            m_mot = 0.0 if rpm < cl else mmg[e]
-            a_m = 0.0
-            for c in range(I[k, I_NMC]):
-                o = F_MC + c * MC_N
-                am = _mn((F[k, o] * M - r0d) / (F[k, o + 6] + F[k, o + 5] * m_mot), lif)
-                a_m = am if c == 0 else _mn(a_m, am)
-            ax = _mn(atl, a_m)
+@njit(inline="always")
+def _drive_elem(F, I, cx, cy, TB, k, ve, nge, mmg, a_te, lif, drag, r0, l0, l1, l2, l3, kiter, ktol, out, oi, kref,
+                stalled):
+    """DriveBatch._drive_point of one element of variant k (loads at a = 0 of its corners l0..l3) into column oi
+    of out (ax, M, f_t, f_p, m_mot, a_m, κ), kref and stalled: the slip fixed point κ ← κ_ref·slip_shape(u)
+    iterated until the slip changes by < ``ktol`` or ``kiter`` passes.  A pass whose acceleration equals the last
+    pass's (the tires limit, or the motor force does not depend on the slip) reuses the last pass's tire side
+    (loads, capacities, u, Φ): the same numbers without the table lookups."""
+    radius = F[k, F_RADIUS]
+    cr = ((ve / radius) * nge) * RPM
+    cl = F[k, F_CLUTCH]
+    rev = F[k, F_REV]
+    cft = ((F[k, F_MOTORS] * nge) * F[k, F_EFF]) / radius
+    r0d = r0 + drag
+    atl = _mn(a_te, lif)
+    hasp = F[k, F_HASP] != 0.0
+    pe = F[k, F_PE]
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    nd = I[k, I_ND]
+    rule = I[k, I_RULE]
+    fda = F[k, F_FDA]
+    coff = I[k, I_COFF]
+    clen = I[k, I_CLEN]
+    tbr = F[k, F_TBR]
+    kq = 0.0
+    kr = 0.0
+    st = False
+    ax = M = f_t = f_p = m_mot = a_m = k_new = 0.0
+    ax_last = 0.0
+    for it in range(kiter):
+        opk = 1.0 + kq
+        rpm = cr * opk
+        q = _mx(rpm, cl)
+        tq = _interp(q, cx, cy, coff, clen)
+        f_t = cft * (0.0 if q > rev else tq)
+        if hasp:
+            vs = ve * opk
+            f_p = pe / _mx(vs, 1e-300) if vs > 0.0 else INF
+            M = _mn(f_t, f_p)
+        else:
+            f_p = INF
+            M = f_t
+        m_mot = 0.0 if rpm < cl else mmg
+        for c in range(I[k, I_NMC]):
+            o = F_MC + c * MC_N
+            am = _mn((F[k, o] * M - r0d) / (F[k, o + 6] + F[k, o + 5] * m_mot), lif)
+            a_m = am if c == 0 else _mn(a_m, am)
+        ax = _mn(atl, a_m)
+        if it == 0 or not (ax == ax_last):
             cap = 0.0
             ks = 0.0
             pv0 = 0.0
             for t in range(nd):
                 i = I[k, I_D0 + t]
-                xc = _mn(_mx((L[e, i] + F[k, F_CAX + i] * ax) * inv, 0.0), xtop)
+                li = l0 if i == 0 else (l1 if i == 1 else (l2 if i == 2 else l3))
+                xc = _mn(_mx((li + F[k, F_CAX + i] * ax) * inv, 0.0), xtop)
                 if xc != xc:
                     pv = xc
                     kv = xc
@@ -1311,25 +1310,57 @@ def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L,
                 if t % 2 == 0:
                     pv0 = pv
                 else:
-                    cj = _axle(pv0, pv, rule, F[k, F_TBR], F[k, F_PRE_F] if i // 2 == 0 else F[k, F_PRE_R])
+                    cj = _axle(pv0, pv, rule, tbr, F[k, F_PRE_F] if i // 2 == 0 else F[k, F_PRE_R])
                     cap = cj if t == 1 else cap + cj
             f_drive = fda * ax + r0d
             u = _mx(f_drive, 0.0) / cap if cap > 0 else 1.0
             if it == 0:
                 kr = ks / nd
             k_new = kr * _slip_shape(u)
-            if not (abs(k_new - kq) >= ktol):
-                break
-            if it == kiter - 1:
-                st = True
-                break
-            kq = k_new
-        out[0, e] = ax
-        out[1, e] = M
-        out[2, e] = f_t
-        out[3, e] = f_p
-        out[4, e] = m_mot
-        out[5, e] = a_m
-        out[6, e] = k_new
-        kref[e] = kr
-        stalled[e] = st
+            ax_last = ax
+        if not (abs(k_new - kq) >= ktol):
+            break
+        if it == kiter - 1:
+            st = True
+            break
+        kq = k_new
+    out[0, oi] = ax
+    out[1, oi] = M
+    out[2, oi] = f_t
+    out[3, oi] = f_p
+    out[4, oi] = m_mot
+    out[5, oi] = a_m
+    out[6, oi] = k_new
+    kref[oi] = kr
+    stalled[oi] = st
+    _keep(F, I, cx, cy, TB, out, kref, stalled)
+
+
+@njit
+def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L, kiter, ktol, out, kref,
+                      stalled):
+    """DriveBatch._drive_point (non-mixed layouts) of the elements (variant ev, speed v, ratio, motor mass, a_t,
+    front lift, drag, r0, loads at a = 0 L (E, 4)): each element's slip fixed point iterated on its own
+    (:func:`_drive_elem`); out (7, E), the elements still unconverged flagged in ``stalled`` with their reference
+    slip in ``kref``."""
+    for e in range(ev.shape[0]):
+        _drive_elem(F, I, cx, cy, TB, ev[e], v[e], n_g[e], mmg[e], a_t[e], lift[e], drag[e], r0[e], L[e, 0],
+                    L[e, 1], L[e, 2], L[e, 3], kiter, ktol, out, e, kref, stalled)
+
+
+@njit
+def batch_drive_tiles(F, I, cx, cy, TB, gear, ratios, a_t, V, LIFT, DRAG, R0, L0, kiter, ktol, out, kref, stalled):
+    """:func:`batch_drive_point` of the elements (n, K) that repeat the nodes (n, Kn) K/Kn times (one block per
+    gear: DriveBatch.state with ``tiles``), the per-node values given once: element (k, j) is node j % Kn in gear
+    gear[k, j] (ratio ratios[k, gear], motor mass motors·I·N²/r²); out (7, n·K)."""
+    n, K = gear.shape
+    Kn = V.shape[1]
+    for k in range(n):
+        c = (F[k, F_MOTORS] * F[k, F_INERTIA])
+        for j in range(K):
+            i = j % Kn
+            nge = ratios[k, gear[k, j]]
+            mmg = ((c * nge) * nge) / F[k, F_RADIUS2]
+            _drive_elem(F, I, cx, cy, TB, k, V[k, i], nge, mmg, a_t[k, j], LIFT[k, i], DRAG[k, i], R0[k, i],
+                        L0[k, i, 0], L0[k, i, 1], L0[k, i, 2], L0[k, i, 3], kiter, ktol, out, k * K + j, kref,
+                        stalled)
