@@ -257,3 +257,21 @@ def test_ggv_build_without_the_trim():
     _close(speeds, speeds0)
     for f in ("ax_max_table", "ax_min_table"):
         _close(getattr(grid, f), getattr(ref, f), f)
+
+
+def test_acceleration_tables():
+    """The a(v, gear) tables and upshift speeds of a batch (DriveBatch.state with tiles, the node channels)."""
+    from lapsim.events.acceleration import prepare_batch
+
+    cars = [load_car("fsae-combustion", ["powertrain.final_drive=2.6"]), load_car("fsae-combustion"),
+            load_car("fst05e", ["powertrain.power_limit=40000"]), _car("clutch"), _car("awd-split-per-axle")]
+    _l, batches, preps = prepare_batch(cars)
+    with jit.disabled():
+        _l0, batches0, preps0 = prepare_batch(cars)
+    for (tab, vu), (tab0, vu0) in zip(preps, preps0):
+        _close(tab, tab0, "table")
+        _close(vu, vu0, "v_up")
+    for (_b, members, ch), (_b0, members0, ch0) in zip(batches, batches0):
+        assert members == members0
+        for key in ch0:
+            _close(ch[key], ch0[key], key)
