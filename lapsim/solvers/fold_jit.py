@@ -2,31 +2,39 @@
 branch, followed from the start trim (the kernels of :mod:`lapsim.solvers.fold`).
 
 The limit of :mod:`lapsim.solvers.steady_state` is the end of the branch of trims R(x; p) = 0 followed from a low
-speed (or curvature) upwards (docs/physics-cornering.md, **Limit**): the first point where p can grow no further,
-a *turning point* (fold, limit point) of the branch.  At a smooth fold the Jacobian J = ∂R/∂x is singular, the
-branch's tangent has no p component, and p along the branch has a quadratic maximum (Seydel, *Practical
-Bifurcation and Stability Analysis*, 3rd ed. 2010, §2.5 and §5.4; Keller 1977 for the bordered/pseudo-arclength
-formulation).  Instead of bracketing it by trims and failures (the multisection) this module walks along the
-branch with pseudo-arclength steps and drives the tangent's p component to zero:
+speed (or curvature) upwards (docs/physics-cornering.md, **Limit**; R the normalised trim residuals, x = [δ, β,
+κ_driven...], p = v at a fixed curvature or |c| at a fixed speed): the first point where p can grow no further, a
+*turning point* (fold, limit point) of the branch.  At a smooth fold the Jacobian J = ∂R/∂x is singular
+(J φ = 0), R_p ∉ range(J), the branch's tangent has no p component and p along the branch has a quadratic maximum
+(Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed. 2010, §2.5 and §5.4; Keller 1977 for the
+bordered pseudo-arclength system).  Instead of bracketing it by trims and failures (the multisection), this module
+walks along the branch and drives the tangent's p component to zero:
 
-* unknowns z = (x, u) with u = W·ln p (:data:`W`: the weight of a relative change of p against the unknowns, rad
-  and slip ratio, in the arclength metric); A = [J, ∂R/∂u] (k × (k + 1)) from the forward-difference Jacobian of
-  :func:`lapsim.solvers.trim_jit._eval_one` and one more residual evaluation at p·e^η;
-* tangent τ: A τ = 0, τ_prevᵀ τ = 1, normalised, oriented along the previous one (initially +u) — the bordered
-  system of Keller's pseudo-arclength continuation, regular through the fold;
-* corrector: the Newton correction d_N orthogonal to τ, [A; τᵀ] d_N = [−R; 0];
-* the fold condition g(s) = τ_u = du/ds = 0 along the arclength s, solved by a safeguarded secant / inverse
-  quadratic interpolation on (s, g) with a bracket once g has changed sign (the first maximum of p along the
-  branch: g > 0 before it, g < 0 after it); far from the fold the step is the trust radius;
-* a step: z + d_N + a·τ + ½a²·κ (κ ≈ dτ/ds, the secant of the last two tangents: a second-order predictor),
-  accepted when the Newton correction at the new point is at most :data:`DTOL` and at most :data:`THETA` × the
-  step (the iterates stay within DTOL of the branch); else the step is halved.  Every accepted point's Newton
-  correction is applied at the next step, so the corrector converges quadratically as the steps shrink.
+* unknowns z = (x, u) with u = W·ln p (:data:`W` weighs a relative change of p against the unknowns, rad and slip
+  ratio, in the arclength metric); A = [J, ∂R/∂u] (k × (k + 1)): J the forward-difference Jacobian of
+  :func:`lapsim.solvers.trim_jit._eval_one`, ∂R/∂u one more residual evaluation at p·e^η (:data:`ETA`);
+* tangent τ: [A; τ_prevᵀ] τ = [0; 1], normalised and oriented along τ_prev (initially +u) — Keller's bordered
+  system, regular through the fold;
+* corrector: the Newton correction orthogonal to τ, [A; τᵀ] d_N = [−R; 0] (pseudo-arclength);
+* the fold condition g = τ_u = du/ds = 0: far from the fold a secant (or inverse quadratic interpolation) of g
+  along the path's arclength, limited by the trust radius; once |g| < :data:`G_FINE` at a point on the branch,
+  the same on the fixed coordinate σ = t_refᵀ z (t_ref the tangent there), safeguarded by the bracket of branch
+  points with g > 0 and g < 0 (regula falsi, Illinois);
+* a step z + d_N + a·τ + ½a²·κ (κ ≈ dτ/ds from the last two tangents: a second-order predictor) is accepted when
+  the Newton correction at its end is at most :data:`DTOL` and :data:`THETA` × the step — the iterates stay within
+  DTOL of the branch, and each accepted point's correction is applied with the next step, so the corrector
+  converges quadratically as the steps shrink; else the step is halved.  The next trust radius follows from the
+  correction (:data:`GROW`, :data:`EXPO`).
 
-At the fold's convergence (|a| ≤ :data:`A_TOL`, |R|∞ < :data:`TOL`, |d_N| ≤ :data:`DN_TOL`) the current point is
-a trim (|R|∞ < TOL) within ≈ ½·|d²u/ds²|·a² of the fold in u: the returned p is that trim's, below the fold by
-≈ 1e-12 relative.  The fold is a maximum: g > 0 along the path up to it and d g/ds < 0 there (the secant
-through the last iterates).
+Converged (|a| ≤ :data:`A_TOL`, |g| ≤ :data:`G_TOL`, |R|∞ < :data:`TOL`, |d_N| ≤ :data:`DN_TOL`), the current
+point is a trim within ≈ ½·|dg/ds|·a² (≲ 1e-11 relative) of the fold in u, approached with p growing (g > 0),
+dg/ds < 0 there: the first maximum of p along the branch.  It is then checked (:func:`fold_search`'s STATUS):
+the states PROBE either side along the tangent must lie on the same smooth piece of every non-smooth operation of
+the model (:func:`_branch`), and a trim at p·(1 + :data:`V_REL`) must fail from the fold state
+(:func:`lm_trims`, the corrector of steady_state._retry's verified brackets).
+
+Cost on the bundled fst05e (30-speed lateral limit + the limit speed on R_MIN): ≈ 16 residual+Jacobian and ≈ 14
+residual-only evaluations per element for the search, ≈ 2 + 4 for the check; the multisection needs ≈ 134.
 
 Per element: every element's iterates depend only on its own inputs (a batch equals the single solves bit for
 bit).  Only imported when :func:`lapsim.jit.enabled`.
@@ -46,7 +54,7 @@ from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_
                                    CAMMIN, CT, ET_0, ET_1, ET_2, ET_G, ET_G2PI, ETG_0, ETG_1, EX_0, EX_1, EX_2,
                                    EXA_0, EXA_1, EXA_CONST, EXA_ZERO, EY_0, EY_1, EY_SIGN, EYCAM_0, EYCAM_1, EYK_0,
                                    EYK_1, EYK_CONST, EYK_ZERO, FZ0, FZ_HI, FZ_LO, INV_FZ0, KPUMAX, KPUMIN, KY_C,
-                                   KYDEN_0, KYDEN_1, KYG0_0, KYG0_1, LGAX, LGAY, LGAZ, LKYC, MF61, MPKY3, PEX4,
+                                   KYDEN_0, KYDEN_1, KYG0_0, KYG0_1, LGAY, LGAZ, LKYC, MF61, MPKY3, PEX4,
                                    PEY5, PHY3, PKY4, QBZ4, QBZ5, QBZ6, RBX2, RBY2, RBY3, RCX1, RCX_ONE, RCY1,
                                    RCY_ONE, SHT_0, SHT_1, SHTG_0, SHTG_1, SHX_0, SHX_1, SHXA, SHXA_ON, SHY_0,
                                    SHY_1, SHYK_0, SHYK_1, SHYK_ON, SVY_0, SVY_1, SVYG_0, SVYG_1)
@@ -109,7 +117,8 @@ MAX_EVALS = 40
 def default_config() -> np.ndarray:
     """The configuration vector with the module's values."""
     cfg = np.empty(N_CONFIG)
-    cfg[C_W], cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW] = W, A_FIRST, A_CAP, DTOL, THETA, GROW
+    cfg[C_W], cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA] = W, A_FIRST, A_CAP, DTOL, THETA
+    cfg[C_GROW] = GROW
     cfg[C_ETA], cfg[C_RU_EVERY], cfg[C_TOL], cfg[C_A_TOL], cfg[C_DN_TOL] = ETA, RU_EVERY, TOL, A_TOL, DN_TOL
     cfg[C_G_FINE], cfg[C_MAX_IT], cfg[C_MAX_HALVINGS] = G_FINE, MAX_IT, MAX_HALVINGS
     cfg[C_G_TOL], cfg[C_BR_TOL], cfg[C_MAX_EVALS], cfg[C_PROBE] = G_TOL, BR_TOL, MAX_EVALS, PROBE
@@ -467,7 +476,7 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
               counts, bufs, x_out, info, trace, cfg):
     """One element: the fold search from the trim x0 at p0 (module docstring).  Writes the trim at the result to
     ``x_out`` and returns (p, status, accepted steps, evaluations with Jacobian, residual-only evaluations,
-    ∂g/∂s at the end).  ``info`` (7,): p of the last point with g > 0, its g, p of the first with g < 0, its g
+    ∂g/∂s at the end).  ``info`` (9,): p of the last point with g > 0, its g, p of the first with g < 0, its g
     (points on the branch in the final convergence), the :func:`_branch` bits at the fold, at −PROBE and +PROBE
     along the tangent (exact integers below 2**53), the certification's evaluations (with Jacobian, residual only;
     NaN where it did not run)."""
