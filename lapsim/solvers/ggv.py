@@ -117,11 +117,21 @@ class _CombinedLongitudinal(Longitudinal):
         cam_f = math.radians(car.suspension.camber_front_deg)
         cam_r = math.radians(car.suspension.camber_rear_deg)
         fz = self.grip.fz
-        lat = []
-        for tire, gamma in ((tf, -cam_f), (tf, cam_f), (tr, -cam_r), (tr, cam_r)):
-            lat.append(np.asarray(tire.mu_y(fz, gamma), dtype=float) * fz)
+        # μy·Fz per corner, each tire object evaluated once on its corners' stacked rows (elementwise: the same
+        # numbers as one call per corner)
+        corners = ((tf, -cam_f), (tf, cam_f), (tr, -cam_r), (tr, cam_r))
+        rows = {}
+        for tire, gamma in corners:
+            rows.setdefault(id(tire), (tire, []))[1].append(gamma)
+        lat_of = {}
+        for tid, (tire, gammas) in rows.items():
+            gam = sorted(set(gammas))
+            out = np.broadcast_to(np.asarray(tire.mu_y(np.stack([fz] * len(gam)), np.array(gam)[:, None]),
+                                             dtype=float), (len(gam), fz.size)) * fz
+            for g, row in zip(gam, out):
+                lat_of[(tid, g)] = row
             tire.warnings()
-        self.lat_table = np.array(lat)
+        self.lat_table = np.array([lat_of[(id(tire), gamma)] for tire, gamma in corners])
         n = self._n_fz = fz.size
         self._inv_dfz = self.grip._inv_dfz
         self._x_top = n - 1.000001

@@ -371,8 +371,9 @@ class Longitudinal:
 
     def __init__(self, car, grip: "GripTable | None" = None):
         self._setup(car)
-        self.grip = grip if grip is not None else GripTable(car, self.fz_table_max,
-                                                            launch_slip=self.pt.launch_slip_ratio)
+        # grip_tables: GripTable's tables element for element, each tire object evaluated once for its corners
+        self.grip = grip if grip is not None else grip_tables([(car, self.fz_table_max,
+                                                                self.pt.launch_slip_ratio)])[0]
 
     def _setup(self, car):
         """Everything but the grip table (:func:`longitudinal_many` builds those for many cars at once)."""
