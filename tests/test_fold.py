@@ -253,3 +253,20 @@ def test_evaluations_per_element(solved):
     r = runs["lateral"][3]
     per = (r.n_jac.sum() + r.n_verify.sum()) / r.p.size
     assert per <= 22.0, per
+
+
+def test_thread_pool_split_changes_nothing(solved, monkeypatch):
+    """Batches are split over the tire module's thread pool (fold.CHUNK_MIN); every element's result is the one
+    of a single call."""
+    from lapsim.tires import mf52
+
+    model, runs = solved["fsae-combustion"]
+    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), _, _ = runs["lateral"]
+    monkeypatch.setattr(mf52, "_THREADS", 1)
+    one = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+    monkeypatch.setattr(mf52, "_THREADS", 3)
+    monkeypatch.setattr(fold, "CHUNK_MIN", 2)
+    split = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+    for a, b in ((one.p, split.p), (one.x, split.x), (one.ok, split.ok), (one.status, split.status),
+                 (one.n_jac, split.n_jac), (one.n_res, split.n_res), (one.n_verify, split.n_verify)):
+        assert np.array_equal(a, b)

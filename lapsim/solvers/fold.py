@@ -33,6 +33,9 @@ import numpy as np
 
 from lapsim.solvers import steady_state as ss
 
+#: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (``mf52._THREADS``).
+CHUNK_MIN = 8
+
 @dataclass
 class FoldResult:
     """Per element: the limit ``p``, the trim ``x`` there, ``ok`` (certified), and the diagnostics."""
@@ -89,9 +92,25 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     dg = np.empty(n)
     info = np.empty((n, 9))
     tr = np.full((n, int(trace), 8), np.nan)
-    counts = np.zeros((2, 5), dtype=np.int64)
-    fold_jit.fold_search(x0, p0, phi, mv, vfix, cfix, cars, jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint,
-                         jt.dflt, jt.compliant, ss._FD_STEP, cfg, P, X, status, acc, ne, nr, dg, info, tr, counts)
+    args = (x0, p0, phi, mv, vfix, cfix, cars)
+    outs = (P, X, status, acc, ne, nr, dg, info, tr)
+    consts = (jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint, jt.dflt, jt.compliant, ss._FD_STEP, cfg)
+
+    def run(lo, hi):
+        counts = np.zeros((2, 5), dtype=np.int64)
+        fold_jit.fold_search(*(a[lo:hi] for a in args), *consts, *(o[lo:hi] for o in outs), counts)
+        return counts
+
+    from lapsim.tires import mf52
+
+    workers = min(mf52._THREADS, n // CHUNK_MIN)
+    if workers >= 2:
+        # contiguous chunks of elements on the tire module's thread pool (the kernel releases the GIL); every
+        # element's arithmetic is its own, so the results are those of one call
+        bounds = np.linspace(0, n, workers + 1).astype(int).tolist()
+        counts = sum(mf52._pool().map(lambda j: run(bounds[j], bounds[j + 1]), range(workers)))
+    else:
+        counts = run(0, n)
     jt._merge(counts)
     finite = np.isfinite(P) & np.all(np.isfinite(X), axis=1)
     fold = (status == fold_jit.FOLD) & (dg < 0.0)
