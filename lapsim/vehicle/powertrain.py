@@ -1108,6 +1108,12 @@ class DriveBatch:
         return self.c0 + self.cv2 * v * v + self.cax * a
 
     def a_lift(self, v):
+        jp = self._jit_pack() if np.ndim(v) == 2 else None
+        if jp is not None:
+            v = np.ascontiguousarray(v, dtype=float)
+            out = np.empty(v.shape)
+            jp[0].batch_lift(jp[1][0], v, out)
+            return out
         base = self.c0[..., :2] + self.cv2[..., :2] * (v[..., None] ** 2)
         cax = self.cax[..., :2]
         with np.errstate(divide="ignore"):
@@ -1268,23 +1274,19 @@ class DriveBatch:
         return None if pk is None else (kern, pk)
 
     def traction_accel(self, v, valid, lift=None):
+        jp = self._jit_pack()
+        if jp is not None:  # the compiled per-element secant (the same arithmetic and stopping rule)
+            kern, (F, I, (_cx, _cy, TB)) = jp
+            v = np.ascontiguousarray(v, dtype=float)
+            out = np.empty(v.shape)
+            kern.batch_traction(F, I, TB, v, v if lift is None else np.ascontiguousarray(_bcast(lift, v.shape)),
+                                lift is not None, self.NEWTON_ITER, self.NEWTON_TOL, out)
+            return out
         drag = self.k_drag * v * v
         lift = self.a_lift(v) if lift is None else lift
         vv = v[..., None]
         L0 = self.c0 + self.cv2 * vv * vv
         r0 = np.sum(self.crr * (self.c0 + self.cv2 * vv ** 2), axis=-1)
-        jp = self._jit_pack()
-        if jp is not None:  # the compiled per-element secant (the same arithmetic and stopping rule)
-            kern, (F, I, (_cx, _cy, TB)) = jp
-            n, K = v.shape
-            out = np.empty(n * K)
-            kern.batch_traction(F, I, TB, np.repeat(np.arange(n, dtype=np.int64), K),
-                                np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4))).reshape(n * K, 4),
-                                np.ascontiguousarray(_bcast(r0, (n, K))).reshape(-1),
-                                np.ascontiguousarray(_bcast(drag, (n, K))).reshape(-1),
-                                np.ascontiguousarray(_bcast(lift, (n, K))).reshape(-1), self.NEWTON_ITER,
-                                self.NEWTON_TOL, out)
-            return out.reshape(n, K)
         a_t = np.full(v.shape, np.inf)
         for terms, mcoef, mextra, tire_only in self._combos():
             if tire_only:
@@ -1305,6 +1307,14 @@ class DriveBatch:
 
     def max_drive_force(self, v):
         """(n, K) Powertrain.max_drive_force at speeds v (n, K), κ = 0."""
+        jp = self._jit_pack()
+        if jp is not None:
+            kern, (F, I, (cx, cy, _TB)) = jp
+            v = np.ascontiguousarray(v, dtype=float)
+            out = np.empty(v.shape)
+            kern.batch_max_drive_force(F, I, cx, cy, np.ascontiguousarray(self.ratios, dtype=float),
+                                       self.n_gears.astype(np.int64), v, out)
+            return out
         return np.stack([lon.pt.max_drive_force(v[k]) for k, lon in enumerate(self.lons)])
 
     def _lean(self):
@@ -1533,18 +1543,14 @@ class DriveBatch:
         n, K = v.shape
         vn = np.ascontiguousarray(v[:, :K // tiles])
         lift = self.a_lift(vn) if lift_nodes is None else lift_nodes
-        vv = vn[..., None]
-        L0 = self.c0 + self.cv2 * vv * vv
-        c = lambda x: np.ascontiguousarray(np.broadcast_to(x, (n, K // tiles)))  # noqa: E731
         a_t = np.ascontiguousarray(np.broadcast_to(a_traction, (n, K)))
         gear = np.ascontiguousarray(gear, dtype=np.int64)
         res = np.empty((7, n * K))
         kref = np.empty(n * K)
         stalled = np.empty(n * K, dtype=bool)
         kern.batch_drive_tiles(F, I, cx, cy, TB, gear, np.ascontiguousarray(self.ratios, dtype=float), a_t, vn,
-                               c(lift), c(self.k_drag * vn * vn), c(self._rolling_coefs(vn)[0]),
-                               np.ascontiguousarray(np.broadcast_to(L0, (n, K // tiles, 4))), self.KAPPA_ITER,
-                               1e-9, res, kref, stalled)
+                               np.ascontiguousarray(np.broadcast_to(lift, vn.shape)), self.KAPPA_ITER, 1e-9, res,
+                               kref, stalled)
         keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
         out = dict(zip(keys, res))
         conv = np.ones(n * K, dtype=bool)

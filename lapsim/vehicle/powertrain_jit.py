@@ -1202,40 +1202,85 @@ def _g_batch(F, I, TB, k, c, a, L, e, q0, q1):
 
 
 @njit
-def batch_traction(F, I, TB, ev, L, r0, drag, lift, iters, tol, out):
-    """DriveBatch.traction_accel: min over the tire-only combinations of the secant root from the cap, each
-    element stopping on its own (DriveBatch._traction_root); L (E, 4) the loads at a = 0."""
-    E = ev.shape[0]
-    for e in range(E):
-        k = ev[e]
-        a_t = INF
-        for c in range(I[k, I_NTC]):
-            o = F_TC + c * TC_N
-            q0 = (r0[e] - 0.0) + drag[e]
-            q1 = F[k, o + 6]
-            m_tot = F[k, o + 7]
-            cap = lift[e] if math.isfinite(lift[e]) else CAP_DEFAULT
-            g0 = _g_batch(F, I, TB, k, c, cap, L, e, q0, q1)
-            if not (g0 > 0.0):
-                res = cap
-            else:
-                a0 = cap
-                a1 = a0 - g0 / m_tot
-                g1 = _g_batch(F, I, TB, k, c, a1, L, e, q0, q1)
-                res = a1
-                for _ in range(iters):
-                    den = g1 - g0
-                    a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
-                    step = abs(a2 - a1)
-                    a0 = a1
-                    g0 = g1
-                    a1 = a2
+def batch_traction(F, I, TB, V, LIFT, has_lift, iters, tol, out):
+    """DriveBatch.traction_accel at speeds V (n, K): min over the tire-only combinations of the secant root from
+    the cap (the front-lift acceleration LIFT, or computed when not ``has_lift``), each element stopping on its
+    own (DriveBatch._traction_root); the drag (k·v)·v, r0 and the loads at a = 0 as DriveBatch computes them."""
+    n, K = V.shape
+    L = np.empty((1, 4))
+    for k in range(n):
+        for j in range(K):
+            v = V[k, j]
+            lift = LIFT[k, j] if has_lift else _lift_straight(F, k, v)
+            drag = (F[k, F_KDRAG] * v) * v
+            r0 = _r0(F, k, v)
+            for i in range(4):
+                L[0, i] = F[k, F_C0 + i] + (F[k, F_CV2 + i] * v) * v
+            a_t = INF
+            for c in range(I[k, I_NTC]):
+                o = F_TC + c * TC_N
+                q0 = (r0 - 0.0) + drag
+                q1 = F[k, o + 6]
+                m_tot = F[k, o + 7]
+                cap = lift if math.isfinite(lift) else CAP_DEFAULT
+                g0 = _g_batch(F, I, TB, k, c, cap, L, 0, q0, q1)
+                if not (g0 > 0.0):
+                    res = cap
+                else:
+                    a0 = cap
+                    a1 = a0 - g0 / m_tot
+                    g1 = _g_batch(F, I, TB, k, c, a1, L, 0, q0, q1)
                     res = a1
-                    if not (step > tol * (1.0 + abs(a1))):
-                        break
-                    g1 = _g_batch(F, I, TB, k, c, a1, L, e, q0, q1)
-            a_t = _mn(a_t, res)
-        out[e] = a_t
+                    for _ in range(iters):
+                        den = g1 - g0
+                        a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
+                        step = abs(a2 - a1)
+                        a0 = a1
+                        g0 = g1
+                        a1 = a2
+                        res = a1
+                        if not (step > tol * (1.0 + abs(a1))):
+                            break
+                        g1 = _g_batch(F, I, TB, k, c, a1, L, 0, q0, q1)
+                a_t = _mn(a_t, res)
+            out[k, j] = a_t
+
+
+@njit
+def batch_lift(F, V, out):
+    """DriveBatch.a_lift at speeds V (n, K): the acceleration at which the first front wheel unloads."""
+    n, K = V.shape
+    for k in range(n):
+        for j in range(K):
+            out[k, j] = _lift_straight(F, k, V[k, j])
+
+
+@njit
+def batch_max_drive_force(F, I, cx, cy, ratios, n_gears, V, out):
+    """DriveBatch.max_drive_force at speeds V (n, K): Powertrain.max_drive_force of each variant, κ = 0: the
+    largest over its gears of min(motors·T(rpm)·N·η/r, P·η/v), rpm = v/r·N·60/(2π) (T = 0 above the rev
+    limit, the clutch rpm below it)."""
+    n, K = V.shape
+    for k in range(n):
+        radius = F[k, F_RADIUS]
+        for j in range(K):
+            v = V[k, j]
+            w = (v * 1.0) / radius
+            if F[k, F_HASP] != 0.0:
+                vs = v * 1.0
+                f_p = F[k, F_PE] / _mx(vs, 1e-300) if vs > 0.0 else INF
+            else:
+                f_p = INF
+            best = 0.0
+            for g in range(n_gears[k]):
+                nr = ratios[k, g]
+                q = _mx((w * nr) * RPM, F[k, F_CLUTCH])
+                t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
+                if q > F[k, F_REV]:
+                    t = 0.0
+                f = _mn((((F[k, F_MOTORS] * t) * nr) * F[k, F_EFF]) / radius, f_p)
+                best = f if g == 0 else _mx(best, f)
+            out[k, j] = best
 
 
 @njit(inline="always")
@@ -1349,18 +1394,21 @@ def batch_drive_point(F, I, cx, cy, TB, ev, v, n_g, mmg, a_t, lift, drag, r0, L,
 
 
 @njit
-def batch_drive_tiles(F, I, cx, cy, TB, gear, ratios, a_t, V, LIFT, DRAG, R0, L0, kiter, ktol, out, kref, stalled):
-    """:func:`batch_drive_point` of the elements (n, K) that repeat the nodes (n, Kn) K/Kn times (one block per
-    gear: DriveBatch.state with ``tiles``), the per-node values given once: element (k, j) is node j % Kn in gear
-    gear[k, j] (ratio ratios[k, gear], motor mass motors·I·N²/r²); out (7, n·K)."""
+def batch_drive_tiles(F, I, cx, cy, TB, gear, ratios, a_t, V, LIFT, kiter, ktol, out, kref, stalled):
+    """:func:`batch_drive_point` of the elements (n, K) that repeat the nodes V (n, Kn) K/Kn times (one block per
+    gear: DriveBatch.state with ``tiles``): element (k, j) is node j % Kn in gear gear[k, j] (ratio
+    ratios[k, gear], motor mass motors·I·N²/r²), the node's drag (k·v)·v, r0 and loads at a = 0 as DriveBatch
+    computes them; out (7, n·K)."""
     n, K = gear.shape
     Kn = V.shape[1]
     for k in range(n):
         c = (F[k, F_MOTORS] * F[k, F_INERTIA])
         for j in range(K):
             i = j % Kn
+            v = V[k, i]
             nge = ratios[k, gear[k, j]]
             mmg = ((c * nge) * nge) / F[k, F_RADIUS2]
-            _drive_elem(F, I, cx, cy, TB, k, V[k, i], nge, mmg, a_t[k, j], LIFT[k, i], DRAG[k, i], R0[k, i],
-                        L0[k, i, 0], L0[k, i, 1], L0[k, i, 2], L0[k, i, 3], kiter, ktol, out, k * K + j, kref,
-                        stalled)
+            _drive_elem(F, I, cx, cy, TB, k, v, nge, mmg, a_t[k, j], LIFT[k, i], (F[k, F_KDRAG] * v) * v,
+                        _r0(F, k, v), F[k, F_C0] + (F[k, F_CV2] * v) * v,
+                        F[k, F_C0 + 1] + (F[k, F_CV2 + 1] * v) * v, F[k, F_C0 + 2] + (F[k, F_CV2 + 2] * v) * v,
+                        F[k, F_C0 + 3] + (F[k, F_CV2 + 3] * v) * v, kiter, ktol, out, k * K + j, kref, stalled)
