@@ -22,7 +22,12 @@ Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then 
 
 Elements that fail any of these are returned with ``ok`` False (and the highest trim the search met, a valid lower
 bound and warm start); :func:`limit_search` solves those with the existing multisection.  Every element's result
-depends only on its own inputs: a batch equals the single solves bit for bit.
+depends only on its own inputs: a batch equals the single solves bit for bit (batches of 2 × :data:`CHUNK_MIN`
+elements or more run in chunks on the tire module's thread pool, which changes no element).
+
+Cost (fst05e, the 30-speed lateral limit, 31 elements; tests/test_fold.py): ≈ 16 residual+Jacobian evaluations
+and ≈ 14 residual-only ones per element for the search, 2 + 4 for the certification, against ≈ 134 for the
+multisection (plus ≈ 4 for the start trims in both).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from lapsim.solvers import steady_state as ss
 
 #: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (``mf52._THREADS``).
 CHUNK_MIN = 8
+
 
 @dataclass
 class FoldResult:
@@ -51,6 +57,8 @@ class FoldResult:
     n_verify_res: np.ndarray  #: its residual-only evaluations (trial points; a Jacobian only where a step follows)
     dg: np.ndarray          #: d(du/ds)/ds at the end (< 0 at a maximum)
     info: np.ndarray        #: fold_jit._fold_one's ``info`` (n, 9)
+    accepted: np.ndarray | None = None  #: accepted steps of the search
+    trace: np.ndarray | None = None     #: the first trial points (``fold_search(trace=...)``), (n, T, 8)
 
     @property
     def evaluations(self) -> int:
@@ -123,11 +131,8 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     bad = ~finite
     P = np.where(bad, p0, P)
     X = np.where(bad[:, None], x0, X)
-    res = FoldResult(p=P, x=X, ok=ok, status=status, verified=verified, n_jac=ne, n_res=nr, n_verify=n_verify,
-                     n_verify_res=n_verify_res, dg=dg, info=info)
-    res.trace = tr
-    res.accepted = acc
-    return res
+    return FoldResult(p=P, x=X, ok=ok, status=status, verified=verified, n_jac=ne, n_res=nr, n_verify=n_verify,
+                      n_verify_res=n_verify_res, dg=dg, info=info, accepted=acc, trace=tr)
 
 
 def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True):
@@ -140,7 +145,8 @@ def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     False where the answer is not certified (module docstring) — there p, x are the highest trim the search met on
     the branch (at least the start), a lower bound of the limit; the caller solves those elements by the
     multisection (:func:`limit_search`).  Where the compiled kernels do not apply every element is returned not
-    ok, with the start.  ``verify``: run certification step 3 (≈ 5 evaluations per element)."""
+    ok, with the start.  ``verify``: run certification step 3 (≈ 2 evaluations with Jacobian and 4 residual-only
+    ones per element)."""
     r = fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=ci, verify=verify)
     if r is None:
         x0 = np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns).copy()

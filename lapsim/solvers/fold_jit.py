@@ -131,7 +131,7 @@ def default_config() -> np.ndarray:
 #: Status codes (``STATUS`` of :func:`fold_search`).
 FOLD = 0          #: converged to a fold with g > 0 before it (a maximum of p along the branch)
 CAP = 1           #: the branch reached p_hi (the returned trim is at p_hi)
-NO_START = -1     #: the start is not a trim, or its tangent does not point to larger p
+NO_START = -1     #: the start is not a trim (or not finite), or p_hi is not above it
 STUCK = -2        #: no acceptable step (the trust radius fell below 1e-9)
 NO_CONV = -3      #: no convergence within MAX_IT accepted steps
 SINGULAR = -4     #: a bordered system was singular or not finite
@@ -523,7 +523,7 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
     n_r += 1
     for i in range(k):
         x_out[i] = x0[i]
-    if not ok or _absmax(F, k) >= TOL:
+    if not ok or _absmax(F, k) >= TOL or not (p_hi > p0):
         return p0, NO_START, 0, n_e, n_r, np.nan
     for i in range(k):
         ru[i] = A[i, k]
