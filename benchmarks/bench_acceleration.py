@@ -2,7 +2,26 @@
 
 The single runs read ``result.trace`` so that they include the trace DataFrame (built lazily: a sweep reads only
 the summary).  Batched cases carry the variant count in the name; divide the median by it for the per-variant
-cost (issue 7 budget: ≈ 3 ms of core time per variant for the acceleration event).
+cost (issue 7 budget: ≈ 3 ms of core time per variant for the acceleration event; the performance pass aimed at
+≤ 10 ms per run and ≤ 4 ms per batched variant).
+
+The numbers are the compiled kernels' (lapsim/vehicle/powertrain_jit.py, brakes_jit.py,
+lapsim/events/acceleration_jit.py) when numba is installed; ``LAPSIM_JIT=0 python benchmarks/run.py
+acceleration.`` measures the numpy reference.  The first run in a fresh checkout compiles them (≈ 35 s, cached on
+disk); the harness's warm-up run absorbs that.  Min of 9 runs, 2-core machine at load ≈ 1 (docs/physics-longitudinal.md
+"Speed"):
+
+=================================  ===========  ==========
+case                               numpy        compiled
+=================================  ===========  ==========
+acceleration_fst05e                21.5 ms      5.7 ms
+acceleration_fsae_combustion       28.9 ms      6.8 ms
+braking_fst05e                     11.5 ms      5.1 ms
+acceleration_batch16_combustion    385 ms       65 ms
+acceleration_batch100_combustion   2.11 s       0.40 s
+acceleration_batch100_fst05e       1.40 s       0.30 s
+braking_batch16_fst05e             154 ms       67 ms
+=================================  ===========  ==========
 """
 
 from lapsim.config.loader import load_car

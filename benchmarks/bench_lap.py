@@ -2,7 +2,9 @@
 
 * ``ggv_build_fst05e_default_grid`` -- :func:`lapsim.solvers.ggv.build_ggv` on the default 30 x 21 grid (trimmed
   lateral limit over all speeds in one batch + the point-mass combined envelope), no cache.
-* ``ggv_build_fst05e_no_trim_part`` -- the same without the trim: top speed, point-mass limit and the table.
+* ``ggv_build_fst05e_no_trim_part`` -- the same without the trim: top speed, point-mass limit and the table
+  (the compiled envelope kernels, lapsim/solvers/ggv_jit.py and lapsim/vehicle/powertrain_jit.py: 48.5 ms with
+  numpy, ``LAPSIM_JIT=0``, 5.7 ms compiled; target <= 15 ms).
 * ``autocross_fst05e_cached_ggv`` -- ``run_event("autocross")`` on the loaded bundled track (0.5 m) with the GGV
   cached: QSS + drive/energy channels + summary + trace table (target <= 20 ms for the QSS part).
 * ``qss_autocross_fst05e_cached_ggv`` -- the QSS alone with the car's cached GGV.

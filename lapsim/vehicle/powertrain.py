@@ -786,8 +786,12 @@ class Longitudinal:
         return False, z[0], z, z
 
     def _jit_elements(self, v, gear, shifting):
-        """Flat contiguous (v, gear, shifting) for a kernel, or None when a gear is out of range (numpy raises)."""
-        gf = np.ascontiguousarray(np.broadcast_to(np.asarray(gear), v.shape), dtype=np.int64).reshape(-1)
+        """Flat contiguous (v, gear, shifting) for a kernel, or None when a gear is not an index in range (the
+        numpy path raises or wraps)."""
+        g = np.asarray(gear)
+        if g.dtype.kind not in "iu":
+            return None
+        gf = np.ascontiguousarray(np.broadcast_to(g, v.shape), dtype=np.int64).reshape(-1)
         if gf.size and (int(gf.min()) < 0 or int(gf.max()) >= self.pt.n_gears):
             return None
         return (np.ascontiguousarray(v, dtype=float).reshape(-1), gf,
