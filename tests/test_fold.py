@@ -270,3 +270,31 @@ def test_thread_pool_split_changes_nothing(solved, monkeypatch):
     for a, b in ((one.p, split.p), (one.x, split.x), (one.ok, split.ok), (one.status, split.status),
                  (one.n_jac, split.n_jac), (one.n_res, split.n_res), (one.n_verify, split.n_verify)):
         assert np.array_equal(a, b)
+
+
+def test_certified_fold_is_reached_by_continuation_where_the_multisection_stops_early():
+    """A limited-slip variant (a sweep's random draw) on which the multisection stops at 0.0195 1/m at 24.8 m/s
+    (its candidates and re-tries fail near the differential's clip): the fold search follows the branch to its
+    fold at 0.0360 1/m.  Independent check: natural-parameter continuation with the trim corrector (small steps,
+    each from the last trim) trims all the way to 0.999 of the fold; the trim corrector does not converge 1e-4
+    above it from the fold state."""
+    ov = ["mass.total=226.3", "mass.front_fraction=0.473", "mass.cg_height=0.221", "aero.cl_a=4.62",
+          "aero.balance_front=0.48", "suspension.arb_rate_front=5543", "suspension.arb_rate_rear=8214",
+          "suspension.camber_front_deg=-0.51", "suspension.camber_rear_deg=-1.88", "steering.ackermann=0.16",
+          "tires.lambda_mu_y=0.912", "tires.lambda_mu_x=1.138"]
+    model = ss.CorneringModel(load_car("fsae-combustion", ov))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model)
+    i = slice(19, 20)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    r = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert r.ok[0]
+    p_fold = r.p[0]
+    assert 0.0355 < p_fold < 0.0365
+    x = x_s.copy()
+    v = vfix[i]
+    for p in np.r_[np.geomspace(p_lo[0], 0.99 * p_fold, 60)[1:], np.linspace(0.99, 0.999, 10)[1:] * p_fold]:
+        x, conv, _, _ = ss.solve_batch(model.trim_residuals, x, [v, cfix[i] * p])
+        assert conv[0], p / p_fold
+    # the certified fold is a trim, and just above it nothing trims from there
+    _, conv, _, _ = ss.solve_batch(model.trim_residuals, r.x, [v, cfix[i] * p_fold * (1 + 1e-4)], max_iter=40)
+    assert not conv[0]
