@@ -275,3 +275,27 @@ def test_acceleration_tables():
         assert members == members0
         for key in ch0:
             _close(ch[key], ch0[key], key)
+
+
+def test_integrator_reports_a_run_that_never_finishes():
+    """A car that cannot reach the finish is a SolverError on both paths (single and batched)."""
+    from lapsim.errors import SolverError
+    from lapsim.events.acceleration import solve, solve_batch
+    from lapsim.track import AccelerationTrack
+
+    track = AccelerationTrack("fs", 75.0, 0.3)
+    weak = closed_car(**{**_BASE, "torque": [0.0, 0.0, 100.0]})  # no torque at rest: never moves
+    for path in (jit.disabled, _nullcontext):
+        with path():
+            with pytest.raises(SolverError, match="did not reach the finish"):
+                solve(weak, track, {})
+            with pytest.raises(SolverError, match=r"variant\(s\) \[1\]"):
+                solve_batch([_car("rear"), weak], track, {})
+
+
+class _nullcontext:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
