@@ -152,10 +152,13 @@ def test_forces_use_the_kernel_when_enabled(monkeypatch):
     with jit.disabled():
         tire.forces(800.0, 0.05, 0.1)
     assert "_jit_params" not in tire.__dict__
+    # LAPSIM_JIT is read once per process (lapsim.jit.enabled): forget the cached value around each change
     monkeypatch.setenv("LAPSIM_JIT", "0")
+    monkeypatch.setitem(jit._STATE, "env_on", None)
     tire.forces(800.0, 0.05, 0.1)
     assert "_jit_params" not in tire.__dict__
     monkeypatch.delenv("LAPSIM_JIT")
+    jit._STATE["env_on"] = None
     tire.forces(800.0, 0.05, 0.1)
     assert "_jit_params" in tire.__dict__
 
