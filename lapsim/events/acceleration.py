@@ -692,29 +692,6 @@ def _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv):
             for k, (car, lon) in enumerate(zip(cars, lons))]
 
 
-class AccelerationResult(Result):
-    """:class:`lapsim.results.Result` whose ``trace`` DataFrame is built when first read (a sweep reads only
-    the summary; building the trace costs about as much as the rest of a batched run)."""
-
-    @property
-    def trace(self):
-        tr = self.__dict__.get("_trace")
-        if callable(tr):
-            tr = self.__dict__["_trace"] = tr()
-        return tr
-
-    @trace.setter
-    def trace(self, value):
-        self.__dict__["_trace"] = value
-
-    def __getstate__(self):
-        _ = self.trace  # a pickled result carries its DataFrame, not the closure
-        return dict(self.__dict__)
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-
-
 def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, slip_note=None):
     t, x, v, gear, shifting = rows
     t_fin = float(sim["t_finish"][k])
@@ -786,4 +763,4 @@ def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, slip_
     for tire in getattr(lon, "tire_models", None) or car.tires():
         notes.extend(tire.warnings())
     meta = track.as_metadata() if hasattr(track, "as_metadata") else {"length_m": length, "staging_m": staging}
-    return AccelerationResult(event="acceleration", car=car, summary=summary, trace=trace, track=meta, notes=notes)
+    return Result(event="acceleration", car=car, summary=summary, trace=trace, track=meta, notes=notes)

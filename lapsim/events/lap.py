@@ -344,9 +344,12 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
         notes.append(res.convergence_note())
     if not em.electric:
         notes.append("combustion car: energy_kWh is the energy delivered at the crank (no fuel model)")
-    trace = trace_frame(circuit, res, ch, soc)
-    for name, col in line_cols.items():
-        trace[name] = col
+    def trace():
+        frame = trace_frame(circuit, res, ch, soc)
+        for name, col in line_cols.items():
+            frame[name] = col
+        return frame
+
     meta = dict(centreline.as_metadata(), line=line_info)
     return Result(event=event, car=car, summary=summary, trace=trace, track=meta, notes=notes)
 

@@ -168,6 +168,8 @@ def _result(car, model, track, radius, res, tire_notes) -> Result:
             if lifted[d, w]:
                 notes.append(f"{name} lap: wheel {corner.upper()} has lifted (Fz = {ch['fz'][d, w]:.0f} N)")
     notes.extend(tire_notes)
-    trace = trace_table(model, res, ("right", "left"))
+    def trace():
+        return trace_table(model, res, ("right", "left"))
+
     meta = track.as_metadata() if hasattr(track, "as_metadata") else {"kind": "skidpad", "radius_m": radius}
     return Result(event="skidpad", car=car, summary=summary, trace=trace, track=meta, notes=notes)

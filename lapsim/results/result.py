@@ -23,7 +23,7 @@ class Result:
     event: str
     car: Any                       #: the :class:`lapsim.vehicle.car.Car`
     summary: dict                  #: scalars (see module docstring)
-    trace: Any = None              #: pandas.DataFrame of per-point channels
+    trace: Any = None              #: pandas.DataFrame of per-point channels (or a function building it: see below)
     track: dict = field(default_factory=dict)   #: track description (name, kind, parameters)
     notes: list = field(default_factory=list)   #: warnings (clipped tire inputs, wheel lift, ...)
 
@@ -40,6 +40,33 @@ class Result:
                 "car_sha256": self.car.sha256(), "car_file": str(self.car.source) if self.car.source else None,
                 "parameters": self.car.params, "track": self.track, "summary": self.summary,
                 "notes": list(self.notes)}
+
+
+def _get_trace(self):
+    tr = self.__dict__.get("_trace")
+    if callable(tr):    # built on first read: a sweep reads only the summary, and the table costs ~0.5 ms
+        tr = self.__dict__["_trace"] = tr()
+    return tr
+
+
+def _set_trace(self, value):
+    self.__dict__["_trace"] = value
+
+
+def _getstate(self):
+    _get_trace(self)    # a pickled result carries its DataFrame, not the closure
+    return dict(self.__dict__)
+
+
+def _setstate(self, state):
+    self.__dict__.update(state)
+
+
+#: ``Result.trace`` may be given as a function of no arguments returning the DataFrame; it is called once, when
+#: the trace is first read (events pass one, so sweeps that only read the summary never build the table).
+Result.trace = property(_get_trace, _set_trace, doc="pandas.DataFrame of per-point channels (built lazily)")
+Result.__getstate__ = _getstate
+Result.__setstate__ = _setstate
 
 
 def clean_summary(summary: dict) -> dict:
