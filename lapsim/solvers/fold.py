@@ -27,7 +27,18 @@ elements or more run in chunks on the tire module's thread pool, which changes n
 
 Cost (fst05e, the 30-speed lateral limit, 31 elements; tests/test_fold.py): ≈ 16 residual+Jacobian evaluations
 and ≈ 14 residual-only ones per element for the search, 2 + 4 for the certification, against ≈ 134 for the
-multisection (plus ≈ 4 for the start trims in both).
+multisection (plus ≈ 4 for the start trims in both).  Wall time on the shared 2-core machine (min of 9 runs),
+``_limit_search`` → :func:`limit_search`: 30-speed lateral limit 50.2 → 6.9 ms (10.8 ms on one thread), the
+skid-pad pair 8.3 → 1.8 ms, 8 stacked cars × 31 elements 357 → 45 ms (79 ms on one thread).
+
+Against the multisection on random sweep variants (fst05e and fsae-combustion, 12 parameters drawn per car, 110
+cars, 3630 elements): where certified, the fold search is never below the multisection; it is above it by more
+than 3e-5 on 96 elements (by up to 2.8×, mostly limited-slip variants), and there pseudo-arclength continuation
+of the branch from the start with small steps (0.004, corrector to 1e-12) reaches the fold search's value
+(within 2e-5): the multisection stopped early (a false failure near the differential's clip, or an acceptance
+on a near-singular Jacobian before the fold).  On one of them (the limit speed on R_MIN of a limited-slip
+variant) the branch descends 1.1 % after that first maximum and rises again past a kink to a second one 4 %
+higher, which neither search reports.  Certified shares: 99.7 % (fst05e variants), 85.6 % (fsae-combustion).
 """
 
 from __future__ import annotations
