@@ -1052,7 +1052,15 @@ def _start(model, v, c, mode="v", tries=6, ci=None):
 
 def _limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None):
     """The limit p per element: v (``mv``, at curvature ``cfix``) or |c| (at speed ``vfix``, curvature
-    ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``."""
+    ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``.
+
+    Where the compiled kernels apply (Magic Formula tires, :func:`lapsim.jit.enabled`, not torque vectoring) the
+    fold search of :mod:`lapsim.solvers.fold` runs first and the multisection below solves only the elements
+    whose fold it could not certify."""
+    if not model.drive.torque_vectoring and model.jit_eval() is not None:
+        from lapsim.solvers import fold
+
+        return fold.limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=ci)
     v_s = np.where(mv, p_start, vfix)
     c_s = cfix * np.where(mv, 1.0, p_start)
     v_s, c_s, x_s = _start(model, v_s, c_s, mode=mv, ci=ci)
