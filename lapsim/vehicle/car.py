@@ -62,12 +62,29 @@ class Car:
         raise AttributeError(item)
 
     def sha256(self) -> str:
-        """sha256 of the resolved parameters (canonical JSON), identifying the car in results."""
-        blob = json.dumps(self.params, sort_keys=True, separators=(",", ":"), default=str)
-        return hashlib.sha256(blob.encode()).hexdigest()
+        """sha256 of the resolved parameters (canonical JSON), identifying the car in results (computed once
+        per car object: a car is immutable)."""
+        digest = self.__dict__.get("_sha256")
+        if digest is None:
+            blob = json.dumps(self.params, sort_keys=True, separators=(",", ":"), default=str)
+            digest = hashlib.sha256(blob.encode()).hexdigest()
+            object.__setattr__(self, "_sha256", digest)
+        return digest
 
     def tires(self):
-        """(front, rear) :class:`lapsim.tires.base.Tire` objects (cached by the tire factory)."""
-        from lapsim.tires.factory import tire_from_spec
+        """(front, rear) :class:`lapsim.tires.base.Tire` objects (cached by the tire factory, and on the car:
+        the file is looked up once per car object)."""
+        pair = self.__dict__.get("_tires")
+        if pair is None:
+            from lapsim.tires.factory import tire_from_spec
 
-        return tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear)
+            pair = (tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear))
+            object.__setattr__(self, "_tires", pair)
+        return pair
+
+    def __getstate__(self):
+        # the per-object caches stay behind (a pickled car re-resolves its tires where it is unpickled)
+        return {k: v for k, v in self.__dict__.items() if k not in ("_sha256", "_tires")}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
