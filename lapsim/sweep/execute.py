@@ -110,6 +110,14 @@ def _run_serial(work, progress):
     return out
 
 
+def _worker_init(threads: int) -> None:
+    """A worker process's set-up: its share of the cores for the kernels' thread pool (``jobs`` processes on
+    as many cores would otherwise each start threads on every core)."""
+    from lapsim.tires import mf52
+
+    mf52._THREADS = threads
+
+
 def _run_pool(work, jobs, progress, mp_context):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -120,7 +128,10 @@ def _run_pool(work, jobs, progress, mp_context):
         ctx.set_forkserver_preload(["lapsim.sweep.worker", "numpy"])
     out: list = [None] * len(work)
     done = 0
-    with ProcessPoolExecutor(max_workers=min(jobs, len(work)), mp_context=ctx) as pool:
+    n_proc = min(jobs, len(work))
+    threads = max(1, (os.cpu_count() or 1) // n_proc)
+    with ProcessPoolExecutor(max_workers=n_proc, mp_context=ctx, initializer=_worker_init,
+                             initargs=(threads,)) as pool:
         futures = {pool.submit(run_chunk, chunk): i for i, chunk in enumerate(work)}
         try:
             for fut in as_completed(futures):
