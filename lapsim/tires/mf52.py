@@ -257,9 +257,23 @@ class _Plan:
 def _peak_x(c, e):
     """Normalised slip ``u = B*x`` where ``sin(C atan(u - E(u - atan u)))`` peaks: root of
     ``g(u) = (1-E) u + E atan(u) - tan(pi/(2C)) = 0`` by 8 vectorised Newton steps (g' > 0 for E <= 1).
-    Returns inf where C <= 1 (the curve never peaks) or E = 1 with no root."""
+    Returns inf where C <= 1 (the curve never peaks) or E = 1 with no root.
+
+    Elementwise: with one C for all elements (the peak helpers' scalar C broadcast) and many repeated E (the
+    rows of a grip table's corners share their loads), the iteration runs on the distinct E values only and is
+    scattered back -- the same numbers as the full iteration."""
     c = np.asarray(c, dtype=float)
     e = np.minimum(np.asarray(e, dtype=float), 1.0)
+    if e.size > 64 and c.size and np.all(c == c.flat[0]) and not np.isnan(e).any():
+        shape = np.broadcast_shapes(c.shape, e.shape)
+        eu, inv = np.unique(e, return_inverse=True)
+        if eu.size < e.size:
+            return _peak_x_core(np.full(eu.shape, c.flat[0]), eu)[inv.reshape(-1)].reshape(shape)
+    return _peak_x_core(c, e)
+
+
+def _peak_x_core(c, e):
+    """:func:`_peak_x` elementwise on every element (``e`` already capped at 1)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         target = np.where(c > 1.0, np.tan(np.pi / (2.0 * np.maximum(c, 1.0 + 1e-12))), np.inf)
     finite = np.isfinite(target) & ~((e >= 1.0) & (target >= np.pi / 2))

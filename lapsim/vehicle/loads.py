@@ -74,7 +74,25 @@ def _stack(*cols):
 
 
 def load_model(car) -> LoadModel:
-    """Reduce a car to its :class:`LoadModel` coefficients (see the module docstring for the equations)."""
+    """Reduce a car to its :class:`LoadModel` coefficients (see the module docstring for the equations).
+
+    Computed once per :class:`lapsim.vehicle.car.Car` object (a car is immutable; kept on the car like its
+    sha256, its arrays read-only): a sweep variant's cornering and straight-line models ask for it ~4 times."""
+    from lapsim.vehicle.car import Car
+
+    if type(car) is Car:
+        lm = car.__dict__.get("_load_model")
+        if lm is None:
+            lm = _load_model(car)
+            for a in (lm.c0, lm.c_v2, lm.c_ax, lm.c_ay):
+                a.flags.writeable = False
+            object.__setattr__(car, "_load_model", lm)
+        return lm
+    return _load_model(car)
+
+
+def _load_model(car) -> LoadModel:
+    """:func:`load_model` computed (no cache)."""
     mp = mass_properties(car)
     aero, susp, geo = car.aero, car.suspension, car.geometry
     lf = car.mass.left_fraction

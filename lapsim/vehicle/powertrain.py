@@ -933,7 +933,64 @@ def grip_tables(specs, n: int = 257, tires=None) -> list[GripTable]:
     The same tables as ``GripTable(car, fz_max, n, launch_slip)`` element for element, but every tire model
     object is evaluated once for the whole list (its rows stacked), and identical inputs (same tire object,
     inclination, load grid and launch slip -- e.g. variants that differ only in mass distribution) once only.
+
+    Each table is kept for its :class:`lapsim.vehicle.car.Car` object while the object lives (per load range,
+    grid size and launch slip; a car is immutable; the tables are shared, never modified), so the straight-line models of several events
+    of one car (the acceleration event's, the GGV build's) tabulate its tires once.
     """
+    from lapsim.vehicle.car import Car
+
+    specs = list(specs)
+    tires = None if tires is None else list(tires)
+    done: dict = {}
+    todo = []
+    for j, (car, fz_max, launch) in enumerate(specs):
+        key = (float(fz_max), int(n), None if launch is None else float(launch))
+        cache = _car_grips(car, create=False) if type(car) is Car else None
+        own = tires is None or _same_tires(tires[j], car)
+        if cache is not None and own and key in cache:
+            done[j] = cache[key]
+        else:
+            todo.append(j)
+    if todo:
+        built = _grip_tables([specs[j] for j in todo], n, None if tires is None else [tires[j] for j in todo])
+        for j, g in zip(todo, built):
+            done[j] = g
+            car, fz_max, launch = specs[j]
+            if type(car) is Car and (tires is None or _same_tires(tires[j], car)):
+                key = (float(fz_max), int(n), None if launch is None else float(launch))
+                _car_grips(car, create=True)[key] = g
+    return [done[j] for j in range(len(specs))]
+
+
+#: id(car) -> (weak reference to the car, {(fz_max, n, launch slip): GripTable}) (:func:`grip_tables`); an
+#: entry goes with its car (a weakref finalizer), nothing is pickled with the car (GripTable._flat is keyed by
+#: the arrays' ids)
+_GRIPS: dict = {}
+
+
+def _car_grips(car, create):
+    """The grip tables kept for ``car`` (a dict), or None (``create`` False and none kept)."""
+    entry = _GRIPS.get(id(car))
+    if entry is not None and entry[0]() is car:
+        return entry[1]
+    if not create:
+        return None
+    import weakref
+
+    tables: dict = {}
+    _GRIPS[id(car)] = (weakref.ref(car), tables)
+    weakref.finalize(car, _GRIPS.pop, id(car), None)
+    return tables
+
+
+def _same_tires(pair, car) -> bool:
+    """``pair`` is the car's own (front, rear) tire objects."""
+    return type(car).__name__ == "Car" and all(a is b for a, b in zip(pair, car.tires()))
+
+
+def _grip_tables(specs, n, tires) -> list[GripTable]:
+    """:func:`grip_tables` computed (no cache)."""
     tires_of = {} if tires is None else {id(spec[0]): t for spec, t in zip(specs, tires)}
     keys, rows = [], {}  # per spec: 4 corners × (peak key, drive key, kappa key); rows: key -> (tire, fz, gamma, side)
     grids = {}
