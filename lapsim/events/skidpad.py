@@ -80,13 +80,14 @@ def solve_batch(cars: list, track, options) -> list:
     stacked limit search (:meth:`CorneringModel.stacked`; every element's arithmetic is its own car's, so a
     row equals its single :func:`solve`).  Torque-vectoring cars and cars that fail go through :func:`solve`."""
     radius = _radius(track, options)
+    from lapsim.solvers.ggv import cornering_model
     from lapsim.solvers.steady_state import CorneringModel, TrimResult, _channels, _limit_on_radius, classify_limit
 
     out: list = [None] * len(cars)
     groups: dict = {}
     for i, car in enumerate(cars):
         try:
-            model = CorneringModel(car)
+            model = cornering_model(car)
         except Exception as err:  # noqa: BLE001 - a failed variant is a row
             out[i] = err
             continue

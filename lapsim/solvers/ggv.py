@@ -64,6 +64,30 @@ _PRESOLVED: dict = {}
 _SECANT_ITER = 12
 
 
+#: id(car) -> (weak reference to the car, its CorneringModel) (:func:`cornering_model`)
+_MODELS: dict = {}
+
+
+def cornering_model(car):
+    """``CorneringModel(car)`` (the default drive and compliance), one per :class:`lapsim.vehicle.car.Car` object
+    while the object lives: the skid pad and the GGV build of a sweep variant share it (and what it computes once,
+    e.g. its friction bound).  Other car types get a new model."""
+    from lapsim.solvers.steady_state import CorneringModel
+    from lapsim.vehicle.car import Car
+
+    if type(car) is not Car:
+        return CorneringModel(car)
+    entry = _MODELS.get(id(car))
+    if entry is not None and entry[0]() is car:
+        return entry[1]
+    import weakref
+
+    model = CorneringModel(car)
+    _MODELS[id(car)] = (weakref.ref(car), model)
+    weakref.finalize(car, _MODELS.pop, id(car), None)
+    return model
+
+
 def _illinois(f, lo, hi, f_lo, f_hi, xtol=1e-12, ftol=1e-10, max_iter=60):
     """Vectorised Illinois (modified regula falsi) root of a continuous f on brackets [lo, hi] with
     f(lo) >= 0 > f(hi) (elementwise).  Returns the last iterate on the f >= 0 side (a feasible point)."""
@@ -400,9 +424,30 @@ class CombinedEnvelope:
         pick = lambda a: np.take_along_axis(np.asarray(a), best[..., None], axis=-1)[..., 0]  # noqa: E731
         return st, best, pick
 
+    def _ax_conv(self, v, ay):
+        """(ax, converged) per gear at (v, ay) as :meth:`state` gives them (the compiled kernel's channels only,
+        without assembling the other ones), or None where the kernel does not apply."""
+        v, ay = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ay, dtype=float))
+        ng = self.pt.n_gears
+        vv = np.broadcast_to(v[..., None], v.shape + (ng,))
+        gg = np.broadcast_to(np.arange(ng), vv.shape)
+        self.lon.ay = np.broadcast_to(ay[..., None], vv.shape)
+        try:
+            return self.lon._ax_jit(vv, gg)
+        finally:
+            self.lon.ay = np.zeros(())
+
     def ax_max(self, v, ay):
         """Largest longitudinal acceleration (m/s²) at speed v and point-mass lateral acceleration ay."""
-        st, best, pick = self.state(v, ay)
+        # (an instance that replaced lon.state, e.g. a test's, goes through it)
+        fast = self._ax_conv(v, ay) if "state" not in self.lon.__dict__ else None
+        if fast is not None:
+            ax, conv = fast
+            best = np.argmax(ax, axis=-1)
+            pick = lambda a: np.take_along_axis(np.asarray(a), best[..., None], axis=-1)[..., 0]  # noqa: E731
+            st = type("_AxConv", (), {"ax": ax, "converged": conv})
+        else:
+            st, best, pick = self.state(v, ay)
         if st.converged is not None:  # the drive state's slip fixed point must have a solution where it is used
             ok = pick(np.broadcast_to(st.converged, np.shape(st.ax)))
             if not np.all(ok):
@@ -556,9 +601,9 @@ def trimmed_lateral_limit(car, speeds, model=None):
     ``lateral_limit`` starts its low-speed branch on a tight radius (``R_MIN`` = 3 m) and itself retries a car
     that does not trim there (e.g. very small peak slips with parallel steer) on larger minimum radii.
     """
-    from lapsim.solvers.steady_state import CorneringModel, lateral_limit
+    from lapsim.solvers.steady_state import lateral_limit
 
-    model = CorneringModel(car) if model is None else model
+    model = cornering_model(car) if model is None else model
     directions = (1.0,) if _symmetric(car) else (1.0, -1.0)
     out = None
     for d in directions:
@@ -718,7 +763,7 @@ def _presolve(cars, grid) -> dict:
             key = _key(c, speeds0, n_levels, n_speeds, v_min, v_top)
             if key in _CACHE:
                 continue
-            model = CorneringModel(c)
+            model = cornering_model(c)
             if model.drive.torque_vectoring:
                 continue
             groups.setdefault(model.group_key(), []).append((c, key, model))

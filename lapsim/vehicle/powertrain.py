@@ -797,8 +797,9 @@ class Longitudinal:
         return (np.ascontiguousarray(v, dtype=float).reshape(-1), gf,
                 np.ascontiguousarray(np.broadcast_to(np.asarray(shifting, dtype=bool), v.shape)).reshape(-1))
 
-    def _state_jit(self, v, gear, shifting, a_traction):
-        """:meth:`state` by :func:`lapsim.vehicle.powertrain_jit.lon_state`, or None where it does not apply."""
+    def _lon_state_kernel(self, v, gear, shifting, a_traction):
+        """The call of :func:`lapsim.vehicle.powertrain_jit.lon_state` behind :meth:`_state_jit`: (kernels, pass
+        channels P (E, NO), slip (E,), converged (E,), front lift (E,)), or None where it does not apply."""
         jp = self._jit_pack()
         if jp is None:
             return None
@@ -820,6 +821,23 @@ class Longitudinal:
         lift = kern.lon_state(F, I, R, cx, cy, TB, vf, gf, sf, at_in, has_at, comb, ay_abs, need, fzay, rep,
                               self.KAPPA_ITER, self.KAPPA_TOL, self.KAPPA_SCAN, self.KAPPA_XTOL, self.KAPPA_RTOL,
                               self.KAPPA_FALLBACK_ITER, self.NEWTON_ITER, self.NEWTON_TOL, P, kappa, conv)
+        return kern, P, kappa, conv, lift
+
+    def _ax_jit(self, v, gear, shifting=False):
+        """(ax, converged) of :meth:`state` at the same elements (the same kernel call, the other channels not
+        assembled), or None where the kernel does not apply."""
+        out = self._lon_state_kernel(v, gear, shifting, None)
+        if out is None:
+            return None
+        kern, P, _kappa, conv, _lift = out
+        return P[:, kern.O_AX].reshape(v.shape), conv.reshape(v.shape)
+
+    def _state_jit(self, v, gear, shifting, a_traction):
+        """:meth:`state` by :func:`lapsim.vehicle.powertrain_jit.lon_state`, or None where it does not apply."""
+        out = self._lon_state_kernel(v, gear, shifting, a_traction)
+        if out is None:
+            return None
+        kern, P, kappa, conv, lift = out
         sh = v.shape
         col = lambda j: P[:, j].reshape(sh)  # noqa: E731
         pt = self.pt
@@ -909,6 +927,9 @@ class Longitudinal:
             return self.state(v, gear).ax
         vv = np.broadcast_to(v[..., None], v.shape + (self.pt.n_gears,))
         gg = np.broadcast_to(np.arange(self.pt.n_gears), vv.shape)
+        fast = self._ax_jit(vv, gg) if "state" not in self.__dict__ else None
+        if fast is not None:  # the compiled state's ax (what state(vv, gg).ax returns)
+            return np.max(fast[0], axis=-1)
         return np.max(self.state(vv, gg).ax, axis=-1)
 
 
