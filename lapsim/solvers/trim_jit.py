@@ -87,17 +87,7 @@ def _wheel_inputs(x, v, c, par, compliant, fz, kap, th, gam, dw0, ux, uy):
         fz[i] = par[LM_C0 + i] + par[LM_C_V2 + i] * v * v + par[LM_C_AX + i] * ax + par[LM_C_AY + i] * ay
         roll = roll_f if i < 2 else roll_r
         gam[i] = par[GAMMA0 + i] + par[ROLL_CAMBER + i] * roll
-    # Ackermann blend (CorneringModel._steer_angles)
-    t = math.tan(delta)
-    ll = par[L]
-    h = par[TF] / 2
-    lt = ll * t
-    ht = h * t
-    left_full = math.atan2(lt, ll - ht)
-    right_full = math.atan2(lt, ll + ht)
-    ack = par[ACK]
-    dw0[0] = delta + ack * (left_full - delta) + par[TOE + 0]
-    dw0[1] = delta + ack * (right_full - delta) + par[TOE + 1]
+    _steer(delta, par, dw0)     # Ackermann blend (CorneringModel._steer_angles)
     dw0[2] = 0.0 + par[TOE + 2]
     dw0[3] = 0.0 + par[TOE + 3]
     return cb, sb, v2
