@@ -48,7 +48,8 @@ import numpy as np
 
 from lapsim.jit import njit
 from lapsim.solvers.trim_jit import M as M_CAR
-from lapsim.solvers.trim_jit import WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state
+from lapsim.solvers.trim_jit import (WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state,
+                                     _wheel_inputs)
 from lapsim.tires import mf52_jit as _mf
 from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_L, BXA_0, BXA_1, BYK_0, BYK_1, CAMMAX,
                                    CAMMIN, CT, ET_0, ET_1, ET_2, ET_G, ET_G2PI, ETG_0, ETG_1, EX_0, EX_1, EX_2,
@@ -255,13 +256,27 @@ def _branch(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dfl
     limited-slip axle its clip state (locked, or slipping either way: the residual ΔT − clip(ΔT − C·s, ±ΔT_max)),
     per axle F_z ≤ 0 through the rolling resistance's max(F_z, 0) (in the tire bits).  Two states with equal bits
     are on the same smooth piece of every non-smooth operation listed.  Evaluates the state once (its residuals
-    into ``f``)."""
+    into ``f``), except for a rigid model without a limited-slip axle: there the bits need the tire inputs only
+    (the wheel kinematics of ``trim_jit._state``, no tire forces), and ``f`` is left as it was."""
     fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, cs0, u, base, xp, rp = bufs
-    cnt = np.zeros((2, 5), dtype=np.int64)
-    cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, cnt, base, False,
-                        fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-    _cos_sin(dw, cs, 0, 4)
-    _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    lsd = dint[5] == 2 or dint[6] == 2
+    if compliant or lsd:
+        cnt = np.zeros((2, 5), dtype=np.int64)
+        cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, cnt, base, False,
+                            fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
+        _cos_sin(dw, cs, 0, 4)
+        _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    else:
+        # trim_jit._state's rigid branch up to the tire call: the same tire inputs bit for bit
+        _wheel_inputs(x, v, c, par, compliant, fz, kap, th, gam, dw0, ux, uy)
+        for i in range(4):
+            kap[i] = 0.0
+        for j in range(n_drv):
+            kap[kappa_idx[j]] = x[2 + j]
+        for i in range(4):
+            dw[i] = dw0[i] + 0.0
+            alpha[i] = dw[i] - th[i]
+            gm[i] = gam[i] + 0.0
     bits = 0
     for i in range(4):
         P = TFP if i < 2 else TRP
