@@ -42,12 +42,18 @@ _MODES = {"equal": 0, "locked": 1, "limited_slip": 2}
 
 
 def pack_car(model) -> np.ndarray:
-    """The parameter row of a single-car :class:`CorneringModel` (layout: the index constants above)."""
+    """The parameter row of a single-car :class:`CorneringModel` (layout: the index constants above; computed
+    once per model, which is immutable)."""
+    row = model.__dict__.get("_jit_row")
+    if row is not None:
+        return row
     row = np.empty(N_PAR)
     for i, name in enumerate(_SCALARS):
         row[i] = float(model._param(name))
     for i, name in enumerate(_VEC):
         row[10 + 4 * i:14 + 4 * i] = np.broadcast_to(np.asarray(model._param(name), dtype=float), (4,))
+    row.setflags(write=False)
+    model._jit_row = row
     return row
 
 
