@@ -9,7 +9,8 @@ Cases (names carry the variant count; divide the median by it for the per-varian
 * ``<event>_x16``: one in-process chunk of 16 variants (``mass.front_fraction`` × ``aero.cl_a``) per event
   module that is available (skidpad, acceleration, autocross ...), using ``solve_batch`` when the module has it.
 * ``sweep_jobs2_x32``: ``run_sweep`` of 32 variants of every available event on 2 worker processes, with
-  table assembly (process start-up included).
+  table assembly (process start-up included); ``sweep_jobs2_x256`` the same with 256 variants:
+  (x256 − x32) / 224 is the marginal wall time per variant (benchmarks/report.py's issue-7 row).
 
 The issue's target is 10 000 variants of skidpad + acceleration + autocross in ≤ 60 s on 2 cores, i.e.
 ≈ 12 ms of core time per variant for all three events.
@@ -94,4 +95,8 @@ def cases():
     if avail:
         s32, _c = _chunk(avail, 32)
         out.append(("sweep_jobs2_x32_" + "+".join(avail), lambda: run_sweep(s32, jobs=2, chunk_size=8)))
+        # the same with 256 variants (default chunking): (t256 − t32) / 224 is the marginal cost per variant,
+        # without the worker processes' start-up
+        s256, _c = _chunk(avail, 256)
+        out.append(("sweep_jobs2_x256_" + "+".join(avail), lambda: run_sweep(s256, jobs=2)))
     return out

@@ -61,7 +61,9 @@ TARGETS = (
     ("lap.autocross_fst05e_cached_ggv", 0.020, 1, "issue 6: autocross at 0.5 m with the GGV cached ≤ 20 ms"),
     ("lap.autocross_fst05e_with_ggv_build", 0.100, 1, "issue 6: autocross including the GGV build ≤ 100 ms"),
     ("sweep.sweep_jobs2_x32_skidpad+acceleration+autocross", 0.006, 32,
-     "issue 7: 10 000 variants × 3 events ≤ 60 s on 2 cores (≤ 6 ms wall per variant)"),
+     "issue 7: 10 000 variants × 3 events ≤ 60 s on 2 cores (≤ 6 ms wall per variant), 32 variants incl. start-up"),
+    (("sweep.sweep_jobs2_x256_skidpad+acceleration+autocross", "sweep.sweep_jobs2_x32_skidpad+acceleration+autocross"),
+     0.006, (256, 32), "issue 7: the same, marginal wall time per variant ((x256 − x32) / 224, no start-up)"),
     ("line.min_curvature_943m_closed_0.5m", 1.0, 1, "issue 10: min-curvature line, ~1 km at 0.5 m ≤ 1 s"),
     ("transient.step_steer_10s_mf", 1.0, 1, "issue 9: a 10 s manoeuvre ≤ 1 s"),
 )
@@ -72,10 +74,16 @@ def targets_table(rows) -> list:
     med = {r["case"]: r["median_s"] for r in rows}
     out = ["## Targets", "", "| target | case | measured | met |", "|---|---|---|---|"]
     for case, target, per, what in TARGETS:
-        if case not in med:
+        if isinstance(case, tuple):     # marginal: (big − small) / (n_big − n_small)
+            if not all(c in med for c in case):
+                continue
+            t = (med[case[0]] - med[case[1]]) / (per[0] - per[1])
+            case, unit = " − ".join(case), " per variant"
+        elif case not in med:
             continue
-        t = med[case] / per
-        unit = " per variant" if per > 1 else ""
+        else:
+            t = med[case] / per
+            unit = " per variant" if per > 1 else ""
         out.append(f"| {what} | `{case}` | {fmt(t)}{unit} | {'yes' if t <= target else '**no**'} |")
     return out + [""]
 
