@@ -64,10 +64,6 @@ _PRESOLVED: dict = {}
 _SECANT_ITER = 12
 
 
-#: id(car) -> (weak reference to the car, its CorneringModel) (:func:`cornering_model`)
-_MODELS: dict = {}
-
-
 def cornering_model(car):
     """``CorneringModel(car)`` (the default drive and compliance), one per :class:`lapsim.vehicle.car.Car` object
     while the object lives: the skid pad and the GGV build of a sweep variant share it (and what it computes once,
@@ -77,14 +73,10 @@ def cornering_model(car):
 
     if type(car) is not Car:
         return CorneringModel(car)
-    entry = _MODELS.get(id(car))
-    if entry is not None and entry[0]() is car:
-        return entry[1]
-    import weakref
-
-    model = CorneringModel(car)
-    _MODELS[id(car)] = (weakref.ref(car), model)
-    weakref.finalize(car, _MODELS.pop, id(car), None)
+    d = car.memo()          # kept on the car object: it goes with the car
+    model = d.get("cornering_model")
+    if model is None:
+        model = d["cornering_model"] = CorneringModel(car)
     return model
 
 

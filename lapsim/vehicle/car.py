@@ -82,9 +82,19 @@ class Car:
             object.__setattr__(self, "_tires", pair)
         return pair
 
+    def memo(self) -> dict:
+        """A cache for values derived from this car object (models, tables), owned by the object so they go
+        with it (a module-level cache keyed by id() would keep them — and, through them, the car — alive);
+        never pickled."""
+        d = self.__dict__.get("_memo")
+        if d is None:
+            d = {}
+            object.__setattr__(self, "_memo", d)
+        return d
+
     def __getstate__(self):
         # the per-object caches stay behind (a pickled car re-resolves its tires where it is unpickled)
-        return {k: v for k, v in self.__dict__.items() if k not in ("_sha256", "_tires")}
+        return {k: v for k, v in self.__dict__.items() if k not in ("_sha256", "_tires", "_memo")}
 
     def __setstate__(self, state):
         self.__dict__.update(state)

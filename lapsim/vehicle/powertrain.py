@@ -984,24 +984,17 @@ def grip_tables(specs, n: int = 257, tires=None) -> list[GripTable]:
     return [done[j] for j in range(len(specs))]
 
 
-#: id(car) -> (weak reference to the car, {(fz_max, n, launch slip): GripTable}) (:func:`grip_tables`); an
-#: entry goes with its car (a weakref finalizer), nothing is pickled with the car (GripTable._flat is keyed by
-#: the arrays' ids)
-_GRIPS: dict = {}
-
-
 def _car_grips(car, create):
-    """The grip tables kept for ``car`` (a dict), or None (``create`` False and none kept)."""
-    entry = _GRIPS.get(id(car))
-    if entry is not None and entry[0]() is car:
-        return entry[1]
-    if not create:
-        return None
-    import weakref
-
-    tables: dict = {}
-    _GRIPS[id(car)] = (weakref.ref(car), tables)
-    weakref.finalize(car, _GRIPS.pop, id(car), None)
+    """The grip tables kept for ``car`` (a dict {(fz_max, n, launch slip): GripTable} in the car object's
+    :meth:`~lapsim.vehicle.car.Car.memo`, so it goes with the car and is never pickled: GripTable._flat is keyed
+    by the arrays' ids), or None (``create`` False and none kept, or not a Car)."""
+    memo = getattr(type(car), "memo", None)
+    if memo is None:
+        return {} if create else None
+    d = car.memo()
+    tables = d.get("grip_tables")
+    if tables is None and create:
+        tables = d["grip_tables"] = {}
     return tables
 
 
