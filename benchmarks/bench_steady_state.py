@@ -20,6 +20,9 @@ every car's result equals its single call exactly.  The single call is overhead-
 elements; the stacked one is compute-bound (MF 5.2 evaluation ≈ 65 % before the sparse Jacobians, ≈ 26 000
 residual rows per car).  The skid-pad limit now spends ≈ 18 ms in tire calls and ≈ 18 ms in the solver's own
 numpy/Python work.
+With the compiled kernels and the fold search (docs/physics-cornering.md, "Seventh pass"; medians of 7):
+skidpad_limit_mf_both_directions 4.6 ms, skidpad_event_mf 6.1 ms, lateral_limit_mf_30_speeds 8.2 ms,
+lateral_limit_mf_30_speeds_stacked_x8 46.5 ms (5.8 ms per car); the table above is the numpy path's history.
 docs/physics-cornering.md ("Performance") lists what changed and what is left.
 """
 
