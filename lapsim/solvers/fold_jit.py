@@ -48,6 +48,7 @@ import numpy as np
 
 from lapsim.jit import njit
 from lapsim.solvers.trim_jit import M as M_CAR
+from lapsim.solvers.trim_jit import _absmax as _trim_absmax
 from lapsim.solvers.trim_jit import (WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state,
                                      _wheel_inputs)
 from lapsim.tires import mf52_jit as _mf
@@ -265,10 +266,10 @@ def _branch(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dfl
         cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, cnt, base, False,
                             fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
         _cos_sin(dw, cs, 0, 4)
-        _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+        _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
     else:
         # trim_jit._state's rigid branch up to the tire call: the same tire inputs bit for bit
-        _wheel_inputs(x, v, c, par, compliant, fz, kap, th, gam, dw0, ux, uy)
+        _wheel_inputs(x, v, c, par, fz, kap, th, gam, dw0, ux, uy)
         for i in range(4):
             kap[i] = 0.0
         for j in range(n_drv):
@@ -322,7 +323,7 @@ def lm_trims(x0, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
     norm = math.sqrt(s)
     norm0 = norm
     lam = 1e-9
-    conv = _absmax_nan(f) < tol
+    conv = _trim_absmax(f) < tol
     fail = not np.isfinite(norm)
     have_jac = True
     iters = 0
@@ -365,25 +366,12 @@ def lm_trims(x0, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
         else:
             lam = lam * 8.0
         iters += 1
-        conv = _absmax_nan(f) < tol
+        conv = _trim_absmax(f) < tol
         if lam > lam_fail or not np.isfinite(norm):
             fail = True
         if stall_n >= 0 and it + 1 >= stall_n and not conv and norm > stall_f * norm0:
             fail = True
     return conv and not fail, iters, n_e, n_r
-
-
-@njit
-def _absmax_nan(f):
-    """numpy's ``np.abs(f).max()`` (NaN if any element is NaN), as ``trim_jit._absmax``."""
-    mx = 0.0
-    for q in range(f.size):
-        a = abs(f[q])
-        if a != a:
-            return np.nan
-        if a > mx:
-            mx = a
-    return mx
 
 
 @njit

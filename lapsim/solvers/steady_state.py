@@ -441,12 +441,9 @@ class CorneringModel:
 
         fn = None
         if type(self.tire_f) is MagicFormula52 and type(self.tire_r) is MagicFormula52:
-            fn = self._make_jit_eval()
+            fn = _JitTrim(self)
         self._jit_fn = fn
         return fn
-
-    def _make_jit_eval(self):
-        return _JitTrim(self)
 
     # -- unknown vector <-> kappa ----------------------------------------------------------------------------
     @property

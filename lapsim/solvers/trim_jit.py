@@ -72,7 +72,7 @@ def pack_drive(drive, g):
 
 
 @njit
-def _wheel_inputs(x, v, c, par, compliant, fz, kap, th, gam, dw0, ux, uy):
+def _wheel_inputs(x, v, c, par, fz, kap, th, gam, dw0, ux, uy):
     """Loads, slip ratios, kinematic slip-angle offsets θ, inclinations and rigid road-wheel angles of one state
     (CorneringModel.evaluate up to the tire call).  Returns (cb, sb, v2)."""
     delta = x[0]
@@ -112,7 +112,7 @@ def _state(x, v, c, par, kappa_idx, n_drv, tf, tr, side, compliant, counts, base
     """Tire forces of one state into fx/fy/mz (and dw, alpha, gm the wheel angles); with ``reuse`` (rigid
     models), wheels whose tire inputs equal those in ``base`` (rows: fz, kappa, alpha, gamma, fx, fy, mz) take
     its forces.  Returns (cb, sb, v2)."""
-    cb, sb, v2 = _wheel_inputs(x, v, c, par, compliant, fz, kap, th, gam, dw0, ux, uy)
+    cb, sb, v2 = _wheel_inputs(x, v, c, par, fz, kap, th, gam, dw0, ux, uy)
     for i in range(4):
         kap[i] = 0.0
     for j in range(n_drv):
@@ -171,7 +171,7 @@ def _cos_sin(dw, cs, lo, hi):
 
 
 @njit
-def _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, out, u):
+def _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, out, u):
     """The trim residuals of one state from its tire forces (CorneringModel._assemble + trim_residuals +
     distribution_residuals); ``cs`` the cos/sin of the road-wheel angles (:func:`_cos_sin`), ``u`` a (4,)
     buffer for the wheel speeds."""
@@ -271,7 +271,7 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
     cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, False,
                         fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
     _cos_sin(dw, cs, 0, 4)
-    _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
     if not want_jac:
         return
     for i in range(4):
@@ -293,7 +293,7 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
             cb2, sb2, v22 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base,
                                    not compliant, fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
             _cos_sin(dw, cs, 0, 4)
-            _residuals(v, c, par, n_drv, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            _residuals(v, c, par, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
             if not compliant:
                 # back to the unperturbed state (the δ and κ perturbations start from it); every wheel's
                 # forces are reused from ``base``
@@ -314,7 +314,7 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
                 cs[0, i] = cs0[0, i]
                 cs[1, i] = cs0[1, i]
             _cos_sin(dw, cs, 0, 2)
-            _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
             _steer(x[0], par, dw0)          # back to the unperturbed front wheels
             for i in range(2):
                 dw[i] = dw0[i] + 0.0
@@ -332,7 +332,7 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
             for i in range(4):
                 cs[0, i] = cs0[0, i]
                 cs[1, i] = cs0[1, i]
-            _residuals(v, c, par, n_drv, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+            _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
             kap[w] = base[1, w]
             fx[w] = base[4, w]
             fy[w] = base[5, w]
