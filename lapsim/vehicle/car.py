@@ -64,28 +64,28 @@ class Car:
     def sha256(self) -> str:
         """sha256 of the resolved parameters (canonical JSON), identifying the car in results (computed once
         per car object: a car is immutable)."""
-        digest = self.__dict__.get("_sha256")
+        memo = self.memo()
+        digest = memo.get("sha256")
         if digest is None:
             blob = json.dumps(self.params, sort_keys=True, separators=(",", ":"), default=str)
-            digest = hashlib.sha256(blob.encode()).hexdigest()
-            object.__setattr__(self, "_sha256", digest)
+            digest = memo["sha256"] = hashlib.sha256(blob.encode()).hexdigest()
         return digest
 
     def tires(self):
         """(front, rear) :class:`lapsim.tires.base.Tire` objects (cached by the tire factory, and on the car:
         the file is looked up once per car object)."""
-        pair = self.__dict__.get("_tires")
+        memo = self.memo()
+        pair = memo.get("tires")
         if pair is None:
             from lapsim.tires.factory import tire_from_spec
 
-            pair = (tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear))
-            object.__setattr__(self, "_tires", pair)
+            pair = memo["tires"] = (tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear))
         return pair
 
     def memo(self) -> dict:
-        """A cache for values derived from this car object (models, tables), owned by the object so they go
-        with it (a module-level cache keyed by id() would keep them — and, through them, the car — alive);
-        never pickled."""
+        """A cache for values derived from this car object (digest, tires, load model, models, tables), owned
+        by the object so they go with it (a module-level cache keyed by id() would keep them — and, through
+        them, the car — alive); never pickled."""
         d = self.__dict__.get("_memo")
         if d is None:
             d = {}
@@ -93,8 +93,8 @@ class Car:
         return d
 
     def __getstate__(self):
-        # the per-object caches stay behind (a pickled car re-resolves its tires where it is unpickled)
-        return {k: v for k, v in self.__dict__.items() if k not in ("_sha256", "_tires", "_memo")}
+        # the per-object cache stays behind (a pickled car re-resolves its tires where it is unpickled)
+        return {k: v for k, v in self.__dict__.items() if k != "_memo"}
 
     def __setstate__(self, state):
         self.__dict__.update(state)

@@ -76,17 +76,17 @@ def _stack(*cols):
 def load_model(car) -> LoadModel:
     """Reduce a car to its :class:`LoadModel` coefficients (see the module docstring for the equations).
 
-    Computed once per :class:`lapsim.vehicle.car.Car` object (a car is immutable; kept on the car like its
-    sha256, its arrays read-only): a sweep variant's cornering and straight-line models ask for it ~4 times."""
+    Computed once per :class:`lapsim.vehicle.car.Car` object (a car is immutable; kept in its ``memo()``, its
+    arrays read-only): a sweep variant's cornering and straight-line models ask for it ~4 times."""
     from lapsim.vehicle.car import Car
 
     if type(car) is Car:
-        lm = car.__dict__.get("_load_model")
+        memo = car.memo()
+        lm = memo.get("load_model")
         if lm is None:
-            lm = _load_model(car)
+            lm = memo["load_model"] = _load_model(car)
             for a in (lm.c0, lm.c_v2, lm.c_ax, lm.c_ay):
                 a.flags.writeable = False
-            object.__setattr__(car, "_load_model", lm)
         return lm
     return _load_model(car)
 
