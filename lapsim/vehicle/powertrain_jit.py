@@ -880,22 +880,29 @@ def _traction_secant(F, I, k, TB, el, nodes, c, iters, tol, out, fz, p):
         below[q] = g0[q] > 0.0
         a1[q] = cap - (g0[q] if below[q] else 0.0) / m_tot
         g1[q] = _g_trac(F, I, k, TB, False, el, e, c, a1[q], fz, p)
+    # an element not below its cap, or whose step was exactly 0, is at a fixed point of the iteration (its next
+    # steps are 0): it is not evaluated again (the same numbers)
+    still = below.copy()
     for _ in range(iters):
         more = False
         for q in range(E):
+            if not still[q]:
+                continue
             den = g1[q] - g0[q]
-            ok = below[q] and (abs(den) > 0.0)
-            a2 = a1[q] - g1[q] * (a1[q] - a0[q]) / den if ok else a1[q]
+            a2 = a1[q] - g1[q] * (a1[q] - a0[q]) / den if abs(den) > 0.0 else a1[q]
             step = abs(a2 - a1[q])
             a0[q] = a1[q]
             g0[q] = g1[q]
             a1[q] = a2
             if step > tol * (1.0 + abs(a2)):
                 more = True
+            if step == 0.0:
+                still[q] = False
         if not more:
             break
         for q in range(E):
-            g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], fz, p)
+            if still[q]:
+                g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], fz, p)
     for q in range(E):
         if below[q]:
             out[q] = a1[q]
@@ -934,6 +941,8 @@ def _traction_illinois(F, I, k, TB, el, nodes, c, out, fz, p):
     for _ in range(80):
         done = True
         for q in range(E):
+            if not below[q]:  # its result is the cap, and it is done
+                continue
             den = g_hi[q] - g_lo[q]
             an = hi[q] - g_hi[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
             an = _mn(_mx(an, lo[q]), hi[q])
@@ -951,7 +960,7 @@ def _traction_illinois(F, I, k, TB, el, nodes, c, out, fz, p):
                     g_hi[q] = 0.5 * g_hi[q]
                 side[q] = -1.0
             a[q] = an
-            if not ((not below[q]) or (hi[q] - lo[q] <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot)):
+            if not ((hi[q] - lo[q] <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot)):
                 done = False
         if done:
             break
@@ -1012,6 +1021,8 @@ def _lift_combined(F, I, k, TB, el, nodes, ay_abs, out, fz):
     for _ in range(60):
         done = True
         for q in range(E):
+            if found[q]:  # its root is kept, and it is done
+                continue
             den = f_lo[q] - f_hi[q]
             x = lo[q] + f_lo[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
             x = _mn(_mx(x, lo[q]), hi[q])
@@ -1109,11 +1120,16 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
                               el[e, E_LIFT])
         kappa[e] = 0.0
     err = np.empty(E)
+    # an element whose slip came back exactly (Φ(κ) = κ) is at a fixed point: its next passes reproduce its row
+    # and an error of 0, so it is not evaluated again (the same numbers)
+    fixed = np.zeros(E, dtype=np.bool_)
     converged = False
     for it in range(kiter):
         mxe = 0.0
         nan = False
         for e in range(E):
+            if fixed[e]:
+                continue
             _lon_pass(kappa[e], F, I, k, cx, cy, TB, comb, el, e, it == 0, P, e, fz, p)
             d = abs(P[e, O_KNEW] - kappa[e])
             err[e] = d
@@ -1121,6 +1137,7 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
                 nan = True
             elif d > mxe:
                 mxe = d
+            fixed[e] = d == 0.0
             kappa[e] = P[e, O_KNEW]
         converged = (not nan) and mxe < ktol
         if converged:
