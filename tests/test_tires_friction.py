@@ -184,3 +184,26 @@ def test_factory_fiala_and_magic_formula_cache():
     assert c.mu_y(1000.0) == pytest.approx(0.9 * a.mu_y(1000.0))
     with pytest.raises(InputError, match="no such"):
         tire_from_spec(Spec(model="magic_formula", tir=tir.with_name("missing.tir")))
+
+
+def test_factory_magic_formula_cache_by_file(tmp_path):
+    """The cache identifies the file (a link and a relative spelling share the tire; a copy or an edit does not)."""
+    import os
+    import shutil
+
+    from lapsim.tires.factory import clear_cache
+
+    tir = Path(__file__).resolve().parents[1] / "tires" / "fsae_10in_generic.tir"
+    copy = tmp_path / "copy.tir"
+    shutil.copyfile(tir, copy)
+    link = tmp_path / "link.tir"
+    link.symlink_to(copy)
+    clear_cache()
+    a = tire_from_spec(Spec(model="magic_formula", tir=copy, radius=None))
+    assert tire_from_spec(Spec(model="magic_formula", tir=link, radius=None)) is a
+    assert tire_from_spec(Spec(model="magic_formula", tir=Path(os.path.relpath(copy)), radius=None)) is a
+    assert tire_from_spec(Spec(model="magic_formula", tir=tir, radius=None)) is not a
+    st = copy.stat()
+    os.utime(copy, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+    b = tire_from_spec(Spec(model="magic_formula", tir=link, radius=None))
+    assert b is not a and b.mu_y(1000.0) == a.mu_y(1000.0)

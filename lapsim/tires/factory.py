@@ -13,8 +13,9 @@
 
 Missing attributes count as None.  The returned tire also carries ``rolling_resistance``, ``wheel_inertia`` and
 ``vertical_stiffness`` as attributes (for a .tir, ``vertical_stiffness`` and ``unloaded_radius`` default to the
-file's VERTICAL_STIFFNESS and UNLOADED_RADIUS).  Magic Formula tires are cached by (path, mtime, scalings,
-per-wheel extras) so a parameter sweep does not re-parse the file.
+file's VERTICAL_STIFFNESS and UNLOADED_RADIUS).  Magic Formula tires are cached by (file, mtime, scalings,
+per-wheel extras) so a parameter sweep does not re-parse the file; the file is identified by its device and inode
+(one ``stat``, no path resolution: every spelling of, or link to, the same file shares one tire object).
 """
 
 from __future__ import annotations
@@ -42,13 +43,13 @@ def _magic_formula(spec) -> Tire:
         raise InputError('model "magic_formula" needs a .tir file', key="tires.tir")
     path = Path(tir)
     try:
-        mtime = path.stat().st_mtime_ns
+        st = path.stat()
     except OSError:
         raise InputError("no such .tir file", file=str(path), key="tires.tir") from None
     lmux = float(_get(spec, "lambda_mu_x", 1.0))
     lmuy = float(_get(spec, "lambda_mu_y", 1.0))
     extras = tuple(_get(spec, name) for name in _EXTRAS)
-    key = (str(path.resolve()), mtime, lmux, lmuy, extras)
+    key = (st.st_dev, st.st_ino, st.st_mtime_ns, lmux, lmuy, extras)
     tire = _MF_CACHE.get(key)
     if tire is None:
         tire = _MF_CACHE[key] = _with_extras(MagicFormula52.from_tir(path, LMUX=lmux, LMUY=lmuy), spec)
