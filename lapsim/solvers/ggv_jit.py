@@ -101,6 +101,8 @@ def ay_pm(F, I, TB, v, lo, hi, ftol, out):
     for _ in range(60):
         done = True
         for e in range(E):
+            if found[e]:  # its root is kept, and it is done: not evaluated again (the same numbers)
+                continue
             den = f_lo[e] - f_hi[e]
             x = lo[e] + f_lo[e] * (hi[e] - lo[e]) / den if den > 0 else 0.5 * (lo[e] + hi[e])
             x = _mn(_mx(x, lo[e]), hi[e])
@@ -249,6 +251,8 @@ def decel(F, I, TB, v, ay, comb, kinds, beta, m_tot, m_wf, m_wr, b_max, tol, sec
         for _ in range(60):
             done = True
             for s in range(ns):
+                if found[s]:  # its root is kept, and it is done: not evaluated again (the same numbers)
+                    continue
                 q = st_q[s]
                 den = f_lo[s] - f_hi[s]
                 x = lo[s] + f_lo[s] * (hi[s] - lo[s]) / den if den > 0 else 0.5 * (lo[s] + hi[s])
