@@ -1125,7 +1125,8 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     :data:`R_MIN_LADDER` (6, 12, 25 m); the :class:`SolverError` of the last one is raised if none trims.
     ``detail=True`` returns the :class:`TrimResult` instead.
 
-    The limit speed on ``r_min`` and the curvature limits at all speeds are one batched search.
+    Two batched searches: the limit speed v_min on ``r_min``, then the curvature limits at the speeds above v_min
+    (:func:`_lateral_elements`).
 
     **Several cars at once**: ``car`` may be a stacked model (:meth:`CorneringModel.stacked`, cars sharing the
     tire objects and the drivetrain structure; not torque vectoring).  ``speeds`` is then a sequence of one speed
@@ -1164,19 +1165,8 @@ def _speed_grid_result(p, x, v, sgn, c_cap) -> "TrimResult":
 
 
 def _lateral_limit(model, v, sgn, r_min, detail):
-    c_cap = 1.0 / r_min
-    mu = _mu_bound(model)
-    # element 0: the limit speed on r_min (used for the low speeds); elements 1..: |c| at each speed
-    v_hi0, v_start0 = _radius_bounds(model, np.array([r_min]))
-    c_hi = np.minimum(1.5 * mu * (model.mg + model.q_cl * v * v) / (model.m * v * v), c_cap)
-    c_lo0 = np.minimum(0.3 * mu * G / (v * v), 0.5 * c_cap)
-    mv = np.r_[True, np.zeros(v.size, bool)]
-    vfix = np.r_[0.0, v]
-    cfix = np.r_[sgn * c_cap, np.full(v.size, sgn)]
-    p_start = np.r_[v_start0, c_lo0]
-    p_hi = np.r_[v_hi0, c_hi]
-    p, x = _limit_search(model, vfix, cfix, mv, p_start, p_hi)
-    res = _speed_grid_result(p, x, v, sgn, c_cap)
+    (p, x), = _lateral_elements(model, [v], np.array([sgn]), r_min)
+    res = _speed_grid_result(p, x, v, sgn, 1.0 / r_min)
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="c")
     if detail:
@@ -1184,6 +1174,48 @@ def _lateral_limit(model, v, sgn, r_min, detail):
         res.limit = classify_limit(model, res.channels)
         return res
     return np.abs(res.v * res.v * res.c)
+
+
+def _lateral_elements(model, vs, sg, r_min):
+    """The limit searches of :func:`lateral_limit` for the cars of ``model`` (one car, or each car of a stacked
+    model): per car j with speeds ``vs[j]`` and direction ``sg[j]``, element 0 -- the limit speed v_min on r_min
+    -- and the limit |c| at each of its speeds above v_min.  Returns per car (p, x) as :func:`_speed_grid_result`
+    takes them: element 0, then one entry per speed (the speeds at or below v_min are not solved, their entries
+    are placeholders the result does not use).
+
+    Two passes of :func:`_limit_search`: the elements 0 of all cars, then the speeds above each car's v_min (the
+    ones at or below it would be solved only to be discarded: 10–15 % of the elements of a GGV's default grid,
+    and the ones that walk the whole branch to the curvature cap).  Every element's search depends only on its
+    own inputs, so the results are those of one search over all elements, and a stacked call equals the single
+    ones."""
+    n = len(vs)
+    ci = None if model.ncar is None else np.arange(n)
+    c_cap = 1.0 / r_min
+    sg = np.asarray(sg, dtype=float)
+    v_hi0, v_start0 = _radius_bounds(model, np.full(n, r_min), ci)
+    p0, x0 = _limit_search(model, np.zeros(n), sg * c_cap, np.ones(n, bool), v_start0, v_hi0, ci=ci)
+    rows = [np.nonzero(vj > p0[j])[0] for j, vj in enumerate(vs)]   # the speeds above v_min
+    sizes = np.array([r.size for r in rows])
+    car_of = np.repeat(np.arange(n), sizes)
+    v = np.concatenate([vs[j][r] for j, r in enumerate(rows)])
+    out = [(np.r_[p0[j], np.full(vj.size, c_cap)], np.repeat(x0[j:j + 1], vj.size + 1, axis=0))
+           for j, vj in enumerate(vs)]
+    if v.size == 0:
+        return out
+    cie = None if ci is None else car_of
+    mu = _mu_bound(model)
+    if ci is not None:
+        mu = mu[car_of]
+    P = model.params(cie)
+    c_hi = np.minimum(1.5 * mu * (P.mg + P.q_cl * v * v) / (P.m * v * v), c_cap)
+    c_lo0 = np.minimum(0.3 * mu * G / (v * v), 0.5 * c_cap)
+    p, x = _limit_search(model, v, sg[car_of], np.zeros(v.size, bool), c_lo0, c_hi, ci=cie)
+    off = 0
+    for j, r in enumerate(rows):
+        out[j][0][1 + r] = p[off:off + r.size]
+        out[j][1][1 + r] = x[off:off + r.size]
+        off += r.size
+    return out
 
 
 def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
@@ -1232,33 +1264,14 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
 
 
 def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
-    """:func:`_lateral_limit` for the cars of a stacked model, one batch: per car its element 0 (the limit speed
-    on r_min) then its speeds (|c| at each); the same per-element formulas as the single car."""
+    """:func:`_lateral_limit` for the cars of a stacked model, one batch (:func:`_lateral_elements`)."""
     n = model.ncar
     sizes = np.array([v.size for v in vs])
-    cars = np.repeat(np.arange(n), sizes + 1)
-    first = np.concatenate([[0], np.cumsum(sizes + 1)[:-1]])
-    is0 = np.zeros(cars.size, bool)
-    is0[first] = True
     c_cap = 1.0 / r_min
-    mu = _mu_bound(model)[cars]
-    S = model._stack
-    m, mg, q_cl = S["m"][cars], S["mg"][cars], S["q_cl"][cars]
-    v_hi0, v_start0 = _radius_bounds(model, np.full(n, r_min), np.arange(n))
-    v = np.concatenate([np.r_[1.0, vi] for vi in vs])   # (element 0's entry is a placeholder)
-    sgn = np.asarray(sg, dtype=float)[cars]
-    c_hi = np.minimum(1.5 * mu * (mg + q_cl * v * v) / (m * v * v), c_cap)
-    c_lo0 = np.minimum(0.3 * mu * G / (v * v), 0.5 * c_cap)
-    mv = is0
-    vfix = np.where(is0, 0.0, v)
-    cfix = np.where(is0, sgn * c_cap, sgn)
-    p_start = np.where(is0, v_start0[cars], c_lo0)
-    p_hi = np.where(is0, v_hi0[cars], c_hi)
-    p, x = _limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=cars)
+    sgn = np.where(np.asarray(sg, dtype=float) == 0, 1.0, np.sign(np.asarray(sg, dtype=float)))
     out = []
-    for j in range(n):
-        f, vj, sj = first[j], vs[j], float(sgn[first[j]])
-        res = _speed_grid_result(p[f:f + 1 + vj.size], x[f:f + 1 + vj.size], vj, sj, c_cap)
+    for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min)):
+        res = _speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
         out.append(res if detail else np.abs(res.v * res.v * res.c))
     if detail:
         ci = np.repeat(np.arange(n), sizes)
