@@ -779,15 +779,25 @@ def trim(car, v, radius, direction=1, x0=None, ladder=6) -> TrimResult:
 def _mu_bound(model: CorneringModel) -> float:
     """An upper bound of any tire's friction coefficient over the loads of a cornering car (bracketing only)."""
     if model.ncar is not None:
+        todo = [m for m in model.models if "_mu_bound" not in m.__dict__]
+        if len(todo) > 1:   # the stacked cars share the tires: one call per tire and direction for all of them
+            for m, b in zip(todo, _mu_bounds(todo[0].tire_f, todo[0].tire_r, [m.lm.c0 for m in todo])):
+                m._mu_bound = b
         return np.array([_mu_bound(m) for m in model.models])
     bound = model.__dict__.get("_mu_bound")
     if bound is None:   # (depends on the car only: computed once per model)
-        fz = np.maximum(model.lm.c0, 1.0)
-        loads = np.concatenate([fz * 0.1, fz * 0.5, fz, fz * 2.0])
-        mu = [model.tire_f.mu_x(loads), model.tire_f.mu_y(loads), model.tire_r.mu_x(loads),
-              model.tire_r.mu_y(loads)]
-        bound = model._mu_bound = float(max(np.max(m) for m in mu))
+        bound = model._mu_bound = _mu_bounds(model.tire_f, model.tire_r, [model.lm.c0])[0]
     return bound
+
+
+def _mu_bounds(tire_f, tire_r, c0s) -> list:
+    """:func:`_mu_bound` of cars with static wheel loads ``c0s`` (one (4,) array per car) on these tires: the
+    largest μx, μy of either tire at 0.1, 0.5, 1 and 2 × each static load (elementwise, so one row per car gives
+    each car's own numbers)."""
+    fz = np.maximum(np.asarray(c0s, dtype=float), 1.0)
+    loads = np.concatenate([fz * 0.1, fz * 0.5, fz, fz * 2.0], axis=1)
+    mu = np.concatenate([tire_f.mu_x(loads), tire_f.mu_y(loads), tire_r.mu_x(loads), tire_r.mu_y(loads)], axis=1)
+    return [float(b) for b in np.max(mu, axis=1)]
 
 
 def _pp(v, c, ci):
