@@ -45,14 +45,22 @@ HEADER = 14
 GRID, ELLIPSE = 0.0, 1.0
 
 
+def _all_close(d, step, rtol, atol) -> bool:
+    """``np.allclose(d, step, rtol=rtol, atol=atol)`` of a float array and a float: its test |d − step| ≤ atol +
+    rtol·|step| directly where everything is finite (np.allclose costs ~70 µs a call), else np.allclose."""
+    if math.isfinite(step) and bool(np.isfinite(d).all()):
+        return bool((np.abs(d - step) <= atol + rtol * abs(step)).all())
+    return bool(np.allclose(d, step, rtol=rtol, atol=atol))
+
+
 def pack_grid(grid) -> np.ndarray:
     """Kernel envelope of a :class:`GGVGrid` (the same constants :meth:`GGVGrid.scalar_functions` uses)."""
     sp = np.asarray(grid.speed, dtype=np.float64)
     nv, nl = sp.size, grid.levels.size
     h = np.zeros(HEADER)
     h[KIND], h[NV], h[NL] = GRID, nv, nl
-    h[UNIFORM_V] = bool(np.allclose(np.diff(grid.speed), (sp[-1] - sp[0]) / (nv - 1), rtol=1e-12, atol=0))
-    h[UNIFORM_L] = bool(np.allclose(np.diff(grid.levels), 1.0 / (nl - 1), rtol=0, atol=1e-12))
+    h[UNIFORM_V] = _all_close(np.diff(sp), (sp[-1] - sp[0]) / (nv - 1), 1e-12, 0.0)
+    h[UNIFORM_L] = _all_close(np.diff(grid.levels), 1.0 / (nl - 1), 0.0, 1e-12)
     v0, v1 = float(sp[0]), float(sp[-1])
     h[V0], h[V1], h[INV_DV], h[INV_DL], h[TOP] = v0, v1, (nv - 1) / (v1 - v0), float(nl - 1), float(nv - 1)
     aym = np.asarray(grid.ay_max_table, dtype=np.float64)
