@@ -705,10 +705,12 @@ def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, slip_
     m_pw = np.minimum(st.torque_force, big) - np.minimum(st.power_force, big)  # > 0: power limits
     drive = ~(shifting[:-1] & shifting[1:])  # a step with the drive cut has both ends shifting
     sh = ~drive
-    f_wh = _fraction_positive(m_wh[:-1], m_wh[1:]) * drive
-    f_tr = _fraction_positive(m_tr[:-1], m_tr[1:]) * drive * (1 - f_wh)
+    m = np.stack((m_wh, m_tr, m_pw))
+    fp_wh, fp_tr, fp_pw = _fraction_positive(m[:, :-1], m[:, 1:])  # elementwise: the three margins in one call
+    f_wh = fp_wh * drive
+    f_tr = fp_tr * drive * (1 - f_wh)
     f_mo = drive * (1 - f_wh) - f_tr
-    f_pw = _fraction_positive(m_pw[:-1], m_pw[1:]) * f_mo
+    f_pw = fp_pw * f_mo
     f_tq = f_mo - f_pw
     # from the start of motion to the finish
     trac_s, torq_s, pow_s, wh_s, sh_s = (float(np.sum(h * f)) for f in (f_tr, f_tq, f_pw, f_wh, sh))
