@@ -791,11 +791,13 @@ class Longitudinal:
         g = np.asarray(gear)
         if g.dtype.kind not in "iu":
             return None
+        if v.size and g.size and (int(g.min()) < 0 or int(g.max()) >= self.pt.n_gears):  # the gears before
+            return None                                                                  # broadcasting
         gf = np.ascontiguousarray(np.broadcast_to(g, v.shape), dtype=np.int64).reshape(-1)
-        if gf.size and (int(gf.min()) < 0 or int(gf.max()) >= self.pt.n_gears):
-            return None
-        return (np.ascontiguousarray(v, dtype=float).reshape(-1), gf,
-                np.ascontiguousarray(np.broadcast_to(np.asarray(shifting, dtype=bool), v.shape)).reshape(-1))
+        sh = np.asarray(shifting, dtype=bool)
+        sf = (np.zeros(v.size, dtype=bool) if sh.ndim == 0 and not sh else
+              np.ascontiguousarray(np.broadcast_to(sh, v.shape)).reshape(-1))
+        return np.ascontiguousarray(v, dtype=float).reshape(-1), gf, sf
 
     def _lon_state_kernel(self, v, gear, shifting, a_traction):
         """The call of :func:`lapsim.vehicle.powertrain_jit.lon_state` behind :meth:`_state_jit`: (kernels, pass
