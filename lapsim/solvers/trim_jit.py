@@ -51,7 +51,7 @@ def pack_car(model) -> np.ndarray:
     for i, name in enumerate(_SCALARS):
         row[i] = float(model._param(name))
     for i, name in enumerate(_VEC):
-        row[10 + 4 * i:14 + 4 * i] = np.broadcast_to(np.asarray(model._param(name), dtype=float), (4,))
+        row[10 + 4 * i:14 + 4 * i] = model._param(name)   # (a scalar or 4 values)
     row.setflags(write=False)
     model._jit_row = row
     return row
