@@ -6,14 +6,15 @@ line (:class:`lapsim.errors.InputError`, exit code 2).
 
 from __future__ import annotations
 
-import functools
+import copy
 import dataclasses
+import functools
 from pathlib import Path
 from typing import Iterable
 
 from lapsim.config import schema as S
 from lapsim.config.toml import parse_value, read_toml
-from lapsim.config.validate import validate_table
+from lapsim.config.validate import fresh, validate_table
 from lapsim.errors import InputError, did_you_mean
 
 
@@ -66,39 +67,115 @@ def set_key(raw: dict, key: str, value, file: str | None = None) -> None:
     node[parts[-1]] = value
 
 
-def car_from_dict(raw: dict, source: Path | None = None) -> "Car":
-    """Validate a raw car dict (as parsed from TOML) and build the :class:`Car`."""
-    from lapsim.vehicle.car import SECTIONS, Car
+def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None) -> "Car":
+    """Validate a raw car dict (as parsed from TOML) and build the :class:`Car`.
+
+    ``memo`` (kept by the caller across calls, see :func:`variant_builder`): tables that are the very objects of
+    an earlier call are not validated again, nor is an unchanged [tires] table resolved again; the caller must
+    not mutate them in between.  The car is the same as without it, its tables its own copies."""
+    from lapsim.vehicle.car import Car, sections_of
 
     file = str(source) if source else None
     raw = dict(raw)  # validation builds new tables; only this level is mutated (pop below)
     tires_raw = raw.pop("tires", {})
     if not isinstance(tires_raw, dict):
         raise InputError("expected a table [tires]", file=file, key="tires")
-    tire_schema = {k: v for k, v in S.SCHEMA["tires"].items() if not isinstance(v, dict)}
-    params = validate_table(raw, S.SCHEMA, "", file)  # [tires] is filled below, per axle
-
-    base = {k: v for k, v in tires_raw.items() if k not in ("front", "rear")}
-    base_params = validate_table(base, tire_schema, "tires", file)
-    tire_params = {}
-    for axle in ("front", "rear"):
-        override = validate_table(tires_raw.get(axle, {}), tire_schema, f"tires.{axle}", file, fill=False)
-        tire_params[axle] = {**base_params, **override}
-    params["tires"] = tire_params
+    params = validate_table(raw, S.SCHEMA, "", file, memo=memo)  # [tires] is filled below, per axle
+    params["tires"] = fresh(_reuse(memo, ("tires", id(tires_raw)), tires_raw, lambda: _tire_tables(tires_raw, file)))
 
     from lapsim.config.crosscheck import cross_check
 
     cross_check(params, file, source)
-    specs = {}
-    for axle in ("front", "rear"):
-        specs[axle] = _tire_spec(dict(tire_params[axle]), axle, file, source)
-        spec = specs[axle]
-        params["tires"][axle] = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
-        if spec.tir is not None:
-            params["tires"][axle]["tir"] = str(spec.tir)
-    sections = {name: cls(**params[name]) for name, cls in SECTIONS.items()}
-    return Car(name=params["name"], description=params["description"], sections=sections,
+    specs, resolved = _reuse(memo, ("tire_specs", id(tires_raw), source), tires_raw,
+                             lambda: _tire_specs(params["tires"], file, source))
+    params["tires"] = fresh(resolved)
+    return Car(name=params["name"], description=params["description"], sections=sections_of(params),
                tires_front=specs["front"], tires_rear=specs["rear"], params=params, source=source)
+
+
+def variant_builder(base: dict, source: Path | None = None):
+    """A function ``assignments -> Car``: the raw car dict ``base`` with the ``{dotted key: value}`` assignments
+    applied (:func:`set_key`, values copied), then :func:`car_from_dict`.  The tables no assignment touches are
+    validated (and the tires resolved) once per builder, and their part of the car's :meth:`~Car.sha256` text
+    written once: it keeps its own copy of ``base`` and a memo."""
+    from lapsim.vehicle.car import sha256_of
+
+    base = copy.deepcopy(base)
+    memo: dict = {}
+
+    def build(assignments: dict) -> "Car":
+        raw = dict(base)  # copy only the tables on each key's path: the others stay base's, validated once
+        for key in assignments:
+            node = raw
+            for part in key.split(".")[:-1]:
+                child = node.get(part)
+                if not isinstance(child, dict):
+                    break
+                node[part] = child = dict(child)
+                node = child
+        for key, value in assignments.items():
+            set_key(raw, key, copy.deepcopy(value))
+        car = car_from_dict(raw, source, memo)
+        car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo))
+        return car
+
+    return build
+
+
+def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
+    """:func:`~lapsim.vehicle.car.canonical_json` of ``params``, the car built from ``raw`` with ``memo``: each
+    table's part is reused when its raw table (None: absent) is the very object of an earlier car."""
+    from lapsim.vehicle.car import canonical_json
+
+    def item(key):
+        return f"{canonical_json(key)}:{canonical_json(params[key])}"
+
+    parts = []
+    for key in sorted(params):
+        if isinstance(params[key], dict):
+            table = raw.get(key)
+            parts.append(_reuse(memo, ("json", key, id(table)), table, lambda: item(key)))
+        else:
+            parts.append(item(key))
+    return "{" + ",".join(parts) + "}"
+
+
+def _reuse(memo: dict | None, key: tuple, keep, compute):
+    """``compute()``, or with a ``memo`` its earlier result under ``key`` (shared: copy what may be mutated).  The
+    entry holds ``keep``, the object whose id is in the key, so that the id cannot be reused while it is there;
+    only successes are kept (a bad table raises again, with the same message)."""
+    if memo is None:
+        return compute()
+    hit = memo.get(key)
+    if hit is None:
+        hit = memo[key] = (keep, compute())
+    return hit[1]
+
+
+#: the keys of [tires] and of its per-axle tables
+_TIRE_SCHEMA = {k: v for k, v in S.SCHEMA["tires"].items() if not isinstance(v, dict)}
+
+
+def _tire_tables(tires_raw: dict, file) -> dict:
+    """The validated [tires] table of each axle: [tires] with the [tires.front]/[tires.rear] overrides."""
+    base = {k: v for k, v in tires_raw.items() if k not in ("front", "rear")}
+    base_params = validate_table(base, _TIRE_SCHEMA, "tires", file)
+    tire_params = {}
+    for axle in ("front", "rear"):
+        override = validate_table(tires_raw.get(axle, {}), _TIRE_SCHEMA, f"tires.{axle}", file, fill=False)
+        tire_params[axle] = {**base_params, **override}
+    return tire_params
+
+
+def _tire_specs(tire_params: dict, file, source) -> tuple[dict, dict]:
+    """(axle -> TireSpec, the resolved [tires] tables as stored in the car's params) of the validated tables."""
+    specs, resolved = {}, {}
+    for axle in ("front", "rear"):
+        spec = specs[axle] = _tire_spec(dict(tire_params[axle]), axle, file, source)
+        resolved[axle] = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
+        if spec.tir is not None:
+            resolved[axle]["tir"] = str(spec.tir)
+    return specs, resolved
 
 
 def _tire_spec(tp: dict, axle: str, file, source):

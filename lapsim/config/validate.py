@@ -82,11 +82,14 @@ def _describe(value: Any) -> str:
     return repr(value)
 
 
-def validate_table(raw: dict, schema: dict, path: str, file: str | None, fill: bool = True) -> dict:
+def validate_table(raw: dict, schema: dict, path: str, file: str | None, fill: bool = True,
+                   memo: dict | None = None) -> dict:
     """Validate ``raw`` against ``schema`` recursively; returns a new dict.
 
     With ``fill`` (default) absent keys take their defaults (required ones raise) and absent sub-tables are
-    filled too; without it only the keys present are returned.
+    filled too; without it only the keys present are returned.  ``memo``, a dict the caller keeps across calls,
+    reuses a sub-table's result when the very same object was validated before (so the caller must not mutate
+    the tables it passes in between; the tables returned are copies all the same).
     """
     if not isinstance(raw, dict):
         raise InputError(f"expected a table, got {_describe(raw)}", file=file, key=path or None)
@@ -100,7 +103,7 @@ def validate_table(raw: dict, schema: dict, path: str, file: str | None, fill: b
         if isinstance(spec, dict):
             if not isinstance(value, dict):
                 raise InputError(f"expected a table [{sub}], got {_describe(value)}", file=file, key=sub)
-            out[name] = validate_table(value, spec, sub, file, fill)
+            out[name] = _sub_table(value, spec, sub, file, fill, memo)
         else:
             out[name] = check_value(spec, value, sub, file)
     for name, spec in schema.items():
@@ -108,10 +111,34 @@ def validate_table(raw: dict, schema: dict, path: str, file: str | None, fill: b
             continue
         sub = f"{path}.{name}" if path else name
         if isinstance(spec, dict):
-            out[name] = validate_table({}, spec, sub, file)
+            out[name] = _sub_table(None, spec, sub, file, True, memo)
         elif spec.default is REQUIRED:
             raise InputError(f"required key is missing ({spec.doc.split('.')[0].lower()}; unit "
                              f"{spec.unit or '-'})", file=file, key=sub)
         else:
             out[name] = list(spec.default) if isinstance(spec.default, list) else spec.default
+    return out
+
+
+def _sub_table(raw: dict | None, schema: dict, path: str, file: str | None, fill: bool, memo: dict | None) -> dict:
+    """:func:`validate_table` of a sub-table (None: absent, all defaults), from ``memo`` when it has this very
+    object's result (the memo holds the object, so its id cannot be reused while it is there)."""
+    if memo is None:
+        return validate_table({} if raw is None else raw, schema, path, file, fill)
+    key = (id(raw), id(schema), fill)
+    hit = memo.get(key)
+    if hit is None:  # only successful validations are kept: a bad table raises again, with the same message
+        hit = memo[key] = (raw, schema, validate_table({} if raw is None else raw, schema, path, file, fill, memo))
+    return fresh(hit[2])
+
+
+def fresh(table: dict) -> dict:
+    """A copy of a validated table sharing nothing mutable with it (its sub-tables and arrays, plain dicts and
+    lists, are copied too)."""
+    out = dict(table)
+    for k, v in table.items():
+        if type(v) is dict:
+            out[k] = fresh(v)
+        elif type(v) is list:
+            out[k] = v.copy()
     return out

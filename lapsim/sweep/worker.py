@@ -2,7 +2,8 @@
 
 :func:`run_chunk` is a plain module-level function of a picklable :class:`Chunk`, so it runs the same under
 ``fork``, ``spawn``/``forkserver`` and on Dask workers.  What is shared is built once per process and reused
-by every chunk: tracks (``_TRACKS``) and event modules; Magic Formula tires are cached by the tire factory.
+by every chunk: tracks (``_TRACKS``) and event modules; Magic Formula tires are cached by the tire factory.  Per
+chunk, the base car's tables that no variant changes are validated once (:func:`lapsim.config.loader.variant_builder`).
 
 Per event, a module with ``solve_batch(cars, track, options) -> list[Result | Exception]`` gets the chunk's
 cars at once; otherwise (or if the batch call itself raises) ``solve`` runs per car.  Any exception of a
@@ -11,7 +12,6 @@ variant becomes a failed row -- the sweep goes on.
 
 from __future__ import annotations
 
-import copy
 import importlib
 from dataclasses import dataclass
 
@@ -47,26 +47,6 @@ def _track(module, module_name: str, ref):
     return _TRACKS[key]
 
 
-def build_car(base: dict, assignments: dict, source):
-    """Apply one variant's values to a copy of the raw car dict and validate it (InputError if invalid)."""
-    from pathlib import Path
-
-    from lapsim.config.loader import car_from_dict, set_key
-
-    raw = dict(base)  # copy only the tables on each key's path (car_from_dict deep-copies the rest itself)
-    for key in assignments:
-        node = raw
-        for part in key.split(".")[:-1]:
-            child = node.get(part)
-            if not isinstance(child, dict):
-                break
-            node[part] = child = dict(child)
-            node = child
-    for key, value in assignments.items():
-        set_key(raw, key, copy.deepcopy(value))
-    return car_from_dict(raw, source=Path(source) if source else None)
-
-
 def solve_event(module, cars: list, track, options: dict) -> list:
     """Results (or exceptions) for ``cars``, batched when the module offers ``solve_batch``."""
     batch = getattr(module, "solve_batch", None)
@@ -88,10 +68,15 @@ def solve_event(module, cars: list, track, options: dict) -> list:
 
 def run_chunk(chunk: Chunk) -> list[dict]:
     """Rows ``{variant, event, summary..., status, error}`` for every variant × event of ``chunk``."""
+    from pathlib import Path
+
+    from lapsim.config.loader import variant_builder
+
+    build_car = variant_builder(chunk.base, Path(chunk.source) if chunk.source else None)
     cars, errors = [], []
     for number, assignments in chunk.variants:
         try:
-            cars.append(build_car(chunk.base, assignments, chunk.source))
+            cars.append(build_car(assignments))
             errors.append(None)
         except Exception as err:  # noqa: BLE001
             cars.append(None)

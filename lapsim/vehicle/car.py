@@ -39,6 +39,31 @@ TireSpec.__doc__ = "Resolved per-axle tire parameters ([tires] with [tires.front
 globals().update({cls.__name__: cls for cls in SECTIONS.values()})
 
 
+#: ``json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)``, built once
+_CANONICAL = json.JSONEncoder(sort_keys=True, separators=(",", ":"), default=str)
+
+
+def canonical_json(value) -> str:
+    """The JSON text :meth:`Car.sha256` hashes: sorted keys, no spaces, anything not JSON as its ``str``."""
+    return _CANONICAL.encode(value)
+
+
+def sha256_of(text: str) -> str:
+    """Hex sha256 of ``text`` (UTF-8)."""
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def sections_of(params: dict) -> dict:
+    """Table name -> section dataclass of the validated ``params`` (every key of each table present).  Each is
+    filled in as its generated frozen ``__init__`` would (no defaults to apply, nothing to check), at a fifth of
+    the cost: a sweep builds one car per variant."""
+    out = {}
+    for name, cls in SECTIONS.items():
+        section = out[name] = object.__new__(cls)
+        section.__dict__.update(params[name])
+    return out
+
+
 @dataclass(frozen=True)
 class Car:
     """A validated car: the tables as dataclasses, plus where it came from.
@@ -62,13 +87,12 @@ class Car:
         raise AttributeError(item)
 
     def sha256(self) -> str:
-        """sha256 of the resolved parameters (canonical JSON), identifying the car in results (computed once
-        per car object: a car is immutable)."""
+        """sha256 of the resolved parameters (:func:`canonical_json`), identifying the car in results (computed
+        once per car object, a car being immutable; a sweep's variant builder stores it when it builds the car)."""
         memo = self.memo()
         digest = memo.get("sha256")
         if digest is None:
-            blob = json.dumps(self.params, sort_keys=True, separators=(",", ":"), default=str)
-            digest = memo["sha256"] = hashlib.sha256(blob.encode()).hexdigest()
+            digest = memo["sha256"] = sha256_of(canonical_json(self.params))
         return digest
 
     def tires(self):
