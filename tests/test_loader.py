@@ -177,3 +177,14 @@ def test_bundled_cars_load(path):
     car = load_car(path)
     assert car.name == path.stem
     assert load_car(path.stem).params == car.params  # bare name resolves to the bundled file
+
+
+def test_tables_are_attributes_and_survive_pickling():
+    import pickle
+
+    car = make_car()
+    assert car.mass is car.sections["mass"] and car.aero is car.sections["aero"]
+    again = pickle.loads(pickle.dumps(car))
+    assert again == car and again.mass == car.mass and again.mass is again.sections["mass"]
+    with pytest.raises(AttributeError):
+        car.no_such_table

@@ -156,3 +156,14 @@ def test_tire_vertical_stiffness_in_series_reduces_roll_stiffness():
     lm_soft = load_model(make_car(tires={"vertical_stiffness": 150000.0}))
     assert lm_soft.roll_front_per_ay > lm_rigid.roll_front_per_ay
     assert math.isclose(float(lm_rigid.roll_front_per_ay), float(lm_rigid.roll_rear_per_ay))
+
+
+def test_stack_of_floats_equals_the_broadcast_stack():
+    from lapsim.vehicle.loads import _stack
+
+    cols = (0.1, 1.0 / 3.0, -2.5e-7, 1234.5)
+    fast = _stack(*cols)
+    slow = np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in cols]), axis=-1)
+    assert fast.dtype == slow.dtype and fast.shape == slow.shape and fast.tobytes() == slow.tobytes()
+    batch = _stack(np.array([0.1, 0.2]), 1.0, 2.0, 3.0)  # a batch of cars: broadcast
+    assert batch.shape == (2, 4) and batch[1].tolist() == [0.2, 1.0, 2.0, 3.0]

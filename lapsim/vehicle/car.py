@@ -66,7 +66,8 @@ def sections_of(params: dict) -> dict:
 
 @dataclass(frozen=True)
 class Car:
-    """A validated car: the tables as dataclasses, plus where it came from.
+    """A validated car: the tables as dataclasses (attributes ``car.mass`` ..., and in ``sections``), plus where
+    it came from.
 
     ``params`` is the resolved nested dict (every key with its value or default), used for metadata and
     :meth:`sha256`; ``source`` the car file (None for cars built in Python).
@@ -80,11 +81,8 @@ class Car:
     params: dict
     source: Path | None = None
 
-    def __getattr__(self, item):
-        sections = object.__getattribute__(self, "sections")
-        if item in sections:
-            return sections[item]
-        raise AttributeError(item)
+    def __post_init__(self):
+        self.__dict__.update(self.sections)  # car.mass, car.aero ...: plain attribute lookups (solvers read them often)
 
     def sha256(self) -> str:
         """sha256 of the resolved parameters (:func:`canonical_json`), identifying the car in results (computed
@@ -117,7 +115,8 @@ class Car:
         return d
 
     def __getstate__(self):
-        # the per-object cache stays behind (a pickled car re-resolves its tires where it is unpickled)
+        # the per-object cache stays behind (a pickled car re-resolves its tires where it is unpickled); the table
+        # attributes go along (pickle stores each section once)
         return {k: v for k, v in self.__dict__.items() if k != "_memo"}
 
     def __setstate__(self, state):

@@ -70,6 +70,8 @@ class WheelLoads:
 
 
 def _stack(*cols):
+    if all(type(c) is float for c in cols):  # one car: the same array, without the broadcasting machinery
+        return np.array(cols)
     return np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in cols]), axis=-1)
 
 
