@@ -322,3 +322,27 @@ def _child_fy(path):
     from lapsim.tires.mf52 import MagicFormula52 as MF
 
     return float(MF.from_tir(path).forces(np.full(300_000, 900.0), 0.05, 0.05)[1][0])
+
+
+def test_mu_cache_equals_the_formula_and_cannot_be_poisoned():
+    """μx/μy are kept per input (bit for bit); a hit equals the formula on the broadcast inputs, as a new array."""
+    tire = MagicFormula52.from_tir(BUNDLED)  # its own cache
+
+    def formula(fz, gamma):
+        _, fz_c, _, g_c, _ = tire._peak_inputs(fz, gamma)
+        mux, muy = tire._mu_signed(fz_c, g_c)
+        return np.abs(mux), np.abs(muy)
+
+    cases = [(np.array([-50.0, 0.0, 10.0, 800.0, 5e4]), 0.0), (900.0, np.array([-0.5, 0.0, 0.02, 0.5])),
+             (np.array([[300.0], [1200.0]]), np.array([-0.01, 0.01])), (700.0, 0.0)]
+    for _ in range(2):  # the second round hits the cache
+        for fz, gamma in cases:
+            ref_x, ref_y = formula(fz, gamma)
+            got_x, got_y = tire.mu_x(fz, gamma), tire.mu_y(fz, gamma)
+            for got, ref in ((got_x, ref_x), (got_y, ref_y)):
+                assert np.shape(got) == np.shape(ref) and np.asarray(got).tobytes() == np.asarray(ref).tobytes()
+    fz = np.array([500.0, 1000.0])
+    first = tire.mu_y(fz)
+    first[:] = -1.0
+    assert np.all(tire.mu_y(fz) > 0) and tire.mu_y(fz) is not tire.mu_y(fz)
+    assert not np.shares_memory(tire.mu_x(fz), tire.mu_x(fz))

@@ -357,6 +357,7 @@ class MagicFormula52(Tire):
         self.nominal_load = p["FNOMIN"]
         self._clips: dict[str, int] = {}
         self._mirrors: dict = {}
+        self._mus: dict = {}
         self._plan = self._build_plan()
         self._check_sign_consistency()
 
@@ -868,13 +869,27 @@ class MagicFormula52(Tire):
         fz0 = p["FNOMIN"] * p["LFZO"]
         return fz, fz_c, loaded, g_c, (fz_c - fz0) / fz0
 
+    def _mu_pair(self, fz, gamma):
+        """Signed (μx, μy) at loads ``fz`` and inclinations ``gamma`` (broadcast), kept for the last few distinct
+        inputs (compared bit for bit): the solvers ask for μx and μy, of the front and the rear tire, at the same
+        loads.  Elementwise, so the inputs are not broadcast first."""
+        fz, gamma = np.asarray(fz, dtype=float), np.asarray(gamma, dtype=float)
+        key = (fz.shape, fz.tobytes(), gamma.shape, gamma.tobytes())
+        pair = self._mus.get(key)
+        if pair is None:
+            p = self.p
+            fz_c, _ = self._clip_fz(fz, count=False)
+            pair = self._mu_signed(fz_c, np.clip(gamma, p["CAMMIN"], p["CAMMAX"]))
+            if len(self._mus) >= 8:
+                self._mus.clear()
+            self._mus[key] = pair
+        return pair
+
     def mu_x(self, fz, gamma=0.0):
-        _, fz_c, _, g_c, _ = self._peak_inputs(fz, gamma)
-        return np.abs(self._mu_signed(fz_c, g_c)[0])
+        return np.abs(self._mu_pair(fz, gamma)[0])
 
     def mu_y(self, fz, gamma=0.0):
-        _, fz_c, _, g_c, _ = self._peak_inputs(fz, gamma)
-        return np.abs(self._mu_signed(fz_c, g_c)[1])
+        return np.abs(self._mu_pair(fz, gamma)[1])
 
     def longitudinal_stiffness(self, fz, gamma=0.0):
         fz, fz_c, loaded, _, dfz = self._peak_inputs(fz, gamma)
