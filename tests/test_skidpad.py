@@ -79,3 +79,25 @@ def test_solve_batch_rows_equal_single_solves():
     # batch composition: the same car alone in a smaller batch
     again = skidpad.solve_batch(cars[1:3], track, {})
     assert again[0].summary["time_s"] == pytest.approx(batch[1].summary["time_s"], rel=1e-9)
+
+
+def test_batch_notes_of_clipping_cars_equal_single_solves():
+    """A batch that clipped tire inputs gives each car its own notes (evaluated alone when read, whatever the tires
+    counted in between); they pickle as a list."""
+    import pickle
+
+    from lapsim.events import skidpad
+
+    track = SkidpadTrack(name="t", radius=9.125)
+    cars = [car(mf_dict(mass={"front_fraction": ff}, aero={"cl_a": cl})) for ff, cl in
+            ((0.35, 0.5), (0.45, 2.5), (0.35, 2.5), (0.3, 0.5))]
+    batch = skidpad.solve_batch(cars, track, {})
+    tire = cars[0].tires()[0]
+    tire.forces(np.array([10.0, 5000.0]), 0.0, 0.0)  # clippings counted outside any solve
+    single = [skidpad.solve(c, track, {}).notes for c in cars]
+    assert any("FZMIN" in n for notes in single for n in notes) and not single[1]
+    tire.forces(np.array([10.0]), 0.0, 0.0)
+    for r, notes in zip(batch, single):
+        assert r.notes == notes
+    again = skidpad.solve_batch(cars[:1], track, {})[0]
+    assert pickle.loads(pickle.dumps(skidpad.solve_batch(cars, track, {})[0])).notes == single[0] == again.notes

@@ -75,10 +75,25 @@ def _tire_notes(model):
     return notes
 
 
+def _notes_alone(model, res):
+    """The tire notes of one car of a stacked batch, as a function for :class:`Result` (called when the notes are
+    first read; a sweep never reads them): its final states evaluated alone, the tires' counters cleared first."""
+    from lapsim.solvers.steady_state import _channels
+
+    def notes():
+        for tire in (model.tire_f, model.tire_r):
+            tire.warnings()
+        _channels(model, res.v, res.c, res.x)
+        return _tire_notes(model)
+
+    return notes
+
+
 def solve_batch(cars: list, track, options) -> list:
     """:func:`solve` for many cars: cars sharing the tire objects and the drivetrain structure are solved in one
     stacked limit search (:meth:`CorneringModel.stacked`; every element's arithmetic is its own car's, so a
-    row equals its single :func:`solve`).  Torque-vectoring cars and cars that fail go through :func:`solve`."""
+    row equals its single :func:`solve`).  Torque-vectoring cars and cars that fail go through :func:`solve`.
+    When the batch clipped tire inputs, each car's own notes are found by evaluating it alone, when read."""
     radius = _radius(track, options)
     from lapsim.solvers.ggv import cornering_model
     from lapsim.solvers.steady_state import CorneringModel, TrimResult, _channels, _limit_on_radius, classify_limit
@@ -119,10 +134,7 @@ def solve_batch(cars: list, track, options) -> list:
             res = TrimResult(v=r.v[sl], c=r.c[sl], x=r.x[sl], converged=r.converged[sl], limit=limit[sl])
             res.channels = {k: (val[sl] if np.ndim(val) and np.shape(val)[0] == 2 * n else val)
                             for k, val in ch.items()}
-            notes = []
-            if clipped:  # attribute the final states' clippings to their car
-                res.channels = _channels(model, res.v, res.c, res.x)
-                notes = _tire_notes(model)
+            notes = _notes_alone(model, res) if clipped else []  # attribute the final clippings to their car
             try:
                 out[i] = _result(cars[i], model, track, radius, res, notes)
             except Exception as err:  # noqa: BLE001
@@ -162,13 +174,15 @@ def _result(car, model, track, radius, res, tire_notes) -> Result:
     if abs(t_right - t_left) > 1e-9 * t_left:
         summary["ay_right_g"] = float(abs(res.ay[0]) / G)
         summary["speed_right_mps"] = float(res.v[0])
-    notes = []
+    lift = []
     lifted = ch["fz"] <= 0.0
     for d, name in enumerate(("right", "left")):
         for w, corner in enumerate(CORNERS):
             if lifted[d, w]:
-                notes.append(f"{name} lap: wheel {corner.upper()} has lifted (Fz = {ch['fz'][d, w]:.0f} N)")
-    notes.extend(tire_notes)
+                lift.append(f"{name} lap: wheel {corner.upper()} has lifted (Fz = {ch['fz'][d, w]:.0f} N)")
+    # tire_notes: a list, or a function giving it (a batch's car, see _notes_alone)
+    notes = (lambda: lift + tire_notes()) if callable(tire_notes) else lift + tire_notes
+
     def trace():
         return trace_table(model, res, ("right", "left"))
 

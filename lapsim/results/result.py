@@ -25,7 +25,7 @@ class Result:
     summary: dict                  #: scalars (see module docstring)
     trace: Any = None              #: pandas.DataFrame of per-point channels (or a function building it: see below)
     track: dict = field(default_factory=dict)   #: track description (name, kind, parameters)
-    notes: list = field(default_factory=list)   #: warnings (clipped tire inputs, wheel lift, ...)
+    notes: list = field(default_factory=list)   #: warnings (clipped tire inputs, wheel lift, ...; or a function)
 
     def __post_init__(self):
         self.summary = clean_summary({"event": self.event, "car": self.car.name, **self.summary})
@@ -42,19 +42,25 @@ class Result:
                 "notes": list(self.notes)}
 
 
-def _get_trace(self):
-    tr = self.__dict__.get("_trace")
-    if callable(tr):    # built on first read: a sweep reads only the summary, and the table costs ~0.5 ms
-        tr = self.__dict__["_trace"] = tr()
-    return tr
+def _lazy(name: str, doc: str) -> property:
+    """A property whose value may be given as a function of no arguments, called once, when first read."""
+    slot = "_" + name
 
+    def get(self):
+        value = self.__dict__.get(slot)
+        if callable(value):
+            value = self.__dict__[slot] = value()
+        return value
 
-def _set_trace(self, value):
-    self.__dict__["_trace"] = value
+    def set_(self, value):
+        self.__dict__[slot] = value
+
+    return property(get, set_, doc=doc)
 
 
 def _getstate(self):
-    _get_trace(self)    # a pickled result carries its DataFrame, not the closure
+    for name in ("trace", "notes"):  # a pickled result carries its DataFrame and notes, not the closures
+        getattr(self, name)
     return dict(self.__dict__)
 
 
@@ -62,9 +68,11 @@ def _setstate(self, state):
     self.__dict__.update(state)
 
 
-#: ``Result.trace`` may be given as a function of no arguments returning the DataFrame; it is called once, when
-#: the trace is first read (events pass one, so sweeps that only read the summary never build the table).
-Result.trace = property(_get_trace, _set_trace, doc="pandas.DataFrame of per-point channels (built lazily)")
+#: ``Result.trace`` and ``Result.notes`` may be given as functions of no arguments returning the DataFrame or the
+#: list; each is called once, when first read (events pass them, so sweeps that only read the summary never build
+#: the table — ~0.5 ms — nor the notes a batch would have to re-solve each car alone for).
+Result.trace = _lazy("trace", "pandas.DataFrame of per-point channels (built lazily)")
+Result.notes = _lazy("notes", "warnings: clipped tire inputs, wheel lift, ... (built lazily)")
 Result.__getstate__ = _getstate
 Result.__setstate__ = _setstate
 
