@@ -129,11 +129,11 @@ def solve_batch(cars: list, track, options) -> list:
             clipped = bool(_tire_notes(st))
         except Exception:  # noqa: BLE001 - solve the group's cars one by one
             continue
+        per_element = {k for k, val in ch.items() if np.ndim(val) and np.shape(val)[0] == 2 * n}
         for j, (i, model) in enumerate(members):
             sl = slice(2 * j, 2 * j + 2)
             res = TrimResult(v=r.v[sl], c=r.c[sl], x=r.x[sl], converged=r.converged[sl], limit=limit[sl])
-            res.channels = {k: (val[sl] if np.ndim(val) and np.shape(val)[0] == 2 * n else val)
-                            for k, val in ch.items()}
+            res.channels = {k: (val[sl] if k in per_element else val) for k, val in ch.items()}
             notes = _notes_alone(model, res) if clipped else []  # attribute the final clippings to their car
             try:
                 out[i] = _result(cars[i], model, track, radius, res, notes)
@@ -165,10 +165,10 @@ def _result(car, model, track, radius, res, tire_notes) -> Result:
         "steering_wheel_deg": float(np.degrees(ch["steering_wheel"][L])),
         "roll_deg": float(np.degrees(ch["roll_f"][L])),
     }
-    for w, corner in enumerate(CORNERS):
-        summary[f"fz_{corner}_N"] = float(ch["fz"][L, w])
-    for w, corner in enumerate(CORNERS):
-        summary[f"alpha_{corner}_deg"] = float(np.degrees(ch["alpha"][L, w]))
+    for corner, fz in zip(CORNERS, ch["fz"][L].tolist()):
+        summary[f"fz_{corner}_N"] = fz
+    for corner, alpha in zip(CORNERS, np.degrees(ch["alpha"][L]).tolist()):
+        summary[f"alpha_{corner}_deg"] = alpha
     lim_r, lim_l = str(res.limit[0]), str(res.limit[1])
     summary["limit"] = lim_l if lim_l == lim_r else f"right: {lim_r}; left: {lim_l}"
     if abs(t_right - t_left) > 1e-9 * t_left:
@@ -176,7 +176,7 @@ def _result(car, model, track, radius, res, tire_notes) -> Result:
         summary["speed_right_mps"] = float(res.v[0])
     lift = []
     lifted = ch["fz"] <= 0.0
-    for d, name in enumerate(("right", "left")):
+    for d, name in enumerate(("right", "left") if lifted.any() else ()):
         for w, corner in enumerate(CORNERS):
             if lifted[d, w]:
                 lift.append(f"{name} lap: wheel {corner.upper()} has lifted (Fz = {ch['fz'][d, w]:.0f} N)")

@@ -81,6 +81,9 @@ def clean_summary(summary: dict) -> dict:
     """Check the summary is scalars only and finite; convert numpy scalars to Python ones."""
     out = {}
     for key, value in summary.items():
+        if type(value) is float and math.isfinite(value):  # the common case, first
+            out[key] = value
+            continue
         if hasattr(value, "item") and getattr(value, "shape", None) == ():
             value = value.item()
         if isinstance(value, bool) or value is None or isinstance(value, str):

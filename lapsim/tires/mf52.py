@@ -398,6 +398,8 @@ class MagicFormula52(Tire):
     def warnings(self) -> list[str]:
         msgs = self._load_warnings
         self._load_warnings = []
+        if not self._clips:
+            return msgs
         p = self.p
         ranges = {"fz_low": f"Fz below FZMIN={p['FZMIN']:g} N (evaluated at FZMIN, forces scaled with Fz)",
                   "fz_high": f"Fz above FZMAX={p['FZMAX']:g} N (evaluated at FZMAX, forces scaled with Fz)",
