@@ -1278,7 +1278,7 @@ def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
     n = model.ncar
     sizes = np.array([v.size for v in vs])
     c_cap = 1.0 / r_min
-    sgn = np.where(np.asarray(sg, dtype=float) == 0, 1.0, np.sign(np.asarray(sg, dtype=float)))
+    sgn = np.asarray(sg, dtype=float)   # (signs, 0 mapped to +1 by _lateral_limit_stacked)
     out = []
     for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min)):
         res = _speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
