@@ -44,7 +44,7 @@ import numpy as np
 
 from lapsim.constants import G
 from lapsim.vehicle.brakes import BrakeModel
-from lapsim.vehicle.powertrain import Longitudinal, axle_capacity
+from lapsim.vehicle.powertrain import Longitudinal, all_gears, axle_capacity
 
 #: Default speed grid: this many speeds, evenly spaced from DEFAULT_V_MIN to the top speed.
 DEFAULT_N_SPEEDS = 30
@@ -177,7 +177,7 @@ class _CombinedLongitudinal(Longitudinal):
     def ay(self, value):
         a = np.asarray(value, dtype=float)
         self._ay = a
-        self._ay_zero = not np.any(a)
+        self._ay_zero = not a.any()
         if not self._ay_zero:
             self._need = self.m * np.abs(a)[..., None] * self.share       # (..., 2) lateral force per axle
             self._fz_ay = self.c_ay * a[..., None]                        # (..., 4) lateral load transfer
@@ -189,9 +189,13 @@ class _CombinedLongitudinal(Longitudinal):
             return super()._jit_lateral(shape)
         shape = tuple(shape)
         a = self._ay
-        if np.broadcast_shapes(shape, a.shape) != shape:
+        if a.shape != shape and np.broadcast_shapes(shape, a.shape) != shape:
             return None
-        flat = lambda x, m: np.ascontiguousarray(np.broadcast_to(x, shape + m)).reshape((-1,) + m)  # noqa: E731
+
+        def flat(x, m):  # broadcast to shape + m (unless it has that shape), contiguous, flattened to (E,) + m
+            x = x if x.shape == shape + m else np.broadcast_to(x, shape + m)
+            return np.ascontiguousarray(x).reshape((-1,) + m)
+
         return True, flat(np.abs(a), ()), flat(self._need, (2,)), flat(self._fz_ay, (4,))
 
     def _gather(self, name, fz):
@@ -419,11 +423,11 @@ class CombinedEnvelope:
     def _ax_conv(self, v, ay):
         """(ax, converged) per gear at (v, ay) as :meth:`state` gives them (the compiled kernel's channels only,
         without assembling the other ones), or None where the kernel does not apply."""
-        v, ay = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ay, dtype=float))
-        ng = self.pt.n_gears
-        vv = np.broadcast_to(v[..., None], v.shape + (ng,))
-        gg = np.broadcast_to(np.arange(ng), vv.shape)
-        self.lon.ay = np.broadcast_to(ay[..., None], vv.shape)
+        v, ay = np.asarray(v, dtype=float), np.asarray(ay, dtype=float)
+        if v.shape != ay.shape:
+            v, ay = np.broadcast_arrays(v, ay)
+        vv, gg = all_gears(v, self.pt.n_gears)
+        self.lon.ay = ay[..., None] if vv.shape == ay.shape + (1,) else np.broadcast_to(ay[..., None], vv.shape)
         try:
             return self.lon._ax_jit(vv, gg)
         finally:
@@ -435,21 +439,24 @@ class CombinedEnvelope:
         fast = self._ax_conv(v, ay) if "state" not in self.lon.__dict__ else None
         if fast is not None:
             ax, conv = fast
-            best = np.argmax(ax, axis=-1)
-            pick = lambda a: np.take_along_axis(np.asarray(a), best[..., None], axis=-1)[..., 0]  # noqa: E731
-            st = type("_AxConv", (), {"ax": ax, "converged": conv})
+            if ax.shape[-1] == 1:  # one gear: it is the best
+                ax, ok = ax[..., 0].copy(), conv[..., 0]
+            else:
+                best = np.argmax(ax, axis=-1)[..., None]
+                ax, ok = (np.take_along_axis(x, best, axis=-1)[..., 0] for x in (ax, conv))
         else:
             st, best, pick = self.state(v, ay)
-        if st.converged is not None:  # the drive state's slip fixed point must have a solution where it is used
-            ok = pick(np.broadcast_to(st.converged, np.shape(st.ax)))
-            if not np.all(ok):
+            ax = pick(st.ax)
+            ok = None if st.converged is None else pick(np.broadcast_to(st.converged, np.shape(st.ax)))
+        if ok is not None:  # the drive state's slip fixed point must have a solution where it is used
+            if not ok.all():
                 from lapsim.errors import SolverError
 
                 bad = np.argwhere(~np.asarray(ok))[0]
                 vb, ab = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ay, dtype=float))
                 raise SolverError(f"GGV: the driven wheels' slip did not converge at v = {vb[tuple(bad)]:.2f} m/s, "
                                   f"ay = {ab[tuple(bad)]:.2f} m/s² (docs/physics-longitudinal.md, slip fixed point)")
-        return pick(st.ax)
+        return ax
 
     def ax_min(self, v, ay):
         """Most negative longitudinal acceleration (≤ 0, m/s²) at v and point-mass ay, at the car's balance."""

@@ -345,6 +345,16 @@ class LongState:
                    rolling=rolling, m_rot=m_rot, converged=converged)
 
 
+def all_gears(v, n_gears: int):
+    """(v (..., n_gears), gear (..., n_gears)): every 0-based gear at each speed of ``v`` (an array), as broadcast
+    views (not to be written to); for one gear ``v[..., None]`` and zeros (no broadcasting: ~10 µs a call less)."""
+    if n_gears == 1:
+        vv = v[..., None]
+        return vv, np.zeros(vv.shape, dtype=np.int64)
+    vv = np.broadcast_to(v[..., None], v.shape + (n_gears,))
+    return vv, np.broadcast_to(np.arange(n_gears), vv.shape)
+
+
 def _node_repeat(v, extra=()):
     """r > 1 when the elements of a state call are r gears of each node (the last axis of ``v`` and of the
     per-element ``extra`` arrays, flattened (E, ...), constant along it), else 1: the compiled kernel then solves
@@ -793,10 +803,11 @@ class Longitudinal:
             return None
         if v.size and g.size and (int(g.min()) < 0 or int(g.max()) >= self.pt.n_gears):  # the gears before
             return None                                                                  # broadcasting
-        gf = np.ascontiguousarray(np.broadcast_to(g, v.shape), dtype=np.int64).reshape(-1)
+        gf = np.ascontiguousarray(g if g.shape == v.shape else np.broadcast_to(g, v.shape),
+                                  dtype=np.int64).reshape(-1)
         sh = np.asarray(shifting, dtype=bool)
         sf = (np.zeros(v.size, dtype=bool) if sh.ndim == 0 and not sh else
-              np.ascontiguousarray(np.broadcast_to(sh, v.shape)).reshape(-1))
+              np.ascontiguousarray(sh if sh.shape == v.shape else np.broadcast_to(sh, v.shape)).reshape(-1))
         return np.ascontiguousarray(v, dtype=float).reshape(-1), gf, sf
 
     def _lon_state_kernel(self, v, gear, shifting, a_traction):
@@ -927,11 +938,11 @@ class Longitudinal:
         v = np.asarray(v, dtype=float)
         if gear is not None:
             return self.state(v, gear).ax
-        vv = np.broadcast_to(v[..., None], v.shape + (self.pt.n_gears,))
-        gg = np.broadcast_to(np.arange(self.pt.n_gears), vv.shape)
+        vv, gg = all_gears(v, self.pt.n_gears)
         fast = self._ax_jit(vv, gg) if "state" not in self.__dict__ else None
         if fast is not None:  # the compiled state's ax (what state(vv, gg).ax returns)
-            return np.max(fast[0], axis=-1)
+            ax = fast[0]
+            return ax[..., 0].copy() if ax.shape[-1] == 1 else np.max(ax, axis=-1)  # one gear: its own max
         return np.max(self.state(vv, gg).ax, axis=-1)
 
 
