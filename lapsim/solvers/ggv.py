@@ -107,6 +107,14 @@ def _illinois(f, lo, hi, f_lo, f_hi, xtol=1e-12, ftol=1e-10, max_iter=60):
     return np.where(found, root, lo)
 
 
+def _columns(*cols):
+    """``np.stack(cols, axis=-1)`` of equal-length 1-D arrays, filled column by column (no stack overhead)."""
+    out = np.empty((cols[0].size, len(cols)))
+    for j, c in enumerate(cols):
+        out[:, j] = c
+    return out
+
+
 # --------------------------------------------------------------------------------------------------------------
 # The point-mass combined-slip model
 # --------------------------------------------------------------------------------------------------------------
@@ -142,8 +150,8 @@ class _CombinedLongitudinal(Longitudinal):
         lat_of = {}
         for tid, (tire, gammas) in rows.items():
             gam = sorted(set(gammas))
-            out = np.broadcast_to(np.asarray(tire.mu_y(np.stack([fz] * len(gam)), np.array(gam)[:, None]),
-                                             dtype=float), (len(gam), fz.size)) * fz
+            mu = np.asarray(tire.mu_y(np.stack([fz] * len(gam)), np.array(gam)[:, None]), dtype=float)
+            out = (mu if mu.shape == (len(gam), fz.size) else np.broadcast_to(mu, (len(gam), fz.size))) * fz
             for g, row in zip(gam, out):
                 lat_of[(tid, g)] = row
             tire.warnings()
@@ -163,9 +171,10 @@ class _CombinedLongitudinal(Longitudinal):
         lat_s = lat_s.ravel()
         self._tab = {}
         for name, table in (("drive", self.grip.drive), ("brake", self.grip.brake)):
-            v_, s_ = flat(table)
-            self._tab[name] = np.stack([v_, s_, lat_v, lat_s], axis=-1)   # (4n, 4)
-        self._tab["lat"] = np.stack([lat_v, lat_s], axis=-1)
+            known = getattr(self.grip, "_flat", {}).get(id(table))  # the grip table's own flat(table)
+            v_, s_ = flat(table) if known is None else known
+            self._tab[name] = _columns(v_, s_, lat_v, lat_s)   # (4n, 4)
+        self._tab["lat"] = _columns(lat_v, lat_s)
         self.ay = np.zeros(())
 
     # -- the lateral acceleration and what depends on it only -------------------------------------------------
