@@ -47,7 +47,25 @@ def mass_properties(car) -> MassProperties:
 
     a_s = (m·a − 2·m_ur·l)/m_s and h_s = (m·h − 2·m_uf·h_uf − 2·m_ur·h_ur)/m_s (moment balance of the
     sprung and unsprung parts about the front contact line and the ground).
+
+    Computed once per :class:`lapsim.vehicle.car.Car` object (a car is immutable, and so is the frozen result
+    when the car's fields are numbers; kept in its ``memo()``): a sweep variant's models ask for it ~5 times.
     """
+    from lapsim.vehicle.car import Car
+
+    if type(car) is Car:
+        memo = car.memo()
+        mp = memo.get("mass_properties")
+        if mp is None:
+            mp = _mass_properties(car)
+            if all(type(x) is float for x in (mp.m, mp.l, mp.a, mp.b, mp.h, mp.yaw_inertia)):
+                memo["mass_properties"] = mp  # arrays (a batch in one car) could be written to: not kept
+        return mp
+    return _mass_properties(car)
+
+
+def _mass_properties(car) -> MassProperties:
+    """:func:`mass_properties` computed (no cache)."""
     mass, geo = car.mass, car.geometry
     m = mass.total
     l = geo.wheelbase
