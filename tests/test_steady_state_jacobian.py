@@ -1,5 +1,6 @@
-"""The trim Jacobian's sparse tire evaluation (CorneringModel._fd_plan, and the compiled kernel's reuse of
-unchanged wheels' forces): bit for bit the full evaluation, on the numpy path and on the kernel path."""
+"""The trim Jacobian's sparse tire evaluation (CorneringModel._fd_plan) on the numpy path: bit for bit the full
+forward difference.  On the kernel path rigid models have the analytic Jacobian (trim_jit.eval_jac): it must agree
+with central differences of the kernel's residuals; compliant models keep the full forward difference there."""
 
 from __future__ import annotations
 
@@ -66,7 +67,29 @@ def test_sparse_fd_jacobian_is_bit_for_bit_the_full_one(name):
     fast, full = _both(model, x, [v, c])
     assert fast[4].shape == (x.shape[0], model.n_unknowns) and np.all(np.isfinite(full[5]))
     assert np.array_equal(fast[4], full[4])      # residuals
-    assert np.array_equal(fast[5], full[5])      # Jacobians
+    _same_jacobian(model, x, [v, c], fast[5], full[5])
+
+
+def _same_jacobian(model, x, params, fast, full):
+    """numpy path: bit for bit; kernel path (analytic): within 1e-8 of the central differences' scale, and much
+    closer to them than the forward difference ``full`` is."""
+    if model.jit_eval() is None or model.compliant:
+        assert np.array_equal(fast, full)
+        return
+    k = x.shape[1]
+    cen = np.empty_like(fast)
+    for j in range(k):
+        xp, xm = x.copy(), x.copy()
+        xp[:, j] += 1e-6
+        xm[:, j] -= 1e-6
+        cen[:, :, j] = (model.trim_residuals(xp, *params) - model.trim_residuals(xm, *params)) / 2e-6
+    # (rows with a clipped or switching branch between x − h and x + h are not smooth there: skipped)
+    fd_err = np.abs(full - cen).max(axis=(1, 2))
+    err = np.abs(fast - cen).max(axis=(1, 2))
+    scale = np.maximum(1.0, np.abs(cen).max(axis=(1, 2)))
+    smooth = fd_err < 1e-4 * scale
+    assert smooth.sum() >= 0.8 * x.shape[0]
+    assert np.all(err[smooth] < 1e-8 * scale[smooth])
 
 
 def test_sparse_fd_jacobian_stacked_and_after_newton_steps(path):
@@ -75,7 +98,8 @@ def test_sparse_fd_jacobian_stacked_and_after_newton_steps(path):
     ci = np.repeat(np.arange(3), 20)
     x, v, c = _states(model, n=60, seed=3, ci=ci)
     fast, full = _both(model, x, [v, c, ci])
-    assert np.array_equal(fast[4], full[4]) and np.array_equal(fast[5], full[5])
+    assert np.array_equal(fast[4], full[4])
+    _same_jacobian(model, x, [v, c, ci], fast[5], full[5])
     # whole iterations: the same iterates, convergence flags and last Jacobians
     fast = _newton(model.trim_residuals, x, [v, c, ci], max_iter=8)
     full = _newton(lambda *a: model.trim_residuals(*a), x, [v, c, ci], max_iter=8)
@@ -83,10 +107,11 @@ def test_sparse_fd_jacobian_stacked_and_after_newton_steps(path):
         for a, b in zip(fast, full):
             assert np.array_equal(a, b)
     else:
-        # the compiled iteration (its own 4x4 elimination) against the numpy one on the kernel's residuals:
-        # the same steps up to rounding, the same convergence flags and iteration counts
-        assert np.array_equal(fast[1], full[1]) and np.array_equal(fast[3], full[3])
-        np.testing.assert_allclose(fast[0], full[0], rtol=0, atol=1e-7)
+        # the compiled iteration (analytic Jacobian) against the numpy one on the kernel's residuals (forward
+        # differences): where both converge, the same trims to the residual tolerance
+        both = fast[1] & full[1]
+        assert both.sum() >= 0.9 * full[1].sum()
+        np.testing.assert_allclose(fast[0][both], full[0][both], rtol=0, atol=1e-7)
 
 
 def test_compliant_model_keeps_the_full_evaluation():

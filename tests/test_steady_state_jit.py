@@ -1,7 +1,8 @@
 """The compiled trim kernel (lapsim/solvers/trim_jit.py) against the numpy implementation it replaces.
 
 The residuals agree to rounding (the tire kernel's libm transcendental functions vs numpy's own); the
-forward-difference Jacobians to rounding ÷ the difference step; limits to the limit search's tolerance (both
+kernel's Jacobian is analytic for rigid models (checked against central differences; the numpy path's forward
+difference is within its truncation error of it) and the same forward difference for compliant ones; limits to the limit search's tolerance (both
 searches stop within LIMIT_RTOL below the same fold).  Per-element independence holds on the kernel path too:
 a stacked batch equals the single-car solves exactly.
 """
@@ -58,11 +59,59 @@ def test_residuals_and_jacobian_match_numpy(name):
         assert model.jit_eval() is None
         f_np = model.trim_residuals(x, v, c)
         *_, f0_np, j_np = ss._newton(model.trim_residuals, x, [v, c], max_iter=0)
+        j_c = _central(model, x, [v, c])
     assert np.all(np.isfinite(f_jit))
     np.testing.assert_allclose(f_jit, f_np, rtol=0, atol=1e-12)
     np.testing.assert_allclose(f0, f0_np, rtol=0, atol=1e-12)
-    # forward differences with h = 1e-7 amplify the residuals' rounding differences by 1/h
-    np.testing.assert_allclose(j_jit, j_np, rtol=0, atol=2e-7 * max(1.0, np.abs(j_np).max()))
+    scale = max(1.0, np.abs(j_c).max())
+    if model.compliant:
+        # forward differences with h = 1e-7 amplify the residuals' rounding differences by 1/h
+        np.testing.assert_allclose(j_jit, j_np, rtol=0, atol=2e-7 * scale)
+    else:
+        # analytic: within the central difference's own error (≈ 1e-10 here), far closer than the numpy path's
+        # forward difference (truncation ≈ h·|R''|/2, up to ≈ 1e-5 relative)
+        np.testing.assert_allclose(j_jit, j_c, rtol=0, atol=1e-8 * scale)
+        assert np.abs(j_jit - j_c).max() < 0.1 * np.abs(j_np - j_c).max()
+
+
+def _central(model, x, params, h=1e-6):
+    """Central differences of the trim residuals (∂R/∂x, (n, k, k))."""
+    k = x.shape[1]
+    out = np.empty(x.shape + (k,))
+    for j in range(k):
+        xp, xm = x.copy(), x.copy()
+        xp[:, j] += h
+        xm[:, j] -= h
+        out[:, :, j] = (model.trim_residuals(xp, *params) - model.trim_residuals(xm, *params)) / (2 * h)
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(n for n in CARS if n != "compliant"))
+def test_analytic_speed_and_curvature_derivatives(name):
+    """The kernel's ∂R/∂v and ∂R/∂c (the fold search's ∂R/∂u column) against central differences, and its
+    residuals bit for bit those of the residual-only evaluation."""
+    from lapsim.solvers import trim_jit
+
+    model = ss.CorneringModel(CARS[name]())
+    jt = model.jit_eval()
+    x, v, c = _states(model, n=25, seed=4)
+    f_ref = model.trim_residuals(x, v, c)
+    k = model.n_unknowns
+    bufs = trim_jit._new_bufs(k)
+    counts = np.zeros((2, 5), dtype=np.int64)
+    for e in range(x.shape[0]):
+        f, jx, rv, rc = np.empty(k), np.empty((k, k)), np.empty(k), np.empty(k)
+        trim_jit.eval_jac(x[e], v[e], c[e], jt.PAR[0], jt.kidx, jt.dint[0], jt.TFP, jt.TRP, jt.side, jt.dint,
+                          jt.dflt, counts, f, jx, rv, rc, bufs)
+        assert np.array_equal(f, f_ref[e])
+        hv, hc = 1e-5 * v[e], 1e-7
+        one = x[e:e + 1]
+        rv_c = (model.trim_residuals(one, v[e:e + 1] + hv, c[e:e + 1])
+                - model.trim_residuals(one, v[e:e + 1] - hv, c[e:e + 1]))[0] / (2 * hv)
+        rc_c = (model.trim_residuals(one, v[e:e + 1], c[e:e + 1] + hc)
+                - model.trim_residuals(one, v[e:e + 1], c[e:e + 1] - hc))[0] / (2 * hc)
+        np.testing.assert_allclose(rv, rv_c, rtol=0, atol=1e-7 * max(1.0, np.abs(rv_c).max()))
+        np.testing.assert_allclose(rc, rc_c, rtol=0, atol=1e-7 * max(1.0, np.abs(rc_c).max()))
 
 
 def test_residuals_broadcast_like_numpy():

@@ -11,8 +11,10 @@ bordered pseudo-arclength system).  Instead of bracketing it by trims and failur
 walks along the branch and drives the tangent's p component to zero:
 
 * unknowns z = (x, u) with u = W·ln p (:data:`W` weighs a relative change of p against the unknowns, rad and slip
-  ratio, in the arclength metric); A = [J, ∂R/∂u] (k × (k + 1)): J the forward-difference Jacobian of
-  :func:`lapsim.solvers.trim_jit._eval_one`, ∂R/∂u one more residual evaluation at p·e^η (:data:`ETA`);
+  ratio, in the arclength metric); A = [J, ∂R/∂u] (k × (k + 1)): for rigid models both analytic
+  (:func:`lapsim.solvers.trim_jit.eval_jac`, one tire call with derivatives per wheel), for compliant ones J the
+  forward difference of :func:`lapsim.solvers.trim_jit._eval_one` and ∂R/∂u one more residual evaluation at
+  p·e^η (:data:`ETA`);
 * tangent τ: [A; τ_prevᵀ] τ = [0; 1], normalised and oriented along τ_prev (initially +u) — Keller's bordered
   system, regular through the fold;
 * corrector: the Newton correction orthogonal to τ, [A; τᵀ] d_N = [−R; 0] (pseudo-arclength);
@@ -33,8 +35,9 @@ the states PROBE either side along the tangent must lie on the same smooth piece
 the model (:func:`_branch`), and a trim at p·(1 + :data:`V_REL`) must fail from the fold state
 (:func:`lm_trims`, the corrector of steady_state._retry's verified brackets).
 
-Cost on the bundled fst05e (30-speed lateral limit + the limit speed on R_MIN): ≈ 16 residual+Jacobian and ≈ 14
-residual-only evaluations per element for the search, ≈ 2 + 4 for the check; the multisection needs ≈ 134.
+Cost on the bundled fst05e (30-speed lateral limit + the limit speed on R_MIN): ≈ 15 residual+Jacobian
+evaluations per element for the search (with the forward-difference ∂R/∂u of compliant models ≈ 14 residual-only
+ones more), ≈ 2 + 4 for the check; the multisection needs ≈ 134.
 
 Per element: every element's iterates depend only on its own inputs (a batch equals the single solves bit for
 bit).  Only imported when :func:`lapsim.jit.enabled`.
@@ -50,7 +53,7 @@ from lapsim.jit import njit
 from lapsim.solvers.trim_jit import M as M_CAR
 from lapsim.solvers.trim_jit import _absmax as _trim_absmax
 from lapsim.solvers.trim_jit import (WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state,
-                                     _wheel_inputs)
+                                     _wheel_inputs, eval_jac)
 from lapsim.tires import mf52_jit as _mf
 from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_L, BXA_0, BXA_1, BYK_0, BYK_1, CAMMAX,
                                    CAMMIN, CT, ET_0, ET_1, ET_2, ET_G, ET_G2PI, ETG_0, ETG_1, EX_0, EX_1, EX_2,
@@ -74,8 +77,8 @@ THETA = 0.8
 #: a·(GROW·DTOL/d)^EXPO (between ½ and 3 × a; the predictor's error grows like a^(1/EXPO)).
 GROW = 0.15
 EXPO = 0.5
-#: Forward-difference step in ln p for ∂R/∂u; ∂R/∂u is re-evaluated at every RU_EVERY-th accepted point and at
-#: every point of the fold's final convergence (else the last one is used).
+#: Compliant models: forward-difference step in ln p for ∂R/∂u, re-evaluated at every RU_EVERY-th accepted point
+#: and at every point of the fold's final convergence (else the last one is used).  Rigid models: exact, always.
 ETA = 1e-6
 RU_EVERY = 2
 #: Residual tolerance (steady_state.TOL) and the convergence of the fold: the secant step in arclength and the
@@ -259,11 +262,11 @@ def _branch(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dfl
     are on the same smooth piece of every non-smooth operation listed.  Evaluates the state once (its residuals
     into ``f``), except for a rigid model without a limited-slip axle: there the bits need the tire inputs only
     (the wheel kinematics of ``trim_jit._state``, no tire forces), and ``f`` is left as it was."""
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, cs0, u, base, xp, rp = bufs
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb = bufs
     lsd = dint[5] == 2 or dint[6] == 2
     if compliant or lsd:
         cnt = np.zeros((2, 5), dtype=np.int64)
-        cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, cnt, base, False,
+        cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, cnt,
                             fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
         _cos_sin(dw, cs, 0, 4)
         _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
@@ -435,16 +438,30 @@ def _vc(p, mv, vfix, cfix):
 @njit
 def _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts,
             bufs, F, A, J, ru_old, fresh, fq, w, eta):
-    """Residuals F and A = [J, ∂R/∂u] at z = (x, u); ``fresh``: ∂R/∂u by a forward difference in ln p (one more
-    residual evaluation), else the column ``ru_old``.  Returns False on a non-finite value."""
+    """Residuals F and A = [J, ∂R/∂u] at z = (x, u).  Rigid models: J and ∂R/∂u analytic
+    (``trim_jit.eval_jac``; ``fresh`` and ``ru_old`` unused).  Compliant models: the forward-difference J of
+    ``trim_jit._eval_one`` and, with ``fresh``, ∂R/∂u by a forward difference in ln p (one more residual
+    evaluation), else the column ``ru_old``.  Returns False on a non-finite value."""
     p = math.exp(z[k] / w)
     v, c = _vc(p, mv, vfix, cfix)
     x = z[:k]
-    _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, F, J, True, bufs)
-    for i in range(k):
-        for j in range(k):
-            A[i, j] = J[i, j]
-    if fresh:
+    if not compliant:
+        jb = bufs[-1]
+        rv = jb[-2]
+        rc = jb[-1]
+        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, F, J, rv, rc, bufs)
+        for i in range(k):
+            for j in range(k):
+                A[i, j] = J[i, j]
+            # u = W ln p: ∂v/∂u = v/W (p = v), ∂c/∂u = c/W (|c| = p)
+            A[i, k] = rv[i] * (v / w) if mv else rc[i] * (c / w)
+    else:
+        _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, F, J, True,
+                  bufs)
+        for i in range(k):
+            for j in range(k):
+                A[i, j] = J[i, j]
+    if compliant and fresh:
         p1 = p * math.exp(eta)
         v1, c1 = _vc(p1, mv, vfix, cfix)
         _eval_one(x, v1, c1, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, fq, J,
@@ -452,7 +469,7 @@ def _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, complia
         du = w * (math.log(p1) - math.log(p))
         for i in range(k):
             A[i, k] = (fq[i] - F[i]) / du
-    else:
+    elif compliant:
         for i in range(k):
             A[i, k] = ru_old[i]
     for i in range(k):
@@ -523,7 +540,8 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
     ok = _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts,
                  bufs, F, A, J, ru, True, fq, W, ETA)
     n_e += 1
-    n_r += 1
+    if compliant:               # (∂R/∂u by a forward difference)
+        n_r += 1
     for i in range(k):
         x_out[i] = x0[i]
     if not ok or _absmax(F, k) >= TOL or not (p_hi > p0):
@@ -734,7 +752,7 @@ def _fold_one(x0, p0, p_hi, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, sid
             ok = _eval_a(zt, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt,
                          h, counts, bufs, Ft, At, J, ru, fresh, fq, W, ETA)
             n_e += 1
-            if fresh:
+            if fresh and compliant:
                 n_r += 1
             if ok:
                 for i in range(k):

@@ -1,4 +1,4 @@
-"""Compiled trim residuals and forward-difference Jacobians of the steady-state cornering model.
+"""Compiled trim residuals and Jacobians of the steady-state cornering model.
 
 The per-element arithmetic of :meth:`lapsim.solvers.steady_state.CorneringModel.trim_residuals` (and of the
 ``evaluate``/``_assemble``/:func:`lapsim.vehicle.drive.distribution_residuals` it calls) as one numba kernel over
@@ -7,11 +7,28 @@ a batch of rows, with Magic Formula tires (:func:`lapsim.tires.mf52_jit.mf52_poi
 moment); the order of every floating-point operation follows the numpy implementation, so the two agree to
 rounding (the tire kernel's transcendental functions are libm's, numpy's are its own SIMD ones).
 
-One kernel call replaces the ~200 numpy operations of a residual evaluation and the ~5 of its Jacobian, whose
-per-call overhead dominated the small batches of the limit searches.  The Jacobian is the same forward
-difference (step :data:`lapsim.solvers.steady_state._FD_STEP` on each unknown): a perturbation reuses a wheel's
-tire forces wherever that wheel's tire inputs are bit for bit the unperturbed ones (δ moves only the front
-wheels, a driven slip ratio only its wheel), which is what the numpy path's sparse evaluation does.
+**Analytic Jacobian** (rigid models, :func:`eval_jac`): forward mode along the directions (δ, β, κ_driven..., v,
+c) through the chain, per wheel i:
+
+* u_x,i = cos β − c·y_i, u_y,i = sin β + c·x_i, θ_i = atan2(u_y, u_x): ∂θ = (u_x ∂u_y − u_y ∂u_x)/(u_x² + u_y²);
+* a_y = v²c cos β, a_x = −v²c sin β; F_z,i = c0 + c_v2 v² + c_ax a_x + c_ay a_y; γ_i = γ0 + k_γ,i·k_roll·a_y;
+* front road-wheel angles δ_i = δ + A(δ_i,full − δ) + toe, δ_i,full = atan2(L tan δ, L ∓ ½t tan δ), so
+  ∂δ_i,full/∂δ = (1 + tan²δ)·L² / ((L ∓ ½t tan δ)² + (L tan δ)²);
+* α_i = δ_i − θ_i, κ_i the driven wheel's unknown; (F_x, F_y, M_z)_i and their 3 × 4 partial derivatives from
+  one tire call per wheel (:func:`lapsim.tires.mf52_d_jit.mf52_point_d`, ≈ 1.3 × a plain call);
+* the assembly of :func:`_residuals` differentiated term by term (rolling resistance through max(F_z, 0), the
+  force rotation by δ_i, the drag, the differential and axle-split residuals on the branch their max/min/clip
+  take).
+
+The residuals are computed by the same functions as the residual-only evaluation (bit for bit the same), and
+∂R/∂v, ∂R/∂c come with them (the fold search's ∂R/∂u column, exact).  Where the model is not smooth (a clip, a
+clamp, a lifted wheel) this is the derivative of the branch the value takes.  The forward difference it replaced
+cost 12 tire calls per state on a rear-driven car (+ 4 for ∂R/∂u) and had a truncation error of up to ≈ 1e-5
+relative.  Compliant models (their steer and camber are a fixed point of the forces) keep the forward difference
+with step :data:`lapsim.solvers.steady_state._FD_STEP`, each perturbed state evaluated in full.
+
+Note on numba's cache: a kernel's cache is invalidated by edits to its own file only, not to the files of the
+kernels it calls (``mf52_jit``, ``mf52_d_jit``); delete the ``__pycache__/*.nbi`` files after editing those.
 
 Only imported when :func:`lapsim.jit.enabled` (see :meth:`CorneringModel.jit_plan` for when it applies).
 """
@@ -23,6 +40,7 @@ import math
 import numpy as np
 
 from lapsim.jit import njit
+from lapsim.tires.mf52_d_jit import mf52_point_d
 from lapsim.tires.mf52_jit import mf52_point
 
 # ---- the packed per-car parameter row (CorneringModel._jit_pack) ---------------------------------------------
@@ -107,11 +125,9 @@ def _tire(tf, tr, side, w, fz, kappa, alpha, gamma, counts):
 
 
 @njit
-def _state(x, v, c, par, kappa_idx, n_drv, tf, tr, side, compliant, counts, base, reuse,
+def _state(x, v, c, par, kappa_idx, n_drv, tf, tr, side, compliant, counts,
            fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz):
-    """Tire forces of one state into fx/fy/mz (and dw, alpha, gm the wheel angles); with ``reuse`` (rigid
-    models), wheels whose tire inputs equal those in ``base`` (rows: fz, kappa, alpha, gamma, fx, fy, mz) take
-    its forces.  Returns (cb, sb, v2)."""
+    """Tire forces of one state into fx/fy/mz (and dw, alpha, gm the wheel angles).  Returns (cb, sb, v2)."""
     cb, sb, v2 = _wheel_inputs(x, v, c, par, fz, kap, th, gam, dw0, ux, uy)
     for i in range(4):
         kap[i] = 0.0
@@ -122,13 +138,7 @@ def _state(x, v, c, par, kappa_idx, n_drv, tf, tr, side, compliant, counts, base
             dw[i] = dw0[i] + 0.0
             alpha[i] = dw[i] - th[i]
             gm[i] = gam[i] + 0.0
-            if reuse and base[0, i] == fz[i] and base[1, i] == kap[i] and base[2, i] == alpha[i] \
-                    and base[3, i] == gm[i]:
-                fx[i] = base[4, i]
-                fy[i] = base[5, i]
-                mz[i] = base[6, i]
-            else:
-                fx[i], fy[i], mz[i] = _tire(tf, tr, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
+            fx[i], fy[i], mz[i] = _tire(tf, tr, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
         return cb, sb, v2
     # compliance: forces -> steer and camber changes -> forces, a fixed point (at most 8 passes, per element)
     ds = np.zeros(4)
@@ -250,101 +260,266 @@ def _steer(delta, par, dw0):
 
 
 @njit
+def _new_jac_bufs(k):
+    """Work arrays of :func:`eval_jac` (the last element of :func:`_new_bufs`): per wheel and direction
+    (k + 2 directions: the k unknowns, v, c) the sensitivities; the last two (k,) receive ∂R/∂v, ∂R/∂c where the
+    caller does not need them."""
+    nd = k + 2
+    return (np.empty(2), np.empty((3, 4)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)),
+            np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)),
+            np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.empty(k), np.empty(k))
+
+
+@njit
 def _new_bufs(k):
-    """Work arrays of :func:`_eval_one`."""
+    """Work arrays of :func:`_eval_one` and :func:`eval_jac`."""
     return (np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4),
             np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty((2, 4)),
-            np.empty((2, 4)), np.empty(4), np.empty((7, 4)), np.empty(k), np.empty(k))
+            np.empty(4), np.empty(k), np.empty(k), _new_jac_bufs(k))
 
 
 @njit
 def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
               want_jac, bufs):
-    """Residuals f (k,) and, with ``want_jac``, the forward-difference Jacobian jac (k, k) of one state.
-
-    Rigid models re-evaluate only what a perturbation changes (every other quantity is the unperturbed value
-    bit for bit, so the result equals the full evaluation): δ moves the front wheels' steer angles (their slip
-    angles, forces and force directions), a driven slip ratio only its wheel's forces; β changes everything.
-    Compliant models are evaluated in full (every force feeds every wheel's steer and camber)."""
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, cs0, u, base, xp, rp = bufs
+    """Residuals f (k,) and, with ``want_jac``, the Jacobian jac (k, k) of one state: analytic for rigid models
+    (:func:`eval_jac`), the forward difference with step h for compliant ones (every force feeds every wheel's
+    steer and camber; each perturbed state is evaluated in full)."""
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb = bufs
+    if want_jac and not compliant:
+        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, f, jac, jb[-2], jb[-1], bufs)
+        return
     k = x.size
-    cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, False,
+    cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts,
                         fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
     _cos_sin(dw, cs, 0, 4)
     _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
     if not want_jac:
         return
-    for i in range(4):
-        base[0, i] = fz[i]
-        base[1, i] = kap[i]
-        base[2, i] = alpha[i]
-        base[3, i] = gm[i]
-        base[4, i] = fx[i]
-        base[5, i] = fy[i]
-        base[6, i] = mz[i]
-        cs0[0, i] = cs[0, i]
-        cs0[1, i] = cs[1, i]
     for j in range(k):
         for q in range(k):
             xp[q] = x[q] + 0.0
         xp[j] = x[j] + h
-        if compliant or j == 1:
-            # full evaluation (rigid: wheels with unchanged inputs still reuse their forces)
-            cb2, sb2, v22 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base,
-                                   not compliant, fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-            _cos_sin(dw, cs, 0, 4)
-            _residuals(v, c, par, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
-            if not compliant:
-                # back to the unperturbed state (the δ and κ perturbations start from it); every wheel's
-                # forces are reused from ``base``
-                _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, base, True,
-                       fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
-        elif j == 0:
-            _steer(xp[0], par, dw0)
-            for i in range(2):
-                dw[i] = dw0[i] + 0.0
-                alpha[i] = dw[i] - th[i]
-                if base[2, i] == alpha[i]:
-                    fx[i] = base[4, i]
-                    fy[i] = base[5, i]
-                    mz[i] = base[6, i]
-                else:
-                    fx[i], fy[i], mz[i] = _tire(TFP, TRP, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
-            for i in range(2, 4):
-                cs[0, i] = cs0[0, i]
-                cs[1, i] = cs0[1, i]
-            _cos_sin(dw, cs, 0, 2)
-            _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
-            _steer(x[0], par, dw0)          # back to the unperturbed front wheels
-            for i in range(2):
-                dw[i] = dw0[i] + 0.0
-                alpha[i] = base[2, i]
-                fx[i] = base[4, i]
-                fy[i] = base[5, i]
-                mz[i] = base[6, i]
-        else:
-            w = kappa_idx[j - 2]
-            kap[w] = xp[j]
-            fxw, fyw, mzw = _tire(TFP, TRP, side, w, fz[w], kap[w], alpha[w], gm[w], counts)
-            fx[w] = fxw
-            fy[w] = fyw
-            mz[w] = mzw
-            for i in range(4):
-                cs[0, i] = cs0[0, i]
-                cs[1, i] = cs0[1, i]
-            _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
-            kap[w] = base[1, w]
-            fx[w] = base[4, w]
-            fy[w] = base[5, w]
-            mz[w] = base[6, w]
+        cb2, sb2, v22 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts,
+                               fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
+        _cos_sin(dw, cs, 0, 4)
+        _residuals(v, c, par, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
         for q in range(k):
             jac[q, j] = (rp[q] - f[q]) / h
 
 
 @njit
+def eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, f, JX, RV, RC, bufs):
+    """Residuals f (k,) of the rigid model at x, speed v, curvature c (bit for bit ``trim_jit._eval_one``'s),
+    their Jacobian JX (k, k) = ∂R/∂x and the columns RV = ∂R/∂v, RC = ∂R/∂c (k,); ``bufs`` of :func:`_new_bufs`.
+
+    Forward mode along the directions d = (δ, β, κ_driven..., v, c) (module docstring, **Analytic Jacobian**):
+    the tire inputs' sensitivities, each wheel's tire once with its partial derivatives
+    (:func:`lapsim.tires.mf52_d_jit.mf52_point_d`), then ``_residuals`` differentiated term by term."""
+    jb = bufs[-1]
+    (dfull, D, dfz, dkap, dal, dgam, dux, duy, dfx, dfy, dmz, dw_d, du, _rv, _rc) = jb
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb_ = bufs
+    k = x.size
+    nd = k + 2
+    iv = k          # direction of v
+    ic = k + 1      # direction of c
+    cb, sb, v2 = _wheel_inputs(x, v, c, par, fz, kap, th, gam, dw0, ux, uy)
+    for i in range(4):
+        kap[i] = 0.0
+    for j in range(n_drv):
+        kap[kappa_idx[j]] = x[2 + j]
+    # ---- the sensitivities of the tire inputs
+    v2c = v2 * c
+    ay = v2c * cb
+    ax = -v2c * sb
+    # (d ay, d ax) per direction: β, v, c (zero for δ and κ)
+    day_b, dax_b = ax, -ay
+    day_v, dax_v = 2.0 * v * c * cb, -2.0 * v * c * sb
+    day_c, dax_c = v2 * cb, -v2 * sb
+    t = math.tan(x[0])
+    ll = par[L]
+    h = par[TF] / 2
+    sec2 = 1.0 + t * t
+    for q, sg in ((0, -1.0), (1, 1.0)):       # left: L − h tan δ, right: L + h tan δ
+        den = ll + sg * h * t
+        lt = ll * t
+        dfull[q] = sec2 * ll * ll / (den * den + lt * lt)
+    ack = par[ACK]
+    for i in range(4):
+        for d in range(nd):
+            dfz[i, d] = 0.0
+            dkap[i, d] = 0.0
+            dal[i, d] = 0.0
+            dgam[i, d] = 0.0
+            dux[i, d] = 0.0
+            duy[i, d] = 0.0
+            dw_d[i, d] = 0.0
+        cax = par[LM_C_AX + i]
+        cay = par[LM_C_AY + i]
+        dfz[i, 1] = cax * dax_b + cay * day_b
+        dfz[i, iv] = par[LM_C_V2 + i] * 2.0 * v + cax * dax_v + cay * day_v
+        dfz[i, ic] = cax * dax_c + cay * day_c
+        kr = par[ROLL_CAMBER + i] * (par[ROLL_F] if i < 2 else par[ROLL_R])
+        dgam[i, 1] = kr * day_b
+        dgam[i, iv] = kr * day_v
+        dgam[i, ic] = kr * day_c
+        dux[i, 1] = -sb
+        duy[i, 1] = cb
+        dux[i, ic] = -par[YW + i]
+        duy[i, ic] = par[XW + i]
+        r2 = ux[i] * ux[i] + uy[i] * uy[i]
+        for d in (1, ic):
+            dth = (ux[i] * duy[i, d] - uy[i] * dux[i, d]) / r2
+            dal[i, d] = -dth
+        if i < 2:
+            dw_d[i, 0] = 1.0 - ack + ack * dfull[i]
+            dal[i, 0] = dw_d[i, 0]
+    for j in range(n_drv):
+        dkap[kappa_idx[j], 2 + j] = 1.0
+    # ---- tire forces and their derivatives
+    for i in range(4):
+        dw[i] = dw0[i] + 0.0
+        alpha[i] = dw[i] - th[i]
+        P = TFP if i < 2 else TRP
+        gm[i] = gam[i] + 0.0
+        fx[i], fy[i], mz[i] = mf52_point_d(P, fz[i], kap[i], alpha[i], gm[i], side[i], counts[0 if i < 2 else 1],
+                                           D)
+        for d in range(nd):
+            a_fz = dfz[i, d]
+            a_k = dkap[i, d]
+            a_a = dal[i, d]
+            a_g = dgam[i, d]
+            dfx[i, d] = D[0, 0] * a_fz + D[0, 1] * a_k + D[0, 2] * a_a + D[0, 3] * a_g
+            dfy[i, d] = D[1, 0] * a_fz + D[1, 1] * a_k + D[1, 2] * a_a + D[1, 3] * a_g
+            dmz[i, d] = D[2, 0] * a_fz + D[2, 1] * a_k + D[2, 2] * a_a + D[2, 3] * a_g
+    _cos_sin(dw, cs, 0, 4)
+    _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    # ---- the assembly, differentiated (trim_jit._residuals term by term)
+    m = par[M]
+    mg_ = par[MG]
+    g = dflt[3]
+    mgd = m * g
+    sfx = 0.0
+    sfy = 0.0
+    for i in range(4):
+        fxt = fx[i] - par[CRR + i] * max(fz[i], 0.0)
+        sfx += fxt * cs[0, i] - fy[i] * cs[1, i]
+        sfy += fxt * cs[1, i] + fy[i] * cs[0, i]
+    for d in range(nd):
+        dsfx = 0.0
+        dsfy = 0.0
+        dmzt = 0.0
+        for i in range(4):
+            cd = cs[0, i]
+            sd = cs[1, i]
+            ddw = dw_d[i, d]
+            dcd = -sd * ddw
+            dsd = cd * ddw
+            fxt = fx[i] - par[CRR + i] * max(fz[i], 0.0)
+            dfxt = dfx[i, d] - (par[CRR + i] * dfz[i, d] if fz[i] > 0.0 else 0.0)
+            dFX = dfxt * cd + fxt * dcd - dfy[i, d] * sd - fy[i] * dsd
+            dFY = dfxt * sd + fxt * dsd + dfy[i, d] * cd + fy[i] * dcd
+            dsfx += dFX
+            dsfy += dFY
+            dmzt += par[XW + i] * dFY - par[YW + i] * dFX + dmz[i, d]
+            # wheel speed u_i = v (u_x cos δ_i + u_y sin δ_i)
+            dvv = 1.0 if d == iv else 0.0
+            du[i, d] = (dvv * (ux[i] * cd + uy[i] * sd)
+                        + v * (dux[i, d] * cd + ux[i] * dcd + duy[i, d] * sd + uy[i] * dsd))
+        dcb = -sb if d == 1 else 0.0
+        dsb = cb if d == 1 else 0.0
+        dvv = 1.0 if d == iv else 0.0
+        dcc = 1.0 if d == ic else 0.0
+        ddrag = par[Q_CD] * 2.0 * v * dvv
+        dft = dsfx * cb + sfx * dcb + dsfy * sb + sfy * dsb - ddrag
+        dfn = -dsfx * sb - sfx * dsb + dsfy * cb + sfy * dcb
+        r0 = (dfn - m * (2.0 * v * c * dvv + v2 * dcc)) / mg_
+        r1 = dft / mg_
+        r2 = dmzt / (mg_ * par[L])
+        _put(JX, RV, RC, k, d, 0, r0)
+        _put(JX, RV, RC, k, d, 1, r1)
+        _put(JX, RV, RC, k, d, 2, r2)
+        row = 3
+        for slot in range(2):
+            mode = dint[5 + slot]
+            if mode < 0:
+                continue
+            i = 2 * slot
+            j = i + 1
+            rad = par[WR + i]
+            scale = mgd * rad
+            ddt = (dfx[i, d] - dfx[j, d]) * rad
+            if mode == 0:
+                r = ddt / scale
+            else:
+                vv = max(v, 1e-6)
+                s = ((1.0 + kap[i]) * u[i] - (1.0 + kap[j]) * u[j]) / vv
+                dvv_ = dvv if v > 1e-6 else 0.0
+                ds = (dkap[i, d] * u[i] + (1.0 + kap[i]) * du[i, d] - dkap[j, d] * u[j]
+                      - (1.0 + kap[j]) * du[j, d] - s * dvv_) / vv
+                if mode == 1:
+                    r = ds
+                else:
+                    tbr = dflt[0]
+                    kb = (tbr - 1.0) / (tbr + 1.0)
+                    sfxa = (fx[i] + fx[j]) * rad
+                    cap = dflt[1] + kb * abs(sfxa)
+                    dcap = kb * (1.0 if sfxa > 0.0 else (-1.0 if sfxa < 0.0 else 0.0)) * (dfx[i, d] + dfx[j, d]) * rad
+                    dT = (fx[i] - fx[j]) * rad
+                    arg = dT - scale * s
+                    # min(max(arg, −cap), cap) as Python's max/min pick
+                    if -cap > arg:
+                        lo = -cap
+                        dlo = -dcap
+                    else:
+                        lo = arg
+                        dlo = ddt - scale * ds
+                    dclip = dcap if cap < lo else dlo
+                    r = (ddt - dclip) / scale
+            _put(JX, RV, RC, k, d, row, r)
+            row += 1
+        if dint[5] >= 0 and dint[6] >= 0:
+            if dint[7] == 0:
+                f0 = max(fz[0], 0.0)
+                f1 = max(fz[1], 0.0)
+                f2 = max(fz[2], 0.0)
+                f3 = max(fz[3], 0.0)
+                df0 = dfz[0, d] if fz[0] > 0.0 else 0.0
+                df1 = dfz[1, d] if fz[1] > 0.0 else 0.0
+                df2 = dfz[2, d] if fz[2] > 0.0 else 0.0
+                df3 = dfz[3, d] if fz[3] > 0.0 else 0.0
+                tot = f0 + f1 + f2 + f3
+                den = max(tot, 1e-9)
+                dden = (df0 + df1 + df2 + df3) if tot > 1e-9 else 0.0
+                share = (f0 + f1) / den
+                dshare = (df0 + df1 - share * dden) / den
+                fsum = fx[0] + fx[1] + fx[2] + fx[3]
+                dfsum = dfx[0, d] + dfx[1, d] + dfx[2, d] + dfx[3, d]
+                r = (dfx[0, d] + dfx[1, d] - dshare * fsum - share * dfsum) / mgd
+            else:
+                dtf = (dfx[0, d] + dfx[1, d]) * par[WR + 0]
+                dtr = (dfx[2, d] + dfx[3, d]) * par[WR + 2]
+                r = (dtf - dflt[2] * (dtf + dtr)) / (mgd * par[WR + 0])
+            _put(JX, RV, RC, k, d, row, r)
+
+
+@njit
+def _put(JX, RV, RC, k, d, row, value):
+    """Store ∂R_row along direction d: a column of JX (d < k), RV (d = k) or RC (d = k + 1)."""
+    if d < k:
+        JX[row, d] = value
+    elif d == k:
+        RV[row] = value
+    else:
+        RC[row] = value
+
+
+
+
+@njit
 def trim_eval(X, V, C, CI, PAR, TFP, TRP, side, kappa_idx, dint, dflt, compliant, h, want_jac, F, J, counts):
     """Trim residuals F (n, k) of the unknowns X (n, k) at speeds V and curvatures C of cars CI (rows of PAR),
-    and with ``want_jac`` the forward-difference Jacobians J (n, k, k) = ∂F_i/∂x_j with step h."""
+    and with ``want_jac`` the Jacobians J (n, k, k) = ∂F_i/∂x_j (analytic; compliant: forward differences with
+    step h)."""
     n, k = X.shape
     n_drv = dint[0]
     bufs = _new_bufs(k)
