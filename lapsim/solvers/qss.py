@@ -61,19 +61,21 @@ class GGVGrid:
             arr = np.array(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        nv, nl = self.speed.size, self.levels.size
-        if nv < 2 or np.any(np.diff(self.speed) <= 0):
+        # (the checks use the array methods: np.any/np.all add ~3 µs a call, a sweep builds a grid per variant)
+        sp, lv = self.speed, self.levels
+        nv, nl = sp.size, lv.size
+        if nv < 2 or (np.diff(sp) <= 0).any():
             raise ValueError("GGVGrid.speed must have >= 2 strictly increasing values")
-        if nl < 2 or self.levels[0] != 0.0 or self.levels[-1] != 1.0 or np.any(np.diff(self.levels) <= 0):
+        if nl < 2 or lv[0] != 0.0 or lv[-1] != 1.0 or (np.diff(lv) <= 0).any():
             raise ValueError("GGVGrid.levels must increase strictly from 0 to 1")
-        if self.ay_max_table.shape != (nv,) or np.any(self.ay_max_table <= 0):
+        if self.ay_max_table.shape != (nv,) or (self.ay_max_table <= 0).any():
             raise ValueError("GGVGrid.ay_max_table must have shape (nv,) and be > 0")
         for name in ("ax_max_table", "ax_min_table"):
             if getattr(self, name).shape != (nv, nl):
                 raise ValueError(f"GGVGrid.{name} must have shape ({nv}, {nl})")
-        if np.any(self.ax_min_table > 0):
+        if (self.ax_min_table > 0).any():
             raise ValueError("GGVGrid.ax_min_table must be <= 0")
-        if not (np.all(np.isfinite(self.ax_max_table)) and np.all(np.isfinite(self.ax_min_table))):
+        if not (np.isfinite(self.ax_max_table).all() and np.isfinite(self.ax_min_table).all()):
             raise ValueError("GGVGrid tables must be finite")
 
     @classmethod
