@@ -53,7 +53,7 @@ from lapsim.jit import njit
 from lapsim.solvers.trim_jit import M as M_CAR
 from lapsim.solvers.trim_jit import _absmax as _trim_absmax
 from lapsim.solvers.trim_jit import (WR, _cos_sin, _eval_one, _lm_step, _new_bufs, _residuals, _state,
-                                     _wheel_inputs, eval_jac)
+                                     _unpack, _wheel_inputs, eval_jac)
 from lapsim.tires import mf52_jit as _mf
 from lapsim.tires.mf52_jit import (ALPMAX, ALPMIN, BT_0, BT_1, BT_2, BT_CAM, BT_L, BXA_0, BXA_1, BYK_0, BYK_1, CAMMAX,
                                    CAMMIN, CT, ET_0, ET_1, ET_2, ET_G, ET_G2PI, ETG_0, ETG_1, EX_0, EX_1, EX_2,
@@ -262,7 +262,8 @@ def _branch(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dfl
     are on the same smooth piece of every non-smooth operation listed.  Evaluates the state once (its residuals
     into ``f``), except for a rigid model without a limited-slip axle: there the bits need the tire inputs only
     (the wheel kinematics of ``trim_jit._state``, no tire forces), and ``f`` is left as it was."""
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb = bufs
+    W, cs = bufs[0], bufs[1]
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u = _unpack(W)
     lsd = dint[5] == 2 or dint[6] == 2
     if compliant or lsd:
         cnt = np.zeros((2, 5), dtype=np.int64)
@@ -446,9 +447,8 @@ def _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, complia
     v, c = _vc(p, mv, vfix, cfix)
     x = z[:k]
     if not compliant:
-        jb = bufs[-1]
-        rv = jb[-2]
-        rc = jb[-1]
+        rv = bufs[2][2]
+        rc = bufs[2][3]
         eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, F, J, rv, rc, bufs)
         for i in range(k):
             for j in range(k):

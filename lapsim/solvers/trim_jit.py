@@ -260,22 +260,19 @@ def _steer(delta, par, dw0):
 
 
 @njit
-def _new_jac_bufs(k):
-    """Work arrays of :func:`eval_jac` (the last element of :func:`_new_bufs`): per wheel and direction
-    (k + 2 directions: the k unknowns, v, c) the sensitivities; the last two (k,) receive ∂R/∂v, ∂R/∂c where the
-    caller does not need them."""
-    nd = k + 2
-    return (np.empty(2), np.empty((3, 4)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)),
-            np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)),
-            np.zeros((4, nd)), np.zeros((4, nd)), np.zeros((4, nd)), np.empty(k), np.empty(k))
+def _new_bufs(k):
+    """Work arrays of :func:`_eval_one` and :func:`eval_jac`, as a few arrays (a kernel's argument list grows by
+    every array it is passed; one (4,) array each would cost ≈ 1.3 µs per call): W (14, 4) the per-wheel values
+    (:func:`_unpack`), CS (2, 4) cos/sin of the road-wheel angles, XK (4, k) a perturbed state, its residuals and
+    ∂R/∂v, ∂R/∂c where the caller does not want them, JB (11, 4, k + 2) per wheel and direction (the k unknowns,
+    v, c) the sensitivities of :func:`eval_jac`, D (3, 4) a tire's partial derivatives."""
+    return (np.empty((14, 4)), np.empty((2, 4)), np.empty((4, k)), np.zeros((11, 4, k + 2)), np.empty((3, 4)))
 
 
 @njit
-def _new_bufs(k):
-    """Work arrays of :func:`_eval_one` and :func:`eval_jac`."""
-    return (np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4),
-            np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty((2, 4)),
-            np.empty(4), np.empty(k), np.empty(k), _new_jac_bufs(k))
+def _unpack(W):
+    """The per-wheel rows of W: fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u."""
+    return (W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10], W[11], W[12], W[13])
 
 
 @njit
@@ -284,10 +281,13 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
     """Residuals f (k,) and, with ``want_jac``, the Jacobian jac (k, k) of one state: analytic for rigid models
     (:func:`eval_jac`), the forward difference with step h for compliant ones (every force feeds every wheel's
     steer and camber; each perturbed state is evaluated in full)."""
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb = bufs
+    W, cs, XK, JB, D = bufs
     if want_jac and not compliant:
-        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, f, jac, jb[-2], jb[-1], bufs)
+        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, f, jac, XK[2], XK[3], bufs)
         return
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u = _unpack(W)
+    xp = XK[0]
+    rp = XK[1]
     k = x.size
     cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts,
                         fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
@@ -315,9 +315,10 @@ def eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts,
     Forward mode along the directions d = (δ, β, κ_driven..., v, c) (module docstring, **Analytic Jacobian**):
     the tire inputs' sensitivities, each wheel's tire once with its partial derivatives
     (:func:`lapsim.tires.mf52_d_jit.mf52_point_d`), then ``_residuals`` differentiated term by term."""
-    jb = bufs[-1]
-    (dfull, D, dfz, dkap, dal, dgam, dux, duy, dfx, dfy, dmz, dw_d, du, _rv, _rc) = jb
-    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, cs, u, xp, rp, jb_ = bufs
+    W, cs, XK, JB, D = bufs
+    fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u = _unpack(W)
+    dfz, dkap, dal, dgam, dux, duy, dfx, dfy, dmz, dw_d, du = (JB[0], JB[1], JB[2], JB[3], JB[4], JB[5], JB[6],
+                                                               JB[7], JB[8], JB[9], JB[10])
     k = x.size
     nd = k + 2
     iv = k          # direction of v
@@ -339,10 +340,11 @@ def eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts,
     ll = par[L]
     h = par[TF] / 2
     sec2 = 1.0 + t * t
-    for q, sg in ((0, -1.0), (1, 1.0)):       # left: L − h tan δ, right: L + h tan δ
-        den = ll + sg * h * t
-        lt = ll * t
-        dfull[q] = sec2 * ll * ll / (den * den + lt * lt)
+    lt = ll * t
+    den_l = ll - h * t          # left: L − h tan δ, right: L + h tan δ
+    den_r = ll + h * t
+    dfull_l = sec2 * ll * ll / (den_l * den_l + lt * lt)
+    dfull_r = sec2 * ll * ll / (den_r * den_r + lt * lt)
     ack = par[ACK]
     for i in range(4):
         for d in range(nd):
@@ -371,7 +373,7 @@ def eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts,
             dth = (ux[i] * duy[i, d] - uy[i] * dux[i, d]) / r2
             dal[i, d] = -dth
         if i < 2:
-            dw_d[i, 0] = 1.0 - ack + ack * dfull[i]
+            dw_d[i, 0] = 1.0 - ack + ack * (dfull_l if i == 0 else dfull_r)
             dal[i, 0] = dw_d[i, 0]
     for j in range(n_drv):
         dkap[kappa_idx[j], 2 + j] = 1.0
