@@ -197,31 +197,37 @@ def assemble(study: Study, base_car, rows: list[dict], n_variants: int, best=Non
                 seen.add(k)
                 summary_keys.append(k)
     summary_keys = [k for k in summary_keys if k not in keys and k not in ("variant", "event", "status", "error")]
+    # rows as tuples in column order (from_records converts them exactly as it would dicts, ~2× faster)
     records = []
+    none = (None,) * len(summary_keys)
+    lists = [k for k in keys if any(isinstance(v[k], list) for v in variants)]
     for r in rows:
-        rec = {"variant": r["variant"], "event": r["event"]}
-        for k in keys:
-            v = variants[r["variant"]][k]
-            rec[k] = repr(v) if isinstance(v, list) else v
-        s = r.get("summary", {})
-        for k in summary_keys:
-            rec[k] = s.get(k)
-        rec["status"], rec["error"] = r["status"], r["error"]
-        records.append(rec)
+        var = variants[r["variant"]]
+        s = r.get("summary")
+        records.append((r["variant"], r["event"],
+                        *(repr(var[k]) if k in lists and isinstance(var[k], list) else var[k] for k in keys),
+                        *(map(s.get, summary_keys) if s else none), r["status"], r["error"]))
     columns = ["variant", "event", *keys, *summary_keys]
     if best is not None:
         from lapsim.scoring import event_points
 
-        for rec in records:
-            t = rec.get("time_s")
-            rec["points"] = (event_points(scoring, rec["event"], t, best.get(rec["event"]))
-                             if rec["status"] == "ok" and t is not None and rec["event"] in best
-                             and rec["event"] in scoring.events else None)
+        it = len(columns) + summary_keys.index("time_s") - len(summary_keys) if "time_s" in summary_keys else None
+        for j, rec in enumerate(records):
+            t = rec[it] if it is not None else None
+            ev, status = rec[1], rec[-2]
+            points = (event_points(scoring, ev, t, best.get(ev))
+                      if status == "ok" and t is not None and ev in best and ev in scoring.events else None)
+            records[j] = (*rec[:-2], points, *rec[-2:])
         columns.append("points")
     columns += ["status", "error"]
     df = pd.DataFrame.from_records(records, columns=columns)
     for k in summary_keys + (["points"] if best is not None else []):
-        if df[k].map(lambda v: v is None or isinstance(v, (int, float)) and not isinstance(v, bool)).all():
+        # every value None or a number (not a bool): a float64 column (NaN for None).  A float or integer
+        # column holds numbers only (bools would make it bool or object), so only object columns need the
+        # per-value test (~1 µs a value: 1.5 s for a 10 000-variant sweep if every column had it)
+        kind = df[k].dtype.kind
+        if kind in "fiu" or kind == "O" and df[k].map(
+                lambda v: v is None or isinstance(v, (int, float)) and not isinstance(v, bool)).all():
             df[k] = df[k].astype("float64")
     df["variant"] = df["variant"].astype("int64")
     n_failed = int((df["status"] != "ok").sum())
