@@ -40,6 +40,18 @@ def chunks_of(items: list, size: int) -> list[list]:
     return [items[i:i + size] for i in range(0, len(items), size)]
 
 
+def tapered_chunks(items: list, size: int, jobs: int) -> list[list]:
+    """Chunks of ``size``, except the last ``jobs × size`` items, in chunks of a quarter of that: the workers then
+    finish within a small chunk of each other instead of one idling for most of a full chunk (≈ 0.8 s at 64
+    variants of three events).  A small chunk costs a little more per variant (set-up), so only the tail is cut."""
+    small = max(1, size // 4)
+    if small == size:
+        return chunks_of(items, size)
+    head = max(0, len(items) - jobs * size)
+    head -= head % size
+    return chunks_of(items[:head], size) + chunks_of(items[head:], small)
+
+
 def prepare(study: Study):
     """Load and check the base car, resolve event modules and tracks: every bad input fails here (exit 2)."""
     from lapsim.bundled import resolve
@@ -83,12 +95,17 @@ def run_sweep(study: Study, jobs: int | None = None, chunk_size: int | None = No
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise InputError(f"--jobs must be ≥ 1 (got {jobs})")
-    if chunk_size is None:
+    auto = chunk_size is None
+    if auto:
         chunk_size = max(1, min(64, math.ceil(len(variants) / (4 * jobs))))
     if chunk_size < 1:
         raise InputError(f"--chunk-size must be ≥ 1 (got {chunk_size})")
     numbered = list(enumerate(variants))
-    work = [Chunk(raw, source, events, part) for part in chunks_of(numbered, chunk_size)]
+    if auto and (jobs > 1 or executor == "dask"):
+        parts = tapered_chunks(numbered, chunk_size, jobs)
+    else:
+        parts = chunks_of(numbered, chunk_size)
+    work = [Chunk(raw, source, events, part) for part in parts]
 
     if executor == "dask":
         results = _run_dask(work, scheduler, progress)
@@ -125,7 +142,9 @@ def _run_pool(work, jobs, progress, mp_context):
     method = mp_context or ("forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn")
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
-        ctx.set_forkserver_preload(["lapsim.sweep.worker", "numpy"])
+        # the workers inherit these imports (and numba's initialisation, lapsim.sweep.preload) from the forkserver
+        events = sorted({module for _name, module, _track, _opts in work[0].events})  # imported by prepare()
+        ctx.set_forkserver_preload(["lapsim.sweep.worker", "numpy", "lapsim.sweep.preload", *events])
     out: list = [None] * len(work)
     done = 0
     n_proc = min(jobs, len(work))
