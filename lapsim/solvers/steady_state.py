@@ -223,16 +223,21 @@ class CorneringModel:
         out.car, out.models, out.ncar = None, list(models), len(models)
         for name in ("tire_f", "tire_r", "same_tire", "side", "drive", "compliant"):
             setattr(out, name, getattr(base, name))
-        out._stack = {name: np.stack([np.asarray(m._param(name), dtype=float) for m in models])
+        # one np.array of the cars' values per parameter (the same float64 rows as np.stack of np.asarray each,
+        # without a 0-d array per car and parameter)
+        lm = cls._LM_KEYS
+        out._stack = {name: np.array([getattr(m.lm, lm[name]) for m in models] if name in lm else
+                                     [getattr(m, name) for m in models], dtype=float)
                       for name in cls._PER_CAR}
         return out
 
+    #: the load model's attribute of each ``lm_`` parameter
+    _LM_KEYS = {"lm_c0": "c0", "lm_c_v2": "c_v2", "lm_c_ax": "c_ax", "lm_c_ay": "c_ay",
+                "lm_roll_f": "roll_front_per_ay", "lm_roll_r": "roll_rear_per_ay"}
+
     def _param(self, name):
-        if name.startswith("lm_"):
-            key = {"lm_c0": "c0", "lm_c_v2": "c_v2", "lm_c_ax": "c_ax", "lm_c_ay": "c_ay",
-                   "lm_roll_f": "roll_front_per_ay", "lm_roll_r": "roll_rear_per_ay"}[name]
-            return getattr(self.lm, key)
-        return getattr(self, name)
+        key = self._LM_KEYS.get(name)
+        return getattr(self, name) if key is None else getattr(self.lm, key)
 
     def params(self, ci=None):
         """Per-element parameters: the model itself for one car, else the gathered values of cars ``ci``."""
