@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from lapsim.jit import njit
-from lapsim.vehicle.powertrain_jit import CAP_DEFAULT, F_KDRAG, NE, T_BRAKE, _capacities, _keep, _loads, _rolling
+from lapsim.vehicle.powertrain_jit import CAP_DEFAULT, F_KDRAG, NE, T_BRAKE, _axle_range, _keep, _loads, _rolling
 
 FRONT, REAR, HYDRAULIC, BOTH = 0, 1, 2, 3
 
@@ -31,15 +31,18 @@ def _resid(F, I, TB, el, kind, v, d, beta, m_tot, m_wf, m_wr, b_max, fz, p):
     rolling = _rolling(F, 0, fz)
     drag = (F[0, F_KDRAG] * v) * v
     b = ((m_tot * d) - drag) - rolling
-    _capacities(F, I, 0, TB, T_BRAKE, False, el, 0, fz, p)
+    # the braking capacities p_left + p_right of the axles the limit uses (none for the hydraulic one)
+    j0 = 1 if kind == REAR else 0
+    j1 = 0 if kind == FRONT else (-1 if kind == HYDRAULIC else 1)
+    s0, s1 = _axle_range(F, I, 0, TB, T_BRAKE, False, el, 0, fz, j0, j1, 1)
     if kind == HYDRAULIC:
         r = b - b_max
     elif kind == FRONT:
-        r = ((beta * b) - (p[0] + p[1])) - m_wf * d
+        r = ((beta * b) - s0) - m_wf * d
     elif kind == REAR:
-        r = (((1.0 - beta) * b) - (p[2] + p[3])) - m_wr * d
+        r = (((1.0 - beta) * b) - s1) - m_wr * d
     else:
-        r = ((b - (p[0] + p[1])) - (p[2] + p[3])) - (m_wf + m_wr) * d
+        r = ((b - s0) - s1) - (m_wf + m_wr) * d
     _keep(F, I, TB, el, fz, p)
     return r
 

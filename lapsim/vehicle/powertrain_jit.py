@@ -399,6 +399,64 @@ def _capacities(F, I, k, TB, tab, comb, el, e, fz, p):
 
 
 @njit(inline="always")
+def _axle_range(F, I, k, TB, tab, comb, el, e, fz, j0, j1, rule):
+    """(front, rear) capacities of the axles j0..j1 (0 front, 1 rear; the others 0.0) at loads fz: the TB rows
+    ``tab``, ``tab + 1`` (T_DRIVE or T_BRAKE) of each tire as :func:`_capacities` computes them (the same
+    operations, with the friction ellipse of its axle when ``comb``), combined per axle by :func:`_axle` with
+    ``rule`` (1: the sum, which is p_left + p_right).  The other axle's lookups, and for the straight line the
+    lateral ones, are left out.  (Written without inlined array-argument helpers in branches: their reference
+    count pairs would survive.)"""
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    tbr = F[k, F_TBR]
+    c0 = c1 = 0.0
+    for j in range(j0, j1 + 1):
+        pa = pb = lat = 0.0
+        for s in range(2):
+            i = 2 * j + s
+            xc, x = _cell(fz[i], inv, xtop)
+            if xc != xc:
+                pv = xc
+                lt = xc
+            else:
+                jj = int(xc)
+                ix = goff + i * nf + jj
+                pv = TB[tab, ix] + TB[tab + 1, ix] * (xc - jj)
+                lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - jj) if comb else 0.0
+            if s == 0:
+                pa = pv
+                lat = lt
+            else:
+                pb = pv
+                lat = lat + lt
+        if comb:
+            r = el[e, E_NEED0 + j] / _mx(lat, 1e-100)
+            ef = math.sqrt(_mx(1.0 - r * r, 0.0))
+            pa = pa * ef
+            pb = pb * ef
+        c = _axle(pa, pb, rule, tbr, F[k, F_PRE_F] if j == 0 else F[k, F_PRE_R])
+        if j == 0:
+            c0 = c
+        else:
+            c1 = c
+    _keep(F, I, TB, el, fz)
+    return c0, c1
+
+
+@njit(inline="always")
+def _drive_cap(F, I, k, TB, comb, el, e, fz):
+    """_by_drive(drive, *_axle_caps(...)): the driven axles' capacity (cf + cr for all-wheel drive), the undriven
+    axle's lookups left out."""
+    drive = I[k, I_DRIVE]
+    cf, cr = _axle_range(F, I, k, TB, T_DRIVE, comb, el, e, fz, 1 if drive == 0 else 0, 0 if drive == 1 else 1,
+                         I[k, I_RULE])
+    _keep(F, I, TB, el, fz)
+    return _by_drive(drive, cf, cr)
+
+
+@njit(inline="always")
 def _lat_front(F, I, k, TB, fz):
     """Lateral capacity μy·Fz of the two front tires (the combined model's lateral lookup, extrapolated)."""
     inv = F[k, F_INV]
@@ -551,8 +609,7 @@ def _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, first, O, oi, fz, p):
     a_tm = el[e, E_AT]
     ax = el[e, E_ASHIFT] if sh else _mn(_mn(a_tm, a_m), lift)
     _loads(F, k, v, ax, comb, el, e, fz)
-    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
-    cap = _by_drive(I[k, I_DRIVE], cf, cr)
+    cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
     rolling = _rolling(F, k, fz)
     f_drive = (((m * ax) + (F[k, F_MWU] * ax)) + rolling) + drag
     f_hub = 0.0 if sh else f_drive + F[k, F_MWD] * ax
@@ -593,8 +650,7 @@ def _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, first, O, oi, fz, p):
 def _g_slide(F, I, k, TB, comb, el, e, a, m_u, u_s, fz, p):
     """Longitudinal._sliding's g(a) = (m + m_wu)·a + R(a) + D − u*·P(a)."""
     _loads(F, k, el[e, E_V], a, comb, el, e, fz)
-    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
-    g = ((m_u * a + _rolling(F, k, fz)) + el[e, E_DRAG]) - u_s * _by_drive(I[k, I_DRIVE], cf, cr)
+    g = ((m_u * a + _rolling(F, k, fz)) + el[e, E_DRAG]) - u_s * _drive_cap(F, I, k, TB, comb, el, e, fz)
     _keep(F, I, TB, el, fz, p)
     return g
 
@@ -660,8 +716,7 @@ def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
     ok = ok and not act
     a = _mn(a, lift)
     _loads(F, k, el[e, E_V], a, comb, el, e, fz)
-    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
-    cap = _by_drive(I[k, I_DRIVE], cf, cr)
+    cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
     rolling = _rolling(F, k, fz)
     f_drive = (((m * a) + (F[k, F_MWU] * a)) + rolling) + drag
     m_mot = W[0, O_MMOT]
@@ -848,8 +903,14 @@ def _g_trac(F, I, k, TB, comb, el, e, c, a, fz, p):
     """Longitudinal._traction_root's g(a) of tire-only combination c: m_tot·a − Σ c_j·P_j(a) − 0 + R(a) + D."""
     o = F_TC + c * TC_N
     _loads(F, k, el[e, E_V], a, comb, el, e, fz)
-    cf, cr = _axle_caps(F, I, k, TB, comb, el, e, fz, p)
     nt = int(F[k, o])
+    j0 = 1
+    j1 = 0
+    for t in range(nt):  # the axles the combination uses
+        j = int(F[k, o + 1 + 2 * t])
+        j0 = min(j0, j)
+        j1 = max(j1, j)
+    cf, cr = _axle_range(F, I, k, TB, T_DRIVE, comb, el, e, fz, j0, j1, I[k, I_RULE])
     s = 0.0
     for t in range(nt):
         j = int(F[k, o + 1 + 2 * t])
