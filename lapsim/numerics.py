@@ -4,6 +4,53 @@ from __future__ import annotations
 
 import numpy as np
 
+#: np.arange(n, dtype=float) per n, for :func:`linspace` (read-only: callers get copies)
+_RAMPS: dict = {}
+
+
+def linspace(start, stop, num: int) -> np.ndarray:
+    """``np.linspace(start, stop, num)`` for real scalars (float64, num ≥ 2), bit for bit: numpy's own steps
+    (arange · (stop − start)/(num − 1) + start, the last value set to stop; the denormal-step branch too) without
+    its argument handling (~10 µs a call; sweeps call it several times per variant)."""
+    num = int(num)
+    if num < 2:
+        return np.linspace(start, stop, num)
+    start, stop = float(start), float(stop)
+    ramp = _RAMPS.get(num)
+    if ramp is None:
+        ramp = _RAMPS[num] = np.arange(num, dtype=float)
+        ramp.flags.writeable = False
+    delta = stop - start
+    div = num - 1
+    step = delta / div
+    if step == 0:
+        y = ramp / div
+        y *= delta
+    else:
+        y = ramp * step
+    y += start
+    y[-1] = stop
+    return y
+
+
+def linspace_rows(start: float, stops: np.ndarray, num: int) -> np.ndarray:
+    """``np.stack([linspace(start, s, num) for s in stops])``, bit for bit (each row's steps as there)."""
+    stops = np.asarray(stops, dtype=float)
+    if num < 2 or stops.ndim != 1:
+        return np.stack([linspace(start, s, num) for s in stops])
+    start = float(start)
+    div = num - 1
+    delta = stops - start
+    step = delta / div
+    ramp = np.arange(num, dtype=float)
+    y = ramp[None, :] * step[:, None]
+    zero = step == 0
+    if zero.any():
+        y[zero] = (ramp / div)[None, :] * delta[zero][:, None]
+    y += start
+    y[:, -1] = stops
+    return y
+
 
 def secant_root_below_cap(resid, cap, slope, iters: int, tol: float):
     """Smallest root of a convex increasing ``resid`` in [0, cap], element by element.

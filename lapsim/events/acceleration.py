@@ -29,6 +29,7 @@ import numpy as np
 
 from lapsim.constants import G
 from lapsim.errors import InputError, SolverError
+from lapsim.numerics import linspace, linspace_rows
 from lapsim.results import Result
 
 DEFAULT_TRACK = "acceleration"
@@ -443,7 +444,7 @@ def speed_bound(lon, distance):
     a_hi the largest bound min(tire limit, powertrain force/m) on a coarse grid up to the top speed (never above
     the rev-limited top speed in the top gear)."""
     v_top = lon.pt.top_speed_rev()
-    vc = np.linspace(0.0, min(v_top, 150.0), 16)
+    vc = linspace(0.0, min(v_top, 150.0), 16)
     # a ≤ the tires' limit and a ≤ (powertrain force)/m at every speed
     a_hi = max(float(np.max(np.minimum(lon.traction_accel(vc), lon.pt.max_drive_force(vc) / lon.m))), 0.5)
     return min(v_top * 1.02, np.sqrt(2.0 * a_hi * distance) * 1.1 + 1.0)
@@ -469,7 +470,7 @@ def _group_tables(batch, dv, distance):
     v_top = np.array([lon.pt.top_speed_rev() for lon in batch.lons])
     v_max = v_top * 1.02
     if n > 1 or np.any(v_max > V_TABLE_DIRECT):
-        vc = np.stack([np.linspace(0.0, min(vt, 150.0), 16) for vt in v_top])
+        vc = linspace_rows(0.0, np.minimum(v_top, 150.0), 16)
         a_t = batch.traction_accel(vc, np.ones(vc.shape, dtype=bool))
         f_max = batch.max_drive_force(vc)
         a_hi = np.maximum(np.max(np.minimum(a_t, f_max / batch.m), axis=1), 0.5)

@@ -43,6 +43,7 @@ from dataclasses import replace
 import numpy as np
 
 from lapsim.constants import G
+from lapsim.numerics import linspace
 from lapsim.vehicle.brakes import BrakeModel
 from lapsim.vehicle.powertrain import Longitudinal, all_gears, axle_capacity
 
@@ -586,7 +587,7 @@ def top_speed(car, lon: Longitudinal | None = None) -> float:
     lo, hi = 1.0, min(max(v_rev * 1.02, 5.0), 150.0)
     # three rounds of a 64-point scan, each on the bracket of the first sign change, then linear interpolation
     for _ in range(3):
-        v = np.linspace(lo, hi, 64)
+        v = linspace(lo, hi, 64)
         a = lon.ax_max(v)
         neg = np.nonzero(a <= 0.0)[0]
         if neg.size == 0:
@@ -643,7 +644,7 @@ def _prepare(car, speeds, n_speeds, v_min, v_top):
     _remember_longitudinal(car, env.lon)
     if speeds is None:
         vt = top_speed(car, env.lon) if v_top is None else float(v_top)
-        speeds = np.linspace(min(v_min, 0.5 * vt), vt, int(n_speeds))
+        speeds = linspace(min(v_min, 0.5 * vt), vt, int(n_speeds))
     return env, np.asarray(speeds, dtype=float)
 
 
@@ -651,7 +652,7 @@ def _finish(car, env, speeds, n_levels, ay_max):
     """The rest of a build, given ay_max(speeds) from the trimmed lateral limit."""
     from lapsim.solvers.qss import GGVGrid
 
-    levels = np.linspace(0.0, 1.0, int(n_levels))
+    levels = linspace(0.0, 1.0, int(n_levels))
     ay_pm = env.ay_pm(speeds)
     ay = ay_pm[:, None] * levels[None, :]
     vv = np.broadcast_to(speeds[:, None], ay.shape)
