@@ -64,9 +64,9 @@ class GGVGrid:
         # (the checks use the array methods: np.any/np.all add ~3 µs a call, a sweep builds a grid per variant)
         sp, lv = self.speed, self.levels
         nv, nl = sp.size, lv.size
-        if nv < 2 or (np.diff(sp) <= 0).any():
+        if nv < 2 or (sp[1:] - sp[:-1] <= 0).any():  # np.diff's subtraction, without its ~5 µs of overhead
             raise ValueError("GGVGrid.speed must have >= 2 strictly increasing values")
-        if nl < 2 or lv[0] != 0.0 or lv[-1] != 1.0 or (np.diff(lv) <= 0).any():
+        if nl < 2 or lv[0] != 0.0 or lv[-1] != 1.0 or (lv[1:] - lv[:-1] <= 0).any():
             raise ValueError("GGVGrid.levels must increase strictly from 0 to 1")
         if self.ay_max_table.shape != (nv,) or (self.ay_max_table <= 0).any():
             raise ValueError("GGVGrid.ay_max_table must have shape (nv,) and be > 0")

@@ -56,17 +56,20 @@ def _all_close(d, step, rtol, atol) -> bool:
 def pack_grid(grid) -> np.ndarray:
     """Kernel envelope of a :class:`GGVGrid` (the same constants :meth:`GGVGrid.scalar_functions` uses)."""
     sp = np.asarray(grid.speed, dtype=np.float64)
-    nv, nl = sp.size, grid.levels.size
+    lv = np.asarray(grid.levels, dtype=np.float64)
+    nv, nl = sp.size, lv.size
     h = np.zeros(HEADER)
     h[KIND], h[NV], h[NL] = GRID, nv, nl
-    h[UNIFORM_V] = _all_close(np.diff(sp), (sp[-1] - sp[0]) / (nv - 1), 1e-12, 0.0)
-    h[UNIFORM_L] = _all_close(np.diff(grid.levels), 1.0 / (nl - 1), 0.0, 1e-12)
+    dsp = sp[1:] - sp[:-1]  # np.diff's own subtraction (np.diff adds ~5 µs of argument handling a call)
+    h[UNIFORM_V] = _all_close(dsp, (sp[-1] - sp[0]) / (nv - 1), 1e-12, 0.0)
+    h[UNIFORM_L] = _all_close(lv[1:] - lv[:-1], 1.0 / (nl - 1), 0.0, 1e-12)
     v0, v1 = float(sp[0]), float(sp[-1])
     h[V0], h[V1], h[INV_DV], h[INV_DL], h[TOP] = v0, v1, (nv - 1) / (v1 - v0), float(nl - 1), float(nv - 1)
     aym = np.asarray(grid.ay_max_table, dtype=np.float64)
-    slopes = (aym[1:] - aym[:-1]) / (sp[1:] - sp[:-1])      # numpy's interp slope, elementwise (same values)
-    return np.concatenate((h, sp, aym, np.diff(aym), grid.levels, np.ravel(grid.ax_max_table),
-                           np.ravel(grid.ax_min_table), slopes)).astype(np.float64)
+    daym = aym[1:] - aym[:-1]
+    slopes = daym / dsp      # numpy's interp slope, elementwise (same values)
+    return np.concatenate((h, sp, aym, daym, lv, np.ravel(grid.ax_max_table), np.ravel(grid.ax_min_table),
+                           slopes)).astype(np.float64, copy=False)
 
 
 def pack_ellipse(ggv) -> np.ndarray:
