@@ -600,7 +600,14 @@ def solve(car, track, options):
 
 
 def _fraction_positive(m0, m1):
-    """Share of a step on which a linearly interpolated margin is > 0."""
+    """Share of a step on which a linearly interpolated margin is > 0 (2-d arrays: compiled when the kernels
+    are enabled, the same values; ~60 µs of numpy for a run's 3 × 400 margins)."""
+    from lapsim import jit
+
+    if jit.enabled() and np.ndim(m0) == 2:
+        from lapsim.events import acceleration_jit
+
+        return acceleration_jit.fraction_positive(np.asarray(m0, dtype=float), np.asarray(m1, dtype=float))
     both = (m0 > 0) & (m1 > 0)
     cross = (m0 > 0) != (m1 > 0)
     with np.errstate(invalid="ignore", divide="ignore"):

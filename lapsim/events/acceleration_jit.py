@@ -200,3 +200,25 @@ def run(table, dv, v_up, shift_time, staging, length, dt, v_mark, t_max):
             ok = False
             break
     return ok, t_line, t_fin, v_fin, t_mark, steps, hist[:nh].copy(), events[:ne].copy(), shifts[:nsh].copy()
+
+
+@njit
+def fraction_positive(m0, m1):
+    """:func:`lapsim.events.acceleration._fraction_positive` elementwise on 2-d arrays (the same operations per
+    element: 1 where both ends are > 0, the crossing's share θ = m0 / (m0 − m1) or 1 − θ where one is, else 0)."""
+    n0, n1 = m0.shape
+    out = np.empty((n0, n1))
+    for i in range(n0):
+        for j in range(n1):
+            a = m0[i, j]
+            b = m1[i, j]
+            pa = a > 0
+            pb = b > 0
+            if pa and pb:
+                out[i, j] = 1.0
+            elif pa != pb:
+                th = a / ((a - b) if a != b else 1.0)
+                out[i, j] = th if pa else 1.0 - th
+            else:
+                out[i, j] = 0.0
+    return out
