@@ -154,7 +154,7 @@ def pack_lon(lon):
     F[F_XTOP] = len(g.fz) - 1.000001
     F[F_TBR] = np.nan if pt.lsd_bias_ratio is None else pt.lsd_bias_ratio
     F[F_PRE_F], F[F_PRE_R] = pt.lsd_preload / lon.r_f, pt.lsd_preload / lon.r_r
-    F[F_R1] = float(np.sum(lon.crr * lon.cax))
+    F[F_R1] = float((lon.crr * lon.cax).sum())  # np.sum's reduction without its Python wrapper
     F[F_MWU] = {"rear": lon.m_wf, "front": lon.m_wr, "all": 0.0}[pt.drive]
     F[F_MWD] = {"rear": lon.m_wr, "front": lon.m_wf, "all": lon.m_wf + lon.m_wr}[pt.drive]
     F[F_MWS] = lon.m_wf + lon.m_wr
@@ -656,9 +656,9 @@ def _g_slide(F, I, k, TB, comb, el, e, a, m_u, u_s, fz, p):
 
 
 @njit
-def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
-    """Longitudinal._sliding of element e at the jump slip ks (the states at the bracket's ends in rows 0 and 1
-    of W) into row ``oi`` of O (O_KNEW untouched): the driven tires deliver u*·P at the slip of the held engine
+def _sliding(F, I, k, TB, comb, el, e, W, il, ih, ks, O, oi, fz, p):
+    """Longitudinal._sliding of element e at the jump slip ks (the states at the bracket's ends in rows il (low
+    slip) and ih (high slip) of W) into row ``oi`` of O (O_KNEW untouched): the driven tires deliver u*·P at the slip of the held engine
     speed, u* = 1.5·s − 0.5·s³, s = κ*/κ_ref, bracketed by the two sides' accelerations; returns ok."""
     drag = el[e, E_DRAG]
     lift = el[e, E_LIFT]
@@ -667,8 +667,8 @@ def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
     s = _mn(_mx(ks / (kref if kref > 0 else 1.0), 0.0), 1.0)
     u_s = 1.5 * s - 0.5 * math.pow(s, 3.0)
     m_u = m + F[k, F_MWU]
-    a_hi = W[0, O_AX]
-    a_lo = W[1, O_AX]
+    a_hi = W[il, O_AX]
+    a_lo = W[ih, O_AX]
     g_hi = g_lo = 0.0
     ok = act = False
     a = side = tol = 0.0
@@ -719,19 +719,19 @@ def _sliding(F, I, k, TB, comb, el, e, W, ks, O, oi, fz, p):
     cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
     rolling = _rolling(F, k, fz)
     f_drive = (((m * a) + (F[k, F_MWU] * a)) + rolling) + drag
-    m_mot = W[0, O_MMOT]
+    m_mot = W[il, O_MMOT]
     # the motor force delivered: the least M at which every motor combination allows a
     M = -INF
     for c in range(I[k, I_NMC]):
         o = F_MC + c * MC_N
         need = (((m + _m_extra(F, k, o, m_mot)) * a + rolling) + drag) - 0
         M = _mx(M, need / F[k, o])
-    O[oi, O_FT] = W[0, O_FT]
-    O[oi, O_FP] = W[0, O_FP]
+    O[oi, O_FT] = W[il, O_FT]
+    O[oi, O_FP] = W[il, O_FP]
     O[oi, O_M] = M
     O[oi, O_MMOT] = m_mot
     O[oi, O_AM] = a
-    O[oi, O_ATM] = W[0, O_ATM]
+    O[oi, O_ATM] = W[il, O_ATM]
     O[oi, O_AX] = a
     for i in range(4):
         O[oi, O_FZ + i] = fz[i]
@@ -757,7 +757,7 @@ def _sort_nan_last(a):
 
 
 @njit
-def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts):
+def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts, has0, k0):
     """Longitudinal._slip_solve of element e (its κ_ref in el[e, E_KREF]): the root of r(κ) = Φ(κ) − κ on
     [0, κ_ref] (scan of ``kscan`` + 1 points and both sides of the rev-limit and clutch slips, Illinois with a
     bisection every third step if the bracket has not halved, to ``xtol``/``rtol``), the bracket's middle where
@@ -765,7 +765,11 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
     scratch rows, pts: kscan + 4 scratch); returns (κ, converged).
 
     Written as one loop around a single pass (the same passes in the same order as numpy's: Φ(0), the scan, the
-    Illinois steps, the bracket's two ends, the solution), so the inlined pass is compiled once."""
+    Illinois steps, the bracket's two ends, the solution), so the inlined pass is compiled once.  The rows of
+    the passes at the bracket's ends (rl, rh) and of the last pass are kept: a pass at a slip they hold (the
+    bracket's ends, a root hit by the last step) is not evaluated again -- a pass depends on the slip alone, so
+    the same numbers as numpy's repeated pass.  ``has0``: Φ(0) is ``k0`` (lon_state's first pass, at κ = 0),
+    not evaluated again."""
     kref = el[e, E_KREF]
     npt = kscan + 4
     for j in range(1, kscan):
@@ -799,24 +803,48 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
     jump = False
     phase = 0  # 0: Φ(0), 1: scan, 2: Illinois, 3: the bracket's low end, 4: its high end, 5: the solution
     kap = 0.0
-    row = 0
+    rl = -1  # the rows of W holding the passes at lo and hi (-1: none), and the last pass (at klast)
+    rh = -1
+    rlast = -1
+    klast = 0.0
     while True:
-        _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, W, row, fz, p)
-        r = W[row, O_KNEW] - kap
+        row = -1
+        if phase == 0 and has0:
+            r = k0 - kap
+            continue_pass = False
+        else:
+            continue_pass = True
+        if continue_pass and phase >= 3:  # the bracket's ends and the solution: a slip evaluated already?
+            if kap == lo and rl >= 0:
+                row = rl
+            elif kap == hi and rh >= 0:
+                row = rh
+            elif kap == klast and rlast >= 0:
+                row = rlast
+        if continue_pass:
+            if row < 0:
+                row = 0 if (rl != 0 and rh != 0) else (1 if (rl != 1 and rh != 1) else 2)
+                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, W, row, fz, p)
+                rlast = row
+                klast = kap
+            r = W[row, O_KNEW] - kap
         if phase == 5:
             break
         if phase == 0:
             r_lo = r
+            rl = row
             exact = r_lo <= 0.0
             found = exact
         elif phase == 1:
             if r <= 0.0:
                 hi = kap
                 r_hi = r
+                rh = row
                 found = True
             else:
                 lo = kap
                 r_lo = r
+                rl = row
             j += 1
         elif phase == 2:
             hit = abs(r) <= rtol
@@ -829,19 +857,24 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
             if pos:
                 lo = kap
                 r_lo = r
+                rl = row
                 side = 1.0
             elif neg:
                 hi = kap
                 r_hi = r
+                rh = row
                 side = -1.0
             if hit:
                 root = True
                 x = kap
             act = (not hit) and ((hi - lo) > xtol)
+        elif phase == 3:
+            rl = row
         elif phase == 4:
-            da = abs(W[1, O_AX] - W[0, O_AX])
+            rh = row
+            da = abs(W[rh, O_AX] - W[rl, O_AX])
             closed = (hi - lo) <= xtol
-            cont = closed and (da <= 1e-9 * (1.0 + abs(W[0, O_AX])))
+            cont = closed and (da <= 1e-9 * (1.0 + abs(W[rl, O_AX])))
             jump = closed and not cont
         # the next pass
         if phase <= 1:
@@ -875,21 +908,19 @@ def _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P,
         elif phase == 3:
             phase = 4
             kap = hi
-            row = 1
             continue
         if cont:
             x = 0.5 * (lo + hi)
         phase = 5
         kap = x if (root or cont) else 0.0
-        row = 2
     sol = root or cont
     for c in range(NO):
-        P[e, c] = W[2, c]
-    kappa = x if sol else W[2, O_KNEW]
+        P[e, c] = W[row, c]
+    kappa = x if sol else W[row, O_KNEW]
     ok = sol
     if jump:
         ks = 0.5 * (lo + hi)
-        ok = _sliding(F, I, k, TB, comb, el, e, W, ks, P, e, fz, p)
+        ok = _sliding(F, I, k, TB, comb, el, e, W, rl, rh, ks, P, e, fz, p)
         kappa = ks
     _keep(F, I, cx, cy, TB, el, P, W, fz, p, pts)
     return kappa, ok
@@ -1181,6 +1212,7 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
                               el[e, E_LIFT])
         kappa[e] = 0.0
     err = np.empty(E)
+    k0 = np.zeros(E)
     # an element whose slip came back exactly (Φ(κ) = κ) is at a fixed point: its next passes reproduce its row
     # and an error of 0, so it is not evaluated again (the same numbers)
     fixed = np.zeros(E, dtype=np.bool_)
@@ -1199,6 +1231,8 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
             elif d > mxe:
                 mxe = d
             fixed[e] = d == 0.0
+            if it == 0:
+                k0[e] = P[e, O_KNEW]  # Φ(0): the fallback's first value
             kappa[e] = P[e, O_KNEW]
         converged = (not nan) and mxe < ktol
         if converged:
@@ -1208,7 +1242,8 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
     for e in range(E):
         conv[e] = True
         if (not converged) and err[e] >= ktol:
-            kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
+            kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts,
+                                  kiter > 0, k0[e])
             kappa[e] = kap
             conv[e] = ok
     lift = np.empty(E)
@@ -1236,7 +1271,8 @@ def lon_slip_elements(F, I, R, cx, cy, TB, v, gear, a_t, kref, kscan, xtol, rtol
         el[e, E_KREF] = kref[e]
         el[e, E_ASHIFT] = _mn(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
                               el[e, E_LIFT])
-        kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts)
+        kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts,
+                              False, 0.0)
         kappa[e] = kap
         conv[e] = ok
 
