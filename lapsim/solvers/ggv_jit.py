@@ -23,7 +23,7 @@ from lapsim.constants import G
 from lapsim.jit import njit
 from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX, F_CAY, F_CV2,
                                            F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, NE, T_BRAKE, _axle_caps,
-                                           _axle_range, _keep, _lat_axles, _loads, _mn, _mx, _rolling)
+                                           _axle_pair, _keep, _lat_axles, _loads, _mn, _mx, _rolling)
 
 
 @njit(inline="always")
@@ -137,15 +137,11 @@ def _resid(F, I, k, TB, comb, el, q, vq, dragq, kind, cf, cw, m_tot, b_max, d, f
     _loads(F, k, vq, -d, comb, el, q, fz)
     rolling = _rolling(F, k, fz)
     b = ((m_tot * d) - dragq) - rolling
-    # the braking capacity p_left + p_right of axle ``kind`` (the other axle's lookups left out; none for the
-    # hydraulic limit: the empty range)
-    cs0, cs1 = _axle_range(F, I, k, TB, T_BRAKE, comb, el, q, fz, kind, kind if kind < 2 else 0, 1)
-    if kind == 0:
-        cap = cs0
-    elif kind == 1:
-        cap = cs1
-    else:
+    if kind == 2:
         cap = b_max
+    else:  # the braking capacity p_left + p_right of axle ``kind`` (the other axle's lookups left out)
+        pa, pb = _axle_pair(F, I, k, TB, T_BRAKE, comb, el, q, fz, kind)
+        cap = pa + pb
     r = ((cf * b) - cap) - (cw * d)
     _keep(F, I, TB, el, fz, p)
     return r

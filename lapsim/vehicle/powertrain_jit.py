@@ -446,6 +446,42 @@ def _axle_range(F, I, k, TB, tab, comb, el, e, fz, j0, j1, rule):
 
 
 @njit(inline="always")
+def _axle_pair(F, I, k, TB, tab, comb, el, e, fz, j):
+    """The capacities (left, right) of the two tires of axle j (0 front, 1 rear) at loads fz: what
+    :func:`_capacities` writes into p[2j], p[2j + 1] (the same operations), without the other axle's lookups
+    and, for the straight line, the lateral ones."""
+    inv = F[k, F_INV]
+    xtop = F[k, F_XTOP]
+    nf = I[k, I_NF]
+    goff = I[k, I_GOFF]
+    pa = pb = lat = 0.0
+    for s in range(2):
+        i = 2 * j + s
+        xc, x = _cell(fz[i], inv, xtop)
+        if xc != xc:
+            pv = xc
+            lt = xc
+        else:
+            jj = int(xc)
+            ix = goff + i * nf + jj
+            pv = TB[tab, ix] + TB[tab + 1, ix] * (xc - jj)
+            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - jj) if comb else 0.0
+        if s == 0:
+            pa = pv
+            lat = lt
+        else:
+            pb = pv
+            lat = lat + lt
+    if comb:
+        r = el[e, E_NEED0 + j] / _mx(lat, 1e-100)
+        ef = math.sqrt(_mx(1.0 - r * r, 0.0))
+        pa = pa * ef
+        pb = pb * ef
+    _keep(F, I, TB, el, fz)
+    return pa, pb
+
+
+@njit(inline="always")
 def _drive_cap(F, I, k, TB, comb, el, e, fz):
     """_by_drive(drive, *_axle_caps(...)): the driven axles' capacity (cf + cr for all-wheel drive), the undriven
     axle's lookups left out."""
