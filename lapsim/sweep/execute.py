@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from dataclasses import dataclass
 
 from lapsim.errors import InputError
@@ -135,6 +136,14 @@ def _worker_init(threads: int) -> None:
     mf52._THREADS = threads
 
 
+def _import_table_libraries() -> None:
+    try:
+        import pandas  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except Exception:  # noqa: BLE001 - only a head start; assemble/write import them (and report errors) anyway
+        pass
+
+
 def _run_pool(work, jobs, progress, mp_context):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -148,6 +157,11 @@ def _run_pool(work, jobs, progress, mp_context):
     out: list = [None] * len(work)
     done = 0
     n_proc = min(jobs, len(work))
+    if method != "fork":
+        # the table's libraries are imported while the workers solve (≈ 0.35 s that would otherwise be a serial
+        # step after the last chunk, with the workers' cores idle; not with "fork": a worker forked while the
+        # thread holds an import lock would inherit it held)
+        threading.Thread(target=_import_table_libraries, daemon=True).start()
     threads = max(1, (os.cpu_count() or 1) // n_proc)
     with ProcessPoolExecutor(max_workers=n_proc, mp_context=ctx, initializer=_worker_init,
                              initargs=(threads,)) as pool:
