@@ -895,8 +895,14 @@ class Longitudinal:
         """Every straight-line channel at speeds ``v`` in 0-based ``gear`` (``shifting``: drive cut).
 
         ``a_traction``: :meth:`traction_accel` at these speeds if already known (tables over many gears).
-        The slip fixed point is iterated (``KAPPA_ITER`` passes, all elements together); elements it leaves
-        unconverged are solved by :meth:`_slip_fallback`, and ``converged`` flags the ones that still are not."""
+        The slip fixed point κ = Φ(κ) is iterated element by element (at most ``KAPPA_ITER`` passes): a pass
+        at κ gives f = Φ(κ); an element stops when |f − κ| < ``KAPPA_TOL`` (κ := f, that pass's state).  Else,
+        after a plain step (κ = Φ(x), x the previous iterate), the next iterate is Aitken's (Steffensen's)
+        x_A = f − (f − κ)² / ((f − κ) − (κ − x)) when the denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref (else f);
+        after an accepted x_A the next step is plain.  (The plain iteration converges linearly, ~7 passes to
+        1e-9; this one ~4.)  An element whose residual after an Aitken step is not below half the one before it
+        (not contracting), or still unconverged at its last pass, is solved by :meth:`_slip_fallback`, and
+        ``converged`` flags the ones that still are not; a NaN residual stops an element with its pass."""
         v = np.asarray(v, dtype=float)
         jst = self._state_jit(v, gear, shifting, a_traction)
         if jst is not None:  # the compiled kernel: the same equations and stopping rules (to rounding)
@@ -910,16 +916,44 @@ class Longitudinal:
         a_t = self.traction_accel(v) if a_traction is None else np.broadcast_to(a_traction, v.shape)
         c = self._slip_context(v, gear, shifting, a_t, lift, drag)
         kappa = np.zeros(v.shape)
+        xprev = np.zeros(v.shape)
+        dprev = np.full(v.shape, np.inf)
+        plain = np.zeros(v.shape, dtype=bool)  # kappa = Φ(xprev): the next pass may extrapolate
+        aitk = np.zeros(v.shape, dtype=bool)   # kappa came from an accepted Aitken step
+        active = np.ones(v.shape, dtype=bool)
+        bad = np.zeros(v.shape, dtype=bool)    # handed to the fallback
+        p = None
         for it in range(self.KAPPA_ITER):
-            p = self._slip_pass(kappa, c)
-            err = np.abs(p["kappa_new"] - kappa)
-            converged = float(np.max(err, initial=0.0)) < self.KAPPA_TOL
-            kappa = p["kappa_new"]
-            if converged:
+            q = self._slip_pass(kappa, c)
+            if p is None:
+                p = q
+            else:  # the elements still iterating take the new pass, the stopped ones keep theirs
+                for key in self._PASS_KEYS + ("kappa_new",):
+                    m = active if np.ndim(q[key]) == v.ndim else active[..., None]
+                    p[key] = np.where(m, q[key], p[key])
+            f = q["kappa_new"]
+            d = np.abs(f - kappa)
+            conv = active & (d < self.KAPPA_TOL)
+            real = active & ~conv & (d == d)
+            stall = real & ((it == self.KAPPA_ITER - 1) | (aitk & (d > 0.5 * dprev)))
+            step = real & ~stall
+            with np.errstate(divide="ignore", invalid="ignore"):
+                den = (f - kappa) - (kappa - xprev)
+                xa = f - ((f - kappa) * (f - kappa)) / den
+            acc = step & plain & (den != 0.0) & (xa >= 0.0) & (xa <= c["kref"])
+            nxt = np.where(acc, xa, f)
+            xprev = np.where(step, kappa, xprev)
+            dprev = np.where(step, d, dprev)
+            kappa = np.where(step, nxt, np.where(active, f, kappa))
+            aitk = np.where(step, acc, aitk)
+            plain = np.where(step, ~acc, plain)
+            bad |= stall
+            active &= ~(conv | stall | (d != d))  # NaN: stops with this pass's row, no fallback
+            if not active.any():
                 break
+        converged = not bad.any()
         ok = np.ones(v.shape, dtype=bool)
         if not converged:
-            bad = err >= self.KAPPA_TOL
             q, ok = self._slip_fallback(c, bad)
             for key in self._PASS_KEYS:
                 m = bad if np.ndim(p[key]) == v.ndim else bad[..., None]
@@ -1412,12 +1446,16 @@ class DriveBatch:
 
     def _drive_point(self, v, n_g, m_mot_g, a_t, lift, drag, r0, L0, sel, gear=None):
         """The slip fixed point of :meth:`Longitudinal.state` for the drive elements ``sel`` (flat indices
-        into (n, K)), each element iterated until its own slip changes by < 1e-9 (or KAPPA_ITER passes).
+        into (n, K)), each element iterated until its own slip changes by < 1e-9 (KAPPA_ITER passes at most),
+        Steffensen-accelerated: after a plain step κ = Φ(x) the next iterate is Aitken's
+        x_A = Φ(κ) − (Φ(κ) − κ)² / ((Φ(κ) − κ) − (κ − x)) when that denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref (else
+        Φ(κ)), and after an accepted x_A a plain step.
 
         A converged element keeps its iterate, so evaluating it again reproduces its state exactly; the
         working set is compacted to the unconverged elements whenever they are fewer than half of it, and the
         elements are processed in cache-sized blocks (elements are independent: neither changes a result).
-        An element still unconverged after KAPPA_ITER passes is handed to its car's bracketed solve
+        An element whose residual after an Aitken step is not below half the one before it (not contracting), or
+        still unconverged after KAPPA_ITER passes, is handed to its car's bracketed solve
         (:meth:`Longitudinal.slip_elements`, with this iteration's reference slip).
         Returns flat (E,) arrays ax, M, f_t, f_p, m_mot, a_m, kappa, converged."""
         jp = self._jit_pack()
@@ -1495,7 +1533,13 @@ class DriveBatch:
         ktab, kslope = self._tab["kappa_ref"]
         nf1 = self.nf - 1.000001
         res = None
-        stalled = None  # block positions of the elements left unconverged by the cap
+        stalled = None  # block positions of the elements handed to the bracketed solve, and their κ_ref
+        stl_parts = []
+        xprev = np.zeros(E)      # the previous iterate
+        dprev = np.full(E, np.inf)  # the previous residual |Φ − κ|
+        plain = np.zeros(E, dtype=bool)  # kq = Φ(xprev): the next pass may extrapolate
+        aitk = np.zeros(E, dtype=bool)   # kq came from an accepted Aitken step
+        stl = np.zeros(E, dtype=bool)    # handed to the bracketed solve
 
         def flush(res):
             for key in keys:
@@ -1554,20 +1598,34 @@ class DriveBatch:
                 cols["kref"] = np.sum(ktab[idx] + kslope[idx] * w, axis=0) / nd
             k_new = cols["kref"] * slip_shape(u)
             res = {"ax": ax, "M": M, "f_t": f_t, "f_p": f_p, "m_mot": m_mot, "a_m": a_m, "kappa": k_new}
-            more = np.abs(k_new - kq) >= 1e-9
-            nm = int(np.count_nonzero(more))
-            if nm == 0 or it == self.KAPPA_ITER - 1:
-                if nm:
-                    loc = np.flatnonzero(more)
-                    stalled = (loc if W is None else W[loc], cols["kref"][loc])
+            d_ = np.abs(k_new - kq)
+            more = (d_ >= 1e-9) & ~stl  # NaN: converged (kept)
+            st_now = more & ((it == self.KAPPA_ITER - 1) | (aitk & (d_ > 0.5 * dprev)))
+            if st_now.any():  # to the bracketed solve; kept in the working set with its iterate (same state)
+                loc = np.flatnonzero(st_now)
+                stl_parts.append((loc if W is None else W[loc], cols["kref"][loc]))
+                stl = stl | st_now
+            go = more & ~st_now
+            nm = int(np.count_nonzero(go))
+            if nm == 0:
                 break
-            kq = np.where(more, k_new, kq)  # converged elements keep their iterate (same state next pass)
+            with np.errstate(divide="ignore", invalid="ignore"):  # Steffensen (Aitken Δ²) after a plain step
+                den = (k_new - kq) - (kq - xprev)
+                xa = k_new - ((k_new - kq) * (k_new - kq)) / den
+            acc = go & plain & (den != 0.0) & (xa >= 0.0) & (xa <= cols["kref"])
+            xprev = np.where(go, kq, xprev)
+            dprev = np.where(go, d_, dprev)
+            aitk = np.where(go, acc, aitk)
+            plain = np.where(go, ~acc, plain)
+            kq = np.where(go, np.where(acc, xa, k_new), kq)  # the others keep their iterate (same state)
             if nm < 0.5 * len(kq):  # compact the working set
                 flush(res)
-                sub = np.flatnonzero(more)
+                sub = np.flatnonzero(go)
                 W = sub if W is None else W[sub]
                 cols = {k: x_[..., sub] for k, x_ in cols.items()}
-                kq = kq[sub]
+                kq, xprev, dprev, aitk, plain, stl = (a_[sub] for a_ in (kq, xprev, dprev, aitk, plain, stl))
+        if stl_parts:
+            stalled = (np.concatenate([a_ for a_, _ in stl_parts]), np.concatenate([b_ for _, b_ in stl_parts]))
         flush(res)
         out["converged"] = np.ones(E, dtype=bool)
         if stalled is not None:

@@ -3,8 +3,8 @@
 The per-element arithmetic of
 
 * :meth:`Longitudinal.state` -- the tire-only traction roots (:meth:`Longitudinal._traction_root`, a secant from
-  the cap, all elements stopping together), the driven-wheel slip fixed point κ = Φ(κ) iterated over all elements
-  together (:meth:`Longitudinal._slip_pass`), and the bracketed fallback of the elements it leaves unconverged
+  the cap, all elements stopping together), the driven-wheel slip fixed point κ = Φ(κ) (each element on its own,
+  Steffensen-accelerated: :meth:`Longitudinal.state`, :meth:`Longitudinal._slip_pass`), and the bracketed fallback of the elements it leaves unconverged
   (:meth:`Longitudinal._slip_solve`: scan, Illinois, the sliding state of :meth:`Longitudinal._sliding`), with the
   point-mass combined-slip extension of :class:`lapsim.solvers.ggv._CombinedLongitudinal` (lateral load
   transfer, friction ellipse P_x·sqrt(1 − ρ²), the Illinois traction root and the lateral front-lift limit);
@@ -1210,7 +1210,15 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
     (E, 2) and lateral load transfer ``fzay`` (E, 4) (the call has some ay ≠ 0); ``has_at``: ``a_t_in`` is the
     tire-only acceleration already known.  ``rep`` > 1: the elements are ``rep`` gears of each (v, ay) node
     (element e of node e // rep): the gear-independent front lift and tire-only roots are solved on the nodes
-    (the same numbers: the all-together stopping rules see the same set of trajectories)."""
+    (the same numbers: the all-together stopping rules see the same set of trajectories).
+
+    The slip fixed point κ = Φ(κ), each element on its own (as :meth:`Longitudinal.state`): κ_0 = 0, a pass at
+    κ gives f = Φ(κ) and d = |f − κ|; it stops at d < ``ktol`` (κ := f, the row of that pass).  Else, after a
+    plain step (κ = Φ(x), x the previous iterate) the next iterate is Aitken's (Steffensen's)
+    x_A = f − (f − κ)² / ((f − κ) − (κ − x)), taken when the denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref (else f,
+    a plain step); after an accepted x_A the next step is plain.  An element whose residual after an Aitken step
+    is not below half the residual before it (not contracting), or that is still unconverged at its ``kiter``-th
+    pass, goes to the bracketed fallback (:func:`_slip_solve`); a NaN residual stops it with its pass."""
     E = v.shape[0]
     k = 0
     el = np.zeros((E, NE))
@@ -1249,37 +1257,50 @@ def lon_state(F, I, R, cx, cy, TB, v, gear, sh, a_t_in, has_at, comb, ay_abs, ne
         el[e, E_ASHIFT] = _mn(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
                               el[e, E_LIFT])
         kappa[e] = 0.0
-    err = np.empty(E)
     k0 = np.zeros(E)
-    # an element whose slip came back exactly (Φ(κ) = κ) is at a fixed point: its next passes reproduce its row
-    # and an error of 0, so it is not evaluated again (the same numbers)
-    fixed = np.zeros(E, dtype=np.bool_)
-    converged = False
-    for it in range(kiter):
-        mxe = 0.0
-        nan = False
-        for e in range(E):
-            if fixed[e]:
-                continue
-            _lon_pass(kappa[e], F, I, k, cx, cy, TB, comb, el, e, it == 0, P, e, fz, p)
-            d = abs(P[e, O_KNEW] - kappa[e])
-            err[e] = d
-            if d != d:
-                nan = True
-            elif d > mxe:
-                mxe = d
-            fixed[e] = d == 0.0
-            if it == 0:
-                k0[e] = P[e, O_KNEW]  # Φ(0): the fallback's first value
-            kappa[e] = P[e, O_KNEW]
-        converged = (not nan) and mxe < ktol
-        if converged:
-            break
     W = np.empty((3, NO))
     pts = np.empty(kscan + 4)
     for e in range(E):
+        # each element on its own (Longitudinal.state's rule): Steffensen-accelerated fixed point, see the
+        # docstring; stops when |Φ(κ) − κ| < ktol, or hands the element to the fallback
+        kap = 0.0
+        xprev = 0.0
+        dprev = INF
+        plain = False  # kap = Φ(xprev) (a plain step): the next pass may extrapolate
+        aitk = False   # kap came from an accepted Aitken step
+        fb = False
+        for it in range(kiter):
+            _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, it == 0, P, e, fz, p)
+            f = P[e, O_KNEW]
+            if it == 0:
+                k0[e] = f  # Φ(0): the fallback's first value
+            d = abs(f - kap)
+            if d < ktol:
+                kap = f
+                break
+            if d == d:
+                if it == kiter - 1 or (aitk and d > 0.5 * dprev):
+                    fb = True
+                    break
+                nxt = f
+                aitk = False
+                if plain:
+                    den = (f - kap) - (kap - xprev)
+                    if den != 0.0:
+                        xa = f - ((f - kap) * (f - kap)) / den
+                        if xa >= 0.0 and xa <= el[e, E_KREF]:
+                            nxt = xa
+                            aitk = True
+                plain = not aitk
+                xprev = kap
+                dprev = d
+                kap = nxt
+            else:  # NaN: stops with this pass's row (not handed to the fallback)
+                kap = f
+                break
+        kappa[e] = kap
         conv[e] = True
-        if (not converged) and err[e] >= ktol:
+        if fb:
             kap, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts,
                                   kiter > 0, k0[e])
             kappa[e] = kap
@@ -1439,8 +1460,12 @@ def batch_max_drive_force(F, I, cx, cy, ratios, n_gears, V, out):
 def _drive_elem(F, I, cx, cy, TB, k, ve, nge, mmg, a_te, lif, drag, r0, l0, l1, l2, l3, kiter, ktol, out, oi, kref,
                 stalled):
     """DriveBatch._drive_point of one element of variant k (loads at a = 0 of its corners l0..l3) into column oi
-    of out (ax, M, f_t, f_p, m_mot, a_m, κ), kref and stalled: the slip fixed point κ ← κ_ref·slip_shape(u)
-    iterated until the slip changes by < ``ktol`` or ``kiter`` passes.  A pass whose acceleration equals the last
+    of out (ax, M, f_t, f_p, m_mot, a_m, κ), kref and stalled: the slip fixed point κ = Φ(κ) = κ_ref·slip_shape(u)
+    iterated until the slip changes by < ``ktol`` (``kiter`` passes at most), Steffensen-accelerated as
+    :meth:`DriveBatch._drive_point`: after a plain step κ = Φ(x) the next iterate is
+    x_A = Φ(κ) − (Φ(κ) − κ)² / ((Φ(κ) − κ) − (κ − x)) when that denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref, then a
+    plain step; stalled (to the fallback) when the residual after an Aitken step is not below half the one
+    before it, or at the last pass.  A pass whose acceleration equals the last
     pass's (the tires limit, or the motor force does not depend on the slip) reuses the last pass's tire side
     (loads, capacities, u, Φ): the same numbers without the table lookups."""
     radius = F[k, F_RADIUS]
@@ -1467,6 +1492,10 @@ def _drive_elem(F, I, cx, cy, TB, k, ve, nge, mmg, a_te, lif, drag, r0, l0, l1, 
     st = False
     ax = M = f_t = f_p = m_mot = a_m = k_new = 0.0
     ax_last = 0.0
+    xprev = 0.0
+    dprev = INF
+    plain = False
+    aitk = False
     for it in range(kiter):
         opk = 1.0 + kq
         rpm = cr * opk
@@ -1515,12 +1544,25 @@ def _drive_elem(F, I, cx, cy, TB, k, ve, nge, mmg, a_te, lif, drag, r0, l0, l1, 
                 kr = ks / nd
             k_new = kr * _slip_shape(u)
             ax_last = ax
-        if not (abs(k_new - kq) >= ktol):
+        d = abs(k_new - kq)
+        if not (d >= ktol):
             break
-        if it == kiter - 1:
+        if it == kiter - 1 or (aitk and d > 0.5 * dprev):
             st = True
             break
-        kq = k_new
+        nxt = k_new
+        aitk = False
+        if plain:
+            den = (k_new - kq) - (kq - xprev)
+            if den != 0.0:
+                xa = k_new - ((k_new - kq) * (k_new - kq)) / den
+                if xa >= 0.0 and xa <= kr:
+                    nxt = xa
+                    aitk = True
+        plain = not aitk
+        xprev = kq
+        dprev = d
+        kq = nxt
     out[0, oi] = ax
     out[1, oi] = M
     out[2, oi] = f_t
