@@ -264,9 +264,7 @@ def pack_batch(batch):
 # ==============================================================================================================
 # element primitives
 # ==============================================================================================================
-# The scalar helpers are inlined (inline="always"): numba does not inline a separately compiled njit call, and
-# its calling convention (status return, output pointer) cost ~5 % of the drive and brake kernels.
-@njit(inline="always")
+@njit
 def _mn(a, b):
     """np.minimum (NaN propagates)."""
     if a != a or b != b:
@@ -274,7 +272,7 @@ def _mn(a, b):
     return a if a <= b else b
 
 
-@njit(inline="always")
+@njit
 def _mx(a, b):
     """np.maximum (NaN propagates)."""
     if a != a or b != b:
@@ -322,14 +320,14 @@ def _interp(x, xp, fp, off, n):
     return r
 
 
-@njit(inline="always")
+@njit
 def _slip_shape(u):
     """slip_shape: 2·sin(asin(clip(u, 0, 1))/3)."""
     u = _mn(_mx(u, 0.0), 1.0)
     return 2.0 * math.sin(math.asin(u) / 3.0)
 
 
-@njit(inline="always")
+@njit
 def _axle(a, b, rule, tbr, pre):
     """axle_capacity of one axle from its wheels' capacities."""
     lo = _mn(a, b)
@@ -341,7 +339,7 @@ def _axle(a, b, rule, tbr, pre):
     return lo + _mn(hi, tbr * lo + pre)
 
 
-@njit(inline="always")
+@njit
 def _cell(fz, inv, xtop):
     """GripTable._lookup's clamped table coordinate x and the unclamped one (the lateral extrapolation)."""
     x = _mx(fz * inv, 0.0)
@@ -557,7 +555,7 @@ def _axle_caps(F, I, k, TB, comb, el, e, fz, p):
     return cf, cr
 
 
-@njit(inline="always")
+@njit
 def _by_drive(drive, cf, cr):
     if drive == 0:
         return cr
