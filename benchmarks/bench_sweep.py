@@ -22,6 +22,7 @@ import importlib
 import math
 import sys
 import types
+from pathlib import Path
 
 N_EVENT = 16
 
@@ -70,7 +71,8 @@ def _chunk(events, n, car="fst05e"):
 def cases():
     from lapsim.events import EVENTS
     from lapsim.sweep.execute import run_sweep
-    from lapsim.sweep.worker import build_car, run_chunk
+    from lapsim.config.loader import variant_builder
+    from lapsim.sweep.worker import run_chunk
 
     out = []
     from lapsim.sweep.execute import prepare
@@ -86,7 +88,8 @@ def cases():
 
     variants = study.variants()
     chunk = Chunk(raw, src, evs, list(enumerate(variants)))
-    out.append(("build_car_x256", lambda: [build_car(raw, v, src) for v in variants]))
+    # a sweep chunk's car building (one builder per chunk, as lapsim.sweep.worker.run_chunk does)
+    out.append(("build_car_x256", lambda: [b(v) for b in [variant_builder(raw, Path(src))] for v in variants]))
     out.append(("machinery_quick_x256", lambda: run_chunk(chunk)))
     avail = _available()
     for ev in avail:

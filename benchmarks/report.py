@@ -52,7 +52,7 @@ def cold_start(argv, n=5) -> float:
     return statistics.median(times)
 
 
-#: (case, target in seconds, per-variant divisor, what the issue asks)
+#: (case, target in seconds (None: shown for context, no target), per-variant divisor, what the issue asks)
 TARGETS = (
     ("tires.mf52_combined_1e6", 0.5, 1, "issue 3: one MF evaluation of 10⁶ points ≤ 0.5 s"),
     ("steady_state.skidpad_limit_mf_both_directions", 0.020, 1, "issue 4: one skid-pad solve with MF tires ≤ 20 ms"),
@@ -60,10 +60,10 @@ TARGETS = (
     ("acceleration.acceleration_fsae_combustion", 0.030, 1, "issue 5: one acceleration run ≤ 30 ms"),
     ("lap.autocross_fst05e_cached_ggv", 0.020, 1, "issue 6: autocross at 0.5 m with the GGV cached ≤ 20 ms"),
     ("lap.autocross_fst05e_with_ggv_build", 0.100, 1, "issue 6: autocross including the GGV build ≤ 100 ms"),
-    ("sweep.sweep_jobs2_x32_skidpad+acceleration+autocross", 0.006, 32,
-     "issue 7: 10 000 variants × 3 events ≤ 60 s on 2 cores (≤ 6 ms wall per variant), 32 variants incl. start-up"),
+    ("sweep.sweep_jobs2_x32_skidpad+acceleration+autocross", None, 32,
+     "issue 7 (context): 32 variants × 3 events, `--jobs 2`, wall per variant incl. the ≈ 2 s start-up"),
     (("sweep.sweep_jobs2_x256_skidpad+acceleration+autocross", "sweep.sweep_jobs2_x32_skidpad+acceleration+autocross"),
-     0.006, (256, 32), "issue 7: the same, marginal wall time per variant ((x256 − x32) / 224, no start-up)"),
+     0.006, (256, 32), "issue 7: 10 000 variants × 3 events ≤ 60 s on 2 cores, i.e. ≤ 6 ms wall per variant: marginal wall time per variant, `--jobs 2` ((x256 − x32) / 224, no start-up)"),
     ("line.min_curvature_943m_closed_0.5m", 1.0, 1, "issue 10: min-curvature line, ~1 km at 0.5 m ≤ 1 s"),
     ("transient.step_steer_10s_mf", 1.0, 1, "issue 9: a 10 s manoeuvre ≤ 1 s"),
 )
@@ -84,8 +84,10 @@ def targets_table(rows) -> list:
         else:
             t = med[case] / per
             unit = " per variant" if per > 1 else ""
-        out.append(f"| {what} | `{case}` | {fmt(t)}{unit} | {'yes' if t <= target else '**no**'} |")
-    return out + [""]
+        met = "—" if target is None else ("yes" if t <= target else "**no**")
+        out.append(f"| {what} | `{case}` | {fmt(t)}{unit} | {met} |")
+    return out + ["", "The issue 7 target itself (the 10 000-variant sweep, ≈ 1 min) is not part of `make bench`: its "
+                  "measurement and command are in docs/sweeps.md, \"Execution and speed\".", ""]
 
 
 def main(argv=None) -> int:
