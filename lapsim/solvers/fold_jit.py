@@ -446,22 +446,20 @@ def _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, complia
     p = math.exp(z[k] / w)
     v, c = _vc(p, mv, vfix, cfix)
     x = z[:k]
-    if not compliant:
-        rv = bufs[2][2]
-        rc = bufs[2][3]
-        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, F, J, rv, rc, bufs)
-        for i in range(k):
-            for j in range(k):
-                A[i, j] = J[i, j]
-            # u = W ln p: ∂v/∂u = v/W (p = v), ∂c/∂u = c/W (|c| = p)
-            A[i, k] = rv[i] * (v / w) if mv else rc[i] * (c / w)
-    else:
+    rv = bufs[2][2]
+    rc = bufs[2][3]
+    if compliant:
         _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, F, J, True,
                   bufs)
-        for i in range(k):
-            for j in range(k):
-                A[i, j] = J[i, j]
-    if compliant and fresh:
+    else:
+        eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, F, J, rv, rc, bufs)
+    for i in range(k):
+        for j in range(k):
+            A[i, j] = J[i, j]
+    if not compliant:
+        for i in range(k):      # u = W ln p: ∂v/∂u = v/W (p = v), ∂c/∂u = c/W (|c| = p)
+            A[i, k] = rv[i] * (v / w) if mv else rc[i] * (c / w)
+    elif fresh:
         p1 = p * math.exp(eta)
         v1, c1 = _vc(p1, mv, vfix, cfix)
         _eval_one(x, v1, c1, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, fq, J,
@@ -469,7 +467,7 @@ def _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, complia
         du = w * (math.log(p1) - math.log(p))
         for i in range(k):
             A[i, k] = (fq[i] - F[i]) / du
-    elif compliant:
+    else:
         for i in range(k):
             A[i, k] = ru_old[i]
     for i in range(k):
