@@ -244,7 +244,7 @@ def assemble(study: Study, base_car, rows: list[dict], n_variants: int, best=Non
     if best is not None:
         from lapsim.scoring import event_points
 
-        it = len(columns) + summary_keys.index("time_s") - len(summary_keys) if "time_s" in summary_keys else None
+        it = columns.index("time_s") if "time_s" in summary_keys else None
         for j, rec in enumerate(records):
             t = rec[it] if it is not None else None
             ev, status = rec[1], rec[-2]
