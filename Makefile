@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test bench validate docs install clean
+.PHONY: run test bench validate docs golden install clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py --json out/bench.json
+
+golden: $(STAMP)
+	$(BIN)/python tests/golden/refresh.py
 
 validate: $(STAMP)
 	$(BIN)/python validation/run.py
