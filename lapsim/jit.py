@@ -15,6 +15,9 @@ per-element kernels; the numpy implementations stay as the reference and as the 
 
 Modules that define kernels import numba only through :func:`njit`, and are themselves imported only when
 :func:`enabled` is true, so ``lapsim --help`` and the numpy fallback never load numba.
+
+A process that has to compile (no valid cache: the first run on a machine, or after an update) says so once,
+with one line on its standard error (:func:`_notice_compiles`), when the first kernel starts compiling.
 """
 
 from __future__ import annotations
@@ -22,7 +25,11 @@ from __future__ import annotations
 import contextlib
 import os
 
-_STATE = {"forced_off": 0, "available": None, "env_on": None}
+_STATE = {"forced_off": 0, "available": None, "env_on": None, "listener": False}
+
+#: the line printed (once per process) when a kernel has to be compiled rather than loaded from the cache
+COMPILE_NOTICE = ("lapsim: compiling numba kernels (first use on this machine or after an update; "
+                  "30-90 s per event, once: later runs load them from the cache, docs/kernels.md)\n")
 
 
 def available() -> bool:
@@ -62,8 +69,39 @@ def njit(*args, **kwargs):
     """``numba.njit`` with lapsim's defaults (see the module docstring); usable bare or with options."""
     import numba
 
+    if not _STATE["listener"]:
+        _notice_compiles()
     opts = dict(cache=True, nogil=True, error_model="numpy", fastmath=False)
     if args and callable(args[0]) and not kwargs:
         return numba.njit(**opts)(args[0])
     opts.update(kwargs)
     return numba.njit(*args, **opts)
+
+
+def _notice_compiles() -> None:
+    """Print :data:`COMPILE_NOTICE` to the process's standard error (file descriptor 2, so a CLI runner that
+    captures ``sys.stderr`` keeps its one-line contracts) when the first kernel of this process compiles.
+
+    numba broadcasts ``numba:compile`` only on a cache miss (a kernel loaded from the cache sends none), so a
+    warm run prints nothing.  ``LAPSIM_QUIET_COMPILE=1`` silences it (the test suite's cache warmer)."""
+    from numba.core import event
+
+    _STATE["listener"] = True
+    if os.environ.get("LAPSIM_QUIET_COMPILE", "").strip() not in ("", "0"):
+        return
+
+    class _Once(event.Listener):
+        done = False
+
+        def on_start(self, ev):
+            if not _Once.done:
+                _Once.done = True
+                try:
+                    os.write(2, COMPILE_NOTICE.encode())
+                except OSError:  # no stderr: nothing to tell
+                    pass
+
+        def on_end(self, ev):
+            pass
+
+    event.register("numba:compile", _Once())
