@@ -2,19 +2,23 @@
 
 lapsim's hot inner loops (the Magic Formula per wheel, the steady-state trim residuals and their Jacobians, the
 QSS passes) are small per-element computations called many times on small batches; numpy's per-call overhead
-(a few µs per array operation, hundreds of operations per residual) dominates them.  Where numba is installed
-(a dependency of lapsim; BSD licensed, wheels for every platform lapsim supports) those loops run as compiled
-per-element kernels; the numpy implementations stay as the reference and as the fallback.
+(a few µs per array operation, hundreds of operations per residual) dominates them.  They run as numba kernels
+(numba is a dependency of lapsim; BSD licensed, wheels for every platform lapsim supports).  The kernel source
+is the model: ``LAPSIM_JIT=0`` runs that same source as plain Python (numba's ``DISABLE_JIT``), for pdb and
+coverage -- slower, the same numbers.
 
-* :func:`enabled` -- use the kernels?  True when numba imports and ``LAPSIM_JIT`` is not ``0`` (read once, at
-  the first call in a process).
-* :func:`disabled` -- a context manager that forces the numpy paths (tests compare both).
+* :func:`enabled` -- use the kernels (compiled, or interpreted under ``LAPSIM_JIT=0``)?  True unless numba cannot
+  be imported or a :func:`disabled` block is active.
+* :func:`interpreted` -- ``LAPSIM_JIT=0``: the kernels run as plain Python (read once, before numba is
+  imported).
+* :func:`disabled` -- a context manager that forces the remaining numpy twins of some kernels (tests that still
+  compare the two; issue 16 removes the twins).
 * :func:`njit` -- numba's ``njit`` with lapsim's options: ``cache=True`` (compiled once per machine, stored
   beside the module or in numba's user cache), ``nogil=True``, ``error_model="numpy"`` (x/0 gives inf/nan as
   in numpy, never an exception), no fast-math (IEEE semantics, no reassociation).
 
-Modules that define kernels import numba only through :func:`njit`, and are themselves imported only when
-:func:`enabled` is true, so ``lapsim --help`` and the numpy fallback never load numba.
+Modules that define kernels import numba only through :func:`njit`, and are themselves imported only when a
+kernel is needed, so ``lapsim --help`` never loads numba.
 
 A process that has to compile (no valid cache: the first run on a machine, or after an update) says so once,
 with one line on its standard error (:func:`_notice_compiles`), when the first kernel starts compiling.
@@ -32,26 +36,36 @@ COMPILE_NOTICE = ("lapsim: compiling numba kernels (first use on this machine or
                   "30-90 s per event, once: later runs load them from the cache, docs/kernels.md)\n")
 
 
+def interpreted() -> bool:
+    """``LAPSIM_JIT=0``: the kernels run as plain Python (read once per process)."""
+    return os.environ.get("LAPSIM_JIT", "1").strip() == "0"
+
+
 def available() -> bool:
-    """numba can be imported (checked once)."""
+    """numba can be imported (checked once).  Under ``LAPSIM_JIT=0`` its ``DISABLE_JIT`` is set first, so every
+    kernel decorated afterwards is its own source run as Python."""
     if _STATE["available"] is None:
+        if interpreted():
+            os.environ["NUMBA_DISABLE_JIT"] = "1"
         try:
             import numba  # noqa: F401
         except Exception:  # pragma: no cover - depends on the environment
             _STATE["available"] = False
         else:
             _STATE["available"] = True
+            if interpreted():  # numba was imported before this module asked: its config is read already
+                numba.config.DISABLE_JIT = True
     return _STATE["available"]
 
 
 def enabled() -> bool:
-    """Use the compiled kernels: numba is available, ``LAPSIM_JIT`` is not ``0`` and no :func:`disabled` block is
-    active."""
+    """Use the kernels (compiled, or their source interpreted under ``LAPSIM_JIT=0``): numba is available and no
+    :func:`disabled` block is active."""
     if _STATE["forced_off"]:
         return False
     on = _STATE["env_on"]
-    if on is None:      # read once per process (an environment lookup costs ~2 µs: kernels are called often)
-        on = _STATE["env_on"] = os.environ.get("LAPSIM_JIT", "1").strip() != "0" and available()
+    if on is None:      # checked once per process (kernels are called often)
+        on = _STATE["env_on"] = available()
     return on
 
 
@@ -67,6 +81,7 @@ def disabled():
 
 def njit(*args, **kwargs):
     """``numba.njit`` with lapsim's defaults (see the module docstring); usable bare or with options."""
+    available()  # sets numba's DISABLE_JIT first under LAPSIM_JIT=0
     import numba
 
     if not _STATE["listener"]:

@@ -35,3 +35,42 @@ def test_differences_sees_a_last_bit_change():
     a = {"summary": {"time_s": 4.5}, "notes": []}
     b = {"summary": {"time_s": math.nextafter(4.5, 5.0)}, "notes": []}
     assert differences(a, b) and not differences(a, json.loads(json.dumps(a)))
+
+
+#: issue 16's check that the kernel source is the model: the same cases run with ``LAPSIM_JIT=0`` (every kernel's
+#: source interpreted as plain Python) give the stored, compiled summaries to 1e-9 relative
+INTERPRETED = [c for c in CASES if c.kind == "event" and c.car in ("fst05e", "fsae-combustion", "losi-5t")
+               and c.event in ("skidpad", "acceleration", "braking", "autocross")]
+
+
+def test_interpreted_kernels_give_the_compiled_numbers():
+    import math
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    code = ("import json, sys; sys.path.insert(0, %r); import golden_cases as g; "
+            "from lapsim import jit; assert jit.interpreted() and jit.enabled(); import numba; "
+            "assert numba.config.DISABLE_JIT; "
+            "cases = {c.id: c for c in g.all_cases()}; "
+            "print(json.dumps({i: g.compute(cases[i]).get('summary') for i in %r}))"
+            % (str(here), [c.id for c in INTERPRETED]))
+    env = {**os.environ, "LAPSIM_JIT": "0"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    bad = []
+    for case in INTERPRETED:
+        want = stored(case)["summary"]
+        have = got[case.id]
+        assert set(have) == set(want), case.id
+        for key, w in want.items():
+            h = have[key]
+            if isinstance(w, float) and isinstance(h, float):
+                if not math.isclose(h, w, rel_tol=1e-9, abs_tol=1e-300):
+                    bad.append(f"{case.id} {key}: compiled {w!r}, interpreted {h!r}")
+            elif h != w:
+                bad.append(f"{case.id} {key}: compiled {w!r}, interpreted {h!r}")
+    assert not bad, "\n".join(bad)
