@@ -1,8 +1,8 @@
 """Tire benchmarks: one combined-slip Magic Formula evaluation over 10^6 points (target <= 0.5 s), and the small
 calls the steady-state and transient solvers make (4, 40 and 400 wheel states as (n/4, 4) blocks with the car's
-sides +1, -1, +1, -1; each case is 100 calls, so its time in ms is the per-call cost in units of 10 µs).  The
-``*_numpy`` cases are the same calls on the numpy implementation (``lapsim.jit.disabled()``); the others use the
-compiled kernel (``lapsim.tires.mf52_jit``) where numba is available.
+sides +1, -1, +1, -1; each case is 100 calls, so its time in ms is the per-call cost in units of 10 µs), on the
+compiled kernel (``lapsim.tires.mf52_jit``, the one implementation; the numpy column below is the removed numpy
+implementation, for the record).
 
 Per call (bundled fsae_10in_generic.tir, 2-core development machine, min of 7 runs; docs/tires.md "Speed"):
 
@@ -12,7 +12,6 @@ Per call (bundled fsae_10in_generic.tir, 2-core development machine, min of 7 ru
     400         392 µs         218 µs
     10^6        308 ms         261 ms     (mf52_combined_1e6, one call, 2 threads)
 
-(The numpy path itself: 488 / 501 / 640 µs and 348 ms before its small-call optimisation.)
 """
 
 from __future__ import annotations
@@ -23,17 +22,7 @@ N_POINTS = 1_000_000
 TIR = Path(__file__).resolve().parents[1] / "tires" / "fsae_10in_generic.tir"
 
 
-def _path(numpy_path):
-    """The context of a case: the numpy implementation (``lapsim.jit.disabled()``) or the default (the compiled
-    kernel where numba is available)."""
-    import contextlib
-
-    from lapsim import jit
-
-    return jit.disabled() if numpy_path else contextlib.nullcontext()
-
-
-def _mf_case(numpy_path=False):
+def _mf_case():
     import numpy as np
 
     from lapsim.tires.mf52 import MagicFormula52
@@ -46,14 +35,13 @@ def _mf_case(numpy_path=False):
     gamma = rng.uniform(-0.05, 0.05, N_POINTS)
 
     def run():
-        with _path(numpy_path):
-            tire.forces(fz, kappa, alpha, gamma, 1)
+        tire.forces(fz, kappa, alpha, gamma, 1)
         tire.warnings()
 
     return run
 
 
-def _mf_small_case(states, numpy_path=False):
+def _mf_small_case(states):
     import numpy as np
 
     from lapsim.tires.mf52 import MagicFormula52
@@ -68,9 +56,8 @@ def _mf_small_case(states, numpy_path=False):
     side = np.array([1.0, -1.0, 1.0, -1.0])
 
     def run():
-        with _path(numpy_path):
-            for _ in range(100):
-                tire.forces(fz, kappa, alpha, gamma, side)
+        for _ in range(100):
+            tire.forces(fz, kappa, alpha, gamma, side)
         tire.warnings()
 
     return run
@@ -91,6 +78,4 @@ def _friction_case():
 
 def cases():
     return [("mf52_combined_1e6", _mf_case()), ("friction_combined_1e6", _friction_case()),
-            *((f"mf52_combined_{n}_states_x100", _mf_small_case(n)) for n in (4, 40, 400)),
-            ("mf52_combined_1e6_numpy", _mf_case(numpy_path=True)),
-            *((f"mf52_combined_{n}_states_x100_numpy", _mf_small_case(n, numpy_path=True)) for n in (4, 40, 400))]
+            *((f"mf52_combined_{n}_states_x100", _mf_small_case(n)) for n in (4, 40, 400))]

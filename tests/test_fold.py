@@ -256,15 +256,15 @@ def test_evaluations_per_element(solved):
 
 
 def test_thread_pool_split_changes_nothing(solved, monkeypatch):
-    """Batches are split over the tire module's thread pool (fold.CHUNK_MIN); every element's result is the one
-    of a single call."""
-    from lapsim.tires import mf52
+    """Batches are split over the kernels' thread pool (fold.CHUNK_MIN, lapsim.threads); every element's result
+    is the one of a single call."""
+    from lapsim import threads
 
     model, runs = solved["fsae-combustion"]
     (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), _, _ = runs["lateral"]
-    monkeypatch.setattr(mf52, "_THREADS", 1)
+    monkeypatch.setitem(threads._STATE, "budget", 1)
     one = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
-    monkeypatch.setattr(mf52, "_THREADS", 3)
+    monkeypatch.setitem(threads._STATE, "budget", 3)
     monkeypatch.setattr(fold, "CHUNK_MIN", 2)
     split = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
     for a, b in ((one.p, split.p), (one.x, split.x), (one.ok, split.ok), (one.status, split.status),

@@ -1,9 +1,10 @@
-"""The compiled Magic Formula kernel (``lapsim.tires.mf52_jit``) against the numpy path.
+"""Properties of the Magic Formula kernel (``lapsim.tires.mf52_jit``), the one implementation of the equations.
 
-Every comparison evaluates the same tire twice: with the kernels enabled (the default) and inside
-``lapsim.jit.disabled()`` (the numpy implementation, itself pinned bit for bit by
-``tests/test_tires_mf52_bitexact.py``).  Values agree to 1e-12 relative (plus 1e-9 absolute: N or N*m), NaN
-where NaN; output types, shapes and dtypes, and the clip counts ``warnings()`` reports, are identical.
+The equations themselves are checked independently in ``tests/test_tires_mf52.py`` (hand-computed reference
+points, closed-form stiffness and peaks, symmetry) and ``tests/test_mf52_derivatives.py`` (central differences).
+Here: the packed parameters and their flags, that a vectorised call of any shape, layout or dtype gives each
+element bit for bit what that element gives alone, the clip counts against an independent count, non-finite
+inputs, results independent of chunking and threads, and ``mf52_point`` called from another kernel.
 """
 
 from __future__ import annotations
@@ -26,48 +27,82 @@ from lapsim.tires.tir import read_tir  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 
-RTOL = 1e-12
-ATOL = 1e-9
-
-pytestmark = pytest.mark.skipif(not jit.enabled(), reason="compiled kernels disabled (LAPSIM_JIT=0)")
+pytestmark = pytest.mark.skipif(not jit.enabled(), reason="numba not available")
 
 
 # ---- helpers --------------------------------------------------------------------------------------------------
-def _assert_close(got, want, where):
-    assert len(got) == len(want) == 3, where
-    for g, w, name in zip(got, want, ("fx", "fy", "mz")):
-        assert type(g) is type(w), (where, name, type(g), type(w))
-        g, w = np.asarray(g), np.asarray(w)
-        assert g.shape == w.shape and g.dtype == w.dtype, (where, name, g.shape, w.shape, g.dtype, w.dtype)
-        assert np.array_equal(np.isnan(g), np.isnan(w)), (where, name, "NaN pattern")
-        finite = np.isfinite(w)
-        assert np.array_equal(g[~finite & ~np.isnan(w)], w[~finite & ~np.isnan(w)]), (where, name, "inf")
-        err = np.abs(g[finite] - w[finite])
-        tol = ATOL + RTOL * np.abs(w[finite])
-        assert np.all(err <= tol), (where, name, float(np.max(err - tol)))
+_METHODS = {"forces": ("forces", {}), "pure_forces": ("pure_forces", {}),
+            "iso_w": ("forces_iso_w", {"combined": True}), "iso_w_pure": ("forces_iso_w", {"combined": False})}
 
 
-def _both(tire, method, *args, **kwargs):
-    """``tire.method(*args)`` and the clip warnings it leaves, from the kernel and from the numpy path."""
+def _call(tire, method, args):
+    name, kwargs = _METHODS[method]
     with np.errstate(all="ignore"):
-        got = getattr(tire, method)(*args, **kwargs)
-        got_w = tire.warnings()
-        with jit.disabled():
-            want = getattr(tire, method)(*args, **kwargs)
-            want_w = tire.warnings()
-    return got, got_w, want, want_w
+        return getattr(tire, name)(*args, **kwargs)
 
 
-def _check(tire, args, where, methods=("forces", "pure_forces", "iso_w", "iso_w_pure")):
+def _expected_counts(tire, args, method):
+    """The clip counts, counted here from the inputs: loads (loaded wheels only) against FZMIN/FZMAX, the slip
+    ratio, and the mirrored ISO-W slip angle and inclination against their ranges."""
+    fz, kappa, alpha, gamma, side = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    p = tire.p
+    m = np.ones(fz.shape) if tire.tyreside == "SYMMETRIC" else \
+        np.where(side >= 0, 1.0, -1.0) * (-1.0 if tire.tyreside == "RIGHT" else 1.0)
+    alpha_w = alpha * m * (1.0 if method.startswith("iso_w") else -1.0)
+    loaded = fz > 0.0
+    counts = {"fz_low": loaded & (fz < p["FZMIN"]), "fz_high": loaded & (fz > p["FZMAX"]),
+              "kappa": (kappa < p["KPUMIN"]) | (kappa > p["KPUMAX"]),
+              "alpha": (alpha_w < p["ALPMIN"]) | (alpha_w > p["ALPMAX"]),
+              "gamma": (gamma * m < p["CAMMIN"]) | (gamma * m > p["CAMMAX"])}
+    return {k: int(np.count_nonzero(v)) for k, v in counts.items() if np.count_nonzero(v)}
+
+
+def _counts_of(tire):
+    """``{kind: n}`` from the tire's warnings (read and cleared)."""
+    words = {"below FZMIN": "fz_low", "above FZMAX": "fz_high", "slip ratio": "kappa", "slip angle": "alpha",
+             "inclination": "gamma"}
+    out = {}
+    for w in tire.warnings():
+        n = int(w.split(": ")[-1].split(" input(s)")[0])
+        out.update({kind: n for text, kind in words.items() if text in w})
+    return out
+
+
+def _check(tire, args, where, methods=tuple(_METHODS), sample=48, seed=0):
+    """Each method: outputs of the broadcast shape as float64 (numpy scalars for 0-d inputs), each sampled element
+    bit for bit what it gives alone, NaN only where an input is NaN (or the load absurd), and the clip counts of the inputs."""
+    full = tuple(args) + (0.0, 1.0)[len(args) - 3:] if len(args) < 5 else tuple(args)   # gamma, side defaults
+    shape = np.broadcast_shapes(*(np.shape(a) for a in full))
+    flat = [np.broadcast_to(np.asarray(a, dtype=float), shape).reshape(-1) for a in full]
+    n = int(np.prod(shape))
+    rng = np.random.default_rng(seed)
+    picks = rng.choice(n, min(n, sample), replace=False) if n else []
     for method in methods:
-        kwargs = {}
-        name = method
-        if method.startswith("iso_w"):
-            name = "forces_iso_w"
-            kwargs = {"combined": method == "iso_w"}
-        got, got_w, want, want_w = _both(tire, name, *args, **kwargs)
-        _assert_close(got, want, (where, method))
-        assert got_w == want_w, (where, method, got_w, want_w)
+        tire.warnings()
+        got = _call(tire, method, args)
+        counts = _counts_of(tire)
+        assert len(got) == 3
+        for g in got:
+            if shape == ():
+                assert type(g) is np.float64, (where, method, type(g))
+            else:
+                assert isinstance(g, np.ndarray) and g.shape == shape and g.dtype == np.float64, (where, method)
+        nan_in = np.zeros(n, bool)
+        for x in flat[:4]:
+            nan_in |= np.isnan(x)
+        for g in got:
+            g = np.asarray(g).reshape(-1)
+            # (loads past ~1e12 N overflow the formula's products: not a state of any tire)
+            physical = np.abs(flat[0]) < 1e12
+            assert not np.any(np.isnan(g) & ~nan_in & physical), (where, method, "NaN from finite")
+        if np.all(np.isfinite(flat[4])):
+            assert counts == _expected_counts(tire, full, method), (where, method, counts)
+        for j in picks:
+            alone = _call(tire, method, tuple(float(x[j]) for x in flat))
+            for i in range(3):
+                assert np.array_equal(np.asarray(got[i]).reshape(-1)[j], alone[i], equal_nan=True), \
+                    (where, method, int(j), i)
+        tire.warnings()
 
 
 def _fresh(coeffs, **overrides):
@@ -147,22 +182,6 @@ def test_pack_layout_and_cache(bundled):
     assert J.COUNT_KINDS == ("fz_low", "fz_high", "kappa", "alpha", "gamma")
 
 
-def test_forces_use_the_kernel_when_enabled(monkeypatch):
-    tire = _fresh(read_tir(BUNDLED))
-    with jit.disabled():
-        tire.forces(800.0, 0.05, 0.1)
-    assert "_jit_params" not in tire.__dict__
-    # LAPSIM_JIT is read once per process (lapsim.jit.enabled): forget the cached value around each change
-    monkeypatch.setenv("LAPSIM_JIT", "0")
-    monkeypatch.setitem(jit._STATE, "env_on", None)
-    tire.forces(800.0, 0.05, 0.1)
-    assert "_jit_params" not in tire.__dict__
-    monkeypatch.delenv("LAPSIM_JIT")
-    jit._STATE["env_on"] = None
-    tire.forces(800.0, 0.05, 0.1)
-    assert "_jit_params" in tire.__dict__
-
-
 # ---- the bundled tire over generated inputs ---------------------------------------------------------------------
 _fz = st.one_of(st.floats(100.0, 2500.0), st.floats(-500.0, 4000.0),
                 st.sampled_from([0.0, -0.0, -1.0, 1e-9, 99.0, 100.0, 2500.0, 2501.0]))
@@ -174,7 +193,7 @@ _rows = st.lists(st.tuples(_fz, _kappa, _alpha, _gamma, st.sampled_from([1.0, -1
 
 @given(rows=_rows)
 @settings(max_examples=300, deadline=None)
-def test_bundled_tire_agrees_with_numpy(bundled, rows):
+def test_bundled_tire_rows_and_scalars(bundled, rows):
     fz, kappa, alpha, gamma, side = (np.array(c) for c in zip(*rows))
     _check(bundled, (fz, kappa, alpha, gamma, side), "rows")
     _check(bundled, (fz[0], kappa[0], alpha[0], gamma[0], side[0]), "first row, scalars")
@@ -245,26 +264,18 @@ def test_special_branches(variant):
 
 
 # ---- clip counts ----------------------------------------------------------------------------------------------
-def test_clip_counts_identical():
+def test_clip_counts_of_every_kind_accumulate_until_read():
     tire = _fresh(_all_terms(3, 6, "RIGHT"))
     rng = np.random.default_rng(11)
-    fz, kappa, alpha, gamma, side = _inputs(rng, 5000, clipped=True)
-    got, got_w, want, want_w = _both(tire, "forces", fz, kappa, alpha, gamma, side)
-    assert got_w == want_w and len(got_w) == 5                   # every kind occurs
-    # the counts are those of the mirrored slip angle and inclination (asymmetric ranges)
-    m = np.where(side >= 0, 1.0, -1.0) * -1.0                     # TYRESIDE RIGHT
-    n_alpha = int(np.count_nonzero((-alpha * m < _RANGES["ALPMIN"]) | (-alpha * m > _RANGES["ALPMAX"])))
-    assert f"{n_alpha} input(s) with slip angle" in " ".join(got_w)
-    # counts accumulate over calls until warnings() is read, and merge with add_counts
+    args = _inputs(rng, 5000, clipped=True)
+    want = _expected_counts(tire, args, "forces")
+    assert len(want) == 5                                         # every kind occurs
+    tire.forces(*args)
+    assert _counts_of(tire) == want                               # the mirrored slip angle (asymmetric ranges)
     for _ in range(3):
-        tire.forces(fz, kappa, alpha, gamma, side)
-    counts = np.zeros(5, np.int64)
-    J.add_counts(tire, counts)                                    # nothing to add
-    three = tire.warnings()
-    with jit.disabled():
-        for _ in range(3):
-            tire.forces(fz, kappa, alpha, gamma, side)
-        assert three == tire.warnings()
+        tire.forces(*args)
+    J.add_counts(tire, np.zeros(5, np.int64))                     # nothing to add
+    assert _counts_of(tire) == {k: 3 * v for k, v in want.items()}
     assert tire.warnings() == []
 
 
@@ -282,7 +293,7 @@ def test_non_finite_inputs(variant):
     _check(tire, (*grid, np.array([1.0, -1.0, np.nan, 0.0, -0.0, 1.0])), variant)
     assert all(np.isnan(x) for x in tire.forces(800.0, np.nan, 0.1))     # NaN in, NaN out
     assert all(np.isnan(x) for x in tire.forces(np.array([800.0]), 0.1, np.nan, 0.0, -1))
-    assert tire.forces(np.nan, 0.1, 0.1) == (0.0, 0.0, 0.0)              # a NaN load is not a load (numpy too)
+    assert tire.forces(np.nan, 0.1, 0.1) == (0.0, 0.0, 0.0)              # a NaN load is not a load
     tire.warnings()
     fz = np.array([np.inf, 1e308, 800.0, np.nan])                 # FZMAX = inf: an infinite load is "in range"
     _check(tire, (fz, 0.1, 0.1, 0.0, 1), (variant, "fz inf"))
@@ -292,7 +303,7 @@ def test_non_finite_inputs(variant):
 def _layouts(rng):
     out = []
     for n in (0, 1, 2, 4, 7, 40, 400):
-        if n:                           # (an empty side array is an IndexError in the numpy path's _mirror)
+        if n:
             out.append((*_inputs(rng, n)[:4], rng.choice([1.0, -1.0], n)))
         out.append((*_inputs(rng, n)[:4], 1))
         out.append((*_inputs(rng, n)[:4], -1.0))
@@ -335,21 +346,22 @@ def test_shapes_types_and_layouts(variant):
             if isinstance(a, np.ndarray):
                 assert np.array_equal(a, b, equal_nan=True), "an input array was modified"
     _check(tire, (800.0, 0.05, 0.1), "defaults")
-    got, _, want, _ = _both(tire, "forces", fz=800.0, kappa=0.05, alpha=0.1, gamma=0.02, side=-1)
-    _assert_close(got, want, "keywords")
+    assert tire.forces(fz=800.0, kappa=0.05, alpha=0.1, gamma=0.02, side=-1) == tire.forces(800.0, 0.05, 0.1,
+                                                                                               0.02, -1)
     with pytest.raises(ValueError):
         tire.forces(np.ones(3), np.ones(4), 0.1)
-    with pytest.raises(ValueError), jit.disabled():
-        tire.forces(np.ones(3), np.ones(4), 0.1)
 
 
-# ---- chunking -------------------------------------------------------------------------------------------------
-def test_results_independent_of_chunking(bundled):
+# ---- chunking and threads -------------------------------------------------------------------------------------
+def test_results_independent_of_chunking_and_threads(bundled, monkeypatch):
     """A call large enough for the thread pool gives, element by element and bit for bit, what the same element
-    gives alone or in a small call; so do the clip counts."""
+    gives alone, in small calls, or with one thread; so do the clip counts."""
+    from lapsim import threads
+
     rng = np.random.default_rng(9)
-    n = 2 * mf._CHUNK_MIN + 7
+    n = 2 * J.CHUNK_MIN + 7
     fz, kappa, alpha, gamma, side = _inputs(rng, n, clipped=True)
+    monkeypatch.setitem(threads._STATE, "budget", 3)
     big = bundled.forces(fz, kappa, alpha, gamma, side)
     big_w = bundled.warnings()
     parts = [bundled.forces(fz[lo:lo + 4099], kappa[lo:lo + 4099], alpha[lo:lo + 4099], gamma[lo:lo + 4099],
@@ -361,30 +373,21 @@ def test_results_independent_of_chunking(bundled):
         alone = bundled.forces(float(fz[j]), float(kappa[j]), float(alpha[j]), float(gamma[j]), float(side[j]))
         assert all(np.array_equal(big[i][j], alone[i], equal_nan=True) for i in range(3)), j
     bundled.warnings()
-    with jit.disabled(), np.errstate(all="ignore"):
-        want = bundled.forces(fz, kappa, alpha, gamma, side)
-        assert bundled.warnings() == big_w
-    _assert_close(big, want, "threaded")
-    cols = [x.reshape(-1, 1) for x in (fz, kappa, alpha, gamma)]     # (n, 1) blocks, one side
-    _check(bundled, (*cols, -1), "(n, 1)", ("forces",))
+    monkeypatch.setitem(threads._STATE, "budget", 1)
+    one = bundled.forces(fz, kappa, alpha, gamma, side)
+    assert bundled.warnings() == big_w
+    assert all(np.array_equal(big[i], one[i], equal_nan=True) for i in range(3))
 
 
 def test_threaded_path_small_chunks(bundled, monkeypatch):
     """The threaded path with a small chunk threshold (a call of 3001 points is split), element by element."""
-    monkeypatch.setattr(mf, "_CHUNK_MIN", 300)
+    from lapsim import threads
+
+    monkeypatch.setattr(J, "CHUNK_MIN", 300)
+    monkeypatch.setitem(threads._STATE, "budget", 4)
     rng = np.random.default_rng(10)
-    fz, kappa, alpha, gamma, side = _inputs(rng, 3001, clipped=True)
-    big = bundled.forces(fz, kappa, alpha, gamma, side)
-    big_w = bundled.warnings()
-    for j in range(0, 3001, 37):
-        alone = bundled.forces(fz[j], kappa[j], alpha[j], gamma[j], side[j])
-        assert all(np.array_equal(big[i][j], alone[i], equal_nan=True) for i in range(3)), j
-    bundled.warnings()
-    monkeypatch.undo()
-    with jit.disabled(), np.errstate(all="ignore"):
-        want = bundled.forces(fz, kappa, alpha, gamma, side)
-        assert bundled.warnings() == big_w
-    _assert_close(big, want, "chunks")
+    args = _inputs(rng, 3001, clipped=True)
+    _check(bundled, args, "chunks", ("forces",), sample=100)
 
 
 # ---- mf52_point from another compiled function ----------------------------------------------------------------
@@ -415,7 +418,3 @@ def test_mf52_point_from_another_kernel(variant):
         assert tire.warnings() == point_w
         for i in range(3):                                  # the same compiled code: bit for bit
             assert np.array_equal(out[i], got[i], equal_nan=True), (variant, method, i)
-        with jit.disabled(), np.errstate(all="ignore"):
-            want = getattr(tire, method)(fz, kappa, alpha, gamma, side)
-            assert tire.warnings() == point_w
-        _assert_close(tuple(out), want, (variant, method))

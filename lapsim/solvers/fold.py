@@ -49,7 +49,7 @@ import numpy as np
 
 from lapsim.solvers import steady_state as ss
 
-#: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (``mf52._THREADS``).
+#: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (:mod:`lapsim.threads`).
 CHUNK_MIN = 8
 
 
@@ -120,16 +120,11 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
         fold_jit.fold_search(*(a[lo:hi] for a in args), *consts, *(o[lo:hi] for o in outs), counts)
         return counts
 
-    from lapsim.tires import mf52
+    from lapsim import threads
 
-    workers = min(mf52._THREADS, n // CHUNK_MIN)
-    if workers >= 2:
-        # contiguous chunks of elements on the tire module's thread pool (the kernel releases the GIL); every
-        # element's arithmetic is its own, so the results are those of one call
-        bounds = np.linspace(0, n, workers + 1).astype(int).tolist()
-        counts = sum(mf52._pool().map(lambda j: run(bounds[j], bounds[j + 1]), range(workers)))
-    else:
-        counts = run(0, n)
+    # contiguous chunks of elements on the kernels' thread pool (the kernel releases the GIL); every element's
+    # arithmetic is its own, so the results are those of one call
+    counts = sum(threads.map_chunks(run, n, CHUNK_MIN))
     jt._merge(counts)
     finite = np.isfinite(P) & np.all(np.isfinite(X), axis=1)
     fold = (status == fold_jit.FOLD) & (dg < 0.0)

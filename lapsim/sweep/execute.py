@@ -131,9 +131,9 @@ def _run_serial(work, progress):
 def _worker_init(threads: int) -> None:
     """A worker process's set-up: its share of the cores for the kernels' thread pool (``jobs`` processes on
     as many cores would otherwise each start threads on every core)."""
-    from lapsim.tires import mf52
+    from lapsim import threads as budget
 
-    mf52._THREADS = threads
+    budget.set_budget(threads)
 
 
 def _import_table_libraries() -> None:

@@ -48,7 +48,7 @@ import math
 import numpy as np
 
 from lapsim.jit import njit
-from lapsim.tires import mf52 as _m
+from lapsim import threads
 
 _EPS = 1e-12
 _TWO_PI = 2.0 / math.pi
@@ -181,73 +181,112 @@ def pack(tire) -> np.ndarray:
 
 
 def _pack(tire) -> np.ndarray:
-    k, p = tire._plan, tire.p
+    """The parameter vector from the tire's coefficients ``tire.p``: each product is the Python-float expression
+    the equations spell out (the order of the factors is part of the number), zero tests as 0/1 flags."""
+    p = tire.p
     P = np.zeros(N_PARAMS)
 
-    def f(x, default=0.0):
-        return default if x is None else float(x)
+    def lin(i, c0, c1):
+        """``c0 + c1 dfz``: c1 = 0 is stored as +0.0 (the term is then skipped)."""
+        P[i], P[i + 1] = float(c0), (0.0 if c1 == 0.0 else float(c1))
 
-    def lin(i, plan):
-        P[i], P[i + 1] = float(plan[0]), f(plan[1])
+    def quad(i, coeffs):
+        """``c0 + c1 x + c2 x^2``: coefficients after the last non-zero one stay 0."""
+        P[i] = float(coeffs[0])
+        last = max((j for j, c in enumerate(coeffs) if c != 0.0), default=0)
+        for j, c in enumerate(coeffs[1:last + 1]):
+            P[i + 1 + j] = 0.0 if c == 0.0 else float(c)
 
-    def quad(i, plan):
-        c0, coeffs = plan
-        P[i] = float(c0)
-        for j, c in enumerate(coeffs):
-            P[i + 1 + j] = f(c)
+    def unless(value, skip, default):
+        """``value`` unless it equals ``skip`` (then ``default``: the neutral element the kernel uses)."""
+        return default if value == skip else float(value)
 
-    consts, pos, _, c1, _ = k.dfz_polys[True]
-    polys = [(consts[i], None) for i in range(len(consts))]
-    for j, i in enumerate(pos):
-        polys[i] = (consts[i], c1[j])
-    for name, i in (("SHX", SHX_0), ("SVX", SVX_0), ("MUX", MUX_0), ("KX", KX_0), ("MUY", MUY_0),
-                    ("SVYG", SVYG_0), ("SVY", SVY_0), ("KYG0", KYG0_0), ("SHY", SHY_0), ("EY", EY_0),
-                    ("SHT", SHT_0), ("SHT_G", SHTG_0), ("DT", DT_0), ("DR0", DR0_0), ("DR1", DR1_0),
-                    ("DR2", DR2_0), ("SHYK", SHYK_0), ("DVYK", DVYK_0), ("S_G", SG_0), ("EXA", EXA_0),
-                    ("EYK", EYK_0)):
-        lin(i, polys[getattr(_m, name)])
+    fz0 = p["FNOMIN"] * p["LFZO"]
+    r0 = p["UNLOADED_RADIUS"]
+    # the linear polynomials in dfz
+    lin(SHX_0, p["PHX1"] * p["LHX"], p["PHX2"] * p["LHX"])
+    lin(SVX_0, p["PVX1"] * p["LVX"] * p["LMUX"], p["PVX2"] * p["LVX"] * p["LMUX"])
+    lin(MUX_0, p["PDX1"] * p["LMUX"], p["PDX2"] * p["LMUX"])
+    lin(KX_0, p["PKX1"] * p["LKX"], p["PKX2"] * p["LKX"])
+    lin(MUY_0, p["PDY1"] * p["LMUY"], p["PDY2"] * p["LMUY"])
+    lin(SVYG_0, p["PVY3"] * p["LMUY"], p["PVY4"] * p["LMUY"])
+    lin(SVY_0, p["PVY1"] * p["LVY"] * p["LMUY"], p["PVY2"] * p["LVY"] * p["LMUY"])
+    lin(KYG0_0, p["PKY6"] * p["LKYC"], p["PKY7"] * p["LKYC"])
+    lin(SHY_0, p["PHY1"] * p["LHY"], p["PHY2"] * p["LHY"])
+    lin(EY_0, p["PEY1"] * p["LEY"], p["PEY2"] * p["LEY"])
+    lin(SHT_0, p["QHZ1"], p["QHZ2"])
+    lin(SHTG_0, p["QHZ3"], p["QHZ4"])
+    lin(DT_0, p["QDZ1"], p["QDZ2"])
+    lin(DR0_0, p["QDZ6"] * p["LRES"], p["QDZ7"] * p["LRES"])
+    lin(DR1_0, p["QDZ8"], p["QDZ9"])
+    lin(DR2_0, p["QDZ10"], p["QDZ11"])
+    lin(SHYK_0, p["RHY1"], p["RHY2"])
+    lin(DVYK_0, p["RVY1"], p["RVY2"])
+    lin(SG_0, p["SSZ3"], p["SSZ4"])
+    lin(EXA_0, p["REX1"], p["REX2"])
+    lin(EYK_0, p["REY1"], p["REY2"])
 
-    P[MF61] = float(k.mf61)
+    P[MF61] = float(tire.form == "mf61")
     P[MEASURED] = float(tire._measured)
     P[SYMMETRIC] = float(tire.tyreside == "SYMMETRIC")
-    P[FZ_LO], P[KPUMIN], P[ALPMIN], P[CAMMIN] = (float(x) for x in k.lo)
-    P[FZ_HI], P[KPUMAX], P[ALPMAX], P[CAMMAX] = (float(x) for x in k.hi)
+    # validity ranges (a finite load is required: fz / fz_c is exactly 1 only for finite fz)
+    P[FZ_LO], P[KPUMIN], P[ALPMIN], P[CAMMIN] = max(p["FZMIN"], 1e-6 * p["FNOMIN"]), p["KPUMIN"], p["ALPMIN"], \
+        p["CAMMIN"]
+    P[FZ_HI], P[KPUMAX], P[ALPMAX], P[CAMMAX] = min(p["FZMAX"], np.finfo(float).max), p["KPUMAX"], p["ALPMAX"], \
+        p["CAMMAX"]
     P[FZMIN], P[FZMAX], P[FNOMIN] = p["FZMIN"], p["FZMAX"], p["FNOMIN"]
-    P[FZ0], P[INV_FZ0] = float(k.fz0), float(k.inv_fz0)
-    P[LGAX], P[LGAY], P[LGAZ] = f(k.LGAX, 1.0), f(k.LGAY, 1.0), f(k.LGAZ, 1.0)
-    P[LKYC], P[LKZC] = float(k.LKYC), float(k.LKZC)
-    P[MPDX3], P[PEX4], P[PKX3], P[CX] = f(k.mPDX3), f(k.PEX4), f(k.PKX3), float(k.cx)
-    quad(EX_0, k.ex)
-    P[CY], P[MPDY3] = float(k.cy), f(k.mPDY3)
-    lin(KYDEN_0, k.ky_den)
-    P[KY_C], P[PKY4], P[MPKY3] = float(k.ky_c), float(k.PKY4), f(k.mPKY3)
-    P[PHY3], P[PEY5], P[EY_SIGN] = float(k.PHY3), f(k.PEY5), float(k.ey_sign)
-    lin(EYCAM_0, k.ey_cam)
-    quad(BT_0, k.bt)
-    P[BT_L], P[BT_CAM] = f(k.bt_l, 1.0), float(k.bt_cam)
-    P[QBZ4], P[QBZ5], P[QBZ6] = float(k.QBZ4), float(k.QBZ5), float(k.QBZ6)
-    P[CT], P[CT_ONE], P[DT_C], P[DT_CAM] = float(k.ct), float(k.ct_one), float(k.dt_c), float(k.dt_cam)
-    P[QDZ3], P[QDZ4] = float(k.QDZ3), float(k.QDZ4)
-    quad(ET_0, k.et)
-    P[ET_G] = float(k.et_g)
-    lin(ETG_0, k.et_gc)
-    P[ET_G2PI], P[ET_ZERO] = float(k.et_g2pi), float(k.et_zero)
-    P[BR0], P[BR1], P[DR_C] = float(k.br0), float(k.br1), float(k.dr_c)
-    P[SHXA], P[SHXA_ON] = float(k.shxa), float(k.shxa_on)
-    lin(BXA_0, k.bxa)
-    P[RBX2] = float(k.RBX2)
-    P[EXA_CONST], P[EXA] = float(k.exa is not None), f(k.exa, math.nan)
-    P[EXA_ZERO], P[RCX1], P[RCX_ONE] = float(k.exa_zero), float(k.RCX1), float(k.rcx_one)
-    P[SHYK_ON] = float(k.shyk_on)
-    lin(BYK_0, k.byk)
-    P[RBY2], P[RBY3] = float(k.RBY2), float(k.RBY3)
-    P[EYK_CONST], P[EYK] = float(k.eyk is not None), f(k.eyk, math.nan)
-    P[EYK_ZERO], P[RCY1], P[RCY_ONE] = float(k.eyk_zero), float(k.RCY1), float(k.rcy_one)
-    P[SVYK_ON] = float(k.svyk)
-    P[RVY3], P[RVY4], P[RVY5], P[RVY6] = float(k.RVY3), float(k.RVY4), float(k.RVY5), float(k.RVY6)
-    P[LVYKA] = f(k.LVYKA, 1.0)
-    P[S_C] = float(k.s_c)
-    lin(SFY_0, k.s_fy)
+    P[FZ0], P[INV_FZ0] = fz0, 1.0 / fz0
+    P[LGAX], P[LGAY], P[LGAZ] = (unless(p[n], 1.0, 1.0) for n in ("LGAX", "LGAY", "LGAZ"))
+    P[LKYC], P[LKZC] = p["LKYC"], p["LKZC"]
+    # longitudinal, pure slip
+    P[MPDX3], P[PEX4], P[PKX3], P[CX] = (unless(-p["PDX3"], 0.0, 0.0), unless(p["PEX4"], 0.0, 0.0),
+                                         unless(p["PKX3"], 0.0, 0.0), p["PCX1"] * p["LCX"])
+    quad(EX_0, (p["PEX1"] * p["LEX"], p["PEX2"] * p["LEX"], p["PEX3"] * p["LEX"]))
+    # lateral, pure slip
+    P[CY], P[MPDY3] = p["PCY1"] * p["LCY"], unless(-p["PDY3"], 0.0, 0.0)
+    lin(KYDEN_0, p["PKY2"] * fz0, p["PKY5"] * fz0)
+    P[KY_C], P[PKY4], P[MPKY3] = p["PKY1"] * fz0 * p["LKY"], p["PKY4"], unless(-p["PKY3"], 0.0, 0.0)
+    P[PHY3], P[PEY5] = p["PHY3"], unless(p["PEY5"], 0.0, 0.0)
+    P[EY_SIGN] = float(p["PEY3"] != 0.0 or p["PEY4"] != 0.0)
+    lin(EYCAM_0, p["PEY3"], p["PEY4"])
+    # aligning moment, pure slip
+    quad(BT_0, (p["QBZ1"], p["QBZ2"], p["QBZ3"]))
+    P[BT_L] = unless(p["LKY"] / p["LMUY"], 1.0, 1.0)
+    P[BT_CAM] = float(p["QBZ4"] != 0.0 or p["QBZ5"] != 0.0 or p["QBZ6"] != 0.0)
+    P[QBZ4], P[QBZ5], P[QBZ6] = p["QBZ4"], p["QBZ5"], p["QBZ6"]
+    P[CT], P[CT_ONE], P[DT_C] = p["QCZ1"], float(p["QCZ1"] == 1.0), r0 / fz0 * p["LTR"]
+    P[DT_CAM] = float(p["QDZ3"] != 0.0 or p["QDZ4"] != 0.0)
+    P[QDZ3], P[QDZ4] = p["QDZ3"], p["QDZ4"]
+    et = (p["QEZ1"], p["QEZ2"], p["QEZ3"])
+    quad(ET_0, et)
+    et_g = p["QEZ4"] != 0.0 or p["QEZ5"] != 0.0
+    P[ET_G] = float(et_g)
+    lin(ETG_0, p["QEZ4"], p["QEZ5"])
+    P[ET_G2PI] = p["QEZ4"] * (2.0 / np.pi)           # the factor when QEZ5 = 0 (a Python-float product)
+    et_scalar = et[1] == 0.0 and et[2] == 0.0 and not et_g
+    P[ET_ZERO] = float(et_scalar and min(et[0], 1.0) == 0.0)
+    P[BR0], P[BR1] = p["QBZ9"] * p["LKY"] / p["LMUY"], p["QBZ10"] * (p["PCY1"] * p["LCY"])
+    P[DR_C] = r0 * p["LMUY"]
+    # combined slip
+    P[SHXA], P[SHXA_ON] = p["RHX1"], float(p["RHX1"] != 0.0)
+    lin(BXA_0, p["RBX1"] * p["LXAL"], p["RBX3"] * p["LXAL"])
+    P[RBX2] = p["RBX2"]
+    exa_const = p["REX2"] == 0.0
+    P[EXA_CONST], P[EXA] = float(exa_const), (min(p["REX1"], 1.0) if exa_const else math.nan)
+    P[EXA_ZERO], P[RCX1], P[RCX_ONE] = float(exa_const and min(p["REX1"], 1.0) == 0.0), p["RCX1"], \
+        float(p["RCX1"] == 1.0)
+    P[SHYK_ON] = float(p["RHY1"] != 0.0 or p["RHY2"] != 0.0)
+    lin(BYK_0, p["RBY1"] * p["LYKA"], p["RBY4"] * p["LYKA"])
+    P[RBY2], P[RBY3] = p["RBY2"], p["RBY3"]
+    eyk_const = p["REY2"] == 0.0
+    P[EYK_CONST], P[EYK] = float(eyk_const), (min(p["REY1"], 1.0) if eyk_const else math.nan)
+    P[EYK_ZERO], P[RCY1], P[RCY_ONE] = float(eyk_const and min(p["REY1"], 1.0) == 0.0), p["RCY1"], \
+        float(p["RCY1"] == 1.0)
+    P[SVYK_ON] = float(p["RVY1"] != 0.0 or p["RVY2"] != 0.0 or p["RVY3"] != 0.0)
+    P[RVY3], P[RVY4], P[RVY5], P[RVY6] = p["RVY3"], p["RVY4"], p["RVY5"], p["RVY6"]
+    P[LVYKA] = unless(p["LVYKA"], 1.0, 1.0)
+    P[S_C] = r0 * p["LS"]
+    lin(SFY_0, p["SSZ1"], p["SSZ2"] / fz0)
     return P
 
 
@@ -591,8 +630,9 @@ def forces(tire, fz, kappa, alpha, gamma, side, combined, alpha_sign):
     if flat is not None:
         X = X.reshape(flat)
     out = np.empty((3, n))
-    if n >= 2 * _m._CHUNK_MIN and _m._THREADS > 1:
-        counts = _threaded(P, X, alpha_sign, combined, out, n)
+    if n >= 2 * CHUNK_MIN and threads.budget() > 1:
+        parts = threads.map_chunks(lambda lo, hi: mf52_array(P, X, alpha_sign, combined, out, lo, hi), n, CHUNK_MIN)
+        counts = tuple(int(c) for c in np.sum(parts, axis=0))
     else:
         counts = mf52_array(P, X, alpha_sign, combined, out, 0, n)
     if counts != _NO_CLIPS:
@@ -607,6 +647,18 @@ def forces(tire, fz, kappa, alpha, gamma, side, combined, alpha_sign):
 
 _SCALAR = (3,)
 _SHAPES: dict = {}
+#: the smallest chunk of points worth a thread of its own
+CHUNK_MIN = 1 << 17
+
+
+def _fits(small, shape):
+    """Whether an array of shape ``small`` broadcasts into ``shape`` without enlarging it."""
+    if len(small) > len(shape):
+        return False
+    for a, b in zip(reversed(small), reversed(shape)):
+        if a != 1 and a != b:
+            return False
+    return True
 
 
 def _shape_plan(key):
@@ -614,7 +666,7 @@ def _shape_plan(key):
     is already (5, n)), n, and the (3,) + shape to reshape the outputs to (None for 1-D, ``_SCALAR`` for 0-d).
     Cached (the solvers call with a few fixed shapes)."""
     fz_shape = key[0]
-    if all(s == fz_shape for s in key[1:4]) and _m._fits(key[4], fz_shape):
+    if all(s == fz_shape for s in key[1:4]) and _fits(key[4], fz_shape):
         shape = fz_shape
     else:
         shape = np.broadcast_shapes(*key)
@@ -625,12 +677,3 @@ def _shape_plan(key):
         _SHAPES.clear()
     _SHAPES[key] = plan
     return plan
-
-
-def _threaded(P, X, alpha_sign, combined, out, n):
-    """:func:`mf52_array` over contiguous chunks of the elements on the thread pool; the summed counts."""
-    workers = min(_m._THREADS, n // _m._CHUNK_MIN)
-    bounds = np.linspace(0, n, workers + 1).astype(int).tolist()
-    parts = _m._pool().map(lambda j: mf52_array(P, X, alpha_sign, combined, out, bounds[j], bounds[j + 1]),
-                           range(workers))
-    return tuple(int(c) for c in np.sum(list(parts), axis=0))
