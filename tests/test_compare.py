@@ -148,3 +148,122 @@ def test_cli_compare(tmp_path, capsys):
     assert code == 0 and json.loads(out)["worse"] == 0
     code, _, err = _cli(["compare", str(a), str(tmp_path / "nope.parquet")], capsys)
     assert code == 2 and err.count("\n") == 1
+
+
+def _run_file(path, event="skidpad", car="c", parameters=None, track=None, version="1.0", **summary):
+    """A result file with the metadata lapsim run writes (car, parameters, track, lapsim_version)."""
+    import pandas as pd
+
+    from lapsim.results.io import write_table
+
+    params = parameters if parameters is not None else {"aero": {"cl_a": 3.2, "cd_a": 1.1},
+                                                       "mass": {"m": 268.0}}
+    meta = {"lapsim_version": version, "event": event, "car": car, "parameters": params,
+            "track": track if track is not None else {"name": "skidpad", "kind": "skidpad"},
+            "summary": {"event": event, "car": car, "time_s": 5.0, **summary}}
+    write_table(pd.DataFrame({"t_s": [0.0]}), meta, path)
+    return path
+
+
+def test_changed_text_metric_is_worse(tmp_path, capsys):
+    """Issue 17: --metric limit, 'total grip' -> 'rear axle' was reported "same" (exit 0)."""
+    from lapsim.sweep.compare import compare_files
+
+    a = _run_file(tmp_path / "a.parquet", limit="total grip", standing_start=False)
+    b = _run_file(tmp_path / "b.parquet", limit="rear axle", standing_start=True)
+    same = _run_file(tmp_path / "s.parquet", limit="total grip", standing_start=False)
+    r = compare_files(a, b, metric="limit")
+    assert r["worse"] == 1
+    assert r["rows"][0] | {} == {"event": "skidpad", "old": "total grip", "new": "rear axle", "delta": None,
+                                 "delta_rel": None, "verdict": "changed"}
+    assert compare_files(a, same, metric="limit")["rows"][0]["verdict"] == "same"
+    assert compare_files(a, same, metric="limit")["worse"] == 0
+    # a boolean is a flag, not a number: a change is a change in either direction
+    assert compare_files(a, b, metric="standing_start")["rows"][0]["verdict"] == "changed"
+    assert compare_files(b, a, metric="standing_start")["worse"] == 1
+    code, out, _ = _cli(["compare", str(a), str(b), "--metric", "limit"], capsys)
+    assert code == 1 and "total grip" in out and "rear axle" in out and "changed" in out
+    code, out, _ = _cli(["compare", str(a), str(same), "--metric", "limit"], capsys)
+    assert code == 0
+
+
+def test_text_metric_in_sweeps(tmp_path):
+    """A text column of a sweep: a changed value is worse, a row that now fails is failed."""
+    import pandas as pd
+
+    from lapsim.results.io import write_table
+    from lapsim.sweep.compare import compare_files
+
+    def sweep(path, limits, status):
+        rows = [{"variant": i, "event": "skidpad", "aero.cl_a": 2.0 + i, "limit": lim, "time_s": 5.0,
+                 "status": st_, "error": ""} for i, (lim, st_) in enumerate(zip(limits, status))]
+        write_table(pd.DataFrame(rows), {"kind": "sweep", "varied_keys": ["aero.cl_a"]}, path)
+        return path
+
+    a = sweep(tmp_path / "a.parquet", ["front axle", "total grip", "rear axle"], ["ok"] * 3)
+    b = sweep(tmp_path / "b.parquet", ["front axle", "rear axle", None], ["ok", "ok", "failed"])
+    r = compare_files(a, b, metric="limit")
+    assert [x["verdict"] for x in r["rows"]] == ["same", "changed", "failed"] and r["worse"] == 2
+    assert [x["verdict"] for x in compare_files(b, a, metric="limit")["rows"]] == ["same", "changed", "fixed"]
+
+
+def test_report_names_what_changed(tmp_path, capsys):
+    """Changed car keys (from the resolved parameters), track and lapsim version are named; JSON keys too."""
+    from lapsim.sweep.compare import compare_files
+
+    a = _run_file(tmp_path / "a.parquet")
+    b = _run_file(tmp_path / "b.parquet", parameters={"aero": {"cl_a": 3.5, "cd_a": 1.1}, "mass": {"m": 268.0},
+                                                      "brakes": {"balance_front": 0.6}},
+                  track={"name": "skidpad", "kind": "skidpad", "radius_m": 9.5}, version="1.1", time_s=5.1)
+    r = compare_files(a, b)
+    assert r["changed_parameters"] == [{"key": "aero.cl_a", "old": 3.2, "new": 3.5},
+                                       {"key": "brakes.balance_front", "old": None, "new": 0.6}]
+    assert r["changed_version"] == {"old": "1.0", "new": "1.1"}
+    assert r["changed_track"] is not None and r["car"] == {"old": "c", "new": "c"} and not r["different_car"]
+    identical = compare_files(a, a)
+    assert identical["changed_parameters"] == [] and identical["changed_track"] is None
+    assert identical["changed_version"] is None
+    code, out, _ = _cli(["compare", str(a), str(b)], capsys)
+    assert code == 1
+    assert "aero.cl_a: 3.2 -> 3.5" in out and "brakes.balance_front: - -> 0.6" in out
+    assert "track changed" in out and "lapsim version changed: 1.0 -> 1.1" in out
+    code, out, _ = _cli(["compare", str(a), str(a)], capsys)
+    assert code == 0 and "inputs identical" in out
+    code, out, _ = _cli(["compare", str(a), str(b), "--json"], capsys)
+    assert json.loads(out)["changed_parameters"][0]["key"] == "aero.cl_a"
+
+
+def test_different_events_or_cars_are_refused(tmp_path, capsys):
+    from lapsim.sweep.compare import compare_files
+
+    a = _run_file(tmp_path / "a.parquet")
+    other_event = _run_file(tmp_path / "e.parquet", event="acceleration")
+    other_car = _run_file(tmp_path / "c.parquet", car="fsae-combustion", time_s=4.0)
+    with pytest.raises(InputError, match="different events"):
+        compare_files(a, other_event)
+    with pytest.raises(InputError, match="different cars.*--allow-different-car"):
+        compare_files(a, other_car)
+    r = compare_files(a, other_car, allow_different_car=True)
+    assert r["different_car"] and r["car"] == {"old": "c", "new": "fsae-combustion"}
+    assert r["rows"][0]["verdict"] == "better"
+    for args in ([str(a), str(other_event)], [str(a), str(other_car)],
+                 [str(a), str(other_event), "--allow-different-car"]):
+        code, out, err = _cli(["compare", *args], capsys)
+        assert code == 2 and err.count("\n") == 1 and out == ""
+    code, out, _ = _cli(["compare", str(a), str(other_car), "--allow-different-car"], capsys)
+    assert code == 0 and "different cars: c (baseline) vs fsae-combustion (new)" in out
+    code, out, _ = _cli(["compare", str(a), str(other_car), "--allow-different-car", "--json"], capsys)
+    assert json.loads(out)["different_car"] is True
+
+
+def test_real_runs_name_the_changed_key(tmp_path, capsys):
+    """Two lapsim run results of the bundled car, one key overridden: exactly that key is named."""
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    base = ["run", "braking", "fst05e", "--speed-kph", "60"]
+    assert _cli([*base, "--out", str(a)], capsys)[0] in (0, None)
+    assert _cli([*base, "--set", "brakes.balance_front=0.7", "--out", str(b)], capsys)[0] in (0, None)
+    code, out, _ = _cli(["compare", str(a), str(b), "--json", "--tolerance", "100%"], capsys)
+    r = json.loads(out)
+    assert code == 0 and [p["key"] for p in r["changed_parameters"]] == ["brakes.balance_front"]
+    assert r["changed_parameters"][0]["new"] == 0.7
+    assert r["changed_track"] is None and r["changed_version"] is None and not r["different_car"]

@@ -2,8 +2,15 @@
 
 Rows are matched by event (and, for sweeps, by the varied keys' values).  A row is *worse* when the new value
 is worse than the old one by more than the tolerance (lower is better unless ``higher_is_better``); a row whose
-new solve failed where the old one succeeded is worse too.  An event or variant present on one side only, a
-missing metric, or files of different kinds are bad input (:class:`InputError`, exit code 2).
+new solve failed where the old one succeeded is worse too.  A text or boolean metric (``limit``,
+``limiting_axle``, ``standing_start``) has no better or worse: a different value is ``changed``, which counts as
+worse (a CI job must notice it).  An event or variant present on one side only, a missing metric, or files of
+different kinds are bad input (:class:`InputError`, exit code 2).
+
+What differs between the two runs is reported with the rows (:func:`run_changes`): the resolved car keys whose
+values differ (both files carry every resolved key under ``parameters``), the track and the lapsim version.
+Results of different events are not comparable; results of different cars (the car ``name``) only with
+``allow_different_car`` (then ``different_car`` says so).
 
 Tolerance text: ``1e-9`` or ``0.5%`` (relative to the old value), or a number with the metric's unit
 (``0.01s`` for ``time_s``, ``0.005g`` for ``ay_g``) for an absolute tolerance.
@@ -85,6 +92,15 @@ def _key(row, keys):
     return tuple(out)
 
 
+def _is_text(v) -> bool:
+    """A non-numeric metric value (text, or a bool: a flag is not a quantity)."""
+    return isinstance(v, (str, bool))
+
+
+def _missing(v) -> bool:
+    return v is None or isinstance(v, float) and math.isnan(v)
+
+
 def _num(v):
     if v is None or isinstance(v, bool):
         return None
@@ -95,12 +111,85 @@ def _num(v):
     return v if math.isfinite(v) else None
 
 
+def _flatten(tree, prefix="") -> dict:
+    """Nested parameter tables -> ``{"aero.cl_a": 3.2, ...}`` (lists and scalars are leaves)."""
+    out = {}
+    for k, v in tree.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and v:
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _car_name(meta: dict):
+    return meta.get("car") or (meta.get("summary") or {}).get("car")
+
+
+def _events_of(rows: list[dict]) -> list[str]:
+    return sorted({str(r.get("event")) for r in rows})
+
+
+def _tracks_of(meta: dict):
+    """The track description of a result file, or per event of a sweep file (None when the file has none)."""
+    if meta.get("kind") == "sweep":
+        evs = (meta.get("study") or {}).get("events")
+        if not isinstance(evs, list):
+            return None
+        return {str(e.get("name")): e.get("track") for e in evs if isinstance(e, dict)}
+    return meta.get("track")
+
+
+def _describe_track(track) -> str:
+    if isinstance(track, dict):
+        for k in ("name", "source", "file", "kind"):
+            if track.get(k):
+                return str(track[k])
+    return "none" if track is None else str(track)
+
+
+def run_changes(old_meta: dict, new_meta: dict, ignore=()) -> dict:
+    """What differs between the runs of two result (or sweep) files' metadata.
+
+    ``changed_parameters``: ``[{"key", "old", "new"}]`` for every resolved car key whose value differs (a key on
+    one side only has ``None`` on the other), keys in ``ignore`` (a sweep's varied keys) left out; ``None`` when a
+    file carries no ``parameters``.  ``changed_track`` / ``changed_version``: ``{"old", "new"}`` or ``None``.
+    """
+    out = {"changed_parameters": None, "changed_track": None, "changed_version": None}
+    po, pn = old_meta.get("parameters"), new_meta.get("parameters")
+    if isinstance(po, dict) and isinstance(pn, dict):
+        fo, fn = _flatten(po), _flatten(pn)
+        out["changed_parameters"] = [{"key": k, "old": fo.get(k), "new": fn.get(k)}
+                                     for k in sorted(set(fo) | set(fn))
+                                     if k not in ignore and (k not in fo or k not in fn or fo[k] != fn[k])]
+    to, tn = _tracks_of(old_meta), _tracks_of(new_meta)
+    if to != tn:
+        if isinstance(to, dict) and isinstance(tn, dict) and old_meta.get("kind") == "sweep":
+            out["changed_track"] = {"old": {e: _describe_track(t) for e, t in to.items() if tn.get(e) != t},
+                                    "new": {e: _describe_track(t) for e, t in tn.items() if to.get(e) != t}}
+        else:
+            desc_o, desc_n = _describe_track(to), _describe_track(tn)
+            if desc_o == desc_n:  # same name, different geometry or options
+                desc_o, desc_n = desc_o + " (as in the baseline)", desc_n + " (modified)"
+            out["changed_track"] = {"old": desc_o, "new": desc_n}
+    vo, vn = old_meta.get("lapsim_version"), new_meta.get("lapsim_version")
+    if vo != vn:
+        out["changed_version"] = {"old": vo, "new": vn}
+    return out
+
+
 def compare_files(baseline, new, metric: str = "time_s", tolerance: str = DEFAULT_TOLERANCE,
-                  events=(), higher_is_better: bool = False) -> dict:
-    """Compare ``new`` against ``baseline``; returns ``{"metric", "tolerance", "rows": [...], "worse": n}``.
+                  events=(), higher_is_better: bool = False, allow_different_car: bool = False) -> dict:
+    """Compare ``new`` against ``baseline``; returns ``{"metric", "tolerance", "rows": [...], "worse": n, ...}``.
 
     Each row: the match keys, ``old``, ``new``, ``delta`` (new − old), ``delta_rel``, ``verdict``
-    (``same``/``better``/``worse``/``failed``/``fixed``).
+    (``same``/``better``/``worse``/``failed``/``fixed``; a text or boolean metric: ``same``/``changed``, its
+    values in ``old``/``new`` and no delta).  ``worse`` counts the ``worse``, ``failed`` and ``changed`` rows.
+    Also ``car`` (``{"old", "new"}`` names), ``different_car`` and :func:`run_changes`' keys.
+
+    Results of different events, or of different cars (the car name) unless ``allow_different_car``, are bad
+    input (:class:`InputError`).
     """
     tol = parse_tolerance(tolerance, metric)
     old_rows, old_keys, old_meta = read_rows(baseline)
@@ -108,6 +197,16 @@ def compare_files(baseline, new, metric: str = "time_s", tolerance: str = DEFAUL
     if old_keys != new_keys:
         raise InputError(f"the files are not comparable: matched by {', '.join(old_keys)} in {baseline} but "
                          f"{', '.join(new_keys)} in {new}")
+    if old_meta.get("kind") != "sweep":
+        eo, en = _events_of(old_rows), _events_of(new_rows)
+        if eo != en:
+            raise InputError(f"results of different events are not comparable: {baseline} is {', '.join(eo)}, "
+                             f"{new} is {', '.join(en)}")
+    car_old, car_new = _car_name(old_meta), _car_name(new_meta)
+    different_car = car_old is not None and car_new is not None and car_old != car_new
+    if different_car and not allow_different_car:
+        raise InputError(f"results of different cars: {baseline} is car {car_old!r}, {new} is car {car_new!r} "
+                         "(give --allow-different-car to compare them anyway)")
     keys = old_keys
     if events:
         old_rows = [r for r in old_rows if r["event"] in events]
@@ -144,10 +243,17 @@ def compare_files(baseline, new, metric: str = "time_s", tolerance: str = DEFAUL
         o_ok, n_ok = o.get("status", "ok") == "ok", n.get("status", "ok") == "ok"
         row = dict(zip(keys, k))
         row.update(old=ov, new=nv, delta=None, delta_rel=None)
-        if not o_ok or not n_ok or ov is None or nv is None:
-            if n_ok and nv is not None:
+        to, tn = o.get(metric), n.get(metric)
+        if o_ok and n_ok and not _missing(to) and not _missing(tn) and (_is_text(to) or _is_text(tn)):
+            # a text or boolean metric: equal or changed (no tolerance, no direction)
+            row.update(old=to, new=tn)
+            verdict = "same" if type(to) is type(tn) and to == tn else "changed"
+        elif not o_ok or not n_ok or ov is None or nv is None:
+            if _is_text(to) or _is_text(tn):
+                row.update(old=None if _missing(to) else to, new=None if _missing(tn) else tn)
+            if n_ok and (nv is not None or _is_text(tn)):
                 verdict = "fixed"
-            elif o_ok and ov is not None:
+            elif o_ok and (ov is not None or _is_text(to)):
                 verdict = "failed"
             else:
                 verdict = "same"
@@ -162,12 +268,14 @@ def compare_files(baseline, new, metric: str = "time_s", tolerance: str = DEFAUL
                 verdict = "better"
             else:
                 verdict = "same"
-        if verdict in ("worse", "failed"):
+        if verdict in ("worse", "failed", "changed"):
             worse += 1
         row["verdict"] = verdict
         out_rows.append(row)
     if not metric_seen:
         raise InputError(f"metric {metric!r} is in neither file")
+    changes = run_changes(old_meta, new_meta, ignore=set(keys[1:]))
     return {"metric": metric, "tolerance": tol.text, "relative": tol.relative,
             "higher_is_better": higher_is_better, "keys": keys, "rows": out_rows, "worse": worse,
-            "baseline": str(baseline), "new": str(new)}
+            "baseline": str(baseline), "new": str(new), "car": {"old": car_old, "new": car_new},
+            "different_car": different_car, **changes}
