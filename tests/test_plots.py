@@ -334,6 +334,21 @@ def test_cli_plot_comparison(tmp_path, accel):
     svg_root(tmp_path / "cmp.svg")
 
 
+def test_cli_plot_comparison_of_different_events_exit_2(tmp_path, accel, skid, capsys):
+    """Issue 17: an acceleration result against a skid-pad result drew four empty panels; now exit 2, one line."""
+    from lapsim.cli.main import main
+    from lapsim.results import write_table
+
+    a = write_table(*accel, tmp_path / "a.parquet")
+    b = write_table(*skid, tmp_path / "b.parquet")
+    with pytest.raises(SystemExit) as exc:
+        main(["plot", str(a), str(b), "--out", str(tmp_path / "cmp.png")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "acceleration result" in err and "skidpad result" in err
+    assert not (tmp_path / "cmp.png").exists()
+
+
 @pytest.mark.parametrize("argv", [["plot", "missing.parquet"], ["plot", "x.parquet", "--out", "x.gif"],
                                   ["plot", "a", "b", "c"]])
 def test_cli_plot_bad_input_exit_2(tmp_path, argv, monkeypatch, capsys):

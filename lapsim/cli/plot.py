@@ -20,7 +20,8 @@ def plot(results, out, metric):
     One result: the event's figure (lap: speed vs distance with limit shading, track map, g-g, gear/rpm;
     acceleration/braking: v, ax, gear, traction vs power limit against time and distance; skid pad: wheel loads
     and slip angles per direction; sweep: time vs the varied key, a heat map for two keys).
-    Two results: overlaid traces and Δt = t_B − t_A vs distance (positive: B behind).
+    Two results of the same event: overlaid traces and Δt = t_B − t_A vs distance (positive: B behind);
+    results of different events are refused (exit 2).
     Examples:
       lapsim plot fst05e-acceleration.parquet --out accel.png
       lapsim plot base.parquet new.parquet --out cmp.svg

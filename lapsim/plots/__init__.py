@@ -104,4 +104,8 @@ def plot_files(paths, out, **options):
     (ta, ma), (tb, mb) = loaded
     if ma.get("kind") == "sweep" or mb.get("kind") == "sweep":
         raise InputError("comparison plots take two result files, not sweep files (use lapsim compare for sweeps)")
+    ea, eb = (m.get("event") or m.get("product") or m.get("kind") for m in (ma, mb))
+    if ea != eb:
+        raise InputError(f"{paths[0]} is a {ea or 'unknown'} result and {paths[1]} a {eb or 'unknown'} result: a "
+                         "comparison plot overlays two results of the same event")
     return plot_comparison(ta, ma, tb, mb, out)
