@@ -17,7 +17,8 @@ _UNITS = (("_mps2", "m/s²"), ("_mps", "m/s"), ("_kph", "km/h"), ("_deg", "deg")
           ("_Nm", "N·m"), ("_N", "N"), ("_kg", "kg"), ("_s", "s"), ("_m", "m"), ("_g", "g"), ("_W", "W"),
           ("_pct", "%"), ("_rad", "rad"), ("_Hz", "Hz"), ("_1pm", "1/m"), ("_radps", "rad/s"), ("_degps", "deg/s"))
 _TOKENS = {"mps2": "m/s²", "mps": "m/s", "kph": "km/h", "deg": "deg", "kWh": "kWh", "Nm": "N·m", "N": "N",
-           "kg": "kg", "s": "s", "m": "m", "g": "g", "W": "W", "rad": "rad", "Hz": "Hz", "kN": "kN"}
+           "kg": "kg", "s": "s", "m": "m", "g": "g", "W": "W", "rad": "rad", "Hz": "Hz", "kN": "kN",
+           "kNm": "kN·m", "100km": "100 km"}
 
 
 def car_argument(f):
@@ -82,12 +83,17 @@ def write_output(df, metadata, out, fmt, no_write, default_stem):
 
 
 def unit_of(key: str) -> str:
-    """Unit from a key's suffix: ``time_s`` -> s, ``roll_stiffness_front_Nm_per_deg`` -> N·m/deg."""
+    """Unit from a key's suffix: ``time_s`` -> s, ``roll_stiffness_front_Nm_per_deg`` -> N·m/deg,
+    ``yaw_rate_gain_per_s`` -> 1/s (no unit before ``_per_``), ``cn_per_deg_steer`` -> 1/deg (a qualifier after
+    the denominator's unit).  A ``_per_`` key whose denominator is no unit (``torque_per_pedal_front``) has none:
+    its last suffix is then not its unit."""
     if "_per_" in key:
         head, _, tail = key.rpartition("_per_")
-        num, den = unit_of(head), _TOKENS.get(tail)
-        if num and den:
-            return f"{num}/{den}"
+        den = _TOKENS.get(tail) or _TOKENS.get(tail.split("_", 1)[0])
+        if not den:
+            return ""
+        num = unit_of(head)
+        return f"{num}/{den}" if num else f"1/{den}"
     for suffix, unit in _UNITS:
         if key.endswith(suffix):
             return unit
