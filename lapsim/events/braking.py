@@ -11,7 +11,9 @@ The event takes no track: ``DEFAULT_TRACK = None`` (``run_event`` then passes ``
 with ``--track`` is ignored.  Summary: ``time_s`` (stopping time), ``distance_m``, ``decel_mean_g``
 (v0/time/g), ``decel_peak_g``, ``limiting_axle`` (the limit binding for the longest time: "front", "rear",
 "hydraulic" or "rear_lift"), ``ideal_balance_front`` (at the start speed), ``balance_front``, and with the ideal
-balance held at every speed ``distance_ideal_m``/``time_ideal_s``.
+balance held at every speed ``distance_ideal_m``/``time_ideal_s``.  Trace (time order, from the start speed
+to rest): ``t_s``, ``s_m`` (distance travelled, increasing from 0 to ``distance_m``), ``distance_to_stop_m``
+(``distance_m − s_m``), ``v_mps``, ``ax_mps2`` …
 """
 
 from __future__ import annotations
@@ -110,7 +112,10 @@ def _solve(car, options, lon):
     }
     fz = st.fz[order]
     trace = pd.DataFrame({
-        "t_s": t_rev[order], "s_m": (stop_s - s_rev)[order], "v_mps": v[order], "ax_mps2": -st.decel[order],
+        # s_m: distance travelled since the brakes went on (increasing, like every trace); the distance still
+        # needed to stop is its own column
+        "t_s": t_rev[order], "s_m": s_rev[order], "distance_to_stop_m": (stop_s - s_rev)[order],
+        "v_mps": v[order], "ax_mps2": -st.decel[order],
         "ax_g": -st.decel[order] / G, "limit": [LIMIT_NAMES[k] for k in st.limit[order]],
         "brake_force_front_N": st.brake_force_front[order], "brake_force_rear_N": st.brake_force_rear[order],
         "drag_N": st.drag[order], "rolling_resistance_N": st.rolling[order],

@@ -19,8 +19,9 @@ GRID_POINTS = 2001
 def monotone_distance(trace):
     """(s, t) with s strictly increasing (distance travelled), or None when the trace has no s_m/t_s.
 
-    A trace whose s_m decreases (braking: distance to the stop) is flipped to distance travelled; samples that do
-    not advance (standing still, shift rows) are dropped so t(s) is a function.
+    A trace whose s_m decreases (braking results of lapsim before issue 17 held the distance to the stop there) is
+    flipped to distance travelled; samples that do not advance (standing still, shift rows) are dropped so t(s)
+    is a function.
     """
     s, t = style.col(trace, "s_m"), style.col(trace, "t_s")
     if s is None or t is None or s.size < 2:
