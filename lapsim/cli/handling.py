@@ -39,11 +39,13 @@ def handling(car, overrides, speed, speed_kph, radius, points, as_json, out, fmt
     res = run_handling(c, speed=v, radius=radius, n=points)
     summary = {"event": "handling", "car": c.name, **res.summary}
     meta = {"product": "handling", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params,
-            "summary": summary}
+            "summary": summary, "notes": list(res.notes)}
     write_output(res.table, meta, out, fmt, no_write, f"{c.name}-handling")
     if plot:
         from lapsim.plots.handling import plot_handling
 
         plot_handling(res, plot)
         click.echo(f"wrote {plot}", err=True)
+    for note in res.notes:
+        click.echo(f"note: {note}", err=True)
     print_summary(summary, as_json, title=f"handling — {c.name}")

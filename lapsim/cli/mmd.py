@@ -47,11 +47,14 @@ def mmd(car, overrides, radius, speed, speed_kph, beta_range, steer_range, free_
     res = run_mmd(c, radius=radius, speed=v, beta_deg=np.asarray(parse_range(beta_range), float),
                   delta_deg=np.asarray(parse_range(steer_range), float), free_rolling=free_rolling)
     summary = {"event": "mmd", "car": c.name, **res.summary}
-    meta = {"product": "mmd", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params, "summary": summary}
+    meta = {"product": "mmd", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params, "summary": summary,
+            "notes": list(res.notes)}
     write_output(res.table(), meta, out, fmt, no_write, f"{c.name}-mmd")
     if plot:
         from lapsim.plots.mmd import plot_mmd
 
         plot_mmd(res, plot)
         click.echo(f"wrote {plot}", err=True)
+    for note in res.notes:
+        click.echo(f"note: {note}", err=True)
     print_summary(summary, as_json, title=f"mmd — {c.name}")

@@ -7,6 +7,11 @@ acceleration to the limit.  Channels vs Ay: δ, δ − l/R (the understeer part;
 * understeer gradient K (deg/g) = slope of δ − l/R vs Ay/g (positive = understeer);
 * roll gradient (deg/g) = slope of the front-axle roll angle vs Ay/g;
 * characteristic speed √(l/K) (K > 0, K in rad/(m/s²)) or critical speed √(−l/K) (K < 0).
+
+A point below the limit that does not trim is not a state: its row keeps the target Ay, speed and radius but
+every solved channel is NaN (``converged`` False), the summary counts it (``unconverged_points``), a note says so,
+and the gradients are fitted on the converged points (a :class:`SolverError` when fewer than 3 remain in the
+linear range).  The continuation goes on from the last converged point.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ class HandlingResult:
     value: float
     table: object            #: pandas DataFrame, one row per point
     summary: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)  #: what the user must know (unconverged points …)
 
 
 def handling(car, speed=None, radius=None, n=30, linear_g=0.4, direction=1.0) -> HandlingResult:
@@ -69,33 +75,43 @@ def handling(car, speed=None, radius=None, n=30, linear_g=0.4, direction=1.0) ->
     xs[-1] = lim.x.reshape(-1, model.n_unknowns)[0]
     vs[-1], cs[-1] = float(lim.v.ravel()[0]), float(lim.c.ravel()[0])
     conv[-1] = True
-    if not conv.all():
-        raise SolverError(f"handling: {np.sum(~conv)} point(s) below the limit did not trim")
     ch = _channels(model, vs, cs, xs)
     ay = np.abs(vs * vs * cs)
     deg = np.degrees
+
+    def solved(a):  # a channel of the trimmed states: NaN where the point did not trim
+        return np.where(conv, a, np.nan)
+
     delta = sgn * deg(xs[:, 0])
-    cols = {"ay_g": ay / G, "v_mps": vs, "radius_m": 1.0 / np.abs(cs), "steer_deg": delta,
-            "steer_minus_ackermann_deg": delta - deg(model.l * np.abs(cs)), "beta_deg": sgn * deg(xs[:, 1]),
-            "steering_wheel_deg": sgn * deg(ch["steering_wheel"]), "roll_front_deg": sgn * deg(ch["roll_f"]),
-            "roll_rear_deg": sgn * deg(ch["roll_r"])}
+    cols = {"ay_g": ay / G, "v_mps": vs, "radius_m": 1.0 / np.abs(cs), "steer_deg": solved(delta),
+            "steer_minus_ackermann_deg": solved(delta - deg(model.l * np.abs(cs))),
+            "beta_deg": solved(sgn * deg(xs[:, 1])), "steering_wheel_deg": solved(sgn * deg(ch["steering_wheel"])),
+            "roll_front_deg": solved(sgn * deg(ch["roll_f"])), "roll_rear_deg": solved(sgn * deg(ch["roll_r"]))}
     for w, corner in enumerate(CORNERS):
-        cols[f"fz_{corner}_N"] = ch["fz"][:, w]
+        cols[f"fz_{corner}_N"] = solved(ch["fz"][:, w])
     for w, corner in enumerate(CORNERS):
-        cols[f"alpha_{corner}_deg"] = sgn * deg(ch["alpha"][:, w])
+        cols[f"alpha_{corner}_deg"] = solved(sgn * deg(ch["alpha"][:, w]))
+    cols["converged"] = conv.copy()
     table = pd.DataFrame(cols)
-    lin = table["ay_g"] <= linear_g * max(1.0, 0.0) if False else table["ay_g"] <= min(linear_g, 0.5 * ay_lim / G)
+    lin = (table["ay_g"] <= min(linear_g, 0.5 * ay_lim / G)) & conv
     if lin.sum() < 3:
-        lin = table.index < 3
+        lin = pd.Series(np.isin(np.arange(n), np.flatnonzero(conv)[:3]))
+    if lin.sum() < 3:
+        raise SolverError(f"handling: {np.sum(~conv)} of {n - 1} point(s) below the limit did not trim: too few "
+                          "trimmed states for the gradients")
     ayl = table["ay_g"][lin].to_numpy()
     K = float(np.polyfit(ayl, table["steer_minus_ackermann_deg"][lin].to_numpy(), 1)[0])
     roll_g = float(np.polyfit(ayl, table["roll_front_deg"][lin].to_numpy(), 1)[0])
     summary = {"mode": mode, ("speed_mps" if mode == "speed" else "radius_m"): value,
                "ay_max_g": ay_lim / G, "understeer_gradient_deg_per_g": K, "roll_gradient_deg_per_g": roll_g,
-               "limit": str(lim.limit.ravel()[0])}
+               "limit": str(lim.limit.ravel()[0]), "unconverged_points": int(np.sum(~conv))}
     k_si = math.radians(K) / G  # rad per m/s²
     if k_si > 1e-9:
         summary["characteristic_speed_mps"] = math.sqrt(model.l / k_si)
     elif k_si < -1e-9:
         summary["critical_speed_mps"] = math.sqrt(-model.l / k_si)
-    return HandlingResult(mode=mode, value=value, table=table, summary=summary)
+    notes = []
+    if not conv.all():
+        notes.append(f"{int(np.sum(~conv))} of {n - 1} point(s) below the limit did not trim: NaN in the table "
+                     "(converged = false), left out of the gradients")
+    return HandlingResult(mode=mode, value=value, table=table, summary=summary, notes=notes)

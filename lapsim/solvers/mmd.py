@@ -10,6 +10,12 @@ and in both cases the driven wheels' slips so that Σ F·t = 0 (the drive balanc
 the drivetrain as in the trim).  Ay = Σ F·n/(m·g), Cn = Σ M_z/(m·g·l).  A point with Cn = 0 is a trimmed state.
 At constant radius, points whose normal force points out of the turn have no speed and are left out (NaN).
 
+A grid point whose solve does not converge is not a state: its Ay, Cn and every solved quantity are NaN in the
+table (``converged`` False), the summary counts them (``unconverged_points`` of ``grid_points``) and a note says
+so; the plot leaves a gap there.  At constant speed the straight-ahead point (β = δ = 0 on a symmetric car) has
+zero curvature and so no radius: ``radius_m`` is NaN where |c| ≤ :data:`STRAIGHT_CURVATURE` (the signed
+``curvature_1pm`` is always given).
+
 ``free_rolling=True`` is the classic Milliken construction (RCVD ch. 8, seed 001): every wheel at κ = 0, no drive,
 and the longitudinal balance is *not* imposed.  Only the normal-force consistency is solved; the remaining
 along-path force Σ F·t (drag, rolling resistance, tire-induced drag) is reported as ``ax_g`` = Σ F·t/(m·g)
@@ -34,6 +40,9 @@ from lapsim.errors import InputError, SolverError
 from lapsim.solvers.steady_state import CorneringModel, _as_model, lateral_limit, limit_on_radius, solve_batch
 from lapsim.vehicle.drive import distribution_residuals
 
+#: |curvature| (1/m) at or below which a point drives straight ahead (no radius; 1e9 m is rounding, not a path).
+STRAIGHT_CURVATURE = 1e-9
+
 
 @dataclass
 class MMDResult:
@@ -52,23 +61,38 @@ class MMDResult:
     ax_g: np.ndarray = None  #: (nb, nd) Σ F·t/(m·g): 0 when driven (balanced); free rolling: the imbalance
     kappa: np.ndarray = None  #: (nb, nd, 4) slip ratios (0 in free-rolling mode)
     summary: dict = field(default_factory=dict)
+    direction: float = 1.0   #: +1 left turn, −1 right turn (the sign of ``c`` in a turn)
+    notes: list = field(default_factory=list)  #: what the user must know (unconverged points …)
 
     def table(self):
+        """One row per grid point; at a point that did not converge every solved quantity is NaN (the fixed
+        radius or speed stays), and ``radius_m`` is NaN on a straight path (``curvature_1pm`` ≈ 0)."""
         import pandas as pd
 
         B, D = np.meshgrid(self.beta_deg, self.delta_deg, indexing="ij")
+        ok = self.converged.ravel()
+
+        def solved(a):
+            return np.where(ok, np.asarray(a, float).ravel(), np.nan)
+
+        c = self.c.ravel()
+        if self.mode == "radius":
+            v, curv = solved(self.v), self.direction * c
+        else:
+            v, curv = self.v.ravel(), solved(self.direction * c)
+        radius = np.full(curv.shape, np.nan)
+        np.divide(1.0, np.abs(curv), out=radius, where=np.abs(curv) > STRAIGHT_CURVATURE)
         cols = {"beta_deg": B.ravel(), "delta_deg": D.ravel(), "ay_g": self.ay_g.ravel(), "cn": self.cn.ravel(),
-                "v_mps": self.v.ravel(), "radius_m": (1.0 / np.abs(self.c)).ravel(),
-                "converged": self.converged.ravel()}
+                "v_mps": v, "radius_m": radius, "curvature_1pm": curv, "converged": ok}
         if self.ax_g is not None:
             cols["ax_g"] = self.ax_g.ravel()
         for w, corner in enumerate(CORNERS):
-            cols[f"fz_{corner}_N"] = self.fz[..., w].ravel()
+            cols[f"fz_{corner}_N"] = solved(self.fz[..., w])
         for w, corner in enumerate(CORNERS):
-            cols[f"alpha_{corner}_deg"] = np.degrees(self.alpha[..., w]).ravel()
+            cols[f"alpha_{corner}_deg"] = solved(np.degrees(self.alpha[..., w]))
         if self.kappa is not None:
             for w, corner in enumerate(CORNERS):
-                cols[f"kappa_{corner}"] = self.kappa[..., w].ravel()
+                cols[f"kappa_{corner}"] = solved(self.kappa[..., w])
         return pd.DataFrame(cols)
 
 
@@ -167,10 +191,17 @@ def mmd(car, radius=None, speed=None, beta_deg=None, delta_deg=None, direction=1
     res = MMDResult(mode=mode, free_rolling=free_rolling, value=float(radius if mode == "radius" else speed),
                     beta_deg=beta_deg, delta_deg=delta_deg, ay_g=ay, cn=cn, v=v.reshape(shape), c=c.reshape(shape),
                     converged=conv.reshape(shape), fz=e["fz"].reshape(shape + (4,)),
-                    alpha=e["alpha"].reshape(shape + (4,)), ax_g=ax, kappa=e["kappa"].reshape(shape + (4,)))
+                    alpha=e["alpha"].reshape(shape + (4,)), ax_g=ax, kappa=e["kappa"].reshape(shape + (4,)),
+                    direction=sgn)
     if not conv.any():
         raise SolverError("mmd: no consistent point on the grid (check the grid ranges)")
     res.summary = _summary(model, res, mode, fixed, sgn, y.reshape(shape + (y.shape[-1],)))
+    n_bad = int(np.sum(~conv))
+    res.summary["grid_points"] = int(conv.size)
+    res.summary["unconverged_points"] = n_bad
+    if n_bad:
+        res.notes.append(f"{n_bad} of {conv.size} grid points did not converge (no consistent state found at that "
+                         "β, δ): left out of the summary, NaN in the table (converged = false), gaps in the plot")
     return res
 
 
@@ -265,6 +296,12 @@ def _summary(model, res: MMDResult, mode, fixed, sgn, y) -> dict:
         s["ay_cn0_grid_g"] = float(best)
     # the Cn = 0 line solved exactly along δ (free rolling: the trim limit; driven: a check of the trim solver)
     br = cn0_branch(model, res, y, fixed, sgn)
+    if br is not None:
+        n_bad = int(np.sum(~br[3]))
+        s["unconverged_branch_points"] = n_bad
+        if n_bad:
+            res.notes.append(f"{n_bad} of {br[3].size} points of the Cn = 0 line did not converge: the line's "
+                             "maximum Ay is taken over the others")
     if br is not None and np.any(br[3]):
         k = int(np.nanargmax(br[1]))
         s["ay_cn0_branch_g"] = float(br[1][k])
