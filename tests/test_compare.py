@@ -219,14 +219,15 @@ def test_report_names_what_changed(tmp_path, capsys):
     assert r["changed_parameters"] == [{"key": "aero.cl_a", "old": 3.2, "new": 3.5},
                                        {"key": "brakes.balance_front", "old": None, "new": 0.6}]
     assert r["changed_version"] == {"old": "1.0", "new": "1.1"}
-    assert r["changed_track"] is not None and r["car"] == {"old": "c", "new": "c"} and not r["different_car"]
+    assert r["changed_track"] == {"old": "skidpad", "new": "skidpad", "keys": ["radius_m"]}
+    assert r["car"] == {"old": "c", "new": "c"} and not r["different_car"]
     identical = compare_files(a, a)
     assert identical["changed_parameters"] == [] and identical["changed_track"] is None
     assert identical["changed_version"] is None
     code, out, _ = _cli(["compare", str(a), str(b)], capsys)
     assert code == 1
     assert "aero.cl_a: 3.2 -> 3.5" in out and "brakes.balance_front: - -> 0.6" in out
-    assert "track changed" in out and "lapsim version changed: 1.0 -> 1.1" in out
+    assert "track changed: skidpad -> skidpad (radius_m differ)" in out and "lapsim version changed: 1.0 -> 1.1" in out
     code, out, _ = _cli(["compare", str(a), str(a)], capsys)
     assert code == 0 and "inputs identical" in out
     code, out, _ = _cli(["compare", str(a), str(b), "--json"], capsys)

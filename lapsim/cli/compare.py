@@ -100,7 +100,8 @@ def change_lines(report: dict, limit: int = 20) -> list[str]:
             for e in sorted(set(track["old"]) | set(track["new"])):
                 lines.append(f"track changed ({e}): {track['old'].get(e, '-')} -> {track['new'].get(e, '-')}")
         else:
-            lines.append(f"track changed: {track['old']} -> {track['new']}")
+            keys = f" ({', '.join(track['keys'])} differ)" if track.get("keys") else ""
+            lines.append(f"track changed: {track['old']} -> {track['new']}{keys}")
     version = report.get("changed_version")
     if version:
         lines.append(f"lapsim version changed: {version['old'] or '-'} -> {version['new'] or '-'}")

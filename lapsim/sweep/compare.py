@@ -154,7 +154,8 @@ def run_changes(old_meta: dict, new_meta: dict, ignore=()) -> dict:
 
     ``changed_parameters``: ``[{"key", "old", "new"}]`` for every resolved car key whose value differs (a key on
     one side only has ``None`` on the other), keys in ``ignore`` (a sweep's varied keys) left out; ``None`` when a
-    file carries no ``parameters``.  ``changed_track`` / ``changed_version``: ``{"old", "new"}`` or ``None``.
+    file carries no ``parameters``.  ``changed_track`` / ``changed_version``: ``{"old", "new"}`` or ``None`` (a
+    result's track also ``keys``: the entries of its description that differ).
     """
     out = {"changed_parameters": None, "changed_track": None, "changed_version": None}
     po, pn = old_meta.get("parameters"), new_meta.get("parameters")
@@ -169,10 +170,9 @@ def run_changes(old_meta: dict, new_meta: dict, ignore=()) -> dict:
             out["changed_track"] = {"old": {e: _describe_track(t) for e, t in to.items() if tn.get(e) != t},
                                     "new": {e: _describe_track(t) for e, t in tn.items() if to.get(e) != t}}
         else:
-            desc_o, desc_n = _describe_track(to), _describe_track(tn)
-            if desc_o == desc_n:  # same name, different geometry or options
-                desc_o, desc_n = desc_o + " (as in the baseline)", desc_n + " (modified)"
-            out["changed_track"] = {"old": desc_o, "new": desc_n}
+            out["changed_track"] = {"old": _describe_track(to), "new": _describe_track(tn)}
+            if isinstance(to, dict) and isinstance(tn, dict):  # which entries (radius_m, length_m, path …)
+                out["changed_track"]["keys"] = sorted(k for k in set(to) | set(tn) if to.get(k) != tn.get(k))
     vo, vn = old_meta.get("lapsim_version"), new_meta.get("lapsim_version")
     if vo != vn:
         out["changed_version"] = {"old": vo, "new": vn}
