@@ -268,3 +268,26 @@ def test_real_runs_name_the_changed_key(tmp_path, capsys):
     assert code == 0 and [p["key"] for p in r["changed_parameters"]] == ["brakes.balance_front"]
     assert r["changed_parameters"][0]["new"] == 0.7
     assert r["changed_track"] is None and r["changed_version"] is None and not r["different_car"]
+
+
+def test_sweep_changes_leave_out_the_varied_keys(tmp_path):
+    """A sweep's base parameters differ in the varied key (it differs by row anyway) and in one fixed key."""
+    import pandas as pd
+
+    from lapsim.results.io import write_table
+    from lapsim.sweep.compare import compare_files
+
+    def sweep(path, params, track):
+        rows = [{"variant": i, "event": "skidpad", "aero.cl_a": 2.0 + i, "time_s": 5.0, "status": "ok",
+                 "error": ""} for i in range(2)]
+        meta = {"kind": "sweep", "car": "c", "varied_keys": ["aero.cl_a"], "parameters": params,
+                "study": {"events": [{"name": "skidpad", "track": track, "options": {}}]}}
+        write_table(pd.DataFrame(rows), meta, path)
+        return path
+
+    a = sweep(tmp_path / "a.parquet", {"aero": {"cl_a": 3.0}, "mass": {"total": 268.0}}, None)
+    b = sweep(tmp_path / "b.parquet", {"aero": {"cl_a": 3.3}, "mass": {"total": 270.0}}, "tracks/wet-skidpad.toml")
+    r = compare_files(a, b)
+    assert r["changed_parameters"] == [{"key": "mass.total", "old": 268.0, "new": 270.0}]
+    assert r["changed_track"] == {"old": {"skidpad": "(event default)"}, "new": {"skidpad": "tracks/wet-skidpad.toml"}}
+    assert r["worse"] == 0

@@ -146,7 +146,7 @@ def _describe_track(track) -> str:
         for k in ("name", "source", "file", "kind"):
             if track.get(k):
                 return str(track[k])
-    return "none" if track is None else str(track)
+    return "(event default)" if track is None else str(track)
 
 
 def run_changes(old_meta: dict, new_meta: dict, ignore=()) -> dict:
