@@ -845,7 +845,7 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
     multisection with verified brackets).
 
     ``extrapolate=False``: the plain multisection (uniform candidates, linear-model warm starts, bracket test
-    only), used for torque-vectoring cars whose SLSQP refinement starts from the equal-torque limit.
+    only), used for torque-vectoring cars whose SLSQP / trust-constr refinement starts from the equal-torque limit.
 
     Each round solves ``n_cand`` candidates per element in one batch (a fast, capped Newton iteration),
     warm-started along the secant of the two highest trims known (else from the highest, shifted by the linear
@@ -1308,12 +1308,13 @@ def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
 # Torque vectoring: free per-wheel allocation (the limit is the maximum over allocations)
 # --------------------------------------------------------------------------------------------------------------
 def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
-    """Raise each limit by optimising the free per-wheel drive allocation (scipy SLSQP, per element).
+    """Raise each limit by optimising the free per-wheel drive allocation (scipy SLSQP, then trust-constr where
+    SLSQP does not converge; per element).
 
-    The equal-torque limit found by the batched search is a feasible start; SLSQP maximises v (mode "v") or |c|
+    The equal-torque limit found by the batched search is a feasible start; the optimiser maximises v (mode "v") or |c|
     (mode "c") subject to the three equilibrium equations with the driven slips free.
     """
-    from scipy.optimize import minimize
+    from scipy.optimize import Bounds, NonlinearConstraint, minimize
 
     v, c, x = res.v.ravel().copy(), res.c.ravel().copy(), res.x.reshape(-1, model.n_unknowns).copy()
     k = model.n_unknowns
@@ -1332,36 +1333,51 @@ def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
 
         z0 = np.concatenate([[1.0], x[i]])
         bounds = [(0.8, 1.5), (-0.8, 0.8), (-0.6, 0.6)] + [(-0.6, 0.6)] * (k - 2)
+        lo, hi = [b[0] for b in bounds], [b[1] for b in bounds]
+
+        def polish(zs):
+            """The equilibrium at fixed p polished by minimum-norm Gauss-Newton (3 equations, k unknowns) from
+            an optimiser's end point, backing p off towards the start while that does not converge: the plateaus
+            of saturated tires slow the optimisers, which may stop at their iteration limit slightly off the
+            constraints.  Any feasible point that raises the limit is a trimmed state with a free allocation."""
+            z = zs.copy()
+            for _ in range(4):
+                for _ in range(12):
+                    r0 = cons(z)
+                    if np.max(np.abs(r0)) < 1e-8:
+                        break
+                    jz = np.empty((3, k))
+                    for j in range(k):
+                        zp = z.copy()
+                        zp[1 + j] += _FD_STEP
+                        jz[:, j] = (cons(zp) - r0) / _FD_STEP
+                    z[1:] = z[1:] - np.linalg.pinv(jz) @ r0
+                if np.max(np.abs(cons(z))) < 1e-8:
+                    break
+                z = np.concatenate([[1.0 + 0.5 * (z[0] - 1.0)], zs[1:]])
+            return z if np.max(np.abs(cons(z))) < 1e-7 and z[0] > 1.0 else None
+
         sol = minimize(lambda z: -z[0], z0, jac=lambda z: np.r_[-1.0, np.zeros(k)], method="SLSQP",
                        constraints=[{"type": "eq", "fun": cons}], bounds=bounds,
                        options={"ftol": 1e-12, "maxiter": 300})
-        # the plateaus of saturated tires slow SLSQP's convergence of the objective (it may stop at its
-        # iteration limit slightly off the constraints): polish the equilibrium at fixed p by minimum-norm
-        # Gauss-Newton (3 equations, k unknowns), backing p off towards the start if that does not converge.
-        # Any feasible point that raises the limit is a trimmed state with a free allocation, so it is accepted
-        z = sol.x.copy()
-        for _ in range(4):
-            for _ in range(12):
-                r0 = cons(z)
-                if np.max(np.abs(r0)) < 1e-8:
-                    break
-                jz = np.empty((3, k))
-                for j in range(k):
-                    zp = z.copy()
-                    zp[1 + j] += _FD_STEP
-                    jz[:, j] = (cons(zp) - r0) / _FD_STEP
-                z[1:] = z[1:] - np.linalg.pinv(jz) @ r0
-            if np.max(np.abs(cons(z))) < 1e-8:
-                break
-            z = np.concatenate([[1.0 + 0.5 * (z[0] - 1.0)], sol.x[1:]])
-        sol.x = z
-        if np.max(np.abs(cons(sol.x))) < 1e-7 and sol.x[0] > 1.0:
-            vv, cc = unpack(sol.x)
+        best = polish(sol.x)
+        if not sol.success:
+            # scipy >= 1.16's SLSQP (the C translation) can stall on the plateaus and end at its iteration
+            # limit off the constraints (the polish then backs the gain off to ~1e-5 of the limit): the
+            # interior-point trust region from the same start, and the better of the two feasible ends
+            alt = minimize(lambda z: -z[0], z0, jac=lambda z: np.r_[-1.0, np.zeros(k)], method="trust-constr",
+                           constraints=[NonlinearConstraint(cons, 0.0, 0.0)], bounds=Bounds(lo, hi),
+                           options={"maxiter": 300, "gtol": 1e-10, "xtol": 1e-12})
+            other = polish(alt.x)
+            if other is not None and (best is None or other[0] > best[0]):
+                best = other
+        if best is not None:
+            vv, cc = unpack(best)
             if mode == "v":
                 v[i] = vv
             else:
                 c[i] = cc
-            x[i] = sol.x[1:]
+            x[i] = best[1:]
     return TrimResult(v=v.reshape(res.v.shape), c=c.reshape(res.c.shape), x=x.reshape(res.x.shape),
                       converged=res.converged)
 
