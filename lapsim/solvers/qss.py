@@ -292,7 +292,8 @@ class QSSResult:
     ay: np.ndarray
     #: Elapsed time [s], t[0] = 0.
     t: np.ndarray
-    #: Binding limit at each node: 0 accel (forward pass), 1 brake (backward pass), 2 corner (v = v_max(s)).
+    #: Binding limit at each node: 0 accel (forward pass), 1 brake (backward pass), 2 corner (v = v_max(s)); on a
+    #: periodic lap node 0 has the code of the last node (the same point).
     limit: np.ndarray
     #: Cornering-limit speed at each node [m/s] (min of the two adjacent intervals' limits; capped at v_top).
     v_max: np.ndarray
@@ -719,17 +720,21 @@ def _backward_py(p: _Prepared, fwd, u_end: float) -> list:
 def _periodic_py(p: _Prepared):
     """Periodic flying lap on a closed track: iterate the passes until the speed at s = 0 repeats.
 
-    Each round runs the forward pass from the current start speed and the backward pass from the forward pass's
-    end speed; the start speed of the next round is min(backward value at s = 0, forward end speed).  Stops when
-    |sqrt(u(0)) - sqrt(u0)| <= :data:`_PERIODIC_TOL` and |u_end - u(0)| <= 1e-9 max(u(0), 1); without grades the
-    sequence is monotone and settles in two or three rounds.  Returns ``(u, converged, rounds)``; after
+    Each round runs the forward pass from the current start speed u0 and the backward pass from min(u0, forward end
+    speed): the end node is the start node, so the lap must also *end* no faster than it starts -- this is what
+    brakes the end of the lap for a corner just after the line when s = 0 lies in a braking zone (backward from the
+    forward end speed alone, the end never slowed and the iteration stalled with a speed jump at the line).  The
+    start speed of the next round is min(backward value at s = 0, backward value at the end).  Starting from node
+    0's limit, an upper bound, the start speeds never increase and settle on the periodic fixed point, the same
+    lap wherever the line is.  Stops when |sqrt(u(0)) - sqrt(u0)| <= :data:`_PERIODIC_TOL` and |u_end - u(0)|
+    <= 1e-9 max(u(0), 1) (one or two rounds without grades).  Returns ``(u, converged, rounds)``; after
     :data:`_PERIODIC_MAX_ITER` rounds the last round's speeds with ``converged`` False.
     """
     u0 = p.ulim0
     u = None
     for k in range(_PERIODIC_MAX_ITER):
         fwd = _forward_py(p, u0)
-        u = _backward_py(p, fwd, fwd[-1])
+        u = _backward_py(p, fwd, u0)       # ends at min(u0, fwd[-1]): the lap ends at the speed it starts with
         if abs(math.sqrt(u[0]) - math.sqrt(u0)) <= _PERIODIC_TOL and abs(u[-1] - u[0]) <= 1e-9 * max(u[0], 1.0):
             return u, True, k + 1
         u0 = u[0] if u[0] < u[-1] else u[-1]
@@ -779,6 +784,8 @@ def _result(circuit, p: _Prepared, u, fwd_for_flags, periodic: bool, converged: 
     ulim = p.ulim
     fwd = np.asarray(fwd_for_flags)
     limit = np.where(uu >= ulim * (1 - 1e-12), CORNER, np.where(uu < fwd * (1 - 1e-12), BRAKE, ACCEL))
+    if periodic:  # node 0 is the last node, and the forward pass starts there: the last node's code
+        limit[0] = limit[-1]
     return QSSResult(s=circuit.s, v=v, ax=ax, ay=ay, t=t, limit=limit.astype(np.int8), v_max=p.vlim_node,
                      periodic=periodic, converged=converged, rounds=rounds)
 

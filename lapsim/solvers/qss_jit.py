@@ -10,7 +10,8 @@ result arrays, as numba kernels.  The equations are those of ``docs/track-file.m
   a(v) = grip ax_max(v, (u kappa cos(bank) - g sin(bank)) / grip) - g dz/ds;
 * backward pass (eq. 3): the same midpoint step with d(v) = g dz/ds - grip ax_min(v, ay / grip), capped by the
   forward pass;
-* periodic flying lap: the passes repeated until the start speed repeats (|dv(0)| <= tol, |u_end - u_0| small);
+* periodic flying lap: the passes repeated, the backward pass from min(u_0, forward end), until the start speed
+  repeats (|dv(0)| <= tol, |u_end - u_0| small);
 * cornering limit (eq. 1): the first root of grip ay_max(v) = |v^2 kappa cos(bank) - g sin(bank)|, bracketed on
   the 49 speeds of [0, v_top] and bisected 40 times; ay_max(v) is ``np.interp`` of the grid (numpy's formula,
   ``slope * (x - x_j) + y_j`` with its exact-node and NaN rules);
@@ -309,14 +310,15 @@ def backward(fwd, u_end, ds, kc, gs, ig, gp, gr, flat, e, out):
 
 @njit
 def periodic(ds, kc, gs, ig, gp, gr, ulim, flat, tol, max_iter, e, fwd, out):
-    """Periodic flying lap: forward from u0 (first: ulim[0]), backward from the forward end, until
+    """Periodic flying lap (:func:`lapsim.solvers.qss._periodic_py`): forward from u0 (first: ulim[0]), backward
+    from min(u0, forward end) (the lap ends no faster than it starts), until
     |sqrt(u[0]) - sqrt(u0)| <= tol and |u[-1] - u[0]| <= 1e-9 max(u[0], 1); else u0 = min(u[0], u[-1]).
     Fills ``fwd`` (the last forward pass) and ``out``; returns (converged, rounds)."""
     u0 = ulim[0]
     n = out.size
     for it in range(max_iter):
         forward(u0, ds, kc, gs, ig, gp, gr, ulim, flat, e, fwd)
-        backward(fwd, fwd[n - 1], ds, kc, gs, ig, gp, gr, flat, e, out)
+        backward(fwd, u0, ds, kc, gs, ig, gp, gr, flat, e, out)     # ends at min(u0, fwd[-1])
         a = out[0]
         scale = 1.0 if 1.0 > a else a                    # Python's max(u[0], 1.0)
         if abs(math.sqrt(a) - math.sqrt(u0)) <= tol and abs(out[n - 1] - a) <= 1e-9 * scale:
@@ -470,7 +472,8 @@ def cornering(kc, gl, grip, vs, v_top, n_bisect, e, out):
 def result_arrays(u, fwd, ulim, ds, kappa_node, periodic_lap, v, ax, ay, t, limit):
     """v = sqrt(u); t = cumulative 2 ds / (v_i + v_i+1) (eq. 4, summed in order like np.cumsum); ax = mean of the
     adjacent intervals' (u_i+1 - u_i) / (2 ds) (one-sided at the ends of an open run, wrapped on a periodic lap);
-    ay = u kappa_node; limit codes (2 corner at u >= ulim (1 - 1e-12), 1 brake below the forward pass, 0 accel).
+    ay = u kappa_node; limit codes (2 corner at u >= ulim (1 - 1e-12), 1 brake below the forward pass, 0 accel;
+    a periodic lap's node 0 takes the code of its last node, the same point).
     Returns the first interval where v_i + v_i+1 <= 0 (the car comes to rest), or -1."""
     n = u.size
     for i in range(n):
@@ -502,4 +505,6 @@ def result_arrays(u, fwd, ulim, ds, kappa_node, periodic_lap, v, ax, ay, t, limi
             limit[i] = 1
         else:
             limit[i] = 0
+    if periodic_lap:            # node 0 is the last node: its limit (node 0 is the forward pass's start)
+        limit[0] = limit[n - 1]
     return -1
