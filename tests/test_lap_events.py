@@ -81,6 +81,35 @@ def test_lap_event_on_closed_track_flying_and_standing(fst05e):
     assert len(secs) >= 2 and sum(secs) == pytest.approx(fly.summary["time_s"], rel=1e-12)
 
 
+def test_autocross_is_timed_from_a_standing_start_on_any_track(fst05e):
+    """Issue 17: an autocross on a closed track used to report the periodic flying lap (standing_start false)."""
+    from lapsim.solvers.ggv import car_ggv
+    from lapsim.solvers.qss import solve_qss
+
+    track = load_track("conemap-example")
+    ggv = car_ggv(fst05e)
+    ax = run_event("autocross", fst05e, track)
+    again = run_event("autocross", fst05e, track, {"standing_start": True})      # the flag changes nothing
+    fly = run_event("lap", fst05e, track)
+    lap_standing = run_event("lap", fst05e, track, {"standing_start": True})
+    assert ax.summary["standing_start"] is True and ax.trace["v_mps"].iloc[0] == 0.0
+    assert again.summary["time_s"] == ax.summary["time_s"]
+    # from rest to the finish line, crossed at full speed (not capped at the flying lap's speed there)
+    free = solve_qss(track, ggv, standing_start=True, v_end=math.inf)
+    assert ax.summary["time_s"] == free.time and not free.periodic
+    assert fly.summary["time_s"] < ax.summary["time_s"] <= lap_standing.summary["time_s"]
+    assert ax.trace["v_mps"].iloc[-1] >= lap_standing.trace["v_mps"].iloc[-1]
+    # an open course whose file says standing_start = false is still an autocross from rest
+    src = dict(kind="open", standing_start=False, width=4.0,
+               segment=[{"type": "straight", "length": 40.0},
+                        {"type": "arc", "radius": 10.0, "angle_deg": 90.0, "direction": "left"},
+                        {"type": "straight", "length": 30.0}])
+    open_track = track_from_dict(src, "o.toml")
+    assert run_event("lap", fst05e, open_track).trace["v_mps"].iloc[0] > 0.0
+    ax_open = run_event("autocross", fst05e, open_track)
+    assert ax_open.summary["standing_start"] is True and ax_open.trace["v_mps"].iloc[0] == 0.0
+
+
 def test_endurance_scoring(fst05e):
     res = run_event("endurance", fst05e)
     s = res.summary

@@ -312,9 +312,10 @@ def line_summary(info: dict) -> dict:
     return out
 
 
-def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None):
+def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None, v_end=None):
     """Solve one lap/run and build the Result (shared by ``lap`` and ``autocross``); ``ggv``: the car's
-    :func:`lapsim.solvers.ggv.car_ggv` if already built."""
+    :func:`lapsim.solvers.ggv.car_ggv` if already built; ``standing_start`` and ``v_end`` as in
+    :func:`lapsim.solvers.qss.solve_qss`."""
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import sector_times, solve_qss
@@ -322,7 +323,7 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     ggv = car_ggv(car) if ggv is None else ggv
     centreline = circuit
     circuit, line_info, line_cols = on_line(car, centreline, ggv, line)
-    res = solve_qss(circuit, ggv, standing_start=standing_start)
+    res = solve_qss(circuit, ggv, standing_start=standing_start, v_end=v_end)
     em = EnergyModel.of(car)
     ch = em.channels(circuit, res, ggv)
     soc = em.soc(ch["energy_J"])
