@@ -38,8 +38,9 @@ def test_centreline_csv_circle(tmp_path):
     c = load_track(write_track(tmp_path, "circle.csv", circle_csv()))
     assert c.source == "centreline-csv" and c.closed
     assert math.isclose(c.length, 2 * math.pi * 20.0, rel_tol=2e-4)
-    # counter-clockwise: left turn, positive; the default 2 cm smoothing budget costs ~1 % of curvature here
-    assert np.allclose(c.curvature_node, 1 / 20.0, rtol=2e-2)
+    # counter-clockwise: left turn, positive; the default smoothing leaves clean points alone (a fixed 2 cm budget
+    # cost ~1 % of curvature here)
+    assert np.allclose(c.curvature_node, 1 / 20.0, rtol=1e-3)
     exact = load_track(write_track(tmp_path, "circle.csv", circle_csv(), smoothing=0.0))
     assert np.allclose(exact.curvature_node, 1 / 20.0, rtol=1e-3)
     assert np.allclose(c.width_left, 2.0) and np.allclose(c.width_right, 1.5)
@@ -193,3 +194,96 @@ def test_track_from_dict_relative_to_cwd(tmp_path, monkeypatch):
     (tmp_path / "circle.csv").write_text(circle_csv())
     monkeypatch.chdir(tmp_path)
     assert track_from_dict({"kind": "closed", "file": "circle.csv"}).closed
+
+
+# -- the default smoothing follows the data's noise (issue 17) ------------------------------------------------------
+
+def clothoid_hairpin(h=0.5, radius=4.0, ramp=6.0, arc=8.0, straight=30.0):
+    """Points every ``h`` m of a hairpin with continuous curvature: straight, clothoid 0 -> 1/R over ``ramp`` m,
+    ``arc`` m at 1/R, clothoid back, straight (heading and position integrated exactly to ~1e-9 m)."""
+    knots = [0.0, straight, straight + ramp, straight + ramp + arc, straight + 2 * ramp + arc]
+    total = knots[-1] + straight
+    s = np.linspace(0.0, total, int(round(total / 1e-3)) + 1)
+    kappa = np.interp(s, knots + [total], [0.0, 0.0, 1 / radius, 1 / radius, 0.0, 0.0])
+    ds = np.diff(s)
+    heading = np.concatenate(([0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * ds)))
+    mid = heading[:-1] + 0.5 * np.diff(heading) - np.diff(kappa) * ds ** 2 / 24  # midpoint heading of each step
+    x = np.concatenate(([0.0], np.cumsum(np.cos(mid) * ds)))
+    y = np.concatenate(([0.0], np.cumsum(np.sin(mid) * ds)))
+    si = np.arange(0.0, total + 1e-9, h)
+    return np.interp(si, s, x), np.interp(si, s, y), 1 / radius
+
+
+def _csv(x, y, fmt):
+    return "# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + "".join(f"{a:{fmt}},{b:{fmt}},2.0,2.0\n" for a, b in zip(x, y))
+
+
+@pytest.mark.parametrize("fmt", [".6f", ".3f"])
+def test_default_smoothing_leaves_a_clean_path_alone(tmp_path, fmt):
+    """A clean clothoid hairpin at 0.5 m keeps its peak curvature (the fixed 2 cm budget raised it by 5 %), and
+    its lap is the interpolated path's (the issue's optimal path: 12.865 s unsmoothed, 13.153 s with 2 cm)."""
+    x, y, k_peak = clothoid_hairpin()
+    text = _csv(x, y, fmt)
+    auto = load_track(write_track(tmp_path, "hairpin.csv", text, kind="open"))
+    assert auto.extras["noise_m"] < 3e-4                  # rounding to the file's digits at most
+    assert np.max(np.abs(auto.curvature_interval)) == pytest.approx(k_peak, rel=1e-2)
+    fixed = load_track(write_track(tmp_path, "hairpin.csv", text, kind="open", smoothing=0.02))
+    assert np.max(np.abs(fixed.curvature_interval)) > 1.03 * k_peak     # what a fixed budget does to clean data
+    # the lap against the interpolated exact points (interpolating the mm-rounded ones raises the peak by 3.4 %)
+    exact = load_track(write_track(tmp_path, "exact.csv", _csv(x, y, ".9f"), kind="open", smoothing=0.0))
+    ggv = ConstantGGV(1.5)
+    t_auto, t_exact, t_fixed = (solve_qss(c, ggv).time for c in (auto, exact, fixed))
+    assert abs(t_auto / t_exact - 1) < 1.5e-3 and t_fixed / t_exact - 1 > 2e-3
+
+
+def test_clean_circle_keeps_its_curvature(tmp_path):
+    c = load_track(write_track(tmp_path, "circle.csv", circle_csv(radius=10.0, n=126)))   # 0.5 m points
+    assert c.extras["smoothing_m"] < 1e-4
+    assert np.allclose(c.curvature_node, 0.1, rtol=1e-2)
+
+
+def test_default_smoothing_still_smooths_noisy_points(tmp_path):
+    x, y, k_peak = clothoid_hairpin()
+    rng = np.random.default_rng(11)
+    xn, yn = x + rng.normal(0.0, 0.02, x.size), y + rng.normal(0.0, 0.02, y.size)
+    text = _csv(xn, yn, ".5f")
+    auto = load_track(write_track(tmp_path, "noisy.csv", text, kind="open"))
+    raw = load_track(write_track(tmp_path, "noisy.csv", text, kind="open", smoothing=0.0))
+    assert 0.014 < auto.extras["noise_m"] < 0.026 and auto.extras["smoothing_m"] == auto.extras["noise_m"]
+    clean = load_track(write_track(tmp_path, "clean.csv", _csv(x, y, ".6f"), kind="open"))
+
+    def rms_error(c):   # curvature against the clean path's, at the same arc length
+        return float(np.sqrt(np.mean((np.interp(clean.s, c.s, c.curvature_node) - clean.curvature_node) ** 2)))
+
+    assert rms_error(auto) < 0.1 * rms_error(raw)
+    ggv = ConstantGGV(1.5)
+    t_auto, t_raw, t_clean = (solve_qss(c, ggv).time for c in (auto, raw, clean))
+    assert abs(t_auto - t_clean) < 0.2 * abs(t_raw - t_clean)
+
+
+def test_noise_estimate_of_synthetic_noise():
+    from lapsim.track.smoothing import auto_smoothing, noise_estimate
+
+    x, y, _ = clothoid_hairpin()
+    rng = np.random.default_rng(2)
+    assert noise_estimate(x, y, False) < 1e-9 and auto_smoothing(noise_estimate(x, y, False)) == 0.0
+    for sigma in (0.002, 0.02, 0.05):
+        est = [noise_estimate(x + rng.normal(0, sigma, x.size), y + rng.normal(0, sigma, y.size), False)
+               for _ in range(5)]
+        assert np.mean(est) == pytest.approx(sigma, rel=0.2)
+    th = np.linspace(0, 2 * math.pi, 200, endpoint=False)
+    assert noise_estimate(15 * np.cos(th), 15 * np.sin(th), True) < 1e-9
+
+
+def test_smoothing_key_values(tmp_path):
+    text = circle_csv(noise=0.01, seed=4)
+    auto = load_track(write_track(tmp_path, "c.csv", text, smoothing="auto"))
+    default = load_track(write_track(tmp_path, "c.csv", text))
+    assert auto.extras["smoothing_m"] == default.extras["smoothing_m"] > 0.0
+    assert load_track(write_track(tmp_path, "c.csv", text, smoothing=0.03)).extras["smoothing_m"] == 0.03
+    for bad, words in (("much", 'a number in m or "auto"'), (-1.0, 'allowed: [0, 5] m or "auto"')):
+        with pytest.raises(InputError) as info:
+            load_track(write_track(tmp_path, "c.csv", text, smoothing=bad))
+        assert words in str(info.value) and info.value.key == "smoothing"
+    cones = load_track("conemap-example")             # cone maps keep their fixed default (docs/track-file.md)
+    assert cones.extras["smoothing_m"] == 0.05 and cones.extras["noise_m"] > 0.01

@@ -15,8 +15,12 @@ from lapsim.track.types import make_circuit
 
 #: Default mesh spacing [m].
 DEFAULT_MESH = 0.5
-#: Default smoothing budget (RMS deviation of the spline from the points) [m] per measured format.
-DEFAULT_SMOOTHING = {"centreline-csv": 0.02, "cones-yaml": 0.05, "cones-csv": 0.05}
+#: Default smoothing budget (RMS deviation of the spline from the points) [m] per measured format.  "auto": the
+#: points' measured noise (:func:`lapsim.track.smoothing.auto_smoothing`; 0 for clean data).  Cone maps keep a fixed
+#: 0.05 m: the midpoints between two cone polylines carry a systematic error at the cone spacing that the noise
+#: estimate does not see (a cone map without placement noise measures 0.07 mm and interpolated is 2.4 % slower than
+#: its exact centreline; docs/track-file.md).
+DEFAULT_SMOOTHING = {"centreline-csv": "auto", "cones-yaml": 0.05, "cones-csv": 0.05}
 
 TOP_KEYS = ("kind", "name", "mesh", "width", "laps", "stints", "excluded_laps", "standing_start", "sectors",
             "segment", "file", "format", "smoothing", "elevation", "banking_deg", "grip", "line")
@@ -120,7 +124,7 @@ def _from_segments(table: Table, mesh: float, closed: bool) -> dict:
 def _from_file(table: Table, mesh: float, closed: bool, path: Path | None):
     from lapsim.track import cones as cone_ops
     from lapsim.track import formats
-    from lapsim.track.smoothing import smooth_resample
+    from lapsim.track.smoothing import auto_smoothing, noise_estimate, smooth_resample
 
     ref = Path(table.string("file"))
     base = Path(path).parent if path is not None else Path.cwd()
@@ -134,7 +138,13 @@ def _from_file(table: Table, mesh: float, closed: bool, path: Path | None):
             fmt = formats.infer_format(geo_path)
         except InputError as err:
             raise InputError(err.message, file=table.file, key="format") from None
-    smoothing = table.number("smoothing", DEFAULT_SMOOTHING[fmt], lo=0.0, hi=5.0, unit="m")
+    smoothing = table.data.get("smoothing", DEFAULT_SMOOTHING[fmt])
+    if isinstance(smoothing, str):
+        if smoothing != "auto":
+            raise table.error("smoothing", f'expected a number in m or "auto", got {smoothing!r}')
+        smoothing = None
+    else:
+        smoothing = table.number("smoothing", smoothing, lo=0.0, hi=5.0, unit="m", hint=' or "auto"')
     extras: dict = {"geometry_file": str(geo_path)}
     if fmt == "centreline-csv":
         line = formats.read_centreline_csv(geo_path)
@@ -149,6 +159,10 @@ def _from_file(table: Table, mesh: float, closed: bool, path: Path | None):
     pts, chans = _drop_duplicates(pts, chans, closed)
     if len(pts) < 4:
         raise InputError(f"needs at least 4 distinct path points, found {len(pts)}", file=str(geo_path))
+    noise = noise_estimate(pts[:, 0], pts[:, 1], closed)
+    if smoothing is None:
+        smoothing = auto_smoothing(noise)
+    extras.update(smoothing_m=smoothing, noise_m=noise)
     try:
         res = smooth_resample(pts[:, 0], pts[:, 1], closed=closed, mesh=mesh, smoothing=smoothing, channels=chans)
     except (ValueError, TypeError) as err:  # scipy's fitpack complaints

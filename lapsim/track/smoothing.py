@@ -7,6 +7,12 @@ noise, not corners.  lapsim therefore fits a parametric smoothing spline (``scip
 periodic for closed tracks) through the points with a smoothing budget of ``smoothing`` metres RMS deviation, and
 takes positions, heading and the analytic curvature of the spline, resampled at equal arc-length steps of at most
 ``mesh``.  ``docs/track-file.md`` reports the measurement behind this choice.
+
+The budget should match the data's noise: any budget spends itself, so a clean path smoothed with a few centimetres
+is bent by a few centimetres where that lowers the spline's roughness most -- at a hairpin's entry, raising its peak
+curvature (a clean clothoid hairpin at 0.5 m: +5 % with 2 cm, +2.3 % with 1 mm).  :func:`noise_estimate` measures
+the noise from the points themselves and :func:`auto_smoothing` turns it into the default budget (0, an
+interpolating spline, for clean data).
 """
 
 from __future__ import annotations
@@ -20,6 +26,15 @@ import numpy as np
 SPLINE_DEGREE = 5
 #: Dense evaluation points per output interval for the arc-length table.
 _OVERSAMPLE = 8
+#: Order of the divided differences of :func:`noise_estimate`: they vanish on any polynomial of lower degree, so a
+#: smooth path contributes ~ h^6 |r^(6)| (below 0.1 mm for 0.5 m points on a 4 m hairpin, ~3 mm for 2.5 m points on
+#: a 5 m one) and the noise dominates.
+NOISE_ORDER = 6
+#: Median of a chi-square variable with one degree of freedom (median(z^2) for z ~ N(0, 1)).
+_CHI2_MEDIAN = 0.454936423119572
+#: A noise estimate below this [m] is clean data (rounding of exact coordinates): the spline interpolates (a
+#: budget this small is below FITPACK's resolution, which then returns garbage).
+CLEAN_NOISE_M = 1e-5
 
 
 @dataclass(frozen=True)
@@ -43,6 +58,54 @@ def chord_parameter(x: np.ndarray, y: np.ndarray, closed: bool) -> np.ndarray:
         x = np.append(x, x[0])
         y = np.append(y, y[0])
     return np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))))
+
+
+def noise_estimate(x, y, closed: bool) -> float:
+    """Position noise [m] (1 sigma, normal to the path) of ordered points, from the points alone.
+
+    Each run of ``NOISE_ORDER + 1`` consecutive points gives the divided difference of order ``NOISE_ORDER`` of x and
+    y over the chord parameter (:func:`chord_parameter`; wrapped on a closed path), which is zero for any polynomial
+    path of lower degree, so what remains is noise.  Its component normal to the run's chord, divided by the
+    norm of the difference weights, is one sample of the normal noise (N(0, sigma^2) for independent noise; the
+    noise along the path only moves the points along it, which the chord parameter absorbs and the spline does not
+    need to smooth).  The estimate is the median of those samples' squares over the path, scaled to a variance, so
+    a few corners with large differences (points much sparser than the corner radius) do not count.  Exact for
+    clean data up to rounding; for Gaussian noise of 2 cm on 0.5 m points of a hairpin it gives 1.9 cm.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = x.size
+    m = min(NOISE_ORDER, n - 1)
+    if m < 2:
+        return 0.0
+    u = chord_parameter(x, y, closed)
+    if closed:
+        wrap = np.arange(n + m) % n
+        uu = np.concatenate((u[:-1], u[:m] + u[-1]))
+        xx, yy = x[wrap], y[wrap]
+    else:
+        uu, xx, yy = u, x, y
+    win = np.lib.stride_tricks.sliding_window_view
+    U, X, Y = win(uu, m + 1), win(xx, m + 1), win(yy, m + 1)
+    w = np.ones(U.shape)
+    for j in range(m + 1):
+        for k in range(m + 1):
+            if k != j:
+                w[:, j] /= U[:, j] - U[:, k]
+    w /= np.sqrt(np.sum(w * w, axis=1))[:, None]
+    tx, ty = X[:, -1] - X[:, 0], Y[:, -1] - Y[:, 0]
+    chord = np.hypot(tx, ty)
+    ok = chord > 0
+    r = (np.sum(w * Y, axis=1) * tx - np.sum(w * X, axis=1) * ty)[ok] / chord[ok]
+    if r.size == 0:
+        return 0.0
+    return float(math.sqrt(np.median(r * r) / _CHI2_MEDIAN))
+
+
+def auto_smoothing(noise: float) -> float:
+    """Default smoothing budget [m] of measured points with :func:`noise_estimate` ``noise``: the noise itself (the
+    smoothing spline's classic choice s = N sigma^2), or 0 (interpolate) below :data:`CLEAN_NOISE_M`."""
+    return float(noise) if noise >= CLEAN_NOISE_M else 0.0
 
 
 def smooth_resample(x, y, *, closed: bool, mesh: float, smoothing: float, channels=()) -> Resampled:
