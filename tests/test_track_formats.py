@@ -287,3 +287,99 @@ def test_smoothing_key_values(tmp_path):
         assert words in str(info.value) and info.value.key == "smoothing"
     cones = load_track("conemap-example")             # cone maps keep their fixed default (docs/track-file.md)
     assert cones.extras["smoothing_m"] == 0.05 and cones.extras["noise_m"] > 0.01
+
+
+# -- cone-map orientation does not depend on duplicates; colours must agree with the direction (issue 17) ---------
+
+def _cone_variant(tmp_path, name, *, repeat_first=False, pose=True, swap=False, flip_after_x=None):
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    left, right = data["cones_left"], data["cones_right"]
+    if repeat_first:     # the closed-loop convention: each row ends with its first cone again
+        left, right = left + [left[0]], right + [right[0]]
+    if swap:
+        left, right = right, left
+    if flip_after_x is not None:   # the colours of the cones beyond x swapped (a mislabelled half of the map)
+        nl = [c for c in left if c[0] <= flip_after_x] + [c for c in right if c[0] > flip_after_x]
+        nr = [c for c in right if c[0] <= flip_after_x] + [c for c in left if c[0] > flip_after_x]
+        left, right = nl, nr
+    data["cones_left"], data["cones_right"] = left, right
+    if not pose:
+        data.pop("starting_pose_front_wing")
+    (tmp_path / name).write_text(yaml.safe_dump(data))
+    (tmp_path / (name + ".toml")).write_text(f'kind = "closed"\nfile = "{name}"\n')
+    return tmp_path / (name + ".toml")
+
+
+@pytest.mark.parametrize("pose", [True, False], ids=["start-pose", "no-pose"])
+def test_repeated_first_cone_does_not_reverse_the_map(tmp_path, pose):
+    """The issue: a repeated first cone made the orientation test take a zero-length step; the map was driven
+    backwards with the widths swapped (and the racing line left the corridor)."""
+    from lapsim.line import min_curvature_line
+    from lapsim.track.cones import ordered_rows
+
+    plain = load_track(_cone_variant(tmp_path, "plain.yaml", pose=pose))
+    rep = load_track(_cone_variant(tmp_path, "rep.yaml", pose=pose, repeat_first=True))
+    assert rep.length == pytest.approx(plain.length, abs=1e-9)
+    assert np.mean(rep.curvature_node) > 0            # counter-clockwise, as laid out
+    assert np.array_equal(rep.width_left, plain.width_left) and np.array_equal(rep.width_right, plain.width_right)
+    assert np.array_equal(rep.curvature_interval, plain.curvature_interval)
+    ggv = ConstantGGV(1.5)
+    assert solve_qss(rep, ggv).time == solve_qss(plain, ggv).time
+    # the racing line keeps half the car plus the margin from both cone rows
+    line = min_curvature_line(rep, 0.6, 0.2)
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    from lapsim.track.cones import project
+    from lapsim.track.formats import ConeMap
+
+    rows = ordered_rows(ConeMap(left=np.array(data["cones_left"]), right=np.array(data["cones_right"]),
+                                orange=np.empty((0, 2)), big_orange=np.empty((0, 2))), True)
+    pts = np.column_stack((line.circuit.x, line.circuit.y))
+    for row in rows:
+        assert np.min(project(pts, row, True)[2]) > 0.8 - 0.01
+
+
+def test_repeated_cones_in_a_cone_csv(tmp_path):
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    def rows(left, right):
+        return "\n".join(["tag,x,y"] + [f"blue,{x},{y}" for x, y in left] + [f"yellow,{x},{y}" for x, y in right]
+                         + [f"big_orange,{x},{y}" for x, y in data["cones_orange_big"]]) + "\n"
+    left, right = data["cones_left"], data["cones_right"]
+    plain = load_track(write_track(tmp_path, "a.csv", rows(left, right)))
+    # the first cone repeated at the end, and one cone listed twice 5 cm apart (two detections of one cone)
+    near = [[left[10][0] + 0.05, left[10][1]]]
+    rep = load_track(write_track(tmp_path, "a.csv", rows(left + near + [left[0]], right + [right[0]])))
+    assert np.array_equal(rep.width_left, plain.width_left) and np.array_equal(rep.width_right, plain.width_right)
+    ggv = ConstantGGV(1.5)
+    assert solve_qss(rep, ggv).time == solve_qss(plain, ggv).time
+
+
+def test_cone_colours_against_the_start_yaw_are_refused(tmp_path):
+    with pytest.raises(InputError) as info:
+        load_track(_cone_variant(tmp_path, "swapped.yaml", swap=True))
+    msg = str(info.value)
+    assert "contradict the driving direction" in msg and "starting_pose_front_wing" in msg and "\n" not in msg
+    assert info.value.key == "cones_left"
+    # without a start pose the colours are the direction: the swapped map is the same loop driven the other way
+    loop = load_track(_cone_variant(tmp_path, "swapped.yaml", swap=True, pose=False))
+    assert np.mean(loop.curvature_node) < 0
+    assert loop.length == pytest.approx(load_track("conemap-example").length, rel=1e-3)
+
+
+def test_mixed_up_cone_colours_are_refused(tmp_path):
+    for pose in (True, False):
+        with pytest.raises(InputError) as info:
+            load_track(_cone_variant(tmp_path, f"mixed{pose}.yaml", pose=pose, flip_after_x=30.0))
+        assert "\n" not in str(info.value)
+        assert any(w in str(info.value) for w in ("contradict", "cannot tell", "could not order")), str(info.value)
+
+
+def test_a_few_mislabelled_cones_are_reported(tmp_path):
+    from lapsim.config.loader import load_car
+    from lapsim.events import run_event
+
+    track = load_track(_cone_variant(tmp_path, "few.yaml", pose=False, flip_after_x=60.0))   # one hairpin's cones
+    notes = track.extras["notes"]
+    assert len(notes) == 2 and "cones_left: at 15 of 65 blue cones" in notes[0] and "wrong side" in notes[0]
+    assert "notes" not in load_track("conemap-example").extras
+    result = run_event("lap", load_car("fst05e"), track)
+    assert result.notes[:2] == list(notes)

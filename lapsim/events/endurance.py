@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, make_frame, on_line, profile_summary,
-                               require_circuit, soc_note, trace_columns)
+                               require_circuit, soc_note, trace_columns, track_notes)
 
 DEFAULT_TRACK = "endurance"
 
@@ -105,7 +105,8 @@ def solve(car, track, options, ggv=None):
     if not em.electric:
         notes.append("combustion car: energy_kWh is the energy delivered at the crank (no fuel model)")
     meta = dict(centreline.as_metadata(), line=line_info)
-    return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta, notes=notes)
+    return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta,
+                  notes=track_notes(centreline) + notes)
 
 
 def solve_batch(cars, track, options):

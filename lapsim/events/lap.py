@@ -268,6 +268,11 @@ def profile_summary(circuit, res, distance=None) -> dict:
             "cornering_pct": 100.0 * fr["corner"]}
 
 
+def track_notes(circuit) -> list:
+    """The notes the track loader left (``Circuit.extras["notes"]``: e.g. cone colours against the direction)."""
+    return list(getattr(circuit, "extras", {}).get("notes", ()))
+
+
 def soc_note(em: EnergyModel, soc, s, label="") -> list:
     if soc is None or np.min(soc) > 0.0:
         return []
@@ -340,7 +345,7 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     summary["standing_start"] = bool(res.v[0] == 0.0)
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
-    notes = soc_note(em, soc, res.s)
+    notes = track_notes(centreline) + soc_note(em, soc, res.s)
     if not res.converged:
         notes.append(res.convergence_note())
     if not em.electric:

@@ -152,8 +152,11 @@ def _from_file(table: Table, mesh: float, closed: bool, path: Path | None):
         chans = [line.w_left, line.w_right]
     else:
         cmap = formats.read_cones_yaml(geo_path) if fmt == "cones-yaml" else formats.read_cones_csv(geo_path)
-        pts = cone_ops.centreline_points(cmap, closed, file=str(geo_path))
+        notes: list = []
+        pts = cone_ops.centreline_points(cmap, closed, file=str(geo_path), notes=notes)
         chans = []
+        if notes:
+            extras["notes"] = tuple(notes)
         extras.update(cones_left=cmap.left, cones_right=cmap.right, cones_orange=cmap.orange,
                       cones_big_orange=cmap.big_orange)
     pts, chans = _drop_duplicates(pts, chans, closed)

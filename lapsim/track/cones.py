@@ -4,10 +4,14 @@ Steps (all symmetric in left/right, so a mirrored map with the cone colours swap
 
 1. Start point: ``starting_pose_front_wing`` if given, else the centroid of the big orange cones, else of the orange
    cones, else the midpoint of the first listed blue and yellow cones.
-2. Each cone row is chained nearest-neighbour from its cone nearest the start.  The chain runs in the driving
-   direction: along the start yaw when the pose is given, otherwise so that the other row lies on the correct side
-   (yellow to the right of the blue row).  A chain step much longer than the row's typical spacing means the row
-   could not be ordered (an :class:`InputError` naming where).
+2. Each cone row loses its duplicates (cones closer than :data:`SAME_CONE_M` to one kept before: a repeated cone,
+   e.g. the first cone repeated at the end of a closed row) and is chained nearest-neighbour from its cone nearest
+   the start.  The chain runs in the driving direction: along the start yaw when the pose is given, otherwise so
+   that the other row lies on the correct side (yellow to the right of the blue row) at most cones (a vote over the
+   whole row, not one step: :func:`side_votes`).  Colours that contradict the driving direction -- the other row on
+   the wrong side at more than a third of a row's cones (:data:`CLEAR_VOTE`) -- are an :class:`InputError`; fewer
+   such cones add a note (``Circuit.extras["notes"]``, shown with every lap run on the track).  A chain step much
+   longer than the row's typical spacing means the row could not be ordered (an :class:`InputError` naming where).
 3. Every cone is projected onto the opposite row's polyline; the midpoint of cone and foot point is a centreline
    point, ordered by the mean of the two rows' arc-length fractions at that pair.
 4. The caller smooths and resamples those points (:mod:`lapsim.track.smoothing`) and measures the widths as the
@@ -26,6 +30,12 @@ GAP_FACTOR = 4.0
 MIN_GAP_M = 10.0
 #: Centreline points closer than this to the previous one are dropped (the spline needs distinct points) [m].
 MIN_POINT_SPACING_M = 0.2
+#: Cones of one row closer than this are one cone (the base of a small FS cone is 0.228 m square: two distinct cones
+#: cannot stand closer) [m].
+SAME_CONE_M = 0.2
+#: The side vote of a row must be at least this clear (share of its cones) to fix a direction or to pass the colour
+#: check.
+CLEAR_VOTE = 2.0 / 3.0
 
 
 def start_point(cones: ConeMap) -> tuple[np.ndarray, float | None]:
@@ -37,6 +47,19 @@ def start_point(cones: ConeMap) -> tuple[np.ndarray, float | None]:
     if len(cones.orange):
         return cones.orange.mean(axis=0), None
     return 0.5 * (cones.left[0] + cones.right[0]), None
+
+
+def unique_cones(row: np.ndarray) -> np.ndarray:
+    """The row without repeated cones: a cone closer than :data:`SAME_CONE_M` to one earlier in the list is dropped
+    (file order kept)."""
+    row = np.asarray(row, dtype=float).reshape(-1, 2)
+    if len(row) < 2:
+        return row
+    d = np.hypot(row[:, None, 0] - row[None, :, 0], row[:, None, 1] - row[None, :, 1])
+    keep = np.ones(len(row), dtype=bool)
+    for i in range(1, len(row)):
+        keep[i] = not np.any(d[i, :i][keep[:i]] < SAME_CONE_M)
+    return row[keep]
 
 
 def order_row(row: np.ndarray, start: np.ndarray, closed: bool) -> np.ndarray:
@@ -56,20 +79,62 @@ def order_row(row: np.ndarray, start: np.ndarray, closed: bool) -> np.ndarray:
     return row[order]
 
 
-def _orient(chain: np.ndarray, other: np.ndarray, yaw: float | None, side: float, closed: bool) -> np.ndarray:
-    """Reverse a closed chain (keeping its first cone) when it runs against the driving direction."""
-    if not closed:
-        return chain
-    d = chain[1] - chain[0]
-    if yaw is not None:
-        forward = d[0] * np.cos(yaw) + d[1] * np.sin(yaw)
-        wrong = forward < 0.0
+def side_votes(chain: np.ndarray, other: np.ndarray, side: float, closed: bool) -> tuple[int, int]:
+    """``(agree, against)``: cones of ``chain`` (in its order) with the nearest cone of the ``other`` row on the
+    correct side of the chain's local direction, and on the wrong side.  The correct side of the left (blue) row,
+    ``side`` = +1, is the right; of the right (yellow) row, ``side`` = -1, the left.  The local direction at a cone is
+    from its predecessor to its successor (one-sided at the ends of an open row)."""
+    if closed:
+        ahead, behind = np.roll(chain, -1, axis=0), np.roll(chain, 1, axis=0)
     else:
-        nearest = other[np.argmin(np.hypot(*(other - chain[0]).T))]
-        r = nearest - chain[0]
-        cross = d[0] * r[1] - d[1] * r[0]
-        wrong = side * cross > 0.0  # left row (side=+1): the other row must be on the right (cross < 0)
-    return np.concatenate((chain[:1], chain[:0:-1])) if wrong else chain
+        ahead = np.vstack((chain[1:], chain[-1:]))
+        behind = np.vstack((chain[:1], chain[:-1]))
+    t = ahead - behind
+    near = other[np.argmin(np.hypot(chain[:, None, 0] - other[None, :, 0], chain[:, None, 1] - other[None, :, 1]),
+                           axis=1)]
+    r = near - chain
+    cross = side * (t[:, 0] * r[:, 1] - t[:, 1] * r[:, 0])   # < 0: the other row on the correct side
+    return int(np.sum(cross < 0.0)), int(np.sum(cross > 0.0))
+
+
+def _reverse(chain: np.ndarray, closed: bool) -> np.ndarray:
+    """The chain driven the other way (a closed chain keeps its first cone)."""
+    return np.concatenate((chain[:1], chain[:0:-1])) if closed else chain[::-1]
+
+
+def _orient(chain: np.ndarray, other: np.ndarray, yaw: float | None, side: float, closed: bool,
+            file=None, key: str = "", notes: list | None = None) -> np.ndarray:
+    """The chain in the driving direction (see step 2), or an :class:`InputError` when the colours contradict it;
+    a clear vote with some cones against it adds a note to ``notes``."""
+    colour, other_colour = ("blue", "yellow") if side > 0 else ("yellow", "blue")
+    where, wrong_side = ("right", "left") if side > 0 else ("left", "right")
+    if closed and yaw is not None:   # along the start yaw: the start cone's successor lies ahead of its predecessor
+        d = chain[1] - chain[-1]
+        if d[0] * np.cos(yaw) + d[1] * np.sin(yaw) < 0.0:
+            chain = _reverse(chain, closed)
+    agree, against = side_votes(chain, other, side, closed)
+    votes = agree + against
+    if votes == 0:
+        return chain
+    if closed and yaw is None and against > agree:   # no yaw: the colours give the direction
+        chain = _reverse(chain, closed)
+        agree, against = against, agree
+    if agree < CLEAR_VOTE * votes:
+        if closed and yaw is None:
+            what = "cannot tell the driving direction from the cone colours"
+        else:
+            how = ("the starting_pose_front_wing yaw" if yaw is not None else
+                   "the start (the row runs away from its cone nearest the start)")
+            what = f"the cone colours contradict the driving direction given by {how}"
+        raise InputError(f"{what}: the {other_colour} row lies to the {where} of the {colour} row at {agree} of "
+                         f"{votes} {colour} cones and to the {wrong_side} at {against}; blue cones (cones_left) "
+                         "belong on the left of the driving direction, yellow (cones_right) on the right",
+                         file=file, key=key)
+    if against and notes is not None:
+        place = "" if file is None else f"{file}: "
+        notes.append(f"{place}{key}: at {against} of {votes} {colour} cones the nearest {other_colour} cone lies to "
+                     f"the {wrong_side} of the driving direction (the wrong side); check those cones' colours")
+    return chain
 
 
 def _check_gaps(chain: np.ndarray, closed: bool, file, key: str) -> None:
@@ -104,14 +169,13 @@ def project(points: np.ndarray, poly: np.ndarray, closed: bool):
     return foot[idx, j], frac, dist[idx, j]
 
 
-def centreline_points(cones: ConeMap, closed: bool, file=None) -> np.ndarray:
-    """Ordered centreline points (M, 2) between the blue (left) and yellow (right) rows (steps 1-3)."""
+def centreline_points(cones: ConeMap, closed: bool, file=None, notes: list | None = None) -> np.ndarray:
+    """Ordered centreline points (M, 2) between the blue (left) and yellow (right) rows (steps 1-3); colour notes
+    (:func:`ordered_rows`) go to ``notes``."""
     for key, row in (("cones_left", cones.left), ("cones_right", cones.right)):
         if len(row) < 3:
             raise InputError(f"needs at least 3 cones, found {len(row)}", file=file, key=key)
-    start, yaw = start_point(cones)
-    left = _orient(order_row(cones.left, start, closed), cones.right, yaw, +1.0, closed)
-    right = _orient(order_row(cones.right, start, closed), cones.left, yaw, -1.0, closed)
+    left, right = ordered_rows(cones, closed, file, notes)
     _check_gaps(left, closed, file, "cones_left")
     _check_gaps(right, closed, file, "cones_right")
     # arc-length fraction of each cone along its own row
@@ -144,11 +208,17 @@ def _own_fraction(chain: np.ndarray, closed: bool) -> np.ndarray:
     return cum[:len(chain)] / cum[-1]
 
 
-def ordered_rows(cones: ConeMap, closed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The two cone rows in driving order (as used by :func:`centreline_points`)."""
+def ordered_rows(cones: ConeMap, closed: bool, file=None, notes: list | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The two cone rows without duplicates, in driving order (step 2; as used by :func:`centreline_points`).
+    Colours that contradict the direction raise :class:`InputError`; a few cones against a clear majority append a
+    note to ``notes`` (when given)."""
     start, yaw = start_point(cones)
-    return (_orient(order_row(cones.left, start, closed), cones.right, yaw, +1.0, closed),
-            _orient(order_row(cones.right, start, closed), cones.left, yaw, -1.0, closed))
+    left, right = unique_cones(cones.left), unique_cones(cones.right)
+    for key, row in (("cones_left", left), ("cones_right", right)):
+        if len(row) < 3:
+            raise InputError(f"needs at least 3 distinct cones, found {len(row)}", file=file, key=key)
+    return (_orient(order_row(left, start, closed), right, yaw, +1.0, closed, file, "cones_left", notes),
+            _orient(order_row(right, start, closed), left, yaw, -1.0, closed, file, "cones_right", notes))
 
 
 def edge_distances(x, y, cones: ConeMap, closed: bool) -> tuple[np.ndarray, np.ndarray]:
