@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lapsim.errors import InputError
 from lapsim.solvers.qss import ConstantGGV, solve_qss
@@ -383,3 +385,30 @@ def test_a_few_mislabelled_cones_are_reported(tmp_path):
     assert "notes" not in load_track("conemap-example").extras
     result = run_event("lap", load_car("fst05e"), track)
     assert result.notes[:2] == list(notes)
+
+
+@settings(max_examples=12, deadline=None)
+@given(picks=st.lists(st.tuples(st.booleans(), st.integers(0, 10_000), st.integers(0, 10_000),
+                                st.floats(0.0, 0.15)), min_size=1, max_size=6),
+       pose=st.booleans())
+def test_duplicated_cones_anywhere_change_nothing(tmp_path_factory, picks, pose):
+    """Exact copies of cones anywhere in a row, or copies up to 0.15 m off listed after their cone, leave the track
+    as it was (the cone nearest the start, the direction and the widths do not depend on them)."""
+    tmp = tmp_path_factory.mktemp("dups")
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    if not pose:
+        data.pop("starting_pose_front_wing")
+    (tmp / "plain.yaml").write_text(yaml.safe_dump(data))
+    original = {key: [list(c) for c in data[key]] for key in ("cones_left", "cones_right")}
+    for left, which, where, off in picks:
+        key = "cones_left" if left else "cones_right"
+        row, src = data[key], original[key][which % len(original[key])]
+        i = row.index(src)                                      # its first listing
+        cone = [src[0] + off, src[1]]
+        j = i + 1 + where % (len(row) - i) if off else where % (len(row) + 1)   # a near copy after its cone
+        row.insert(j, cone)
+    (tmp / "dup.yaml").write_text(yaml.safe_dump(data))
+    a = track_from_dict({"kind": "closed", "file": str(tmp / "plain.yaml")}, path=tmp / "a.toml")
+    b = track_from_dict({"kind": "closed", "file": str(tmp / "dup.yaml")}, path=tmp / "b.toml")
+    assert np.array_equal(a.width_left, b.width_left) and np.array_equal(a.width_right, b.width_right)
+    assert np.array_equal(a.curvature_interval, b.curvature_interval)
