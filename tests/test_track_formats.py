@@ -412,3 +412,16 @@ def test_duplicated_cones_anywhere_change_nothing(tmp_path_factory, picks, pose)
     b = track_from_dict({"kind": "closed", "file": str(tmp / "dup.yaml")}, path=tmp / "b.toml")
     assert np.array_equal(a.width_left, b.width_left) and np.array_equal(a.width_right, b.width_right)
     assert np.array_equal(a.curvature_interval, b.curvature_interval)
+
+
+def test_open_cone_map_with_colours_against_its_start_is_refused(tmp_path):
+    xs = np.arange(0.0, 31.0, 3.0)
+    def cones(yl, yr):
+        return ("cones_left: [" + ", ".join(f"[{x}, {yl}]" for x in xs) + "]\n"
+                + "cones_right: [" + ", ".join(f"[{x}, {yr}]" for x in xs) + "]\n")
+    ok = load_track(write_track(tmp_path, "open.yaml", cones(1.5, -1.5), kind="open"))
+    assert ok.length == pytest.approx(30.0, abs=0.1) and np.allclose(ok.width_left, 1.5, atol=0.05)
+    with pytest.raises(InputError) as info:        # blue on the right of the row running away from the start
+        load_track(write_track(tmp_path, "open.yaml", cones(-1.5, 1.5), kind="open"))
+    assert "contradict the driving direction given by the start" in str(info.value)
+    assert info.value.key == "cones_left"
