@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lapsim.errors import InputError
 from lapsim.solvers.qss import ConstantGGV, solve_qss
@@ -38,8 +40,9 @@ def test_centreline_csv_circle(tmp_path):
     c = load_track(write_track(tmp_path, "circle.csv", circle_csv()))
     assert c.source == "centreline-csv" and c.closed
     assert math.isclose(c.length, 2 * math.pi * 20.0, rel_tol=2e-4)
-    # counter-clockwise: left turn, positive; the default 2 cm smoothing budget costs ~1 % of curvature here
-    assert np.allclose(c.curvature_node, 1 / 20.0, rtol=2e-2)
+    # counter-clockwise: left turn, positive; the default smoothing leaves clean points alone (a fixed 2 cm budget
+    # cost ~1 % of curvature here)
+    assert np.allclose(c.curvature_node, 1 / 20.0, rtol=1e-3)
     exact = load_track(write_track(tmp_path, "circle.csv", circle_csv(), smoothing=0.0))
     assert np.allclose(exact.curvature_node, 1 / 20.0, rtol=1e-3)
     assert np.allclose(c.width_left, 2.0) and np.allclose(c.width_right, 1.5)
@@ -193,3 +196,232 @@ def test_track_from_dict_relative_to_cwd(tmp_path, monkeypatch):
     (tmp_path / "circle.csv").write_text(circle_csv())
     monkeypatch.chdir(tmp_path)
     assert track_from_dict({"kind": "closed", "file": "circle.csv"}).closed
+
+
+# -- the default smoothing follows the data's noise (issue 17) ------------------------------------------------------
+
+def clothoid_hairpin(h=0.5, radius=4.0, ramp=6.0, arc=8.0, straight=30.0):
+    """Points every ``h`` m of a hairpin with continuous curvature: straight, clothoid 0 -> 1/R over ``ramp`` m,
+    ``arc`` m at 1/R, clothoid back, straight (heading and position integrated exactly to ~1e-9 m)."""
+    knots = [0.0, straight, straight + ramp, straight + ramp + arc, straight + 2 * ramp + arc]
+    total = knots[-1] + straight
+    s = np.linspace(0.0, total, int(round(total / 1e-3)) + 1)
+    kappa = np.interp(s, knots + [total], [0.0, 0.0, 1 / radius, 1 / radius, 0.0, 0.0])
+    ds = np.diff(s)
+    heading = np.concatenate(([0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * ds)))
+    mid = heading[:-1] + 0.5 * np.diff(heading) - np.diff(kappa) * ds ** 2 / 24  # midpoint heading of each step
+    x = np.concatenate(([0.0], np.cumsum(np.cos(mid) * ds)))
+    y = np.concatenate(([0.0], np.cumsum(np.sin(mid) * ds)))
+    si = np.arange(0.0, total + 1e-9, h)
+    return np.interp(si, s, x), np.interp(si, s, y), 1 / radius
+
+
+def _csv(x, y, fmt):
+    return "# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + "".join(f"{a:{fmt}},{b:{fmt}},2.0,2.0\n" for a, b in zip(x, y))
+
+
+@pytest.mark.parametrize("fmt", [".6f", ".3f"])
+def test_default_smoothing_leaves_a_clean_path_alone(tmp_path, fmt):
+    """A clean clothoid hairpin at 0.5 m keeps its peak curvature (the fixed 2 cm budget raised it by 5 %), and
+    its lap is the interpolated path's (the issue's optimal path: 12.865 s unsmoothed, 13.153 s with 2 cm)."""
+    x, y, k_peak = clothoid_hairpin()
+    text = _csv(x, y, fmt)
+    auto = load_track(write_track(tmp_path, "hairpin.csv", text, kind="open"))
+    assert auto.extras["noise_m"] < 3e-4                  # rounding to the file's digits at most
+    assert np.max(np.abs(auto.curvature_interval)) == pytest.approx(k_peak, rel=1e-2)
+    fixed = load_track(write_track(tmp_path, "hairpin.csv", text, kind="open", smoothing=0.02))
+    assert np.max(np.abs(fixed.curvature_interval)) > 1.03 * k_peak     # what a fixed budget does to clean data
+    # the lap against the interpolated exact points (interpolating the mm-rounded ones raises the peak by 3.4 %)
+    exact = load_track(write_track(tmp_path, "exact.csv", _csv(x, y, ".9f"), kind="open", smoothing=0.0))
+    ggv = ConstantGGV(1.5)
+    t_auto, t_exact, t_fixed = (solve_qss(c, ggv).time for c in (auto, exact, fixed))
+    assert abs(t_auto / t_exact - 1) < 1.5e-3 and t_fixed / t_exact - 1 > 2e-3
+
+
+def test_clean_circle_keeps_its_curvature(tmp_path):
+    c = load_track(write_track(tmp_path, "circle.csv", circle_csv(radius=10.0, n=126)))   # 0.5 m points
+    assert c.extras["smoothing_m"] < 1e-4
+    assert np.allclose(c.curvature_node, 0.1, rtol=1e-2)
+
+
+def test_default_smoothing_still_smooths_noisy_points(tmp_path):
+    x, y, k_peak = clothoid_hairpin()
+    rng = np.random.default_rng(11)
+    xn, yn = x + rng.normal(0.0, 0.02, x.size), y + rng.normal(0.0, 0.02, y.size)
+    text = _csv(xn, yn, ".5f")
+    auto = load_track(write_track(tmp_path, "noisy.csv", text, kind="open"))
+    raw = load_track(write_track(tmp_path, "noisy.csv", text, kind="open", smoothing=0.0))
+    assert 0.014 < auto.extras["noise_m"] < 0.026 and auto.extras["smoothing_m"] == auto.extras["noise_m"]
+    clean = load_track(write_track(tmp_path, "clean.csv", _csv(x, y, ".6f"), kind="open"))
+
+    def rms_error(c):   # curvature against the clean path's, at the same arc length
+        return float(np.sqrt(np.mean((np.interp(clean.s, c.s, c.curvature_node) - clean.curvature_node) ** 2)))
+
+    assert rms_error(auto) < 0.1 * rms_error(raw)
+    ggv = ConstantGGV(1.5)
+    t_auto, t_raw, t_clean = (solve_qss(c, ggv).time for c in (auto, raw, clean))
+    assert abs(t_auto - t_clean) < 0.2 * abs(t_raw - t_clean)
+
+
+def test_noise_estimate_of_synthetic_noise():
+    from lapsim.track.smoothing import auto_smoothing, noise_estimate
+
+    x, y, _ = clothoid_hairpin()
+    rng = np.random.default_rng(2)
+    assert noise_estimate(x, y, False) < 1e-9 and auto_smoothing(noise_estimate(x, y, False)) == 0.0
+    for sigma in (0.002, 0.02, 0.05):
+        est = [noise_estimate(x + rng.normal(0, sigma, x.size), y + rng.normal(0, sigma, y.size), False)
+               for _ in range(5)]
+        assert np.mean(est) == pytest.approx(sigma, rel=0.2)
+    th = np.linspace(0, 2 * math.pi, 200, endpoint=False)
+    assert noise_estimate(15 * np.cos(th), 15 * np.sin(th), True) < 1e-9
+
+
+def test_smoothing_key_values(tmp_path):
+    text = circle_csv(noise=0.01, seed=4)
+    auto = load_track(write_track(tmp_path, "c.csv", text, smoothing="auto"))
+    default = load_track(write_track(tmp_path, "c.csv", text))
+    assert auto.extras["smoothing_m"] == default.extras["smoothing_m"] > 0.0
+    assert load_track(write_track(tmp_path, "c.csv", text, smoothing=0.03)).extras["smoothing_m"] == 0.03
+    for bad, words in (("much", 'a number in m or "auto"'), (-1.0, 'allowed: [0, 5] m or "auto"')):
+        with pytest.raises(InputError) as info:
+            load_track(write_track(tmp_path, "c.csv", text, smoothing=bad))
+        assert words in str(info.value) and info.value.key == "smoothing"
+    cones = load_track("conemap-example")             # cone maps keep their fixed default (docs/track-file.md)
+    assert cones.extras["smoothing_m"] == 0.05 and cones.extras["noise_m"] > 0.01
+
+
+# -- cone-map orientation does not depend on duplicates; colours must agree with the direction (issue 17) ---------
+
+def _cone_variant(tmp_path, name, *, repeat_first=False, pose=True, swap=False, flip_after_x=None):
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    left, right = data["cones_left"], data["cones_right"]
+    if repeat_first:     # the closed-loop convention: each row ends with its first cone again
+        left, right = left + [left[0]], right + [right[0]]
+    if swap:
+        left, right = right, left
+    if flip_after_x is not None:   # the colours of the cones beyond x swapped (a mislabelled half of the map)
+        nl = [c for c in left if c[0] <= flip_after_x] + [c for c in right if c[0] > flip_after_x]
+        nr = [c for c in right if c[0] <= flip_after_x] + [c for c in left if c[0] > flip_after_x]
+        left, right = nl, nr
+    data["cones_left"], data["cones_right"] = left, right
+    if not pose:
+        data.pop("starting_pose_front_wing")
+    (tmp_path / name).write_text(yaml.safe_dump(data))
+    (tmp_path / (name + ".toml")).write_text(f'kind = "closed"\nfile = "{name}"\n')
+    return tmp_path / (name + ".toml")
+
+
+@pytest.mark.parametrize("pose", [True, False], ids=["start-pose", "no-pose"])
+def test_repeated_first_cone_does_not_reverse_the_map(tmp_path, pose):
+    """The issue: a repeated first cone made the orientation test take a zero-length step; the map was driven
+    backwards with the widths swapped (and the racing line left the corridor)."""
+    from lapsim.line import min_curvature_line
+    from lapsim.track.cones import ordered_rows
+
+    plain = load_track(_cone_variant(tmp_path, "plain.yaml", pose=pose))
+    rep = load_track(_cone_variant(tmp_path, "rep.yaml", pose=pose, repeat_first=True))
+    assert rep.length == pytest.approx(plain.length, abs=1e-9)
+    assert np.mean(rep.curvature_node) > 0            # counter-clockwise, as laid out
+    assert np.array_equal(rep.width_left, plain.width_left) and np.array_equal(rep.width_right, plain.width_right)
+    assert np.array_equal(rep.curvature_interval, plain.curvature_interval)
+    ggv = ConstantGGV(1.5)
+    assert solve_qss(rep, ggv).time == solve_qss(plain, ggv).time
+    # the racing line keeps half the car plus the margin from both cone rows
+    line = min_curvature_line(rep, 0.6, 0.2)
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    from lapsim.track.cones import project
+    from lapsim.track.formats import ConeMap
+
+    rows = ordered_rows(ConeMap(left=np.array(data["cones_left"]), right=np.array(data["cones_right"]),
+                                orange=np.empty((0, 2)), big_orange=np.empty((0, 2))), True)
+    pts = np.column_stack((line.circuit.x, line.circuit.y))
+    for row in rows:
+        assert np.min(project(pts, row, True)[2]) > 0.8 - 0.01
+
+
+def test_repeated_cones_in_a_cone_csv(tmp_path):
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    def rows(left, right):
+        return "\n".join(["tag,x,y"] + [f"blue,{x},{y}" for x, y in left] + [f"yellow,{x},{y}" for x, y in right]
+                         + [f"big_orange,{x},{y}" for x, y in data["cones_orange_big"]]) + "\n"
+    left, right = data["cones_left"], data["cones_right"]
+    plain = load_track(write_track(tmp_path, "a.csv", rows(left, right)))
+    # the first cone repeated at the end, and one cone listed twice 5 cm apart (two detections of one cone)
+    near = [[left[10][0] + 0.05, left[10][1]]]
+    rep = load_track(write_track(tmp_path, "a.csv", rows(left + near + [left[0]], right + [right[0]])))
+    assert np.array_equal(rep.width_left, plain.width_left) and np.array_equal(rep.width_right, plain.width_right)
+    ggv = ConstantGGV(1.5)
+    assert solve_qss(rep, ggv).time == solve_qss(plain, ggv).time
+
+
+def test_cone_colours_against_the_start_yaw_are_refused(tmp_path):
+    with pytest.raises(InputError) as info:
+        load_track(_cone_variant(tmp_path, "swapped.yaml", swap=True))
+    msg = str(info.value)
+    assert "contradict the driving direction" in msg and "starting_pose_front_wing" in msg and "\n" not in msg
+    assert info.value.key == "cones_left"
+    # without a start pose the colours are the direction: the swapped map is the same loop driven the other way
+    loop = load_track(_cone_variant(tmp_path, "swapped.yaml", swap=True, pose=False))
+    assert np.mean(loop.curvature_node) < 0
+    assert loop.length == pytest.approx(load_track("conemap-example").length, rel=1e-3)
+
+
+def test_mixed_up_cone_colours_are_refused(tmp_path):
+    for pose in (True, False):
+        with pytest.raises(InputError) as info:
+            load_track(_cone_variant(tmp_path, f"mixed{pose}.yaml", pose=pose, flip_after_x=30.0))
+        assert "\n" not in str(info.value)
+        assert any(w in str(info.value) for w in ("contradict", "cannot tell", "could not order")), str(info.value)
+
+
+def test_a_few_mislabelled_cones_are_reported(tmp_path):
+    from lapsim.config.loader import load_car
+    from lapsim.events import run_event
+
+    track = load_track(_cone_variant(tmp_path, "few.yaml", pose=False, flip_after_x=60.0))   # one hairpin's cones
+    notes = track.extras["notes"]
+    assert len(notes) == 2 and "cones_left: at 15 of 65 blue cones" in notes[0] and "wrong side" in notes[0]
+    assert "notes" not in load_track("conemap-example").extras
+    result = run_event("lap", load_car("fst05e"), track)
+    assert result.notes[:2] == list(notes)
+
+
+@settings(max_examples=12, deadline=None)
+@given(picks=st.lists(st.tuples(st.booleans(), st.integers(0, 10_000), st.integers(0, 10_000),
+                                st.floats(0.0, 0.15)), min_size=1, max_size=6),
+       pose=st.booleans())
+def test_duplicated_cones_anywhere_change_nothing(tmp_path_factory, picks, pose):
+    """Exact copies of cones anywhere in a row, or copies up to 0.15 m off listed after their cone, leave the track
+    as it was (the cone nearest the start, the direction and the widths do not depend on them)."""
+    tmp = tmp_path_factory.mktemp("dups")
+    data = yaml.safe_load((TRACKS / "conemap-example.yaml").read_text())
+    if not pose:
+        data.pop("starting_pose_front_wing")
+    (tmp / "plain.yaml").write_text(yaml.safe_dump(data))
+    original = {key: [list(c) for c in data[key]] for key in ("cones_left", "cones_right")}
+    for left, which, where, off in picks:
+        key = "cones_left" if left else "cones_right"
+        row, src = data[key], original[key][which % len(original[key])]
+        i = row.index(src)                                      # its first listing
+        cone = [src[0] + off, src[1]]
+        j = i + 1 + where % (len(row) - i) if off else where % (len(row) + 1)   # a near copy after its cone
+        row.insert(j, cone)
+    (tmp / "dup.yaml").write_text(yaml.safe_dump(data))
+    a = track_from_dict({"kind": "closed", "file": str(tmp / "plain.yaml")}, path=tmp / "a.toml")
+    b = track_from_dict({"kind": "closed", "file": str(tmp / "dup.yaml")}, path=tmp / "b.toml")
+    assert np.array_equal(a.width_left, b.width_left) and np.array_equal(a.width_right, b.width_right)
+    assert np.array_equal(a.curvature_interval, b.curvature_interval)
+
+
+def test_open_cone_map_with_colours_against_its_start_is_refused(tmp_path):
+    xs = np.arange(0.0, 31.0, 3.0)
+    def cones(yl, yr):
+        return ("cones_left: [" + ", ".join(f"[{x}, {yl}]" for x in xs) + "]\n"
+                + "cones_right: [" + ", ".join(f"[{x}, {yr}]" for x in xs) + "]\n")
+    ok = load_track(write_track(tmp_path, "open.yaml", cones(1.5, -1.5), kind="open"))
+    assert ok.length == pytest.approx(30.0, abs=0.1) and np.allclose(ok.width_left, 1.5, atol=0.05)
+    with pytest.raises(InputError) as info:        # blue on the right of the row running away from the start
+        load_track(write_track(tmp_path, "open.yaml", cones(-1.5, 1.5), kind="open"))
+    assert "contradict the driving direction given by the start" in str(info.value)
+    assert info.value.key == "cones_left"

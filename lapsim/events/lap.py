@@ -268,6 +268,11 @@ def profile_summary(circuit, res, distance=None) -> dict:
             "cornering_pct": 100.0 * fr["corner"]}
 
 
+def track_notes(circuit) -> list:
+    """The notes the track loader left (``Circuit.extras["notes"]``: e.g. cone colours against the direction)."""
+    return list(getattr(circuit, "extras", {}).get("notes", ()))
+
+
 def soc_note(em: EnergyModel, soc, s, label="") -> list:
     if soc is None or np.min(soc) > 0.0:
         return []
@@ -312,9 +317,10 @@ def line_summary(info: dict) -> dict:
     return out
 
 
-def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None):
+def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None, v_end=None):
     """Solve one lap/run and build the Result (shared by ``lap`` and ``autocross``); ``ggv``: the car's
-    :func:`lapsim.solvers.ggv.car_ggv` if already built."""
+    :func:`lapsim.solvers.ggv.car_ggv` if already built; ``standing_start`` and ``v_end`` as in
+    :func:`lapsim.solvers.qss.solve_qss`."""
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import sector_times, solve_qss
@@ -322,7 +328,7 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     ggv = car_ggv(car) if ggv is None else ggv
     centreline = circuit
     circuit, line_info, line_cols = on_line(car, centreline, ggv, line)
-    res = solve_qss(circuit, ggv, standing_start=standing_start)
+    res = solve_qss(circuit, ggv, standing_start=standing_start, v_end=v_end)
     em = EnergyModel.of(car)
     ch = em.channels(circuit, res, ggv)
     soc = em.soc(ch["energy_J"])
@@ -339,7 +345,7 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     summary["standing_start"] = bool(res.v[0] == 0.0)
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
-    notes = soc_note(em, soc, res.s)
+    notes = track_notes(centreline) + soc_note(em, soc, res.s)
     if not res.converged:
         notes.append(res.convergence_note())
     if not em.electric:
