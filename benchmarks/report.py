@@ -151,7 +151,10 @@ def main(argv=None) -> int:
         for r in groups[g]:
             L.append(f"| `{r['case']}` | {fmt(r['median_s'])} | {fmt(r['min_s'])} | {r['runs']} |")
         L.append("")
-    Path(args.out).write_text("\n".join(L).rstrip() + "\n", encoding="utf-8")
+    from lapsim.results.io import atomic_write
+
+    text = "\n".join(L).rstrip() + "\n"
+    atomic_write(Path(args.out), lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     print(f"wrote {args.out}")
     return 0
 

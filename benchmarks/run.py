@@ -52,7 +52,10 @@ def main(argv=None) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         meta = {"python": sys.version.split()[0], "machine": platform.machine(), "platform": platform.platform(),
                 "processor": platform.processor()}
-        out.write_text(json.dumps({"machine": meta, "results": rows}, indent=1) + "\n")
+        from lapsim.results.io import atomic_write
+
+        text = json.dumps({"machine": meta, "results": rows}, indent=1) + "\n"
+        atomic_write(out, lambda tmp: Path(tmp).write_text(text))
         print(f"wrote {out}")
     return 0
 

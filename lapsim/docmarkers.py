@@ -25,5 +25,7 @@ def regenerate(doc: Path, render: Callable[[str], str], argv=None) -> int:
     new = render(text)
     if "--check" in argv:
         return 0 if new == text else 1
-    doc.write_text(new, encoding="utf-8")
+    from lapsim.results.io import atomic_write
+
+    atomic_write(doc, lambda tmp: Path(tmp).write_text(new, encoding="utf-8"))
     return 0

@@ -1,7 +1,7 @@
 """Atomic, byte-reproducible result files.
 
 * Parquet: the trace table, with the metadata JSON under the schema-metadata key ``lapsim``.
-* CSV: the trace table, with the metadata in a sidecar ``OUT.json``.
+* CSV: the trace table, with the metadata in a sidecar ``OUT.json`` (both written, or neither).
 
 Writes go to a temporary file in the target folder and are renamed into place (``os.replace``), so a
 crash never leaves a half-written result.  Same input -> byte-identical file (no timestamps; sorted JSON).
@@ -26,22 +26,133 @@ def _umask() -> int:
 _UMASK = _umask()
 
 
-def atomic_write(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` for a temporary file beside ``path``, then rename it into place (atomic)."""
+def _reason(err: OSError, path: Path) -> str:
+    """The cause of a failed write, in words (no traceback)."""
+    import errno
+
+    for parent in (path, *path.parents):          # a regular file where a folder is needed
+        if parent != path and parent.exists() and not parent.is_dir():
+            return f"{parent} is a file, not a folder"
+    if err.errno == errno.ENOSPC:
+        return "no space left on the device (ENOSPC)"
+    if err.errno in (errno.EACCES, errno.EPERM):
+        return "permission denied"
+    if err.errno == errno.EROFS:
+        return "read-only file system"
+    if err.errno == errno.EISDIR or path.is_dir():
+        return "it is a folder"
+    name = errno.errorcode.get(err.errno or 0)
+    text = (err.strerror or str(err)).rstrip(".")
+    return f"{text} ({name})" if name else text
+
+
+def output_error(path, err: OSError):
+    """The :class:`lapsim.errors.InputError` (exit 2, one line) for an output file that could not be written."""
+    from lapsim.errors import InputError
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    return InputError(f"cannot write {path}: {_reason(err, path)}; nothing was written")
+
+
+def check_output_path(path) -> None:
+    """Refuse early (before any work) an output path under a regular file or an existing folder."""
+    path = Path(path)
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                from lapsim.errors import InputError
+
+                raise InputError(f"cannot write {path}: {parent} is a file, not a folder")
+            break
+    if path.is_dir():
+        from lapsim.errors import InputError
+
+        raise InputError(f"cannot write {path}: it is a folder")
+
+
+def _unlink(path) -> None:
     try:
-        write(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp creates 0600; give the file the usual permissions
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
+
+
+def _backup(path: Path):
+    """A hard link (else a copy) of an existing ``path`` under a temporary name, or None if there is no file."""
+    if not path.exists():
+        return None
+    fd, bak = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".bak", dir=path.parent)
+    os.close(fd)
+    os.unlink(bak)
+    try:
+        os.link(path, bak)
+    except OSError:
+        import shutil
+
+        shutil.copy2(path, bak)
+    return bak
+
+
+def atomic_write_many(items) -> None:
+    """Write several files all or none: ``items`` is ``[(path, write), ...]``; each ``write(tmp_path)`` writes a
+    temporary file beside its ``path``, and only when every one succeeded are they renamed into place (the last
+    item last).  If a rename fails, the files already renamed are restored (or removed), so the set is either
+    the old one or the new one.  An ``OSError`` (full disk, read-only folder, a file where a folder is needed)
+    becomes an :class:`lapsim.errors.InputError`: one line, exit code 2, no temporary file left behind.
+
+    Temporary names are ``.NAME.XXXX.tmp.SUFFIX`` (hidden, and with the target's suffix, for writers such as
+    matplotlib that choose the format from it).
+    """
+    items = [(Path(p), w) for p, w in items]
+    tmps: list = []
+    done: list = []   # (path, backup or None) of the files renamed into place
+    path = items[0][0] if items else Path(".")
+    try:
+        for path, write in items:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+            os.close(fd)
+            tmps.append(tmp)
+            write(tmp)
+            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp creates 0600; give the file the usual permissions
+        for (path, _), tmp in zip(items, tmps):
+            bak = _backup(path) if len(items) > 1 else None
+            try:
+                os.replace(tmp, path)
+            except BaseException:
+                if bak:
+                    _unlink(bak)
+                raise
+            done.append((path, bak))
+    except BaseException as err:
+        for p, bak in reversed(done):
+            try:
+                if bak:
+                    os.replace(bak, p)
+                else:
+                    _unlink(p)
+            except OSError:
+                pass
+        for tmp in tmps:
+            try:
+                _unlink(tmp)
+            except OSError:
+                pass
+        if isinstance(err, OSError):
+            raise output_error(path, err) from None
         raise
+    for _, bak in done:
+        if bak:
+            _unlink(bak)
+
+
+def atomic_write(path: Path, write) -> None:
+    """Call ``write(tmp_path)`` for a temporary file beside ``path``, then rename it into place (atomic).
+
+    Failures to write (``OSError``) become a one-line :class:`lapsim.errors.InputError`; see
+    :func:`atomic_write_many`.
+    """
+    atomic_write_many([(path, write)])
 
 
 def _meta_json(metadata: dict) -> str:
@@ -65,11 +176,17 @@ def write_table(df, metadata: dict, path, fmt: str = "parquet") -> Path:
         table = table.replace_schema_metadata({**(table.schema.metadata or {}), b"lapsim": meta.encode()})
         atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
     else:
-        atomic_write(path, lambda tmp: df.to_csv(tmp, index=False, float_format="%.10g",
-                                                  lineterminator="\n"))
-        sidecar = path.with_name(path.name + ".json")
-        atomic_write(sidecar, lambda tmp: Path(tmp).write_text(meta + "\n", encoding="utf-8"))
+        # the table and its sidecar: both or neither (the sidecar first, so a new table never has an old sidecar)
+        atomic_write_many([(sidecar_path(path), lambda tmp: Path(tmp).write_text(meta + "\n", encoding="utf-8")),
+                           (path, lambda tmp: df.to_csv(tmp, index=False, float_format="%.10g",
+                                                        lineterminator="\n"))])
     return path
+
+
+def sidecar_path(path) -> Path:
+    """The metadata sidecar of a CSV file: ``OUT.csv`` -> ``OUT.csv.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
 
 
 def write_result(result, path, fmt: str = "parquet") -> Path:
@@ -82,10 +199,10 @@ def read_result(path):
     import pyarrow.parquet as pq
 
     path = Path(path)
-    if path.suffix == ".csv":
+    if path.suffix.lower() == ".csv":
         import pandas as pd
 
-        meta_path = path.with_name(path.name + ".json")
+        meta_path = sidecar_path(path)
         meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
         return pd.read_csv(path), meta
     table = pq.read_table(path)
