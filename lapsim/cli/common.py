@@ -1,15 +1,22 @@
 """Options shared by the commands, and the output conventions.
 
 * ``--set KEY=VALUE`` (repeatable) overrides car keys after loading.
-* ``--out PATH`` / ``--format parquet|csv`` / ``--no-write`` for every command whose product is data.
+* ``--out PATH`` / ``--format parquet|csv`` / ``--no-write`` for every command whose product is data; the format
+  follows the ``--out`` suffix when ``--format`` is not given (:func:`output_format`), and the default path is
+  ``./<car>-<product>[-<digest of the --set arguments>].<format>`` with the car's name made safe
+  (:func:`default_stem`).
 * ``--json`` prints the summary as one JSON line instead of the human summary.
 * Speeds: ``--speed`` (m/s) or ``--speed-kph``.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import math
+import re
+from pathlib import Path
 
 import click
 
@@ -30,21 +37,109 @@ def set_option(f):
                              "repeatable.")(f)
 
 
+#: Result-file formats and the --out suffixes of each (lower case).
+TABLE_SUFFIXES = {"parquet": (".parquet",), "csv": (".csv",)}
+#: Figure suffixes accepted by --plot.
+PLOT_SUFFIXES = (".png", ".svg")
+
+
+def output_format(out, fmt, suffixes=TABLE_SUFFIXES, default="parquet"):
+    """The format to write: ``--format`` when given (it must agree with the ``--out`` suffix), else the one the
+    ``--out`` suffix names (case-insensitive), else ``default``.  A contradiction or a suffix that names no format
+    is an :class:`lapsim.errors.InputError` (exit 2)."""
+    from lapsim.errors import InputError
+
+    if out is None:
+        return fmt or default
+    suffix = Path(out).suffix.lower()
+    matching = [f for f, sfx in suffixes.items() if suffix in sfx]
+    if fmt is None:
+        if not matching:
+            by_suffix: dict = {}
+            for f, sfx in suffixes.items():
+                for s in sfx:
+                    by_suffix.setdefault(s, []).append(f)
+            allowed = ", ".join(f"{s} ({', '.join(fs)})" for s, fs in by_suffix.items())
+            raise InputError(f"--out {out}: the suffix {suffix or '(none)'!r} names no output format; "
+                             f"allowed: {allowed}")
+        return default if default in matching else matching[0]
+    if fmt not in matching:
+        want = " or ".join(suffixes[fmt])
+        named = f"; {suffix} is {' or '.join(matching)}" if matching else ""
+        raise InputError(f"--format {fmt} contradicts --out {out}: a {fmt} file ends in {want}{named}")
+    return fmt
+
+
 def output_options(f):
-    f = click.option("--no-write", is_flag=True, help="Do not write the output file.")(f)
-    f = click.option("--format", "fmt", type=click.Choice(["parquet", "csv"]), default="parquet",
-                     show_default=True, help="Output file format (csv writes the metadata to OUT.json).")(f)
-    f = click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
-                     help="Output file (default ./<car>-<product>.<format>).")(f)
-    return f
+    """``--out``, ``--format``, ``--no-write``.  The command receives ``fmt`` already resolved by
+    :func:`output_format` (and an ``--out`` under a regular file refused) before it does any work."""
+
+    @functools.wraps(f)
+    def wrapper(*args, **kwargs):
+        from lapsim.results.io import check_output_path
+
+        if not kwargs.get("no_write"):
+            kwargs["fmt"] = output_format(kwargs.get("out"), kwargs.get("fmt"))
+            if kwargs.get("out"):
+                check_output_path(kwargs["out"])
+        else:
+            kwargs["fmt"] = kwargs.get("fmt") or "parquet"
+        return f(*args, **kwargs)
+
+    wrapper = click.option("--no-write", is_flag=True, help="Do not write the output file.")(wrapper)
+    wrapper = click.option("--format", "fmt", type=click.Choice(["parquet", "csv"]), default=None,
+                           help="Output file format (default: the --out suffix, .parquet or .csv; else parquet). "
+                                "csv writes the metadata to OUT.json.")(wrapper)
+    wrapper = click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+                           help="Output file (default ./<car>-<product>.<format>, with -<digest> of the --set "
+                                "arguments when there are any).")(wrapper)
+    return wrapper
+
+
+def safe_slug(name, fallback: str = "car") -> str:
+    """``name`` as a safe file-name part: only ``A-Za-z0-9._-`` (other runs become ``-``), no leading ``-`` or
+    ``.``, at most 80 characters, never empty (``fallback``).  ``"../../escape"`` -> ``"escape"``,
+    ``"--help"`` -> ``"help"``."""
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", str(name)).lstrip("-.")[:80]
+    return slug or fallback
+
+
+def overrides_digest(overrides) -> str:
+    """Six hex digits of the SHA-256 of the ``--set`` arguments (one per line, in order, spaces around the key
+    and value stripped), or ``""`` without overrides."""
+    items = []
+    for item in overrides or ():
+        key, sep, value = str(item).partition("=")
+        items.append(f"{key.strip()}{sep}{value.strip()}")
+    if not items:
+        return ""
+    return hashlib.sha256("\n".join(items).encode("utf-8")).hexdigest()[:6]
+
+
+def default_stem(name, product, overrides=()) -> str:
+    """The default output file name without suffix: ``<slug of name>-<product>[-<overrides digest>]``."""
+    digest = overrides_digest(overrides)
+    return f"{safe_slug(name)}-{product}" + (f"-{digest}" if digest else "")
 
 
 def json_option(f):
     return click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON line.")(f)
 
 
+def check_plot_path(ctx, param, value):
+    """click callback of ``--plot``: a .png or .svg path not under a regular file (checked before any work)."""
+    if value is None:
+        return value
+    from lapsim.results.io import check_output_path
+
+    if Path(value).suffix.lower() not in PLOT_SUFFIXES:
+        raise click.BadParameter(f"{value}: a figure file ends in {' or '.join(PLOT_SUFFIXES)}")
+    check_output_path(value)
+    return value
+
+
 def plot_option(f):
-    return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None,
+    return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, callback=check_plot_path,
                         help="Also draw a figure to PATH (.png or .svg).")(f)
 
 
@@ -75,7 +170,7 @@ def write_output(df, metadata, out, fmt, no_write, default_stem):
         return None
     from lapsim.results.io import write_table
 
-    path = out or f"./{default_stem}.{fmt}"
+    path = out or f"./{default_stem}.{fmt}"   # default_stem: from :func:`default_stem` (a safe name)
     write_table(df, metadata, path, fmt)
     click.echo(f"wrote {path}", err=True)
     return path
@@ -95,8 +190,12 @@ def unit_of(key: str) -> str:
 
 
 def format_value(value) -> str:
+    """A summary value for the human summary: floats with 6 significant digits (enough to tell variants apart:
+    4.51130 s, 268.000 kg -> 268), large ones in full (1234567)."""
     if isinstance(value, float):
-        return f"{value:.4g}" if abs(value) < 1e5 else f"{value:.6g}"
+        if math.isfinite(value) and abs(value) >= 1e6:
+            return f"{value:.0f}"
+        return f"{value:.6g}"
     return str(value)
 
 

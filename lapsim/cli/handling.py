@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, json_option, output_options, plot_option, print_summary,
+from lapsim.cli.common import (car_argument, default_stem, json_option, output_options, plot_option, print_summary,
                                resolve_speed, set_option, speed_options, write_output)
 
 
@@ -40,7 +40,7 @@ def handling(car, overrides, speed, speed_kph, radius, points, as_json, out, fmt
     summary = {"event": "handling", "car": c.name, **res.summary}
     meta = {"product": "handling", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params,
             "summary": summary}
-    write_output(res.table, meta, out, fmt, no_write, f"{c.name}-handling")
+    write_output(res.table, meta, out, fmt, no_write, default_stem(c.name, "handling", overrides))
     if plot:
         from lapsim.plots.handling import plot_handling
 

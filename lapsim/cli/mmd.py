@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, json_option, output_options, plot_option, print_summary,
+from lapsim.cli.common import (car_argument, default_stem, json_option, output_options, plot_option, print_summary,
                                resolve_speed, set_option, speed_options, write_output)
 
 
@@ -48,10 +48,11 @@ def mmd(car, overrides, radius, speed, speed_kph, beta_range, steer_range, free_
                   delta_deg=np.asarray(parse_range(steer_range), float), free_rolling=free_rolling)
     summary = {"event": "mmd", "car": c.name, **res.summary}
     meta = {"product": "mmd", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params, "summary": summary}
-    write_output(res.table(), meta, out, fmt, no_write, f"{c.name}-mmd")
+    write_output(res.table(), meta, out, fmt, no_write, default_stem(c.name, "mmd", overrides))
     if plot:
         from lapsim.plots.mmd import plot_mmd
+        from lapsim.results.io import atomic_write
 
-        plot_mmd(res, plot)
+        atomic_write(plot, lambda tmp: plot_mmd(res, tmp))  # the temporary file keeps the .png/.svg suffix
         click.echo(f"wrote {plot}", err=True)
     print_summary(summary, as_json, title=f"mmd — {c.name}")

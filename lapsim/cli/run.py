@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, json_option, output_options, plot_option, print_summary,
-                               resolve_speed, set_option, speed_options)
+from lapsim.cli.common import (car_argument, default_stem, json_option, output_options, plot_option,
+                               print_summary, resolve_speed, set_option, speed_options, write_output)
 from lapsim.events import EVENTS
 
 
@@ -46,7 +46,6 @@ def run(event, car, track, overrides, speed, speed_kph, standing_start, line, st
     """
     from lapsim.config.loader import load_car
     from lapsim.events import run_event
-    from lapsim.results.io import write_result
 
     car_obj = load_car(car, overrides)
     options = {}
@@ -61,10 +60,7 @@ def run(event, car, track, overrides, speed, speed_kph, standing_start, line, st
         if value is not None:
             options[key] = value
     result = run_event(event, car_obj, track, options)
-    if not no_write:
-        path = out or f"./{car_obj.name}-{event}.{fmt}"
-        write_result(result, path, fmt)
-        click.echo(f"wrote {path}", err=True)
+    write_output(result.trace, result.metadata(), out, fmt, no_write, default_stem(car_obj.name, event, overrides))
     for note in result.notes:
         click.echo(f"note: {note}", err=True)
     if plot:

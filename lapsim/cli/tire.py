@@ -12,6 +12,8 @@ import math
 
 import click
 
+from lapsim.cli.common import check_plot_path
+
 _COLUMNS = ("fz_N", "kappa", "alpha_deg", "gamma_deg", "side", "fx_N", "fy_N", "mz_Nm")
 
 
@@ -42,10 +44,11 @@ def _values(text, name):
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object per grid point (JSON lines).")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="Also write the table to this file (no file unless given).")
-@click.option("--format", "fmt", type=click.Choice(["parquet", "csv"]), default="parquet", show_default=True,
-              help="Output file format (csv writes the metadata to OUT.json).")
+@click.option("--format", "fmt", type=click.Choice(["parquet", "csv"]), default=None,
+              help="Output file format (default: the --out suffix, .parquet or .csv). csv writes the metadata to "
+                   "OUT.json.")
 @click.option("--no-write", is_flag=True, help="Do not write the --out file.")
-@click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None,
+@click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None, callback=check_plot_path,
               help="Draw Fy(alpha) and Fx(kappa) for several loads to PATH (.png or .svg).")
 def tire(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, plot):
     """Evaluate the Magic Formula tire FILE (a .tir path or a bundled name) on the full-factorial grid of
@@ -69,8 +72,13 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
     import numpy as np
 
     from lapsim.bundled import resolve
+    from lapsim.cli.common import output_format
+    from lapsim.results.io import check_output_path
     from lapsim.tires.mf52 import MagicFormula52
 
+    if out and not no_write:
+        fmt = output_format(out, fmt)
+        check_output_path(out)
     path = resolve(file, "tires")
     model = MagicFormula52.from_tir(path)
     loads = _values(load, "--load") if load is not None else [model.nominal_load]
@@ -133,6 +141,10 @@ def _plot(model, loads, side_sign, path, title):
         ax.grid(True, alpha=0.3)
         ax.legend()
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    from lapsim.results.io import atomic_write
+
+    try:
+        atomic_write(path, fig.savefig)  # the temporary file keeps the .png/.svg suffix
+    finally:
+        plt.close(fig)
     model.warnings()
