@@ -125,7 +125,8 @@ def test_cli_export_real_result(tmp_path):
     data = np.array(rows[18:], dtype=float)
     trace, _ = read_result(src)
     t_end = trace["t_s"].iloc[-1]
-    assert len(data) == int(np.floor(t_end * 50 + 1e-9)) + 1
+    assert len(data) == int(np.floor(t_end * 50 + 1e-9)) + 2     # the 50 Hz grid and the finish (kept)
+    assert data[-1, 0] == pytest.approx(t_end, abs=1e-8)
     v = data[:, names.index("Ground Speed")]
     np.testing.assert_allclose(v, np.interp(data[:, 0], trace["t_s"], trace["v_mps"]), rtol=1e-8, atol=1e-8)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []

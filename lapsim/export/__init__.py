@@ -1,20 +1,30 @@
 """Export results for data-analysis tools: MoTeC-style CSV (i2 / Pi Toolbox import), plain CSV, JSON.
 
-* :func:`resample` -- a trace on a uniform time base at ``rate`` Hz: numeric channels linearly interpolated,
-  discrete channels (gear, integer and boolean columns) held at their last value (zero-order hold), text channels
-  held likewise.
+* :func:`resample` -- a trace on a uniform time base at ``rate`` Hz (at most :data:`MAX_RATE` Hz and
+  :data:`MAX_SAMPLES` samples): numeric channels linearly interpolated, discrete channels (gear, integer and
+  boolean columns) held at their last value (zero-order hold), text channels held likewise.  The trace's last
+  sample (the finish) is always kept: the last interval may be shorter than 1/rate.
 * :func:`motec_csv_text` / :func:`csv_text` / :func:`json_text` -- the file contents (deterministic: no dates).
 * :func:`export_result` -- write one of the formats atomically (temporary file + rename).
 
 Channel names and units come from the unit-suffixed trace columns (``v_mps`` -> ``v`` [m/s]); see
-:func:`channel_unit`.
+:func:`channel_unit`.  In the MoTeC file ``Throttle Pos`` is in % (0-100; the trace's ``throttle`` is 0-1),
+``Distance`` is the distance travelled (non-decreasing: a trace whose ``s_m`` decreases, such as braking's distance
+to the stop, is exported as the cumulative |Δs| from 0), and ``Beacon Markers`` lists the time at the end of every
+lap (multi-lap runs, from the ``lap`` column; lap and autocross: the finish).
 """
 
 from __future__ import annotations
 
 FORMATS = ("motec-csv", "csv", "json")
+#: --out suffixes of each format.
+SUFFIXES = {"motec-csv": (".csv",), "csv": (".csv",), "json": (".json",)}
 #: Default sample rate of the MoTeC export [Hz].
 DEFAULT_RATE = 50.0
+#: Largest --rate [Hz] (a data logger's rate; the solvers' own samples are far coarser).
+MAX_RATE = 1000.0
+#: Largest number of resampled rows (about 0.1-1 GB of text; an endurance run of ~1500 s allows ~660 Hz).
+MAX_SAMPLES = 1_000_000
 #: Columns always held (zero-order hold) rather than interpolated.
 HELD = ("gear", "shifting", "lap", "stint", "limit", "mode", "direction", "sector")
 
@@ -25,7 +35,9 @@ _SUFFIX_UNITS = (
     ("_W", "W"), ("_N", "N"), ("_s", "s"), ("_m", "m"), ("_g", "G"),
 )
 #: Bare columns with a known unit.
-_BARE_UNITS = {"rpm": "rpm", "throttle": "%", "kappa": "ratio"}
+_BARE_UNITS = {"rpm": "rpm", "throttle": "ratio", "kappa": "ratio"}
+#: Channels the MoTeC export scales: column -> (factor, unit).  Throttle Pos is a percentage in i2.
+_MOTEC_SCALE = {"throttle": (100.0, "%")}
 #: Well-known channels under the names i2 / Pi Toolbox users expect.
 #: (Other channels keep the trace's name without the unit suffix; i2 converts units by the units row.)
 _MOTEC_NAMES = {"t_s": "Time", "s_m": "Distance", "v_mps": "Ground Speed", "gear": "Gear", "rpm": "Engine RPM",
@@ -56,8 +68,8 @@ def resample(trace, rate: float, time_column: str = "t_s"):
 
     from lapsim.errors import InputError
 
-    if not (rate > 0 and np.isfinite(rate)):
-        raise InputError(f"--rate: {rate:g} Hz is not allowed; allowed: a finite rate > 0")
+    if not (rate > 0 and np.isfinite(rate) and rate <= MAX_RATE):
+        raise InputError(f"--rate: {rate:g} Hz is not allowed; allowed: 0 < rate <= {MAX_RATE:g} Hz")
     if time_column not in trace.columns:
         raise InputError(f"this result has no time channel ({time_column}): it cannot be resampled in time "
                          "(export it with --format csv or json without --rate)")
@@ -68,8 +80,16 @@ def resample(trace, rate: float, time_column: str = "t_s"):
     t = t[order]
     src = trace.iloc[order].reset_index(drop=True)
     t0, t1 = float(t[0]), float(t[-1])
+    if not (np.isfinite(t0) and np.isfinite(t1)):
+        raise InputError(f"the time channel ({time_column}) is not finite: it cannot be resampled")
+    if (t1 - t0) * rate + 2 > MAX_SAMPLES:
+        raise InputError(f"--rate: {rate:g} Hz gives {(t1 - t0) * rate + 1:.4g} samples over this {t1 - t0:.6g} s "
+                         f"result; allowed: at most {MAX_SAMPLES} samples (rate <= "
+                         f"{(MAX_SAMPLES - 2) / max(t1 - t0, 1e-12):.4g} Hz here)")
     n = int(np.floor((t1 - t0) * rate + 1e-9)) + 1
     tk = t0 + np.arange(n) / rate
+    if t1 - tk[-1] > 1e-9 * max(1.0, abs(t1)):   # keep the last sample (the finish)
+        tk = np.append(tk, t1)
     out = {}
     # held channels: the last sample at or before tk
     idx = np.clip(np.searchsorted(t, tk, side="right") - 1, 0, t.size - 1)
@@ -135,11 +155,40 @@ def motec_channels(trace):
     return out
 
 
-def motec_header(metadata: dict, data, rate: float) -> list[list[str]]:
+def motec_distance(data):
+    """The MoTeC ``Distance`` channel: ``s_m`` when it never decreases, else the distance travelled (the cumulative
+    |Δs| from 0), so it always increases along the run; None without ``s_m``."""
+    import numpy as np
+
+    if "s_m" not in data.columns:
+        return None
+    s = data["s_m"].to_numpy(dtype=float)
+    if s.size < 2 or not (np.diff(s) < 0).any():
+        return s
+    return np.concatenate(([0.0], np.cumsum(np.abs(np.diff(s)))))
+
+
+def beacon_markers(trace, metadata: dict) -> list:
+    """Times [s] of the MoTeC beacon markers: the end of every lap (a ``lap`` column: multi-lap runs), or the
+    finish of a single lap or autocross; [] otherwise."""
+    import numpy as np
+
+    if "t_s" not in trace.columns or not len(trace):
+        return []
+    t = trace["t_s"].to_numpy(dtype=float)
+    if "lap" in trace.columns:
+        lap = trace["lap"].to_numpy()
+        return [float(np.max(t[lap == k])) for k in dict.fromkeys(lap.tolist())]
+    if metadata.get("event") in ("lap", "autocross"):
+        return [float(t[-1])]
+    return []
+
+
+def motec_header(metadata: dict, data, rate: float, markers=()) -> list[list[str]]:
     """The header block of a MoTeC i2 CSV file (the layout i2 writes and reads back), as rows of fields."""
     track = metadata.get("track") or {}
     t = data["t_s"].to_numpy(dtype=float) if "t_s" in data.columns and len(data) else [0.0]
-    s = data["s_m"].to_numpy(dtype=float) if "s_m" in data.columns and len(data) else None
+    s = motec_distance(data) if len(data) else None
     duration = float(t[-1] - t[0]) if len(t) else 0.0
     comment = f"lapsim {metadata.get('lapsim_version', '')} {metadata.get('event', '')}".strip()
     return [
@@ -155,7 +204,7 @@ def motec_header(metadata: dict, data, rate: float) -> list[list[str]]:
         ["Sample Rate", _fmt(rate), "Hz", "", "End Time", _fmt(float(t[-1])), "s"],
         ["Duration", _fmt(duration), "s", "", "Start Distance", _fmt(float(s[0])) if s is not None else "0", "m"],
         ["Range", "entire outing", "", "", "End Distance", _fmt(float(s[-1])) if s is not None else "0", "m"],
-        ["Beacon Markers", ""],
+        ["Beacon Markers", *[_fmt(m) for m in markers]] if markers else ["Beacon Markers", ""],
     ]
 
 
@@ -163,12 +212,20 @@ def motec_csv_text(trace, metadata: dict, rate: float = DEFAULT_RATE) -> str:
     """MoTeC-style CSV: header block, blank rows, channel-name row, units row, blank rows, data at ``rate`` Hz."""
     data = resample(trace, rate)
     chans = motec_channels(data)
-    lines = [",".join(_q(f) for f in row) for row in motec_header(metadata, data, rate)]
+    lines = [",".join(_q(f) for f in row) for row in motec_header(metadata, data, rate,
+                                                                  beacon_markers(trace, metadata))]
     lines += ["", ""]
     lines.append(",".join(_q(name) for _, name, _ in chans))
-    lines.append(",".join(_q(unit) for _, _, unit in chans))
+    lines.append(",".join(_q(_MOTEC_SCALE.get(c, (1.0, unit))[1]) for c, _, unit in chans))
     lines += ["", ""]
-    arrays = [data[c].to_numpy() for c, _, _ in chans]
+    arrays = []
+    for c, _, _ in chans:
+        if c == "s_m":
+            arrays.append(motec_distance(data))
+        elif c in _MOTEC_SCALE:
+            arrays.append(data[c].to_numpy(dtype=float) * _MOTEC_SCALE[c][0])
+        else:
+            arrays.append(data[c].to_numpy())
     for i in range(len(data)):
         lines.append(",".join(_q(_fmt(a[i])) for a in arrays))
     return "\n".join(lines) + "\n"
