@@ -28,7 +28,7 @@ def test_ggv_formats_and_plot(tmp_path):
     p = _run("fst05e", "--speeds", "6", "--format", "tum-ggv", "--out", str(tmp_path / "t.csv"), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     text = (tmp_path / "t.csv").read_text().splitlines()
-    assert text[0] == "# v_mps,ax_max_mps2,ay_max_mps2"
+    assert text[0] == "# v_mps, ax_max_mps2, ay_max_mps2"            # TUM's header (ax_max_machines.csv beside it)
     tab = np.loadtxt(tmp_path / "t.csv", delimiter=",", comments="#")
     assert tab.shape == (6, 3)
     assert np.allclose(tab[:, 0], np.unique(df["speed_mps"]))

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import car_argument, json_option, plot_option, print_summary, set_option
+from lapsim.cli.common import (car_argument, default_stem, json_option, output_format, plot_option, print_summary,
+                               set_option)
 
 FORMATS = ("parquet", "csv", "tum-ggv")
+#: --out suffixes of each format (tum-ggv: the ggv file; its ax_max_machines file is written beside it).
+SUFFIXES = {"parquet": (".parquet",), "csv": (".csv",), "tum-ggv": (".csv",)}
 
 
 def ggv_summary(car, grid) -> dict:
@@ -20,27 +23,6 @@ def ggv_summary(car, grid) -> dict:
             "ax_max_peak_mps2": float(np.max(grid.ax_max_table)), "ax_min_peak_mps2": float(np.min(grid.ax_min_table))}
 
 
-def write_tum_ggv(grid, path, metadata: dict) -> None:
-    """One row per speed, ``v_mps,ax_max_mps2,ay_max_mps2`` (ax_max at ay = 0), TUM-style '#' header; metadata in
-    ``PATH.json``.  Atomic writes."""
-    import json
-    import os
-    import tempfile
-    from pathlib import Path
-
-    path = Path(path)
-    lines = ["# v_mps,ax_max_mps2,ay_max_mps2"]
-    for v, ax, ay in zip(grid.speed, grid.ax_max_table[:, 0], grid.ay_max_table):
-        lines.append(f"{v:.10g},{ax:.10g},{ay:.10g}")
-    for target, text in ((path, "\n".join(lines) + "\n"),
-                         (path.with_name(path.name + ".json"),
-                          json.dumps(metadata, sort_keys=True, separators=(",", ":"), default=str) + "\n")):
-        fd, tmp = tempfile.mkstemp(dir=str(target.parent or "."), prefix=".tmp-", suffix=target.suffix)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-
-
 @click.command("ggv")
 @car_argument
 @set_option
@@ -51,10 +33,13 @@ def write_tum_ggv(grid, path, metadata: dict) -> None:
 @click.option("--v-min", type=float, default=None, help="Lowest grid speed, m/s (default 3).")
 @json_option
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
-              help="Output file (default ./<car>-ggv.<parquet|csv>).")
-@click.option("--format", "fmt", type=click.Choice(FORMATS), default="parquet", show_default=True,
+              help="Output file (default ./<car>-ggv.<parquet|csv>, with -<digest> of the --set arguments when "
+                   "there are any).")
+@click.option("--format", "fmt", type=click.Choice(FORMATS), default=None,
               help="parquet/csv: long format speed_mps, ay_mps2 (>= 0; the envelope is symmetric in ±ay), "
-                   "ax_max_mps2, ax_min_mps2; tum-ggv: one row per speed v_mps, ax_max_mps2, ay_max_mps2.")
+                   "ax_max_mps2, ax_min_mps2; tum-ggv: TUM's ggv.csv (v_mps, ax_max_mps2, ay_max_mps2: tire limits "
+                   "without drag) and ax_max_machines.csv beside it (v_mps, ax_max_machines_mps2: the drive "
+                   "limit), see docs/cli.md.  Default: the --out suffix (.parquet, .csv), else parquet.")
 @click.option("--no-write", is_flag=True, help="Do not write the output file.")
 @plot_option
 def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, plot):
@@ -69,8 +54,13 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
     from lapsim import __version__
     from lapsim.config.loader import load_car
     from lapsim.errors import InputError
+    from lapsim.results.io import check_output_path
     from lapsim.solvers.ggv import DEFAULT_N_LEVELS, DEFAULT_N_SPEEDS, DEFAULT_V_MIN, car_ggv
 
+    if not no_write:
+        fmt = output_format(out, fmt, SUFFIXES)
+        if out:
+            check_output_path(out)
     car_obj = load_car(car, overrides)
     if v_min is not None and not (0.0 < v_min < 100.0):
         raise InputError(f"--v-min {v_min:g} m/s is not allowed; allowed: 0 < v < 100 m/s")
@@ -82,9 +72,12 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
             "summary": summary}
     if not no_write:
         ext = "csv" if fmt == "tum-ggv" else fmt
-        path = out or f"./{car_obj.name}-ggv.{ext}"
+        path = out or f"./{default_stem(car_obj.name, 'ggv', overrides)}.{ext}"
         if fmt == "tum-ggv":
-            write_tum_ggv(grid, path, meta)
+            from lapsim.export.tum_ggv import machines_path, write_tum_ggv
+
+            write_tum_ggv(grid, car_obj, path, meta)
+            click.echo(f"wrote {machines_path(path)}", err=True)
         else:
             import pandas as pd
 
