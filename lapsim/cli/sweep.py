@@ -27,7 +27,9 @@ from lapsim.cli.common import json_option, output_options, plot_option, set_opti
 @click.option("--points-ref", "points_ref", type=click.Path(dir_okay=False), default=None,
               help="TOML file with the competition's best times ([best] event = s): adds a points column.")
 @click.option("--scoring", default=None, help="Scoring file or bundled name for --points-ref (default fsae2024).")
-@click.option("--quiet", "-q", is_flag=True, help="No progress bar, no summary line.")
+@click.option("--quiet", "-q", is_flag=True,
+              help="No progress (stderr: a line per ~10 % with an ETA; on a terminal one line in place), no summary "
+                   "line.")
 @json_option
 @output_options
 @plot_option
@@ -47,7 +49,7 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
     """
     import json
 
-    from lapsim.cli.common import write_output
+    from lapsim.cli.common import default_stem, write_output
     from lapsim.sweep.execute import run_sweep
     from lapsim.sweep.study import study_from_cli
 
@@ -67,7 +69,7 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
     finally:
         if progress:
             progress.close()
-    stem = f"{res.metadata['car']}-sweep"
+    stem = default_stem(res.metadata["car"], "sweep", overrides)
     write_output(res.table, res.metadata, out, fmt, no_write, stem)
     if plot:
         from lapsim.plots import plot_result
@@ -88,21 +90,90 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
         sys.exit(1)  # click (standalone_mode=False) would swallow click.exceptions.Exit
 
 
-class _Progress:
-    """click's progress bar on stderr, shown only once a sweep has run for more than a second."""
+def _clock(seconds: float) -> str:
+    """42 s, 3:05, 1:02:03."""
+    seconds = max(0, int(round(seconds)))
+    if seconds < 60:
+        return f"{seconds} s"
+    h, rest = divmod(seconds, 3600)
+    m, sec = divmod(rest, 60)
+    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m}:{sec:02d}"
 
-    def __init__(self, total: int, delay: float = 1.0):
-        self.total, self.delay, self.start, self.bar, self.done = total, delay, time.monotonic(), None, 0
+
+class _Progress:
+    """Sweep progress on stderr, from the first second on (a sweep done within ``delay`` prints nothing).
+
+    Off a terminal (a log file, CI): one line each time another ~10 % of the variants is done, with the elapsed
+    time and the ETA.  On a terminal: one line redrawn in place; a daemon thread redraws it once a second, so the
+    ETA counts down between the (per-chunk) updates.  ETA = elapsed / done x (total - done) at the last update,
+    minus the time since it.
+    """
+
+    STEP = 0.1     # off a terminal: a line per this fraction of the variants
+
+    def __init__(self, total: int, delay: float = 1.0, stream=None, tty: bool | None = None, clock=time.monotonic):
+        import threading
+
+        self.total, self.delay, self.clock = max(int(total), 1), delay, clock
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)()) if tty is None else tty
+        self.start = clock()
+        self.done, self.t_done, self.step = 0, self.start, 0
+        self.width = 0
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = None
+        if self.tty:
+            self._thread = threading.Thread(target=self._tick, name="lapsim-sweep-progress", daemon=True)
+            self._thread.start()
+
+    def eta(self, now: float) -> float | None:
+        if self.done <= 0:
+            return None
+        left = (self.t_done - self.start) / self.done * (self.total - self.done)
+        return max(left - (now - self.t_done), 0.0)
+
+    def line(self, now: float) -> str:
+        eta = self.eta(now)
+        pct = 100.0 * self.done / self.total
+        return (f"sweep: {pct:3.0f} % ({self.done}/{self.total} variants), {_clock(now - self.start)} elapsed, "
+                f"ETA {'?' if eta is None else _clock(eta)}")
 
     def __call__(self, done: int):
-        if self.bar is None and time.monotonic() - self.start > self.delay and done < self.total:
-            self.bar = click.progressbar(length=self.total, label="sweep", file=sys.stderr, show_eta=True)
-            self.bar.__enter__()
-        if self.bar is not None:
-            self.bar.update(done - self.done)
-        self.done = done
+        now = self.clock()
+        with self._lock:
+            self.done, self.t_done = int(done), now
+            if now - self.start <= self.delay:
+                return
+            if self.tty:
+                self._draw(now)
+                return
+            step = int(self.done / self.total / self.STEP + 1e-9)
+            if step > self.step:
+                self.step = step
+                self.stream.write(self.line(now) + "\n")
+                self.stream.flush()
+
+    def _draw(self, now: float) -> None:
+        text = self.line(now)
+        pad = max(self.width - len(text), 0)
+        self.width = len(text)
+        self.stream.write("\r" + text + " " * pad)
+        self.stream.flush()
+
+    def _tick(self):
+        while not self._stop.wait(1.0):
+            with self._lock:
+                now = self.clock()
+                if now - self.start > self.delay and self.done < self.total:
+                    self._draw(now)
 
     def close(self):
-        if self.bar is not None:
-            self.bar.__exit__(None, None, None)
-            self.bar = None
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        with self._lock:
+            if self.tty and self.width:
+                self.stream.write("\n")
+                self.stream.flush()
+                self.width = 0
