@@ -366,3 +366,23 @@ def test_sweep_progress_eta_moves_between_updates():
     assert p.eta(10.0) == pytest.approx(10.0) and p.eta(14.0) == pytest.approx(6.0) and p.eta(30.0) == 0.0
     assert "ETA 6 s" in p.line(14.0)
     p.close()
+
+
+def test_sweep_progress_on_a_terminal_redraws_one_line_with_a_moving_eta():
+    from lapsim.cli.sweep import _Progress
+
+    clock, buf = _Clock(), io.StringIO()
+    p = _Progress(100, stream=buf, tty=True, clock=clock)
+    clock.t = 0.5
+    p(10)                                              # within the first second: nothing
+    assert buf.getvalue() == ""
+    clock.t = 2.0
+    p(20)                                              # 2 s for 20: 8 s left
+    clock.t = 5.0
+    p.refresh()                                        # what the timer thread does each second
+    p.close()
+    text = buf.getvalue()
+    assert "\n" not in text.rstrip("\n") and text.endswith("\n")
+    frames = text.rstrip("\n").split("\r")[1:]
+    assert [f.strip() for f in frames] == ["sweep:  20 % (20/100 variants), 2 s elapsed, ETA 8 s",
+                                           "sweep:  20 % (20/100 variants), 5 s elapsed, ETA 5 s"]

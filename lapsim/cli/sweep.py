@@ -161,12 +161,16 @@ class _Progress:
         self.stream.write("\r" + text + " " * pad)
         self.stream.flush()
 
+    def refresh(self):
+        """Redraw the terminal line (the ETA moves on); the timer thread calls it once a second."""
+        with self._lock:
+            now = self.clock()
+            if self.tty and now - self.start > self.delay and self.done < self.total:
+                self._draw(now)
+
     def _tick(self):
         while not self._stop.wait(1.0):
-            with self._lock:
-                now = self.clock()
-                if now - self.start > self.delay and self.done < self.total:
-                    self._draw(now)
+            self.refresh()
 
     def close(self):
         self._stop.set()

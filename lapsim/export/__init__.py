@@ -226,9 +226,35 @@ def motec_csv_text(trace, metadata: dict, rate: float = DEFAULT_RATE) -> str:
             arrays.append(data[c].to_numpy(dtype=float) * _MOTEC_SCALE[c][0])
         else:
             arrays.append(data[c].to_numpy())
-    for i in range(len(data)):
-        lines.append(",".join(_q(_fmt(a[i])) for a in arrays))
+    step = 20000                      # rows formatted at a time (bounds the memory of the per-cell strings)
+    for i in range(0, len(data), step):
+        columns = [_quoted_column(a[i:i + step]) for a in arrays]
+        lines.append("\n".join(",".join(row) for row in zip(*columns)))
     return "\n".join(lines) + "\n"
+
+
+def _quoted_column(a) -> list:
+    """``[_q(_fmt(x)) for x in a]`` for a numeric or boolean column, vectorised (the same text)."""
+    import numpy as np
+
+    a = np.asarray(a)
+    if a.dtype.kind == "b":
+        return np.where(a, '"1"', '"0"').tolist()
+    if a.dtype.kind in "iu":
+        return [f'"{x}"' for x in a.tolist()]
+    if a.dtype.kind != "f":
+        return [_q(_fmt(x)) for x in a.tolist()]
+    a = a.astype(float)
+    finite = np.isfinite(a)
+    whole = finite & (np.abs(a) < 1e15)
+    whole[whole] = a[whole] == np.trunc(a[whole])
+    text = np.full(a.shape, '""', dtype=object)
+    if whole.any():
+        text[whole] = ['"' + s + '"' for s in a[whole].astype(np.int64).astype(str).tolist()]
+    rest = finite & ~whole
+    if rest.any():
+        text[rest] = ['"' + s + '"' for s in np.char.mod("%.9g", a[rest]).tolist()]
+    return text.tolist()
 
 
 def csv_text(trace, rate: float | None = None) -> str:
