@@ -140,7 +140,7 @@ def test_plot_and_mmd_plot_failures_exit_2(tmp_path, capsys, monkeypatch):
     assert code == 2 and one_line_error(err) and "ENOSPC" in err
     assert files(tmp_path) == []
     code, _, err = cli(["run", "braking", "fst05e", "--no-write", "--plot", tmp_path / "b.pdf"], capsys)
-    assert code == 2 and ".png or .svg" in err
+    assert code == 2 and one_line_error(err) and ".png or .svg" in err
 
 
 def test_tum_ggv_full_disk_leaves_nothing(tmp_path, capsys, monkeypatch):

@@ -130,10 +130,11 @@ def check_plot_path(ctx, param, value):
     """click callback of ``--plot``: a .png or .svg path not under a regular file (checked before any work)."""
     if value is None:
         return value
+    from lapsim.errors import InputError
     from lapsim.results.io import check_output_path
 
     if Path(value).suffix.lower() not in PLOT_SUFFIXES:
-        raise click.BadParameter(f"{value}: a figure file ends in {' or '.join(PLOT_SUFFIXES)}")
+        raise InputError(f"--plot {value}: a figure file ends in {' or '.join(PLOT_SUFFIXES)}")
     check_output_path(value)
     return value
 
