@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, json_option, output_options, plot_option, print_summary,
+from lapsim.cli.common import (car_argument, default_stem, json_option, output_options, plot_option, print_summary,
                                resolve_speed, set_option, speed_options, write_output)
 
 
@@ -49,11 +49,11 @@ def mmd(car, overrides, radius, speed, speed_kph, beta_range, steer_range, free_
     summary = {"event": "mmd", "car": c.name, **res.summary}
     meta = {"product": "mmd", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params, "summary": summary,
             "notes": list(res.notes)}
-    write_output(res.table(), meta, out, fmt, no_write, f"{c.name}-mmd")
+    write_output(res.table(), meta, out, fmt, no_write, default_stem(c.name, "mmd", overrides))
     if plot:
         from lapsim.plots.mmd import plot_mmd
 
-        plot_mmd(res, plot)
+        plot_mmd(res, plot)  # atomic: lapsim.plots.style.save
         click.echo(f"wrote {plot}", err=True)
     for note in res.notes:
         click.echo(f"note: {note}", err=True)
