@@ -2,8 +2,10 @@
 
 The visible source of the bundled files is the repository's top-level ``cars/``, ``tracks/`` and
 ``tires/`` folders; ``pip install .`` ships them inside the package as ``lapsim._bundled.<kind>``
-(see ``pyproject.toml``).  A reference that is an existing path is used as it is; otherwise a bare name
-(``fst05e`` or ``fst05e.toml``) resolves to the bundled file of that kind.
+(see ``pyproject.toml``).  A reference that is an existing path is used as it is; otherwise a *bare name* --
+no directory part and no suffix (``fst05e``) -- resolves to the bundled file of that kind.  Anything else (a path
+such as ``cars/fst05e.toml``, or ``fst05e.toml``) never does: a file that does not exist is an error, so a
+missing copy is never silently replaced by the bundled file of the same name.
 """
 
 from __future__ import annotations
@@ -45,23 +47,41 @@ def list_bundled(kind: str) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix in KINDS[kind] and p.is_file())
 
 
-def resolve(ref: str | Path, kind: str) -> Path:
-    """Path of ``ref``: the file itself if it exists, else the bundled file named ``ref``.
+def is_bare_name(ref: str | Path) -> bool:
+    """True for a bare name: no directory part (no ``/`` or ``\\``, not ``~`` or ``.``-relative) and no suffix."""
+    text = str(ref)
+    return (bool(text) and "/" not in text and "\\" not in text and not text.startswith(("~", "."))
+            and Path(text).suffix == "")
 
-    Raises :class:`InputError` (exit code 2) naming the bundled choices when neither exists.
+
+def bundled_file(name: str, kind: str) -> Path | None:
+    """The bundled file of ``kind`` whose stem is the bare ``name``, or None."""
+    for candidate in list_bundled(kind):
+        if candidate.stem == name:
+            return candidate
+    return None
+
+
+def resolve(ref: str | Path, kind: str) -> Path:
+    """Path of ``ref``: the file itself if it exists, else -- for a bare name only -- the bundled file of that name.
+
+    Raises :class:`InputError` (exit code 2) when neither exists: for a bare name naming the bundled choices,
+    for a path "no such file" (and the bare name to use when a bundled file has that name).
     """
     path = Path(ref).expanduser()
     if path.is_file():
         return path.resolve()
     if path.is_dir():
         raise InputError(f"is a directory, expected a {kind[:-1]} file", file=str(ref))
-    name = path.name
-    choices = list_bundled(kind)
-    for candidate in choices:
-        if name in (candidate.name, candidate.stem):
-            return candidate
-    stems = [c.stem for c in choices]
-    hint = did_you_mean(path.stem, stems)
+    stems = [c.stem for c in list_bundled(kind)]
+    if not is_bare_name(ref):
+        hint = (f" (a path never falls back to a bundled file; for the bundled {kind[:-1]} give the bare name "
+                f"{path.stem})" if path.stem in stems else "")
+        raise InputError(f"no such file{hint}", file=str(ref))
+    found = bundled_file(str(ref), kind)
+    if found is not None:
+        return found
+    hint = did_you_mean(str(ref), stems)
     raise InputError(
         f"no such file, and no bundled {kind[:-1]} of that name{hint}; bundled: {', '.join(stems) or 'none'}",
         file=str(ref))

@@ -45,7 +45,7 @@ def mf_dict(**extra) -> dict:
     """A symmetric FS car on the bundled generic MF 5.2 tire."""
     d = realistic_dict()
     d["name"] = "mf-car"
-    d["tires"] = {"model": "magic_formula", "tir": "fsae_10in_generic.tir", "rolling_resistance": 0.015}
+    d["tires"] = {"model": "magic_formula", "tir": "fsae_10in_generic", "rolling_resistance": 0.015}
     d["suspension"].update(camber_front_deg=-1.5, camber_rear_deg=-1.0)
     return merge(d, extra)
 

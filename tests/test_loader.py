@@ -73,10 +73,22 @@ def test_bad_values_rejected_with_key_path(changes, key):
     assert key in str(info.value)
 
 
-def test_keys_of_other_layouts_are_ignored_not_errors():
-    """A sweep over powertrain.differential / drive must not trip over the lsd / split keys."""
-    car = make_car(powertrain={"differential": "open", "lsd_bias_ratio": 2.0, "torque_split_front": 0.3})
-    assert car.powertrain.differential == "open"
+def test_keys_of_other_layouts_are_refused_but_a_sweep_tolerates_the_base_cars():
+    """lsd / split keys the layout does not use are refused (issue 17); a sweep over powertrain.differential /
+    drive does not trip over the base car's keys (variant_builder), but an assigned key must apply."""
+    from lapsim.config.loader import variant_builder
+
+    with pytest.raises(InputError, match=r'powertrain\.lsd_bias_ratio: not used with differential = "open"'):
+        make_car(powertrain={"differential": "open", "lsd_bias_ratio": 2.0})
+    with pytest.raises(InputError, match=r'powertrain\.torque_split_front: not used with drive = "rear"'):
+        make_car(powertrain={"torque_split_front": 0.3})
+    base = car_dict(powertrain={"layout": "central", "differential": "limited_slip", "lsd_bias_ratio": 2.0,
+                                "drive": "all", "torque_split_front": 0.3})
+    build = variant_builder(base)
+    car = build({"powertrain.differential": "open", "powertrain.drive": "rear"})
+    assert car.powertrain.differential == "open" and car.powertrain.drive == "rear"
+    with pytest.raises(InputError, match=r"powertrain\.lsd_preload: not used"):
+        build({"powertrain.differential": "open", "powertrain.lsd_preload": 5.0})
 
 
 def test_missing_required_key():

@@ -21,7 +21,7 @@ def test_peak_x_distinct_values_equal_full_iteration():
 def test_peak_slip_ratio_rows_independent():
     from lapsim.config.loader import load_car
 
-    car = load_car("cars/fst05e.toml")
+    car = load_car("fst05e")
     tire = car.tires()[0]
     fz = np.linspace(0.0, 6000.0, 257)
     gam = np.array([[-0.02], [0.02], [-0.01], [0.0]])

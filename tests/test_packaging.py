@@ -25,4 +25,4 @@ def test_bundled_names_resolve():
 
     cars = list_bundled("cars")
     assert {p.stem for p in cars} >= {"fst05e", "fsae-combustion", "losi-5t"}
-    assert resolve("fst05e", "cars") == resolve("fst05e.toml", "cars")
+    assert resolve("fst05e", "cars") == next(p for p in cars if p.stem == "fst05e")

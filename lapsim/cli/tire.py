@@ -69,11 +69,15 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
     import numpy as np
 
     from lapsim.bundled import resolve
+    from lapsim.errors import InputError
     from lapsim.tires.mf52 import MagicFormula52
 
     path = resolve(file, "tires")
     model = MagicFormula52.from_tir(path)
     loads = _values(load, "--load") if load is not None else [model.nominal_load]
+    if min(loads) <= 0.0:
+        raise InputError(f"{min(loads):g} N is not a vertical load a tire can carry; allowed: loads > 0 N",
+                         key="--load")
     alphas = _values(alpha, "--slip-angle-deg")
     kappas = _values(kappa, "--slip-ratio")
     cambers = _values(camber, "--camber-deg")

@@ -23,6 +23,13 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
              "(mm/m mix-up?)")
 
     for axle in ("front", "rear"):
+        rc = s[f"roll_center_{axle}"]
+        if rc > m["cg_height"]:
+            fail(f"suspension.roll_center_{axle}", f"{rc:g} m is above the centre of gravity (mass.cg_height "
+                 f"{m['cg_height']:g} m): the body would roll into the turn; allowed: roll_center_{axle} ≤ "
+                 "mass.cg_height")
+
+    for axle in ("front", "rear"):
         k_roll = s[f"roll_stiffness_{axle}"]
         spring, mr = s[f"spring_rate_{axle}"], s[f"motion_ratio_{axle}"]
         if k_roll is not None and spring is not None:
@@ -54,10 +61,13 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
     for i, r in enumerate(pt["gear_ratios"]):
         if r <= 0:
             fail(f"powertrain.gear_ratios[{i}]", f"{r:g}: ratios must be > 0")
+        if i and r >= pt["gear_ratios"][i - 1]:
+            fail(f"powertrain.gear_ratios[{i}]", f"{r:g} after {pt['gear_ratios'][i - 1]:g}: the ratios must "
+                 "strictly decrease with the gear number (first gear first, the highest ratio)")
     if pt["differential"] == "limited_slip" and pt["lsd_bias_ratio"] is None:
         fail("powertrain.lsd_bias_ratio", 'required with differential = "limited_slip"')
-    # lsd_* with another differential and torque_split_front with one driven axle are ignored (documented), so
-    # a sweep over powertrain.differential or powertrain.drive does not need to edit the other keys.
+    # lsd_* with another differential, torque_split_front with one driven axle, ... given explicitly are refused
+    # after these checks (lapsim.config.applicability); a sweep tolerates them in the variants (variant_builder).
     driven = 4 if pt["drive"] == "all" else 2
     if pt["layout"] == "per_wheel" and pt["motors"] != driven:
         fail("powertrain.motors", f'layout = "per_wheel" with drive = "{pt["drive"]}" needs {driven} motors, '

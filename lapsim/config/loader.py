@@ -67,12 +67,16 @@ def set_key(raw: dict, key: str, value, file: str | None = None) -> None:
     node[parts[-1]] = value
 
 
-def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None) -> "Car":
+def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None,
+                  tolerate_unused=frozenset()) -> "Car":
     """Validate a raw car dict (as parsed from TOML) and build the :class:`Car`.
 
     ``memo`` (kept by the caller across calls, see :func:`variant_builder`): tables that are the very objects of
     an earlier call are not validated again, nor is an unchanged [tires] table resolved again; the caller must
-    not mutate them in between.  The car is the same as without it, its tables its own copies."""
+    not mutate them in between.  The car is the same as without it, its tables its own copies.
+
+    A key given in ``raw`` that the car's model or layout does not use is refused
+    (:mod:`lapsim.config.applicability`), except the dotted paths in ``tolerate_unused``."""
     from lapsim.vehicle.car import Car, sections_of
 
     file = str(source) if source else None
@@ -86,6 +90,9 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     from lapsim.config.crosscheck import cross_check
 
     cross_check(params, file, source)
+    from lapsim.config.applicability import check_unused
+
+    check_unused({**raw, "tires": tires_raw}, params, file, tolerate_unused)
     specs, resolved = _reuse(memo, ("tire_specs", id(tires_raw), source), tires_raw,
                              lambda: _tire_specs(params["tires"], file, source))
     params["tires"] = fresh(resolved)
@@ -102,6 +109,7 @@ def variant_builder(base: dict, source: Path | None = None):
 
     base = copy.deepcopy(base)
     memo: dict = {}
+    base_keys = frozenset(_key_paths(base))
 
     def build(assignments: dict) -> "Car":
         raw = dict(base)  # copy only the tables on each key's path: the others stay base's, validated once
@@ -115,11 +123,23 @@ def variant_builder(base: dict, source: Path | None = None):
                 node = child
         for key, value in assignments.items():
             set_key(raw, key, copy.deepcopy(value))
-        car = car_from_dict(raw, source, memo)
+        # a key of the (valid) base car that a variant's choice makes unused (lsd_bias_ratio in the open-differential
+        # variants of a sweep over powertrain.differential) is tolerated; an assigned key must apply
+        car = car_from_dict(raw, source, memo, tolerate_unused=base_keys.difference(assignments))
         car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo))
         return car
 
     return build
+
+
+def _key_paths(table: dict, prefix: str = ""):
+    """Dotted paths of the (non-table) keys of a raw car dict."""
+    for key, value in table.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            yield from _key_paths(value, f"{path}.")
+        else:
+            yield path
 
 
 def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
@@ -216,22 +236,41 @@ def _tire_spec(tp: dict, axle: str, file, source):
     return TireSpec(**tp)
 
 
-@functools.lru_cache(maxsize=256)
 def _find_tir(value: str, base: Path) -> Path | None:
-    """First existing of: value (absolute or relative to ``base``), then the bundled tire of that name."""
-    from lapsim.bundled import bundled_dir
+    """The .tir file ``value``: a path (absolute or relative to ``base``), else -- for a bare name only (no
+    directory, no suffix) -- the bundled tire of that name; None when there is none (a miss is not cached)."""
+    try:
+        return _find_tir_hit(value, base)
+    except LookupError:
+        return None
+
+
+@functools.lru_cache(maxsize=256)
+def _find_tir_hit(value: str, base: Path) -> Path:
+    from lapsim.bundled import bundled_file, is_bare_name
 
     p = Path(value).expanduser()
     first = p if p.is_absolute() else base / p
-    for c in (first, bundled_dir("tires") / p.name, bundled_dir("tires") / f"{p.name}.tir"):
-        if c.is_file():
-            return c.resolve()
-    return None
+    if first.is_file():
+        return first.resolve()
+    found = bundled_file(value, "tires") if is_bare_name(value) else None
+    if found is None:
+        raise LookupError(value)  # not cached: the file may appear later
+    return found
 
 
 def _resolve_tir(value: str, source: Path | None, file, key) -> Path:
+    from lapsim.bundled import bundled_file, is_bare_name
+
     found = _find_tir(value, source.parent if source else Path.cwd())
     if found is None:
-        raise InputError(f"tire file not found: {value} (looked relative to the car file and in the bundled "
-                         f"tires)", file=file, key=key)
+        stem = Path(value).stem
+        if is_bare_name(value):
+            where = "relative to the car file, and no bundled tire of that name"
+        elif bundled_file(stem, "tires") is not None:
+            where = (f"relative to the car file; a path never falls back to a bundled tire: for the bundled one "
+                     f"write tir = \"{stem}\"")
+        else:
+            where = "relative to the car file"
+        raise InputError(f"tire file not found: {value} ({where})", file=file, key=key)
     return found

@@ -58,8 +58,9 @@ def C(default, choices, doc=""):
 _TIRE_KEYS: dict[str, Key] = {
     "model": C("magic_formula", ("magic_formula", "friction", "fiala", "linear"), "Tire model (docs/tires.md; "
                "\"linear\": Fy = cornering_stiffness·α, Fx = longitudinal_stiffness·κ, docs/physics-transient.md)."),
-    "tir": Key("path", None, "", "PAC2002 / MF 5.2 .tir file, relative to the car file or a bundled tire name; "
-               "required for model = \"magic_formula\"."),
+    "tir": Key("path", None, "", "PAC2002 / MF 5.2 .tir file, relative to the car file, or the bare name "
+               "(no directory, no suffix) of a bundled tire (\"fsae_10in_generic\"); required for model = "
+               "\"magic_formula\"."),
     "radius": F(None, "m", "Effective rolling radius (torque ↔ force, wheel speed); absent = the .tir's "
                 "UNLOADED_RADIUS (required for the other models).", lo=0.05, hi=1.0),
     "rolling_resistance": F(0.015, "-", "Rolling-resistance coefficient: resisting force = coefficient × Fz.",
@@ -175,18 +176,19 @@ SCHEMA: dict[str, Any] = {
         "final_drive": F(1.0, "-", "Final-drive ratio (multiplies every gear).", lo=0.0, lo_open=True, hi=50.0),
         "efficiency": F(1.0, "-", "Drivetrain efficiency (motor shaft/crank to wheel).", lo=0.0, lo_open=True,
                         hi=1.0),
-        "shift_time": F(0.0, "s", "Drive-force interruption per upshift.", lo=0.0, hi=2.0),
+        "shift_time": F(0.0, "s", "Drive-force interruption per upshift (only with two or more gears).", lo=0.0, hi=2.0),
         "motor_inertia": F(0.0, "kg·m²", "Rotating inertia per motor/engine at its shaft.", lo=0.0, hi=10.0),
         "power_limit": F(None, "W", "Power drawn from the accumulator (electric; FS rules 80 kW) or produced at "
                          "the crank (combustion); absent = unlimited.", lo=0.0, lo_open=True),
-        "differential": C("open", ("open", "locked", "limited_slip"), "Differential of a central/per-axle unit."),
-        "lsd_bias_ratio": F(None, "-", "Limited slip: torque bias ratio (high/low wheel torque); ignored with another differential.", lo=1.0),
-        "lsd_preload": F(0.0, "N·m", "Limited slip: preload torque; ignored with another differential.", lo=0.0),
+        "differential": C("open", ("open", "locked", "limited_slip"), "Differential of a central/per-axle unit (not with layout = \"per_wheel\")."),
+        "lsd_bias_ratio": F(None, "-", "Limited slip: torque bias ratio (high/low wheel torque); only with differential = "
+                           "\"limited_slip\" (refused with another differential).", lo=1.0),
+        "lsd_preload": F(0.0, "N·m", "Limited slip: preload torque; only with differential = \"limited_slip\".", lo=0.0),
         "torque_split_front": F(None, "-", "All-wheel drive: fixed share of drive torque on the front axle; "
-                                "absent = ideal allocation between the axles; ignored unless drive = \"all\".", lo=0.0, hi=1.0),
+                                "absent = ideal allocation between the axles; only with drive = \"all\".", lo=0.0, hi=1.0),
         "torque_vectoring": Key("bool", False, "-", "Free per-wheel torque allocation (default false: equal "
                                 "torque on the wheels of an axle)."),
-        "regen": Key("bool", False, "-", "Electric: the motors recover braking energy (energy accounting)."),
+        "regen": Key("bool", False, "-", "Electric only: the motors recover braking energy (energy accounting)."),
         "launch_slip_ratio": F(None, "-", "Launch/traction-control target slip ratio of the driven wheels when "
                                "traction-limited; the drive force is the tire's Fx at this slip. Absent = the "
                                "tire's optimum (peak) slip, i.e. the peak μx (docs/physics-longitudinal.md).",

@@ -156,11 +156,7 @@ def parse_tir_text(text: str, file: str = "<string>") -> dict:
 
 def read_tir(path) -> dict:
     """Read a .tir file into a flat dict of SI values (see the module docstring)."""
+    from lapsim.config.toml import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise InputError("no such .tir file", file=str(path)) from None
-    except OSError as err:
-        raise InputError(f"cannot read .tir file: {err.strerror}", file=str(path)) from None
-    return parse_tir_text(text, file=str(path))
+    return parse_tir_text(read_text(path, ".tir file"), file=str(path))

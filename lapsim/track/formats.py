@@ -54,26 +54,24 @@ def infer_format(path: Path, key: str = "file") -> str:
     if suffix in (".yaml", ".yml"):
         return "cones-yaml"
     if suffix in (".csv", ".txt"):
-        try:
-            with open(path, encoding="utf-8") as fh:
-                for line in fh:
-                    text = line.strip()
-                    if not text:
-                        continue
-                    if text.startswith("#"):
-                        if "x_m" in text:
-                            return "centreline-csv"
-                        continue
-                    first = text.split(",")[0].strip().lower()
-                    if first in CONE_TAGS or first == "tag":
-                        return "cones-csv"
-                    try:
-                        float(first)
-                    except ValueError:
-                        break
+        for _, line in _lines(path):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith("#"):
+                if "x_m" in text:
                     return "centreline-csv"
-        except OSError as err:
-            raise InputError(f"cannot read geometry file: {err.strerror}", file=str(path)) from None
+                continue
+            first = text.split(",")[0].strip().lower()
+            if first in CONE_TAGS or first == "tag":
+                return "cones-csv"
+            if first.startswith("x"):  # a header row without '#': x_m,y_m,... or x,y
+                return "centreline-csv"
+            try:
+                float(first)
+            except ValueError:
+                break
+            return "centreline-csv"
     raise InputError(f"cannot tell the format of {path.name}; set `format` to one of "
                      f"{', '.join(repr(f) for f in FORMATS)}", key=key)
 
@@ -113,15 +111,15 @@ def read_cones_yaml(path: Path) -> ConeMap:
     """Read an FSSIM-style YAML cone map (see the module docstring)."""
     import yaml
 
+    from lapsim.config.toml import read_text
+
+    text = read_text(path, "cone map")
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
+        data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         raise InputError(f"not valid YAML: {getattr(err, 'problem', err)}", file=str(path),
                          line=None if mark is None else mark.line + 1) from None
-    except OSError as err:
-        raise InputError(f"cannot read cone map: {err.strerror}", file=str(path)) from None
     if not isinstance(data, dict):
         raise InputError("expected a mapping with cones_left and cones_right", file=str(path))
     allowed = ("cones_left", "cones_right", "cones_orange", "cones_orange_big", "starting_pose_front_wing",
@@ -188,10 +186,7 @@ def read_cones_csv(path: Path) -> ConeMap:
 
 
 def _lines(path: Path):
-    try:
-        with open(path, encoding="utf-8") as fh:
-            yield from enumerate(fh, start=1)
-    except OSError as err:
-        raise InputError(f"cannot read geometry file: {err.strerror}", file=str(path)) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", file=str(path)) from None
+    """(line number, line) of a UTF-8 text file (:func:`lapsim.config.toml.read_text`: a BOM is dropped)."""
+    from lapsim.config.toml import read_text
+
+    yield from enumerate(read_text(path, "geometry file").splitlines(), start=1)

@@ -33,14 +33,14 @@ def load_track(ref: str | Path, *, mesh: float | None = None) -> Track:
     ``mesh`` [m] overrides the file's ``mesh`` (open/closed tracks only; ignored for the other kinds).
     Returns an :class:`AccelerationTrack`, :class:`SkidpadTrack` or :class:`Circuit`.
     """
+    from lapsim.config.toml import read_text
+
     path = resolve(ref, "tracks")
+    text = read_text(path, "track file")
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(f"not valid TOML: {err}", file=str(path)) from None
-    except OSError as err:
-        raise InputError(f"cannot read: {err.strerror}", file=str(path)) from None
     return track_from_dict(data, path=path, mesh=mesh)
 
 

@@ -43,14 +43,37 @@ class Manoeuvre:
     info: dict = field(default_factory=dict)
 
 
-def _steer(veh: Vehicle, steer_deg, road_wheel_deg):
-    """(value rad, is_road_wheel)."""
+#: Largest mean front road-wheel angle a manoeuvre may command [deg]: beyond it the tire slip angles leave every
+#: tire model's range and the single-track kinematics of the steering (no lock stops) are meaningless.  A
+#: steering-wheel angle is bounded by MAX_ROAD_WHEEL_DEG × steering.ratio (225° at the default ratio 5).
+MAX_ROAD_WHEEL_DEG = 45.0
+
+
+def check_road_wheel(peak_deg: float, is_road_wheel: bool, ratio: float, name: str, file=None, key=None) -> None:
+    """Refuse a commanded steer whose mean front road-wheel angle exceeds :data:`MAX_ROAD_WHEEL_DEG`
+    (``peak_deg``: the largest |angle| commanded, steering wheel unless ``is_road_wheel``)."""
+    road = peak_deg if is_road_wheel else peak_deg / ratio
+    if not abs(road) <= MAX_ROAD_WHEEL_DEG:
+        bound = (f"|{name}| ≤ {MAX_ROAD_WHEEL_DEG:g}" if is_road_wheel else
+                 f"|road-wheel angle| ≤ {MAX_ROAD_WHEEL_DEG:g}°, i.e. |{name}| ≤ {MAX_ROAD_WHEEL_DEG * ratio:g} "
+                 f"at steering.ratio {ratio:g}")
+        what = "" if is_road_wheel else f" (a mean front road-wheel angle of {road:.4g}°)"
+        raise InputError(f"{name} {peak_deg:g}°{what} is physically impossible; allowed: {bound}", file=file,
+                         key=key)
+
+
+def _steer(veh: Vehicle, steer_deg, road_wheel_deg, angle: bool = True):
+    """(value rad, is_road_wheel); an ``angle`` (not a rate) is bounded by :func:`check_road_wheel`."""
     if steer_deg is not None and road_wheel_deg is not None:
         raise InputError("give --steer-deg (steering wheel) or --road-wheel-deg, not both")
     if road_wheel_deg is not None:
+        if angle:
+            check_road_wheel(road_wheel_deg, True, veh.steer.ratio, "--road-wheel-deg")
         return math.radians(road_wheel_deg), True
     if steer_deg is None:
         raise InputError("a steer angle is required: --steer-deg (steering wheel) or --road-wheel-deg")
+    if angle:
+        check_road_wheel(steer_deg, False, veh.steer.ratio, "--steer-deg")
     return math.radians(steer_deg), False
 
 
@@ -77,7 +100,7 @@ def step_steer(veh, speed, steer_deg=None, road_wheel_deg=None, t_start=1.0, ris
 def ramp_steer(veh, speed, rate_deg_s=None, road_wheel_rate_deg_s=None, t_start=1.0, duration=10.0) -> Manoeuvre:
     if rate_deg_s is None and road_wheel_rate_deg_s is None:
         rate_deg_s = 10.0
-    value, road = _steer(veh, rate_deg_s, road_wheel_rate_deg_s)
+    value, road = _steer(veh, rate_deg_s, road_wheel_rate_deg_s, angle=False)
     drv = _speed_driver(veh, speed, steer=lambda t: value * np.maximum(np.asarray(t, float) - t_start, 0.0),
                         steer_is_road_wheel=road)
     return Manoeuvre("ramp-steer", drv, initial_state(veh, speed, drv), t_start + duration, [_spin_event()],
@@ -135,6 +158,9 @@ def from_table(veh, table: InputTable, speed: float | None = None, duration: flo
     v0 = table.initial_speed if speed is None else speed
     road = table.has("road_wheel_deg")
     col = "road_wheel_deg" if road else "steer_deg"
+    if table.has(col):
+        values = table.columns[col]
+        check_road_wheel(float(values[np.argmax(np.abs(values))]), road, veh.steer.ratio, col, file=table.source)
     steer = (lambda t: np.radians(table(col, t)))
     kw = dict(steer=steer, steer_is_road_wheel=road, throttle=lambda t: table("throttle", t),
               brake=lambda t: table("brake_pedal_N", t))

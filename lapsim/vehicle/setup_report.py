@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from lapsim.constants import CORNERS, G
+from lapsim.errors import InputError
 from lapsim.vehicle.loads import load_model
 from lapsim.vehicle.mass import mass_properties
 from lapsim.vehicle.suspension import axle_rates, ride_frequency, ride_rate
@@ -48,6 +49,8 @@ def setup_report(car, speed: float = 0.0, ax: float = 0.0, ay: float = 0.0) -> d
         out["chassis_torsional_stiffness_Nm_per_deg"] = car.suspension.chassis_torsional_stiffness * math.pi / 180
     out["state_speed_mps"], out["state_ax_mps2"], out["state_ay_mps2"] = float(speed), float(ax), float(ay)
     fz = lm.loads(speed, ax, ay)
+    if (fz < 0).any():
+        raise InputError(_negative_load_message(lm, speed, ax, ay, fz))
     for i, c in enumerate(CORNERS):
         out[f"fz_{c}_N"] = float(fz[i])
     out["wheel_lift"] = bool((fz <= 0).any())
@@ -55,3 +58,25 @@ def setup_report(car, speed: float = 0.0, ax: float = 0.0, ay: float = 0.0) -> d
     out["roll_front_deg"] = math.degrees(float(phi_f))
     out["roll_rear_deg"] = math.degrees(float(phi_r))
     return out
+
+
+def lift_ay(lm, speed: float, ax: float, sign: float) -> float:
+    """|ay| (m/s²) at which the first wheel lifts (its load reaches 0) turning to the side ``sign`` (+1 left) at
+    (speed, ax); the loads are affine in ay.  0 when a load is already ≤ 0 at ay = 0, inf when no wheel unloads."""
+    base = lm.loads(speed, ax, 0.0)
+    if (base <= 0).any():
+        return 0.0
+    slope = sign * lm.c_ay  # load change per m/s² of |ay|
+    falling = slope < 0
+    return float((base[falling] / -slope[falling]).min()) if falling.any() else math.inf
+
+
+def _negative_load_message(lm, speed, ax, ay, fz) -> str:
+    i = int(fz.argmin())
+    state = f"speed {speed:g} m/s, ax {ax:g} m/s², ay {ay:g} m/s² ({ay / G:.3g} g)"
+    head = f"the {CORNERS[i].upper()} wheel load would be {float(fz[i]):.0f} N < 0 at {state}"
+    lift = lift_ay(lm, speed, ax, 1.0 if ay >= 0 else -1.0)
+    if lift == 0.0:
+        return f"{head}: a wheel lifts already at ay = 0 (from ax and speed); the load-transfer model does not apply"
+    return (f"{head}: the inner wheels lift at |ay| = {lift:.4g} m/s² ({lift / G:.4g} g), beyond which the "
+            f"load-transfer model does not apply; allowed: |ay| ≤ {lift:.4g} m/s² at this speed and ax")

@@ -1,0 +1,299 @@
+"""Issue 17, input side: every input either does what it says or is refused with one line, exit code 2.
+
+* a path never resolves to a bundled file (only a bare name: no directory, no suffix);
+* keys the chosen model / layout does not use are refused (defaults are fine);
+* non-UTF-8 input files are refused, a UTF-8 byte-order mark is accepted;
+* physically impossible inputs (steer, tire load, rising gear ratios, wheel lift in the setup report, roll centres
+  above the CG) are refused;
+* no bundled file cites a path that exists only on a development machine.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conftest import car_dict, make_car
+from lapsim.config.applicability import TIRE_COMMON_KEYS, TIRE_MODEL_KEYS
+from lapsim.config.loader import car_from_dict, load_car
+from lapsim.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+FST05E = (ROOT / "cars" / "fst05e.toml").read_text()
+
+
+def _main(argv, capsys):
+    from lapsim.cli.main import main
+
+    try:
+        main(argv)
+        code = 0
+    except SystemExit as err:
+        code = err.code or 0
+    return code, capsys.readouterr()
+
+
+def _refused(argv, capsys, *needles):
+    """The command exits 2 with exactly one stderr line containing every needle, and no traceback."""
+    code, out = _main(argv, capsys)
+    assert code == 2, (code, out.err)
+    assert out.err.count("\n") == 1 and "Traceback" not in out.err, out.err
+    for needle in needles:
+        assert needle in out.err, (needle, out.err)
+    return out.err
+
+
+def _own_car(tmp_path, name="mycar.toml", text=FST05E, tir='"fsae_10in_generic"'):
+    path = tmp_path / name
+    path.write_text(re.sub(r'(?m)^tir = .*$', f"tir = {tir}", text), encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------------- 1. a path never means a bundled file
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "skidpad", "cars/fst05e.toml", "--no-write"],
+    ["check", "cars/fst05e.toml"],
+    ["check", "fst05e.toml"],
+    ["run", "skidpad", "fst05e", "--track", "mytracks/skidpad.toml", "--no-write"],
+    ["run", "lap", "fst05e", "--track", "endurance.toml", "--no-write"],
+    ["tire", "mytires/fsae_10in_generic.tir"],
+    ["tire", "fsae_10in_generic.tir"],
+], ids=lambda a: " ".join(a[:3]))
+def test_a_missing_path_is_no_such_file_never_the_bundled_file(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # no cars/, tracks/, tires/ here
+    missing = next(a for a in argv[1:] if "/" in a or a.endswith((".toml", ".tir")))
+    err = _refused(argv, capsys, "no such file", missing)
+    assert "give the bare name" in err  # each of these has a bundled namesake: say how to get it
+
+
+def test_a_bare_name_resolves_to_the_bundled_file_from_anywhere(tmp_path, monkeypatch, capsys):
+    from lapsim.bundled import bundled_file, is_bare_name, resolve
+
+    monkeypatch.chdir(tmp_path)
+    assert resolve("fst05e", "cars") == bundled_file("fst05e", "cars")
+    assert resolve("skidpad", "tracks").name == "skidpad.toml"
+    assert [is_bare_name(r) for r in ("fst05e", "fst05e.toml", "cars/fst05e", "./fst05e", "~/x", "a\\b")] == \
+        [True, False, False, False, False, False]
+    code, out = _main(["check", "fst05e"], capsys)
+    assert code == 0 and out.out.startswith("ok: ")
+    # an existing file of the same name is the file itself, not the bundled one
+    own = _own_car(tmp_path, "fst05e.toml", FST05E.replace("total = 268.0", "total = 300.0"))
+    assert load_car("fst05e.toml").mass.total == 300.0 and load_car(own).mass.total == 300.0
+    assert load_car("fst05e").mass.total == 268.0
+
+
+def test_tir_key_path_never_falls_back_to_the_bundled_tire(tmp_path):
+    assert load_car(_own_car(tmp_path)).tires_front.tir.name == "fsae_10in_generic.tir"  # bare name: bundled
+    for value in ('"fsae_10in_generic.tir"', '"tires/fsae_10in_generic.tir"'):
+        with pytest.raises(InputError, match=r"tires\.front\.tir: tire file not found.*a path never falls back.*"
+                                             r'tir = "fsae_10in_generic"'):
+            load_car(_own_car(tmp_path, tir=value))
+    (tmp_path / "fsae_10in_generic.tir").write_bytes((ROOT / "tires" / "fsae_10in_generic.tir").read_bytes())
+    car = load_car(_own_car(tmp_path, tir='"fsae_10in_generic.tir"'))  # now it exists next to the car: used
+    assert car.tires_front.tir == (tmp_path / "fsae_10in_generic.tir").resolve()
+
+
+# --------------------------------------------------------------------------- 2. keys the model does not use
+
+
+@pytest.mark.parametrize("car, override, key, needle", [
+    ("fst05e", "tires.mu_y=0.5", "tires.mu_y", 'not used by tire model "magic_formula"'),
+    ("fst05e", "tires.front.cornering_stiffness=3e4", "tires.front.cornering_stiffness", '"fiala" or "linear"'),
+    ("fst05e", "powertrain.lsd_bias_ratio=2", "powertrain.lsd_bias_ratio", 'layout = "per_wheel"'),
+    ("fst05e", 'powertrain.differential="locked"', "powertrain.differential", 'layout = "per_wheel"'),
+    ("fst05e", "powertrain.shift_time=0.1", "powertrain.shift_time", "single gear"),
+    ("fsae-combustion", 'powertrain.differential="open"', "powertrain.lsd_bias_ratio", 'differential = "open"'),
+    ("fsae-combustion", "powertrain.torque_split_front=0.3", "powertrain.torque_split_front", 'drive = "rear"'),
+    ("fsae-combustion", "powertrain.regen=true", "powertrain.regen", 'kind = "combustion"'),
+    ("fsae-combustion", "accumulator.capacity_kWh=6", "accumulator.capacity_kWh", 'kind = "electric"'),
+    ("losi-5t", 'powertrain.drive="rear"', "powertrain.torque_split_front", 'drive = "rear"'),
+])
+def test_keys_the_car_does_not_use_are_refused(car, override, key, needle, capsys):
+    err = _refused(["check", car, "--set", override], capsys, f"{key}: not used", needle)
+    assert re.search(r"; used (by|with|only|when)", err)  # ... and which choice would use it
+
+
+def test_check_does_not_list_an_unused_tire_key_as_resolved(capsys):
+    code, out = _main(["check", "fst05e", "--set", "tires.mu_y=0.5"], capsys)
+    assert code == 2 and "mu_y = 0.5" not in out.out
+
+
+def test_roll_stiffness_makes_motion_ratios_unused():
+    with pytest.raises(InputError, match=r"suspension\.motion_ratio_front: not used with roll_stiffness_front"):
+        make_car(suspension={"motion_ratio_front": 1.0})
+
+
+def test_defaults_and_used_keys_are_fine():
+    """The bundled cars load (losi-5t: torque_split_front with drive = "all"); a key given to a model that uses it,
+    or given on the [tires] table and used by one axle's model, is fine."""
+    for name in ("fst05e", "fsae-combustion", "losi-5t"):
+        load_car(name)
+    car = make_car(tires={"load_sensitivity": -1e-4, "rear": {"model": "fiala", "cornering_stiffness": 3e4,
+                                                              "longitudinal_stiffness": 4e4, "mu_static": 1.5}})
+    assert car.tires_rear.model == "fiala" and car.tires_front.load_sensitivity == -1e-4
+    with pytest.raises(InputError, match=r'tires\.rear\.load_sensitivity: not used by the rear tire model "fiala"'):
+        make_car(tires={"rear": {"model": "fiala", "cornering_stiffness": 3e4, "longitudinal_stiffness": 4e4,
+                                 "mu_static": 1.5, "load_sensitivity": -1e-4}})
+
+
+_TIRE_VALUES = {"tir": "x.tir", "cornering_stiffness": 3e4, "longitudinal_stiffness": 4e4, "mu_static": 1.4,
+                "mu_sliding": 1.2, "lambda_mu_x": 0.9, "lambda_mu_y": 0.9, "mu_x": 1.4, "mu_y": 1.4,
+                "load_sensitivity": -1e-4, "reference_load": 900.0, "peak_slip_angle_deg": 7.0,
+                "peak_slip_ratio": 0.1}
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(key=st.sampled_from(sorted(_TIRE_VALUES)), where=st.sampled_from(["", "front.", "rear."]))
+def test_property_a_tire_key_of_another_model_is_one_line_naming_it(key, where):
+    """Property: on the friction-tire test car every tire key that the friction model does not use, given on any
+    tire table, is refused with one line naming its key path; a key it uses loads."""
+    d = car_dict()
+    table = d["tires"] if not where else d["tires"].setdefault(where[:-1], {})
+    table[key] = _TIRE_VALUES[key]
+    if key in TIRE_MODEL_KEYS["friction"] | TIRE_COMMON_KEYS:
+        car_from_dict(d)
+        return
+    with pytest.raises(InputError) as info:
+        car_from_dict(d)
+    text = str(info.value)
+    assert "\n" not in text and text.startswith(f"tires.{where}{key}: not used by")
+
+
+@settings(max_examples=40, deadline=None)
+@given(table=st.sampled_from(["mass", "aero", "powertrain", "tires", "suspension", "steering"]),
+       key=st.from_regex(r"[a-z][a-z_]{2,14}", fullmatch=True))
+def test_property_unknown_keys_are_one_line(table, key):
+    from lapsim.config.schema import SCHEMA
+
+    if key in SCHEMA[table]:
+        return
+    d = car_dict()
+    d.setdefault(table, {})[key] = 1.0
+    with pytest.raises(InputError) as info:
+        car_from_dict(d)
+    text = str(info.value)
+    assert "\n" not in text and f"{table}.{key}" in text and "unknown key" in text
+
+
+# --------------------------------------------------------------------------- 3. UTF-8 only, BOM accepted
+
+
+LATIN1 = "# Café Ø\n".encode("latin-1")
+BINARY = bytes(range(128, 256)) * 3
+BOM = b"\xef\xbb\xbf"
+
+
+@pytest.mark.parametrize("content", [LATIN1, BINARY], ids=["latin-1", "binary"])
+@pytest.mark.parametrize("kind", ["car", "track", "tir", "csv", "yaml", "inputs"])
+def test_non_utf8_input_files_are_one_line(kind, content, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    name = {"car": "car.toml", "track": "t.toml", "tir": "t.tir", "csv": "c.csv", "yaml": "c.yaml",
+            "inputs": "in.toml"}[kind]
+    body = {"car": FST05E, "track": 'kind = "skidpad"\n', "tir": "[MODEL]\n", "csv": "# x_m,y_m\n0,0\n",
+            "yaml": "cones_left: []\n", "inputs": "t_s = [0.0, 1.0]\n"}[kind].encode()
+    (tmp_path / name).write_bytes(content + body)
+    argv = {"car": ["check", name], "track": ["run", "skidpad", "fst05e", "--track", name, "--no-write"],
+            "tir": ["tire", name], "csv": ["run", "lap", "fst05e", "--track", name, "--no-write"],
+            "yaml": ["run", "lap", "fst05e", "--track", name, "--no-write"],
+            "inputs": ["run", "manoeuvre", "fst05e", "--inputs", name, "--no-write"]}[kind]
+    _refused(argv, capsys, name, "not a UTF-8 text file")
+
+
+def test_a_byte_order_mark_is_accepted(tmp_path):
+    from lapsim.config.toml import read_text
+    from lapsim.tires.tir import read_tir
+    from lapsim.track import load_track
+    from lapsim.track.formats import read_centreline_csv
+
+    car = tmp_path / "bom.toml"
+    car.write_bytes(BOM + _own_car(tmp_path).read_bytes())
+    assert load_car(car).params == load_car("fst05e").params | {"name": "fst05e"}
+    track = tmp_path / "bom-track.toml"
+    track.write_bytes(BOM + b'kind = "skidpad"\nradius = 9.0\n')
+    assert load_track(track).radius == 9.0
+    tir = tmp_path / "bom.tir"
+    tir.write_bytes(BOM + (ROOT / "tires" / "fsae_10in_generic.tir").read_bytes())
+    assert read_tir(tir)["FNOMIN"] == read_tir(ROOT / "tires" / "fsae_10in_generic.tir")["FNOMIN"]
+    csv = tmp_path / "bom.csv"
+    csv.write_bytes(BOM + (ROOT / "tracks" / "endurance-centreline.csv").read_bytes())
+    np.testing.assert_array_equal(read_centreline_csv(csv).x,
+                                  read_centreline_csv(ROOT / "tracks" / "endurance-centreline.csv").x)
+    assert read_text(csv).startswith("#")
+
+
+# --------------------------------------------------------------------------- 4. physically impossible inputs
+
+
+def test_steer_beyond_the_road_wheel_bound_is_refused(capsys):
+    from lapsim.transient.manoeuvres import MAX_ROAD_WHEEL_DEG, check_road_wheel
+
+    ratio = load_car("fst05e").steering.ratio
+    _refused(["run", "step-steer", "fst05e", "--speed-kph", "30", "--steer-deg", "1000", "--no-write"], capsys,
+             "--steer-deg 1000", f"{1000 / ratio:.4g}°", f"|--steer-deg| ≤ {MAX_ROAD_WHEEL_DEG * ratio:g}")
+    _refused(["run", "step-steer", "fst05e", "--speed-kph", "30", "--road-wheel-deg", "-46", "--no-write"], capsys,
+             "--road-wheel-deg -46", "≤ 45")
+    check_road_wheel(MAX_ROAD_WHEEL_DEG * ratio, False, ratio, "--steer-deg")  # the bound itself is allowed
+    check_road_wheel(-MAX_ROAD_WHEEL_DEG, True, ratio, "--road-wheel-deg")
+    with pytest.raises(InputError):
+        check_road_wheel(math.nextafter(MAX_ROAD_WHEEL_DEG * ratio, math.inf), False, ratio, "--steer-deg")
+
+
+def test_input_table_steer_beyond_the_bound_is_refused(tmp_path, capsys):
+    f = tmp_path / "in.toml"
+    f.write_text("t_s = [0.0, 1.0, 2.0]\nsteer_deg = [0.0, 400.0, 0.0]\n")
+    _refused(["run", "manoeuvre", "fst05e", "--inputs", str(f), "--no-write"], capsys, str(f), "steer_deg 400")
+
+
+@pytest.mark.parametrize("load", ["-100", "0", "500,-1"])
+def test_tire_loads_must_be_positive(load, capsys):
+    _refused(["tire", "fsae_10in_generic", "--load", load], capsys, "--load", "allowed: loads > 0 N")
+
+
+def test_gear_ratios_must_strictly_decrease():
+    for ratios in ([2.0, 3.0], [3.0, 2.0, 2.0]):
+        with pytest.raises(InputError, match=r"powertrain\.gear_ratios\[\d\]: .*strictly decrease"):
+            make_car(powertrain={"gear_ratios": ratios})
+    assert make_car(powertrain={"gear_ratios": [3.0, 2.0, 1.5]}).powertrain.gear_ratios == [3.0, 2.0, 1.5]
+
+
+def test_roll_centre_above_the_cg_is_refused():
+    with pytest.raises(InputError, match=r"suspension\.roll_center_rear: 0\.31 m is above the centre of gravity"):
+        make_car(suspension={"roll_center_rear": 0.31})
+    make_car(suspension={"roll_center_rear": 0.30})  # at the CG height: no roll moment, allowed
+
+
+def test_setup_refuses_negative_wheel_loads_and_names_the_lift_ay(capsys):
+    from lapsim.constants import G
+    from lapsim.vehicle.loads import load_model
+    from lapsim.vehicle.setup_report import lift_ay, setup_report
+
+    car = load_car("fst05e")
+    lm = load_model(car)
+    for speed, ax, sign in ((0.0, 0.0, 1.0), (20.0, -5.0, -1.0)):
+        lift = lift_ay(lm, speed, ax, sign)
+        fz = lm.loads(speed, ax, sign * lift)
+        assert fz.min() == pytest.approx(0.0, abs=1e-9 * fz.max()) and (lm.loads(speed, ax, 0.0) > 0).all()
+        setup_report(car, speed, ax, sign * lift * (1 - 1e-9))  # just below: a report
+        with pytest.raises(InputError, match=f"lift at \\|ay\\| = {lift:.4g} m/s²"):
+            setup_report(car, speed, ax, sign * lift * 1.01)
+    _refused(["setup", "fst05e", "--ay-g", "50"], capsys, "< 0", f"{lift_ay(lm, 0.0, 0.0, 1.0) / G:.4g} g")
+
+
+# --------------------------------------------------------------------------- 5. no development-machine paths
+
+
+def test_bundled_files_cite_no_absolute_paths():
+    files = [p for d in ("cars", "tracks", "tires", "lapsim/scoring") for p in (ROOT / d).iterdir()
+             if p.suffix in (".toml", ".tir", ".csv", ".yaml")]
+    assert len(files) >= 10
+    for p in files:
+        text = p.read_text(encoding="utf-8")
+        assert not re.search(r"(?<![\w.])/(work|home|Users|tmp|mnt|opt)/", text), p
