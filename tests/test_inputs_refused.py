@@ -297,3 +297,78 @@ def test_bundled_files_cite_no_absolute_paths():
     for p in files:
         text = p.read_text(encoding="utf-8")
         assert not re.search(r"(?<![\w.])/(work|home|Users|tmp|mnt|opt)/", text), p
+
+
+# --------------------------------------------------------------------------- 6. geometry files as --track FILE
+
+
+def _ellipse_csv(path, header="# x_m,y_m,w_tr_right_m,w_tr_left_m", widths=True):
+    t = np.linspace(0.0, 2.0 * np.pi, 120, endpoint=False)
+    rows = [f"{40 * math.cos(a):.3f},{25 * math.sin(a):.3f}" + (",2.5,2.5" if widths else "") for a in t]
+    path.write_text("\n".join([header, *rows]) + "\n")
+    return path
+
+
+def _same_geometry(a, b):
+    assert a.closed == b.closed
+    for name in ("s", "x", "y", "curvature_node", "width_left", "width_right"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+def test_tum_racetrack_csv_is_a_track_by_itself(tmp_path, capsys):
+    """A TUM racetrack CSV given as --track is the closed track a TOML file with `file = ...` makes of it, and the
+    lap runs (instead of "not valid TOML")."""
+    from lapsim.track import load_track
+
+    csv = _ellipse_csv(tmp_path / "ellipse.csv")
+    toml = tmp_path / "ellipse.toml"
+    toml.write_text('kind = "closed"\nfile = "ellipse.csv"\n')
+    direct = load_track(csv)
+    assert direct.closed and direct.name == "ellipse"
+    _same_geometry(direct, load_track(toml))
+    times = []
+    for track in (csv, toml):
+        code, out = _main(["run", "lap", "fst05e", "--track", str(track), "--no-write", "--json"], capsys)
+        assert code == 0, out.err
+        times.append(__import__("json").loads(out.out)["time_s"])
+    assert math.isfinite(times[0]) and times[0] == times[1]
+
+
+def test_open_centreline_csv_is_an_open_track(tmp_path):
+    from lapsim.track import load_track
+
+    csv = tmp_path / "open.csv"
+    csv.write_text("x_m,y_m\n" + "".join(f"{s:.3f},{10 * math.sin(s / 30):.3f}\n" for s in np.arange(0, 200, 2.0)))
+    toml = tmp_path / "open.toml"
+    toml.write_text('kind = "open"\nfile = "open.csv"\n')
+    direct = load_track(csv)
+    assert not direct.closed
+    _same_geometry(direct, load_track(toml))
+
+
+def test_cone_map_yaml_and_cone_csv_are_tracks_by_themselves(tmp_path):
+    from lapsim.track import load_track
+    from lapsim.track.formats import read_cones_yaml
+
+    yaml_map = ROOT / "tracks" / "conemap-example.yaml"
+    direct = load_track(yaml_map)
+    _same_geometry(direct, load_track(ROOT / "tracks" / "conemap-example.toml"))  # the bundled TOML of that map
+    cmap = read_cones_yaml(yaml_map)
+    cone_csv = tmp_path / "cones.csv"
+    cone_csv.write_text("tag,x,y\n" + "".join(f"{tag},{x},{y}\n" for tag, rows in
+                                              (("blue", cmap.left), ("yellow", cmap.right),
+                                               ("big_orange", cmap.big_orange)) for x, y in rows))
+    assert load_track(cone_csv).closed
+    # a straight lane of cones does not close: an open track
+    lane = tmp_path / "lane.yaml"
+    lane.write_text("cones_left: [" + ", ".join(f"[{x}, 1.5]" for x in range(0, 80, 5)) + "]\n"
+                    "cones_right: [" + ", ".join(f"[{x}, -1.5]" for x in range(0, 80, 5)) + "]\n")
+    track = load_track(lane)
+    assert not track.closed and track.s[-1] == pytest.approx(75.0, abs=0.5)
+
+
+def test_a_geometry_file_of_unknown_content_is_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("garbage,1,2\n")
+    _refused(["run", "lap", "fst05e", "--track", str(bad), "--no-write"], capsys, "cannot tell the format",
+             "centreline CSV")

@@ -12,7 +12,8 @@ from lapsim.events import EVENTS
 @click.command("run")
 @click.argument("event", type=click.Choice(sorted(EVENTS)), metavar="EVENT")
 @car_argument
-@click.option("--track", default=None, help="Track/event file or bundled track name (default: the event's own).")
+@click.option("--track", default=None, help="Track/event file, geometry file (TUM/centreline CSV, cone CSV, cone-map YAML) or "
+                   "bundled track name (default: the event's own).")
 @set_option
 @speed_options
 @click.option("--standing-start", is_flag=True, default=None, help="Closed tracks: time a first lap from rest.")

@@ -76,6 +76,45 @@ def infer_format(path: Path, key: str = "file") -> str:
                      f"{', '.join(repr(f) for f in FORMATS)}", key=key)
 
 
+#: A path closes (a closed track) when its last point is within this many typical (median) point spacings of its
+#: first: TUM-style closed centrelines do not repeat the first point, so the closing step is one ordinary spacing.
+CLOSURE_SPACINGS = 3.0
+
+#: File suffixes read as a geometry file when given directly as a track (``--track FILE``).
+GEOMETRY_SUFFIXES = (".csv", ".txt", ".yaml", ".yml")
+
+
+def path_closes(points: np.ndarray) -> bool:
+    """True when the ordered ``points`` (N, 2) end where they start (see :data:`CLOSURE_SPACINGS`)."""
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    steps = steps[steps > 1e-9]
+    if steps.size == 0:
+        return False
+    return bool(np.hypot(*(points[-1] - points[0])) <= CLOSURE_SPACINGS * float(np.median(steps)))
+
+
+def geometry_track_table(path: Path) -> dict:
+    """The track table of a geometry file given directly as the track: format from the suffix and header
+    (:func:`infer_format`), ``kind = "closed"`` when the path closes (:func:`path_closes`; for a cone map the blue
+    row chained from the start), else ``"open"``."""
+    path = Path(path)
+    try:
+        fmt = infer_format(path)
+    except InputError as err:
+        raise InputError(f"{err.message.split(';')[0]}: expected a centreline CSV ('# x_m,y_m,w_tr_right_m,"
+                         "w_tr_left_m' or x,y rows), a cone CSV (tag,x,y rows) or a cone-map YAML; or write a "
+                         "track TOML file with file and format", file=str(path)) from None
+    if fmt == "centreline-csv":
+        line = read_centreline_csv(path)
+        closed = path_closes(np.column_stack((line.x, line.y)))
+    else:
+        from lapsim.track.cones import order_row, start_point
+
+        cmap = read_cones_yaml(path) if fmt == "cones-yaml" else read_cones_csv(path)
+        closed = len(cmap.left) >= 3 and path_closes(order_row(cmap.left, start_point(cmap)[0], True))
+    return {"kind": "closed" if closed else "open", "file": path.name, "format": fmt}
+
+
 def read_centreline_csv(path: Path) -> Centreline:
     """Read a TUM-style centreline CSV (see the module docstring)."""
     rows = []

@@ -30,12 +30,19 @@ SKIDPAD_LANE_OUTER_RADIUS = 10.625
 def load_track(ref: str | Path, *, mesh: float | None = None) -> Track:
     """Load a track file: ``ref`` is a path, or the bare name of a bundled track (``"skidpad"``).
 
+    A geometry file (``.csv``/``.txt``: TUM racetrack or centreline CSV, cone CSV; ``.yaml``/``.yml``: cone map) is
+    a track by itself: :func:`lapsim.track.formats.geometry_track_table` (all other keys at their defaults).
+
     ``mesh`` [m] overrides the file's ``mesh`` (open/closed tracks only; ignored for the other kinds).
     Returns an :class:`AccelerationTrack`, :class:`SkidpadTrack` or :class:`Circuit`.
     """
     from lapsim.config.toml import read_text
 
+    from lapsim.track import formats
+
     path = resolve(ref, "tracks")
+    if path.suffix.lower() in formats.GEOMETRY_SUFFIXES:
+        return track_from_dict(formats.geometry_track_table(path), path=path, mesh=mesh)
     text = read_text(path, "track file")
     try:
         data = tomllib.loads(text)
