@@ -372,3 +372,40 @@ def test_a_geometry_file_of_unknown_content_is_one_line(tmp_path, capsys):
     bad.write_text("garbage,1,2\n")
     _refused(["run", "lap", "fst05e", "--track", str(bad), "--no-write"], capsys, "cannot tell the format",
              "centreline CSV")
+
+
+# --------------------------------------------------------------------------- fuzz: mutated bundled car files
+
+_LINES = FST05E.splitlines()
+_VALUE_LINES = [i for i, line in enumerate(_LINES) if re.match(r"^[a-z_]+\s*=", line)]
+_VALUES = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),  # nan / inf are TOML too
+    st.integers(-10**6, 10**6).map(str), st.booleans().map(lambda b: "true" if b else "false"),
+    st.text(alphabet="abc_\"' .", max_size=8).map(lambda s: '"' + s.replace('"', "").replace("\\", "") + '"'),
+    st.lists(st.floats(-1e4, 1e4), max_size=4).map(lambda v: "[" + ", ".join(map(repr, v)) + "]"),
+    st.sampled_from(["{}", "[]", "{ a = 1 }", "", "=", "1e999", "-0.0", '"fst05e"', "[[1]]"]))
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(line=st.sampled_from(_VALUE_LINES), value=_VALUES, junk=st.binary(max_size=6),
+       where=st.integers(0, len(FST05E.encode())), how=st.sampled_from(["value", "bytes", "drop"]))
+def test_fuzz_mutated_car_file_is_ok_or_one_line(line, value, junk, where, how, tmp_path, capsys):
+    """A mutated copy of the bundled fst05e (one value replaced by a random TOML value, random bytes inserted, or a
+    line dropped) checks fine or is refused with one line, exit 2 -- never a traceback."""
+    if how == "value":
+        lines = list(_LINES)
+        lines[line] = lines[line].split("=", 1)[0] + "= " + value
+        data = "\n".join(lines).encode()
+    elif how == "bytes":
+        raw = FST05E.encode()
+        data = raw[:where] + junk + raw[where:]
+    else:
+        data = "\n".join(_LINES[:line] + _LINES[line + 1:]).encode()
+    f = tmp_path / "fuzz.toml"
+    f.write_bytes(data)  # tir = "fsae_10in_generic": a bare name, the bundled tire from anywhere
+    code, out = _main(["check", str(f)], capsys)
+    assert code in (0, 2), out.err
+    if code == 2:
+        assert out.err.count("\n") == 1 and out.err.startswith("error: "), out.err
+    else:
+        assert out.out.startswith("ok: ") and " = NaN" not in out.out and "Infinity" not in out.out
