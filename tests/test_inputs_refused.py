@@ -240,6 +240,8 @@ def test_steer_beyond_the_road_wheel_bound_is_refused(capsys):
              "--steer-deg 1000", f"{1000 / ratio:.4g}°", f"|--steer-deg| ≤ {MAX_ROAD_WHEEL_DEG * ratio:g}")
     _refused(["run", "step-steer", "fst05e", "--speed-kph", "30", "--road-wheel-deg", "-46", "--no-write"], capsys,
              "--road-wheel-deg -46", "≤ 45")
+    _refused(["mmd", "fst05e", "--speed-kph", "50", "--steer-deg=-4:100:2", "--no-write"], capsys,
+             "--steer-deg 100", "≤ 45° (mean front road-wheel angle)")  # the MMD grid is road-wheel steer
     check_road_wheel(MAX_ROAD_WHEEL_DEG * ratio, False, ratio, "--steer-deg")  # the bound itself is allowed
     check_road_wheel(-MAX_ROAD_WHEEL_DEG, True, ratio, "--road-wheel-deg")
     with pytest.raises(InputError):

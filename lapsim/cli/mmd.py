@@ -16,7 +16,7 @@ from lapsim.cli.common import (car_argument, json_option, output_options, plot_o
 @click.option("--beta-deg", "beta_range", default="-6:6:1", show_default=True,
               help="Body-slip grid, deg (start:stop:step or a comma list).")
 @click.option("--steer-deg", "steer_range", default="-4:20:2", show_default=True,
-              help="Road-wheel steer grid, deg (start:stop:step or a comma list).")
+              help="Road-wheel steer grid, deg (start:stop:step or a comma list; |steer| ≤ 45).")
 @click.option("--free-rolling", is_flag=True, default=False,
               help="Classic Milliken MMD: all wheels at slip ratio 0, no drive; the along-path force imbalance is "
                    "reported as ax_g (deceleration < 0), not balanced.")
@@ -44,8 +44,12 @@ def mmd(car, overrides, radius, speed, speed_kph, beta_range, steer_range, free_
     if (radius is None) == (v is None):
         raise InputError("lapsim mmd: give --radius (m) or --speed/--speed-kph, not both")
     c = load_car(car, overrides)
+    delta_deg = np.asarray(parse_range(steer_range, key="--steer-deg"), float)
+    from lapsim.transient.manoeuvres import check_road_wheel
+
+    check_road_wheel(float(delta_deg[np.argmax(np.abs(delta_deg))]), True, c.steering.ratio, "--steer-deg")
     res = run_mmd(c, radius=radius, speed=v, beta_deg=np.asarray(parse_range(beta_range), float),
-                  delta_deg=np.asarray(parse_range(steer_range), float), free_rolling=free_rolling)
+                  delta_deg=delta_deg, free_rolling=free_rolling)
     summary = {"event": "mmd", "car": c.name, **res.summary}
     meta = {"product": "mmd", "car": c.name, "car_sha256": c.sha256(), "parameters": c.params, "summary": summary}
     write_output(res.table(), meta, out, fmt, no_write, f"{c.name}-mmd")

@@ -20,9 +20,10 @@ from lapsim.events import EVENTS
 @click.option("--line", type=click.Choice(["centreline", "min-curvature", "min-time"]), default=None,
               help="lap/autocross/endurance: racing line (default: the track file's [line], else the centreline).")
 @click.option("--steer-deg", type=float, default=None,
-              help="Transient: steering-wheel angle, deg (positive = left turn).")
+              help="Transient: steering-wheel angle, deg (positive = left turn); at most 45° road-wheel "
+                   "angle × steering.ratio.")
 @click.option("--road-wheel-deg", type=float, default=None,
-              help="Transient: mean front road-wheel angle, deg (instead of --steer-deg).")
+              help="Transient: mean front road-wheel angle, deg (instead of --steer-deg); |angle| ≤ 45.")
 @click.option("--steer-rate-deg", type=float, default=None, help="ramp-steer: steering-wheel rate, deg/s.")
 @click.option("--inputs", "inputs", type=click.Path(dir_okay=False), default=None,
               help="manoeuvre: driver-input table (TOML: t_s, steer_deg, throttle, brake_pedal_N).")

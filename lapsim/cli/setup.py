@@ -17,7 +17,9 @@ from lapsim.cli.common import car_argument, json_option, print_summary, resolve_
 @json_option
 def setup(car, overrides, speed, speed_kph, ax, ay, ay_g, as_json):
     """Static corner loads, axle and cross weights, wheel rates, ride frequencies, roll stiffness, LLTD,
-    roll gradient, and the four tire loads at a given state.
+    roll gradient, and the four tire loads at a given state.  A state at which a wheel load would be negative
+    (the wheel has lifted: the linear load transfer no longer holds) is refused, naming the ay at which the
+    inner wheels lift.
 
     \b
     Examples:

@@ -30,7 +30,7 @@ def _values(text, name):
 @click.command("tire")
 @click.argument("file", metavar="FILE")
 @click.option("--load", "load", default=None, metavar="N",
-              help="Vertical load(s) in N: number, comma list or start:stop:step (default: FNOMIN).")
+              help="Vertical load(s) in N, each > 0: number, comma list or start:stop:step (default: FNOMIN).")
 @click.option("--slip-angle-deg", "alpha", default="0", show_default=True, metavar="A",
               help="ISO-W slip angle(s) in deg (number, list or range).")
 @click.option("--slip-ratio", "kappa", default="0", show_default=True, metavar="X",

@@ -54,7 +54,7 @@ def check_road_wheel(peak_deg: float, is_road_wheel: bool, ratio: float, name: s
     (``peak_deg``: the largest |angle| commanded, steering wheel unless ``is_road_wheel``)."""
     road = peak_deg if is_road_wheel else peak_deg / ratio
     if not abs(road) <= MAX_ROAD_WHEEL_DEG:
-        bound = (f"|{name}| ≤ {MAX_ROAD_WHEEL_DEG:g}" if is_road_wheel else
+        bound = (f"|{name}| ≤ {MAX_ROAD_WHEEL_DEG:g}° (mean front road-wheel angle)" if is_road_wheel else
                  f"|road-wheel angle| ≤ {MAX_ROAD_WHEEL_DEG:g}°, i.e. |{name}| ≤ {MAX_ROAD_WHEEL_DEG * ratio:g} "
                  f"at steering.ratio {ratio:g}")
         what = "" if is_road_wheel else f" (a mean front road-wheel angle of {road:.4g}°)"
