@@ -411,3 +411,7 @@ def test_fuzz_mutated_car_file_is_ok_or_one_line(line, value, junk, where, how, 
         assert out.err.count("\n") == 1 and out.err.startswith("error: "), out.err
     else:
         assert out.out.startswith("ok: ") and " = NaN" not in out.out and "Infinity" not in out.out
+
+
+def test_braking_refuses_a_track_it_would_ignore(capsys):
+    _refused(["run", "braking", "fst05e", "--track", "skidpad", "--no-write"], capsys, "takes no --track")

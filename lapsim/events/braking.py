@@ -8,7 +8,7 @@ Since d depends on v only, the stop is integrated in speed, t = ∫ dv/d(v), s =
 ``n`` = 2001 speeds, error far below 1 µs; halving n is a test).
 
 The event takes no track: ``DEFAULT_TRACK = None`` (``run_event`` then passes ``track=None``); a track given
-with ``--track`` is ignored.  Summary: ``time_s`` (stopping time), ``distance_m``, ``decel_mean_g``
+with ``--track`` is refused (it would change nothing).  Summary: ``time_s`` (stopping time), ``distance_m``, ``decel_mean_g``
 (v0/time/g), ``decel_peak_g``, ``limiting_axle`` (the limit binding for the longest time: "front", "rear",
 "hydraulic" or "rear_lift"), ``ideal_balance_front`` (at the start speed), ``balance_front``, and with the ideal
 balance held at every speed ``distance_ideal_m``/``time_ideal_s``.
@@ -51,7 +51,16 @@ def _speed_options(options):
 
 def solve(car, track, options):
     """Braking event (see the module docstring)."""
+    _no_track(track)
     return _solve(car, options, None)
+
+
+def _no_track(track) -> None:
+    if track is not None:
+        from lapsim.errors import InputError
+
+        raise InputError("lapsim run braking: the braking event takes no --track (a straight-line stop from "
+                         "--speed/--speed-kph)")
 
 
 def solve_batch(cars, track, options=None):
@@ -60,6 +69,7 @@ def solve_batch(cars, track, options=None):
     car's stop is then solved on its own, so a result is exactly :func:`solve`'s."""
     from lapsim.vehicle.powertrain import longitudinal_many
 
+    _no_track(track)
     options = dict(options or {})
     _speed_options(options)
     cars = list(cars)
