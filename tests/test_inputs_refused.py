@@ -110,15 +110,64 @@ def test_tir_key_path_never_falls_back_to_the_bundled_tire(tmp_path):
     ("fst05e", "powertrain.lsd_bias_ratio=2", "powertrain.lsd_bias_ratio", 'layout = "per_wheel"'),
     ("fst05e", 'powertrain.differential="locked"', "powertrain.differential", 'layout = "per_wheel"'),
     ("fst05e", "powertrain.shift_time=0.1", "powertrain.shift_time", "single gear"),
-    ("fsae-combustion", 'powertrain.differential="open"', "powertrain.lsd_bias_ratio", 'differential = "open"'),
+    ("fsae-combustion", "powertrain.lsd_preload=5", "powertrain.lsd_preload", None),  # used: accepted
+    ("losi-5t", "powertrain.torque_split_front=0.3", "powertrain.torque_split_front", None),  # drive = "all"
     ("fsae-combustion", "powertrain.torque_split_front=0.3", "powertrain.torque_split_front", 'drive = "rear"'),
     ("fsae-combustion", "powertrain.regen=true", "powertrain.regen", 'kind = "combustion"'),
     ("fsae-combustion", "accumulator.capacity_kWh=6", "accumulator.capacity_kWh", 'kind = "electric"'),
-    ("losi-5t", 'powertrain.drive="rear"', "powertrain.torque_split_front", 'drive = "rear"'),
 ])
 def test_keys_the_car_does_not_use_are_refused(car, override, key, needle, capsys):
+    if needle is None:
+        code, out = _main(["check", car, "--set", override], capsys)
+        assert code == 0 and f"{key} = {override.split('=')[1]}" in out.out
+        return
     err = _refused(["check", car, "--set", override], capsys, f"{key}: not used", needle)
     assert re.search(r"; used (by|with|only|when)", err)  # ... and which choice would use it
+
+
+def test_unused_keys_in_the_file_are_refused(tmp_path, capsys):
+    text = (ROOT / "cars" / "fsae-combustion.toml").read_text().replace('differential = "limited_slip"',
+                                                                         'differential = "open"')
+    path = _own_car(tmp_path, text=text)
+    _refused(["check", str(path)], capsys, str(path), 'powertrain.lsd_bias_ratio: not used with differential = "open"')
+
+
+@pytest.mark.parametrize("car, override, key", [
+    ("fsae-combustion", 'powertrain.differential="open"', "powertrain.lsd_bias_ratio"),
+    ("losi-5t", 'powertrain.drive="rear"', "powertrain.torque_split_front"),
+    ("fst05e", 'tires.model="friction"', "tires.front.tir"),
+])
+def test_a_key_of_the_file_made_unused_by_an_override_takes_its_default(car, override, key, capsys):
+    """--set of the choice (differential, drive, tire model) is what the user asked for: the file's keys it makes
+    unused are not errors, and the resolved parameters show them at their defaults (not used)."""
+    extra = ["--set", "tires.mu_x=1.5", "--set", "tires.mu_y=1.5", "--set", "tires.radius=0.23"] \
+        if "tires" in override else []
+    code, out = _main(["check", car, "--set", override, *extra], capsys)
+    assert code == 0, out.err
+    assert f"  {key} = null" in out.out
+
+
+def test_tolerated_keys_and_the_sweep_digest():
+    """A sweep variant whose choice makes a file key unused has the same parameters and digest as the car built
+    directly with that choice (the variant builder's JSON cache does not keep the file's value)."""
+    from lapsim.config.loader import variant_builder
+    from lapsim.config.toml import read_toml
+
+    raw = read_toml(ROOT / "cars" / "fsae-combustion.toml")
+    build = variant_builder(raw, ROOT / "cars" / "fsae-combustion.toml")
+    build({})
+    lsd = build({"powertrain.differential": "open"})
+    direct = load_car("fsae-combustion", ['powertrain.differential="open"'])
+    assert lsd.params == direct.params and lsd.sha256() == direct.sha256()
+    assert lsd.params["powertrain"]["lsd_bias_ratio"] is None
+    raw["accumulator"] = {"initial_soc": 0.5}
+    raw["powertrain"]["kind"] = "electric"
+    build = variant_builder(raw, ROOT / "cars" / "fsae-combustion.toml")
+    assert build({}).params["accumulator"]["initial_soc"] == 0.5
+    comb = build({"powertrain.kind": "combustion"})
+    assert comb.params["accumulator"]["initial_soc"] == 1.0
+    assert comb.sha256() == car_from_dict({**raw, "powertrain": {**raw["powertrain"], "kind": "combustion"},
+                                           "accumulator": {}}, ROOT / "cars" / "fsae-combustion.toml").sha256()
 
 
 def test_check_does_not_list_an_unused_tire_key_as_resolved(capsys):

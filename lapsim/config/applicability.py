@@ -17,6 +17,10 @@ The rules, all on the resolved params (after defaults) and the raw tables (what 
 * ``powertrain.shift_time``: only with more than one gear.
 * ``suspension.motion_ratio_<axle>`` / ``arb_motion_ratio_<axle>``: not with ``roll_stiffness_<axle>`` (the axle's
   roll stiffness is then given directly; spring and bar rates with it are refused by the cross-checks).
+
+A key at its default value is never refused.  A key of the car file made unused by an override of the choice (a
+``--set`` or sweep assignment of ``powertrain.differential``, ``tires.model`` ...) is tolerated and takes its
+default; a key the override itself sets must apply.
 """
 
 from __future__ import annotations
@@ -42,66 +46,108 @@ def _models_using(key: str) -> str:
     return " or ".join(f'"{m}"' for m in names)
 
 
-def unused_keys(raw: dict, params: dict) -> Iterator[tuple[str, str]]:
-    """(dotted key path, reason) of every key given in ``raw`` that the car described by ``params`` does not use."""
-    tires = raw.get("tires") if isinstance(raw.get("tires"), dict) else {}
+def _given(table: dict, key: str, schema: dict) -> bool:
+    """``key`` is given in the raw ``table`` with a value other than its schema default (a default changes nothing,
+    used or not: a car rebuilt from its resolved params, which hold every key, is not refused)."""
+    if key not in table:
+        return False
+    spec = schema.get(key)
+    return spec is None or isinstance(spec, dict) or table[key] != spec.default
+
+
+def _table(raw: dict, name: str) -> dict:
+    value = raw.get(name)
+    return value if isinstance(value, dict) else {}
+
+
+def unused_keys(raw: dict, params: dict) -> Iterator[tuple[str, str, frozenset]]:
+    """(dotted key path, reason, selectors) of every key given in ``raw`` (not at its default) that the car
+    described by ``params`` does not use; the selectors are the key paths whose choice makes it unused."""
+    from lapsim.config.schema import SCHEMA
+
+    tires = _table(raw, "tires")
+    tire_schema = SCHEMA["tires"]["front"]
     models = {axle: params["tires"][axle]["model"] for axle in ("front", "rear")}
+    any_model = frozenset({"tires.model", "tires.front.model", "tires.rear.model"})
     for key in tires:
-        if key in ("front", "rear") or key in TIRE_COMMON_KEYS:
+        if key in ("front", "rear") or key in TIRE_COMMON_KEYS or not _given(tires, key, tire_schema):
             continue
         if not any(key in TIRE_MODEL_KEYS[m] for m in models.values()):
             used = " / ".join(f'"{m}"' for m in sorted(set(models.values())))
             yield (f"tires.{key}", f"not used by tire model {used}; used by model = {_models_using(key)} (remove "
-                                   "it or choose that model)")
+                                   "it or choose that model)", any_model)
     for axle in ("front", "rear"):
-        table = tires.get(axle) if isinstance(tires.get(axle), dict) else {}
+        table = _table(tires, axle)
         for key in table:
-            if key not in TIRE_COMMON_KEYS and key not in TIRE_MODEL_KEYS[models[axle]]:
+            if (key not in TIRE_COMMON_KEYS and key not in TIRE_MODEL_KEYS[models[axle]]
+                    and _given(table, key, tire_schema)):
                 yield (f"tires.{axle}.{key}", f'not used by the {axle} tire model "{models[axle]}"; used by model = '
-                                              f"{_models_using(key)} (remove it or choose that model)")
+                                              f"{_models_using(key)} (remove it or choose that model)",
+                       frozenset({"tires.model", f"tires.{axle}.model"}))
 
-    pt_raw = raw.get("powertrain") if isinstance(raw.get("powertrain"), dict) else {}
+    pt_raw, pt_schema = _table(raw, "powertrain"), SCHEMA["powertrain"]
     pt = params["powertrain"]
     per_wheel = pt["layout"] == "per_wheel"
-    if per_wheel and "differential" in pt_raw:
+    layout = frozenset({"powertrain.layout"})
+    if per_wheel and _given(pt_raw, "differential", pt_schema):
         yield ("powertrain.differential", 'not used with layout = "per_wheel" (one motor per driven wheel, no '
-                                          'differential); used with layout = "central" or "per_axle"')
+                                          'differential); used with layout = "central" or "per_axle"', layout)
     for key in ("lsd_bias_ratio", "lsd_preload"):
-        if key not in pt_raw:
+        if not _given(pt_raw, key, pt_schema):
             continue
         if per_wheel:
             yield (f"powertrain.{key}", 'not used with layout = "per_wheel" (no differential); used with '
-                                        'differential = "limited_slip" on a "central" or "per_axle" layout')
+                                        'differential = "limited_slip" on a "central" or "per_axle" layout', layout)
         elif pt["differential"] != "limited_slip":
             yield (f"powertrain.{key}", f'not used with differential = "{pt["differential"]}"; used only with '
-                                        'differential = "limited_slip"')
-    if "torque_split_front" in pt_raw and pt["drive"] != "all":
+                                        'differential = "limited_slip"', frozenset({"powertrain.differential"}))
+    if _given(pt_raw, "torque_split_front", pt_schema) and pt["drive"] != "all":
         yield ("powertrain.torque_split_front", f'not used with drive = "{pt["drive"]}" (one driven axle); used '
-                                                'only with drive = "all"')
+                                                'only with drive = "all"', frozenset({"powertrain.drive"}))
     if pt["kind"] != "electric":
-        if "regen" in pt_raw:
+        kind = frozenset({"powertrain.kind"})
+        if _given(pt_raw, "regen", pt_schema):
             yield ("powertrain.regen", f'not used with kind = "{pt["kind"]}" (no motor to recover energy); used '
-                                       'only with kind = "electric"')
-        acc = raw.get("accumulator") if isinstance(raw.get("accumulator"), dict) else {}
+                                       'only with kind = "electric"', kind)
+        acc = _table(raw, "accumulator")
         for key in acc:
-            yield (f"accumulator.{key}", f'not used with powertrain.kind = "{pt["kind"]}" (no accumulator); used '
-                                         'only with kind = "electric"')
-    if "shift_time" in pt_raw and len(pt["gear_ratios"]) < 2:
+            if _given(acc, key, SCHEMA["accumulator"]):
+                yield (f"accumulator.{key}", f'not used with powertrain.kind = "{pt["kind"]}" (no accumulator); '
+                                             'used only with kind = "electric"', kind)
+    if _given(pt_raw, "shift_time", pt_schema) and len(pt["gear_ratios"]) < 2:
         yield ("powertrain.shift_time", "not used with a single gear (no upshift); used when gear_ratios has "
-                                        "two or more gears")
+                                        "two or more gears", frozenset({"powertrain.gear_ratios"}))
 
-    s_raw = raw.get("suspension") if isinstance(raw.get("suspension"), dict) else {}
+    s_raw = _table(raw, "suspension")
     for axle in ("front", "rear"):
         if params["suspension"][f"roll_stiffness_{axle}"] is None:
             continue
         for key in (f"motion_ratio_{axle}", f"arb_motion_ratio_{axle}"):
-            if key in s_raw:
+            if _given(s_raw, key, SCHEMA["suspension"]):
                 yield (f"suspension.{key}", f"not used with roll_stiffness_{axle} (the axle's roll stiffness is "
-                                            f"given directly); used with spring_rate_{axle}/arb_rate_{axle}")
+                                            f"given directly); used with spring_rate_{axle}/arb_rate_{axle}",
+                       frozenset({f"suspension.roll_stiffness_{axle}"}))
 
 
-def check_unused(raw: dict, params: dict, file: str | None, tolerate=frozenset()) -> None:
-    """Raise :class:`InputError` for the first key of :func:`unused_keys` not in ``tolerate`` (dotted paths)."""
-    for key, why in unused_keys(raw, params):
-        if key not in tolerate:
+def check_unused(raw: dict, params: dict, file: str | None, changed=frozenset()) -> set:
+    """Refuse (:class:`InputError`) the first key of :func:`unused_keys`, unless an override changed one of its
+    selectors and not the key itself: ``changed`` holds the dotted keys set over the car file (``--set``, a sweep
+    variant's assignments).  Such a tolerated key of the file takes its default in ``params`` (in place), so the
+    resolved parameters show what the car uses.  Returns the top-level tables of ``params`` so changed."""
+    from lapsim.config.schema import lookup
+
+    defaulted = set()
+    for key, why, selectors in unused_keys(raw, params):
+        if key in changed or not (selectors & changed):
             raise InputError(why, file=file, key=key)
+        parts = key.split(".")
+        defaulted.add(parts[0])
+        default = lookup(key).default
+        if parts[0] == "tires" and len(parts) == 2:
+            for axle in ("front", "rear"):
+                params["tires"][axle][parts[1]] = default
+        elif parts[0] == "tires":
+            params["tires"][parts[1]][parts[2]] = default
+        else:
+            params[parts[0]][parts[1]] = default
+    return defaulted

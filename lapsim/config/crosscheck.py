@@ -67,7 +67,7 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
     if pt["differential"] == "limited_slip" and pt["lsd_bias_ratio"] is None:
         fail("powertrain.lsd_bias_ratio", 'required with differential = "limited_slip"')
     # lsd_* with another differential, torque_split_front with one driven axle, ... given explicitly are refused
-    # after these checks (lapsim.config.applicability); a sweep tolerates them in the variants (variant_builder).
+    # after these checks (lapsim.config.applicability), unless an override changed the choice that makes them unused.
     driven = 4 if pt["drive"] == "all" else 2
     if pt["layout"] == "per_wheel" and pt["motors"] != driven:
         fail("powertrain.motors", f'layout = "per_wheel" with drive = "{pt["drive"]}" needs {driven} motors, '

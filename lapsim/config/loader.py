@@ -24,8 +24,14 @@ def load_car(ref: str | Path, overrides: Iterable[str] = ()) -> "Car":
 
     path = resolve(ref, "cars")
     raw = read_toml(path)
+    overrides = list(overrides)
     apply_overrides(raw, overrides, file=str(path))
-    return car_from_dict(raw, source=path)
+    return car_from_dict(raw, source=path, changed=override_keys(overrides))
+
+
+def override_keys(overrides: Iterable[str]) -> frozenset:
+    """The dotted keys of ``--set KEY=VALUE`` strings (see :func:`lapsim.config.applicability.check_unused`)."""
+    return frozenset(item.split("=", 1)[0].strip() for item in overrides if "=" in item)
 
 
 def apply_overrides(raw: dict, overrides: Iterable[str], file: str | None = None) -> dict:
@@ -68,7 +74,7 @@ def set_key(raw: dict, key: str, value, file: str | None = None) -> None:
 
 
 def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None,
-                  tolerate_unused=frozenset()) -> "Car":
+                  changed=frozenset()) -> "Car":
     """Validate a raw car dict (as parsed from TOML) and build the :class:`Car`.
 
     ``memo`` (kept by the caller across calls, see :func:`variant_builder`): tables that are the very objects of
@@ -76,7 +82,8 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     not mutate them in between.  The car is the same as without it, its tables its own copies.
 
     A key given in ``raw`` that the car's model or layout does not use is refused
-    (:mod:`lapsim.config.applicability`), except the dotted paths in ``tolerate_unused``."""
+    (:mod:`lapsim.config.applicability`), unless ``changed`` -- the dotted keys set over the car file (``--set``, a
+    sweep variant) -- changed the choice that makes it unused and not the key itself; it then takes its default."""
     from lapsim.vehicle.car import Car, sections_of
 
     file = str(source) if source else None
@@ -92,24 +99,28 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     cross_check(params, file, source)
     from lapsim.config.applicability import check_unused
 
-    check_unused({**raw, "tires": tires_raw}, params, file, tolerate_unused)
+    defaulted = check_unused({**raw, "tires": tires_raw}, params, file, frozenset(changed))
     specs, resolved = _reuse(memo, ("tire_specs", id(tires_raw), source), tires_raw,
                              lambda: _tire_specs(params["tires"], file, source))
     params["tires"] = fresh(resolved)
-    return Car(name=params["name"], description=params["description"], sections=sections_of(params),
-               tires_front=specs["front"], tires_rear=specs["rear"], params=params, source=source)
+    car = Car(name=params["name"], description=params["description"], sections=sections_of(params),
+              tires_front=specs["front"], tires_rear=specs["rear"], params=params, source=source)
+    if defaulted:  # tables whose params differ from their validated raw table (variant_builder's JSON cache)
+        car.memo()["defaulted_tables"] = frozenset(defaulted)
+    return car
 
 
-def variant_builder(base: dict, source: Path | None = None):
+def variant_builder(base: dict, source: Path | None = None, changed=frozenset()):
     """A function ``assignments -> Car``: the raw car dict ``base`` with the ``{dotted key: value}`` assignments
     applied (:func:`set_key`, values copied), then :func:`car_from_dict`.  The tables no assignment touches are
     validated (and the tires resolved) once per builder, and their part of the car's :meth:`~Car.sha256` text
-    written once: it keeps its own copy of ``base`` and a memo."""
+    written once: it keeps its own copy of ``base`` and a memo.  ``changed``: the keys of ``base`` set over the car
+    file (the sweep's ``--set``), which with each variant's assigned keys are :func:`car_from_dict`'s ``changed``."""
     from lapsim.vehicle.car import sha256_of
 
     base = copy.deepcopy(base)
     memo: dict = {}
-    base_keys = frozenset(_key_paths(base))
+    changed = frozenset(changed)
 
     def build(assignments: dict) -> "Car":
         raw = dict(base)  # copy only the tables on each key's path: the others stay base's, validated once
@@ -123,28 +134,20 @@ def variant_builder(base: dict, source: Path | None = None):
                 node = child
         for key, value in assignments.items():
             set_key(raw, key, copy.deepcopy(value))
-        # a key of the (valid) base car that a variant's choice makes unused (lsd_bias_ratio in the open-differential
+        # a key of the car file that a variant's choice makes unused (lsd_bias_ratio in the open-differential
         # variants of a sweep over powertrain.differential) is tolerated; an assigned key must apply
-        car = car_from_dict(raw, source, memo, tolerate_unused=base_keys.difference(assignments))
-        car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo))
+        car = car_from_dict(raw, source, memo, changed=changed.union(assignments))
+        car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo,
+                                                          car.memo().get("defaulted_tables", ())))
         return car
 
     return build
 
 
-def _key_paths(table: dict, prefix: str = ""):
-    """Dotted paths of the (non-table) keys of a raw car dict."""
-    for key, value in table.items():
-        path = f"{prefix}{key}"
-        if isinstance(value, dict):
-            yield from _key_paths(value, f"{path}.")
-        else:
-            yield path
-
-
-def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
+def _canonical_json(params: dict, raw: dict, memo: dict, uncached=()) -> str:
     """:func:`~lapsim.vehicle.car.canonical_json` of ``params``, the car built from ``raw`` with ``memo``: each
-    table's part is reused when its raw table (None: absent) is the very object of an earlier car."""
+    table's part is reused when its raw table (None: absent) is the very object of an earlier car (not for the
+    ``uncached`` tables, whose params are not a function of their raw table alone)."""
     from lapsim.vehicle.car import canonical_json
 
     def item(key):
@@ -152,7 +155,7 @@ def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
 
     parts = []
     for key in sorted(params):
-        if isinstance(params[key], dict):
+        if isinstance(params[key], dict) and key not in uncached:
             table = raw.get(key)
             parts.append(_reuse(memo, ("json", key, id(table)), table, lambda: item(key)))
         else:

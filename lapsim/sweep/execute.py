@@ -56,7 +56,7 @@ def tapered_chunks(items: list, size: int, jobs: int) -> list[list]:
 def prepare(study: Study):
     """Load and check the base car, resolve event modules and tracks: every bad input fails here (exit 2)."""
     from lapsim.bundled import resolve
-    from lapsim.config.loader import apply_overrides, car_from_dict
+    from lapsim.config.loader import apply_overrides, car_from_dict, override_keys
     from lapsim.config.toml import read_toml
     from lapsim.events import EVENTS, event_module
     from lapsim.track import load_track
@@ -64,7 +64,7 @@ def prepare(study: Study):
     path = resolve(study.car, "cars")
     raw = read_toml(path)
     apply_overrides(raw, study.overrides, file=str(path))
-    base_car = car_from_dict(raw, source=path)
+    base_car = car_from_dict(raw, source=path, changed=override_keys(study.overrides))
     events = []
     for e in study.events:
         module = event_module(e.name)  # InputError when unknown / not implemented
@@ -106,7 +106,8 @@ def run_sweep(study: Study, jobs: int | None = None, chunk_size: int | None = No
         parts = tapered_chunks(numbered, chunk_size, jobs)
     else:
         parts = chunks_of(numbered, chunk_size)
-    work = [Chunk(raw, source, events, part) for part in parts]
+    changed = override_keys(study.overrides)
+    work = [Chunk(raw, source, events, part, changed) for part in parts]
 
     if executor == "dask":
         results = _run_dask(work, scheduler, progress)

@@ -27,6 +27,7 @@ class Chunk:
     source: str | None  #: the car file (locates the .tir)
     events: list        #: of (event name, module name, track ref or None, options dict)
     variants: list      #: of (variant number, {key: value})
+    changed: frozenset = frozenset()  #: the keys the fixed overrides set over the car file (loader.override_keys)
 
 
 def error_text(err: BaseException) -> str:
@@ -72,7 +73,7 @@ def run_chunk(chunk: Chunk) -> list[dict]:
 
     from lapsim.config.loader import variant_builder
 
-    build_car = variant_builder(chunk.base, Path(chunk.source) if chunk.source else None)
+    build_car = variant_builder(chunk.base, Path(chunk.source) if chunk.source else None, chunk.changed)
     cars, errors = [], []
     for number, assignments in chunk.variants:
         try:
