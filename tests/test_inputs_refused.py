@@ -464,3 +464,16 @@ def test_fuzz_mutated_car_file_is_ok_or_one_line(line, value, junk, where, how, 
 
 def test_braking_refuses_a_track_it_would_ignore(capsys):
     _refused(["run", "braking", "fst05e", "--track", "skidpad", "--no-write"], capsys, "takes no --track")
+
+
+@pytest.mark.parametrize("name, overrides", [("fst05e", []), ("fsae-combustion", []), ("losi-5t", []),
+                                             ("fsae-combustion", ['powertrain.differential="open"'])])
+def test_a_car_rebuilt_from_its_resolved_params_loads(name, overrides):
+    """A result file's metadata holds every resolved key (defaults filled in); rebuilding the car from them (as
+    `lapsim plot` does) is not refused as unused keys: a key at its default value is never an error."""
+    car = load_car(name, overrides)
+    params = {k: ({kk: vv for kk, vv in v.items() if vv is not None} if isinstance(v, dict) and k != "tires" else v)
+              for k, v in car.params.items()}
+    params["tires"] = {axle: {k: v for k, v in t.items() if v is not None} for axle, t in car.params["tires"].items()}
+    again = car_from_dict(params, source=car.source)
+    assert again.params == car.params and again.sha256() == car.sha256()
