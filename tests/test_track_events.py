@@ -15,7 +15,7 @@ def test_bundled_acceleration():
 
 
 def test_bundled_skidpad():
-    track = load_track("skidpad.toml")
+    track = load_track("skidpad")
     assert isinstance(track, SkidpadTrack)
     assert track.radius == 9.125
     assert math.isclose(track.lap_length, 57.33, abs_tol=0.01)

@@ -106,6 +106,8 @@ def run_sweep(study: Study, jobs: int | None = None, chunk_size: int | None = No
         parts = tapered_chunks(numbered, chunk_size, jobs)
     else:
         parts = chunks_of(numbered, chunk_size)
+    from lapsim.config.loader import override_keys
+
     changed = override_keys(study.overrides)
     work = [Chunk(raw, source, events, part, changed) for part in parts]
 
