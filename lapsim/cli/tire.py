@@ -32,7 +32,7 @@ def _values(text, name):
 @click.command("tire")
 @click.argument("file", metavar="FILE")
 @click.option("--load", "load", default=None, metavar="N",
-              help="Vertical load(s) in N: number, comma list or start:stop:step (default: FNOMIN).")
+              help="Vertical load(s) in N, each > 0: number, comma list or start:stop:step (default: FNOMIN).")
 @click.option("--slip-angle-deg", "alpha", default="0", show_default=True, metavar="A",
               help="ISO-W slip angle(s) in deg (number, list or range).")
 @click.option("--slip-ratio", "kappa", default="0", show_default=True, metavar="X",
@@ -73,6 +73,7 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
 
     from lapsim.bundled import resolve
     from lapsim.cli.common import output_format
+    from lapsim.errors import InputError
     from lapsim.results.io import check_output_path
     from lapsim.tires.mf52 import MagicFormula52
 
@@ -82,6 +83,9 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
     path = resolve(file, "tires")
     model = MagicFormula52.from_tir(path)
     loads = _values(load, "--load") if load is not None else [model.nominal_load]
+    if min(loads) <= 0.0:
+        raise InputError(f"{min(loads):g} N is not a vertical load a tire can carry; allowed: loads > 0 N",
+                         key="--load")
     alphas = _values(alpha, "--slip-angle-deg")
     kappas = _values(kappa, "--slip-ratio")
     cambers = _values(camber, "--camber-deg")

@@ -24,8 +24,14 @@ def load_car(ref: str | Path, overrides: Iterable[str] = ()) -> "Car":
 
     path = resolve(ref, "cars")
     raw = read_toml(path)
+    overrides = list(overrides)
     apply_overrides(raw, overrides, file=str(path))
-    return car_from_dict(raw, source=path)
+    return car_from_dict(raw, source=path, changed=override_keys(overrides))
+
+
+def override_keys(overrides: Iterable[str]) -> frozenset:
+    """The dotted keys of ``--set KEY=VALUE`` strings (see :func:`lapsim.config.applicability.check_unused`)."""
+    return frozenset(item.split("=", 1)[0].strip() for item in overrides if "=" in item)
 
 
 def apply_overrides(raw: dict, overrides: Iterable[str], file: str | None = None) -> dict:
@@ -67,12 +73,17 @@ def set_key(raw: dict, key: str, value, file: str | None = None) -> None:
     node[parts[-1]] = value
 
 
-def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None) -> "Car":
+def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = None,
+                  changed=frozenset()) -> "Car":
     """Validate a raw car dict (as parsed from TOML) and build the :class:`Car`.
 
     ``memo`` (kept by the caller across calls, see :func:`variant_builder`): tables that are the very objects of
     an earlier call are not validated again, nor is an unchanged [tires] table resolved again; the caller must
-    not mutate them in between.  The car is the same as without it, its tables its own copies."""
+    not mutate them in between.  The car is the same as without it, its tables its own copies.
+
+    A key given in ``raw`` that the car's model or layout does not use is refused
+    (:mod:`lapsim.config.applicability`), unless ``changed`` -- the dotted keys set over the car file (``--set``, a
+    sweep variant) -- changed the choice that makes it unused and not the key itself; it then takes its default."""
     from lapsim.vehicle.car import Car, sections_of
 
     file = str(source) if source else None
@@ -86,22 +97,30 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     from lapsim.config.crosscheck import cross_check
 
     cross_check(params, file, source)
+    from lapsim.config.applicability import check_unused
+
+    defaulted = check_unused({**raw, "tires": tires_raw}, params, file, frozenset(changed))
     specs, resolved = _reuse(memo, ("tire_specs", id(tires_raw), source), tires_raw,
                              lambda: _tire_specs(params["tires"], file, source))
     params["tires"] = fresh(resolved)
-    return Car(name=params["name"], description=params["description"], sections=sections_of(params),
-               tires_front=specs["front"], tires_rear=specs["rear"], params=params, source=source)
+    car = Car(name=params["name"], description=params["description"], sections=sections_of(params),
+              tires_front=specs["front"], tires_rear=specs["rear"], params=params, source=source)
+    if defaulted:  # tables whose params differ from their validated raw table (variant_builder's JSON cache)
+        car.memo()["defaulted_tables"] = frozenset(defaulted)
+    return car
 
 
-def variant_builder(base: dict, source: Path | None = None):
+def variant_builder(base: dict, source: Path | None = None, changed=frozenset()):
     """A function ``assignments -> Car``: the raw car dict ``base`` with the ``{dotted key: value}`` assignments
     applied (:func:`set_key`, values copied), then :func:`car_from_dict`.  The tables no assignment touches are
     validated (and the tires resolved) once per builder, and their part of the car's :meth:`~Car.sha256` text
-    written once: it keeps its own copy of ``base`` and a memo."""
+    written once: it keeps its own copy of ``base`` and a memo.  ``changed``: the keys of ``base`` set over the car
+    file (the sweep's ``--set``), which with each variant's assigned keys are :func:`car_from_dict`'s ``changed``."""
     from lapsim.vehicle.car import sha256_of
 
     base = copy.deepcopy(base)
     memo: dict = {}
+    changed = frozenset(changed)
 
     def build(assignments: dict) -> "Car":
         raw = dict(base)  # copy only the tables on each key's path: the others stay base's, validated once
@@ -115,16 +134,20 @@ def variant_builder(base: dict, source: Path | None = None):
                 node = child
         for key, value in assignments.items():
             set_key(raw, key, copy.deepcopy(value))
-        car = car_from_dict(raw, source, memo)
-        car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo))
+        # a key of the car file that a variant's choice makes unused (lsd_bias_ratio in the open-differential
+        # variants of a sweep over powertrain.differential) is tolerated; an assigned key must apply
+        car = car_from_dict(raw, source, memo, changed=changed.union(assignments))
+        car.memo()["sha256"] = sha256_of(_canonical_json(car.params, raw, memo,
+                                                          car.memo().get("defaulted_tables", ())))
         return car
 
     return build
 
 
-def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
+def _canonical_json(params: dict, raw: dict, memo: dict, uncached=()) -> str:
     """:func:`~lapsim.vehicle.car.canonical_json` of ``params``, the car built from ``raw`` with ``memo``: each
-    table's part is reused when its raw table (None: absent) is the very object of an earlier car."""
+    table's part is reused when its raw table (None: absent) is the very object of an earlier car (not for the
+    ``uncached`` tables, whose params are not a function of their raw table alone)."""
     from lapsim.vehicle.car import canonical_json
 
     def item(key):
@@ -132,7 +155,7 @@ def _canonical_json(params: dict, raw: dict, memo: dict) -> str:
 
     parts = []
     for key in sorted(params):
-        if isinstance(params[key], dict):
+        if isinstance(params[key], dict) and key not in uncached:
             table = raw.get(key)
             parts.append(_reuse(memo, ("json", key, id(table)), table, lambda: item(key)))
         else:
@@ -216,22 +239,41 @@ def _tire_spec(tp: dict, axle: str, file, source):
     return TireSpec(**tp)
 
 
-@functools.lru_cache(maxsize=256)
 def _find_tir(value: str, base: Path) -> Path | None:
-    """First existing of: value (absolute or relative to ``base``), then the bundled tire of that name."""
-    from lapsim.bundled import bundled_dir
+    """The .tir file ``value``: a path (absolute or relative to ``base``), else -- for a bare name only (no
+    directory, no suffix) -- the bundled tire of that name; None when there is none (a miss is not cached)."""
+    try:
+        return _find_tir_hit(value, base)
+    except LookupError:
+        return None
+
+
+@functools.lru_cache(maxsize=256)
+def _find_tir_hit(value: str, base: Path) -> Path:
+    from lapsim.bundled import bundled_file, is_bare_name
 
     p = Path(value).expanduser()
     first = p if p.is_absolute() else base / p
-    for c in (first, bundled_dir("tires") / p.name, bundled_dir("tires") / f"{p.name}.tir"):
-        if c.is_file():
-            return c.resolve()
-    return None
+    if first.is_file():
+        return first.resolve()
+    found = bundled_file(value, "tires") if is_bare_name(value) else None
+    if found is None:
+        raise LookupError(value)  # not cached: the file may appear later
+    return found
 
 
 def _resolve_tir(value: str, source: Path | None, file, key) -> Path:
+    from lapsim.bundled import bundled_file, is_bare_name
+
     found = _find_tir(value, source.parent if source else Path.cwd())
     if found is None:
-        raise InputError(f"tire file not found: {value} (looked relative to the car file and in the bundled "
-                         f"tires)", file=file, key=key)
+        stem = Path(value).stem
+        if is_bare_name(value):
+            where = "relative to the car file, and no bundled tire of that name"
+        elif bundled_file(stem, "tires") is not None:
+            where = (f"relative to the car file; a path never falls back to a bundled tire: for the bundled one "
+                     f"write tir = \"{stem}\"")
+        else:
+            where = "relative to the car file"
+        raise InputError(f"tire file not found: {value} ({where})", file=file, key=key)
     return found

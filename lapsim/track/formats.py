@@ -54,28 +54,65 @@ def infer_format(path: Path, key: str = "file") -> str:
     if suffix in (".yaml", ".yml"):
         return "cones-yaml"
     if suffix in (".csv", ".txt"):
-        try:
-            with open(path, encoding="utf-8") as fh:
-                for line in fh:
-                    text = line.strip()
-                    if not text:
-                        continue
-                    if text.startswith("#"):
-                        if "x_m" in text:
-                            return "centreline-csv"
-                        continue
-                    first = text.split(",")[0].strip().lower()
-                    if first in CONE_TAGS or first == "tag":
-                        return "cones-csv"
-                    try:
-                        float(first)
-                    except ValueError:
-                        break
+        for _, line in _lines(path):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith("#"):
+                if "x_m" in text:
                     return "centreline-csv"
-        except OSError as err:
-            raise InputError(f"cannot read geometry file: {err.strerror}", file=str(path)) from None
+                continue
+            first = text.split(",")[0].strip().lower()
+            if first in CONE_TAGS or first == "tag":
+                return "cones-csv"
+            if first.startswith("x"):  # a header row without '#': x_m,y_m,... or x,y
+                return "centreline-csv"
+            try:
+                float(first)
+            except ValueError:
+                break
+            return "centreline-csv"
     raise InputError(f"cannot tell the format of {path.name}; set `format` to one of "
                      f"{', '.join(repr(f) for f in FORMATS)}", key=key)
+
+
+#: A path closes (a closed track) when its last point is within this many typical (median) point spacings of its
+#: first: TUM-style closed centrelines do not repeat the first point, so the closing step is one ordinary spacing.
+CLOSURE_SPACINGS = 3.0
+
+#: File suffixes read as a geometry file when given directly as a track (``--track FILE``).
+GEOMETRY_SUFFIXES = (".csv", ".txt", ".yaml", ".yml")
+
+
+def path_closes(points: np.ndarray) -> bool:
+    """True when the ordered ``points`` (N, 2) end where they start (see :data:`CLOSURE_SPACINGS`)."""
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    steps = steps[steps > 1e-9]
+    if steps.size == 0:
+        return False
+    return bool(np.hypot(*(points[-1] - points[0])) <= CLOSURE_SPACINGS * float(np.median(steps)))
+
+
+def geometry_track_table(path: Path) -> dict:
+    """The track table of a geometry file given directly as the track: format from the suffix and header
+    (:func:`infer_format`), ``kind = "closed"`` when the path closes (:func:`path_closes`; for a cone map the blue
+    row chained from the start), else ``"open"``."""
+    path = Path(path)
+    try:
+        fmt = infer_format(path)
+    except InputError as err:
+        raise InputError(f"{err.message.split(';')[0]}: expected a centreline CSV ('# x_m,y_m,w_tr_right_m,"
+                         "w_tr_left_m' or x,y rows), a cone CSV (tag,x,y rows) or a cone-map YAML; or write a "
+                         "track TOML file with file and format", file=str(path)) from None
+    if fmt == "centreline-csv":
+        line = read_centreline_csv(path)
+        closed = path_closes(np.column_stack((line.x, line.y)))
+    else:
+        from lapsim.track.cones import order_row, start_point
+
+        cmap = read_cones_yaml(path) if fmt == "cones-yaml" else read_cones_csv(path)
+        closed = len(cmap.left) >= 3 and path_closes(order_row(cmap.left, start_point(cmap)[0], True))
+    return {"kind": "closed" if closed else "open", "file": path.name, "format": fmt}
 
 
 def read_centreline_csv(path: Path) -> Centreline:
@@ -113,15 +150,15 @@ def read_cones_yaml(path: Path) -> ConeMap:
     """Read an FSSIM-style YAML cone map (see the module docstring)."""
     import yaml
 
+    from lapsim.config.toml import read_text
+
+    text = read_text(path, "cone map")
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
+        data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         raise InputError(f"not valid YAML: {getattr(err, 'problem', err)}", file=str(path),
                          line=None if mark is None else mark.line + 1) from None
-    except OSError as err:
-        raise InputError(f"cannot read cone map: {err.strerror}", file=str(path)) from None
     if not isinstance(data, dict):
         raise InputError("expected a mapping with cones_left and cones_right", file=str(path))
     allowed = ("cones_left", "cones_right", "cones_orange", "cones_orange_big", "starting_pose_front_wing",
@@ -188,10 +225,7 @@ def read_cones_csv(path: Path) -> ConeMap:
 
 
 def _lines(path: Path):
-    try:
-        with open(path, encoding="utf-8") as fh:
-            yield from enumerate(fh, start=1)
-    except OSError as err:
-        raise InputError(f"cannot read geometry file: {err.strerror}", file=str(path)) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", file=str(path)) from None
+    """(line number, line) of a UTF-8 text file (:func:`lapsim.config.toml.read_text`: a BOM is dropped)."""
+    from lapsim.config.toml import read_text
+
+    yield from enumerate(read_text(path, "geometry file").splitlines(), start=1)
