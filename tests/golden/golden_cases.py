@@ -68,11 +68,15 @@ def _combustion_raw() -> dict:
 
 
 def _with(raw: dict, **tables) -> dict:
-    """``raw`` with the given tables replaced (``tires=...``) or updated (``powertrain__update={...}``)."""
+    """``raw`` with the given tables replaced (``tires=...``), updated (``powertrain__update={...}``) or with keys
+    dropped (``powertrain__drop=(...)``: keys the new configuration does not use are refused)."""
     raw = copy.deepcopy(raw)
     for name, value in tables.items():
         if name.endswith("__update"):
             raw[name[:-8]].update(value)
+        elif name.endswith("__drop"):
+            for key in value:
+                raw[name[:-6]].pop(key, None)
         else:
             raw[name] = value
     return raw
@@ -100,7 +104,8 @@ CONFIGS = {
     "torque-vectoring": ("fst05e", lambda: _with(_fst05e_raw(), powertrain__update={"torque_vectoring": True})),
     "lsd": ("fsae-combustion", lambda: _with(_combustion_raw(), powertrain__update={
         "differential": "limited_slip", "lsd_bias_ratio": 2.5})),
-    "locked": ("fsae-combustion", lambda: _with(_combustion_raw(), powertrain__update={"differential": "locked"})),
+    "locked": ("fsae-combustion", lambda: _with(_combustion_raw(), powertrain__update={"differential": "locked"},
+                                                powertrain__drop=("lsd_bias_ratio", "lsd_preload"))),
 }
 CONFIG_EVENTS = {
     "friction": ("skidpad", "acceleration", "autocross"),
@@ -247,7 +252,7 @@ def compute(case: Case) -> dict:
             return {"case": case.id, "summary": _value(res.summary), "trace": trace_fingerprint(res.table)}
         raise ValueError(f"unknown case kind {case.kind!r}")
     except LapsimError as err:
-        return {"case": case.id, "error": f"{type(err).__name__}: {' '.join(str(err).split())}"}
+        return {"case": case.id, "error": _value(f"{type(err).__name__}: {' '.join(str(err).split())}")}
 
 
 def path_of(case: Case) -> Path:
