@@ -477,3 +477,27 @@ def test_a_car_rebuilt_from_its_resolved_params_loads(name, overrides):
     params["tires"] = {axle: {k: v for k, v in t.items() if v is not None} for axle, t in car.params["tires"].items()}
     again = car_from_dict(params, source=car.source)
     assert again.params == car.params and again.sha256() == car.sha256()
+
+
+# ---- a limit of a tire with unlimited friction -------------------------------------------------------------
+@pytest.mark.parametrize("argv", [["run", "skidpad"], ["run", "acceleration"], ["run", "braking"],
+                                  ["run", "autocross"], ["ggv"]])
+def test_limits_of_the_linear_tire_are_refused_not_made_up(argv, tmp_path, capsys):
+    """The linear tire has no friction limit: a limit event is one line naming tires.model, exit 2 (it was a
+    misleading "no trimmed state" / "not finite" solver failure)."""
+    from lapsim.cli.main import main
+
+    car = tmp_path / "lin.toml"
+    text = (ROOT / "cars" / "fst05e.toml").read_text(encoding="utf-8")
+    head, _, tail = text.partition("[tires]")
+    tires = ('[tires]\nmodel = "linear"\nradius = 0.229\ncornering_stiffness = 45000.0\n'
+             'longitudinal_stiffness = 60000.0\n\n')
+    car.write_text(head + tires + tail[tail.index("[powertrain]"):], encoding="utf-8")
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, str(car), "--no-write"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 2 and len(err) == 1, err
+    assert "tires.model" in err[0] and "unlimited friction" in err[0]
+    with pytest.raises(SystemExit) as exc:                       # the transient events still run on it
+        main(["run", "step-steer", str(car), "--speed-kph", "30", "--steer-deg", "8", "--no-write"])
+    assert exc.value.code == 0

@@ -533,6 +533,8 @@ def solve_batch(cars, track, options=None):
     dt, dv = _options(options)
     length, staging = _track_params(track)
     cars = list(cars)
+    for car in cars:  # (a batch that raises is solved car by car: only the linear-tire cars fail)
+        car.require_finite_grip("the acceleration's traction limit")
     lons, batches, preps = prepare_batch(cars, dv, staging + length)
     n = len(cars)
     gmax = max(p[0].shape[0] - 1 for p in preps)
@@ -596,6 +598,7 @@ def _simulate_jit(preps, shift_time, staging, length, dt, dv, single, v_mark=V_1
 
 def solve(car, track, options):
     """Acceleration event of one car (see the module docstring)."""
+    car.require_finite_grip("the acceleration's traction limit")
     return solve_batch([car], track, options)[0]
 
 

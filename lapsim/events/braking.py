@@ -54,6 +54,7 @@ def _speed_options(options):
 def solve(car, track, options):
     """Braking event (see the module docstring)."""
     _no_track(track)
+    car.require_finite_grip("the braking limit")
     return _solve(car, options, None)
 
 
@@ -75,6 +76,8 @@ def solve_batch(cars, track, options=None):
     options = dict(options or {})
     _speed_options(options)
     cars = list(cars)
+    for car in cars:  # (a batch that raises is solved car by car: only the linear-tire cars fail)
+        car.require_finite_grip("the braking limit")
     return [_solve(car, options, lon) for car, lon in zip(cars, longitudinal_many(cars))]
 
 

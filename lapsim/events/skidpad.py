@@ -57,6 +57,7 @@ def _radius(track, options):
 
 
 def solve(car, track, options) -> Result:
+    car.require_finite_grip("the skid pad's cornering limit")
     radius = _radius(track, options)
     from lapsim.solvers.steady_state import CorneringModel, _channels, limit_on_radius
 
@@ -102,6 +103,7 @@ def solve_batch(cars: list, track, options) -> list:
     groups: dict = {}
     for i, car in enumerate(cars):
         try:
+            car.require_finite_grip("the skid pad's cornering limit")
             model = cornering_model(car)
         except Exception as err:  # noqa: BLE001 - a failed variant is a row
             out[i] = err

@@ -630,6 +630,7 @@ def build_ggv(car, speeds=None, n_levels: int = DEFAULT_N_LEVELS, n_speeds: int 
     ``speeds`` (m/s, increasing) replaces the default grid of ``n_speeds`` speeds from ``v_min`` to the
     top speed (:func:`top_speed`, or ``v_top``).
     """
+    car.require_finite_grip("the GGV envelope (the limits a lap is driven at)")
     pre = _PRESOLVED.pop(_key(car, speeds, n_levels, n_speeds, v_min, v_top), None) if _PRESOLVED else None
     if pre is not None:  # ggv_batch solved this car's trimmed limit in a stacked batch (the same numbers)
         env, speeds, ay_max = pre

@@ -104,6 +104,19 @@ class Car:
             pair = memo["tires"] = (tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear))
         return pair
 
+    def require_finite_grip(self, what: str) -> None:
+        """Raise :class:`~lapsim.errors.InputError` when a tire has unlimited friction (``tires.model =
+        "linear"``): a limit ``what`` (the skid pad's cornering limit, the acceleration's traction limit, the
+        GGV ...) does not exist for it, and any number would be made up."""
+        from lapsim.errors import InputError
+
+        for axle, spec in (("front", self.params["tires"]["front"]), ("rear", self.params["tires"]["rear"])):
+            if spec.get("model") == "linear":
+                raise InputError(f'the "linear" tire ({axle} axle) has unlimited friction (Fy = Cα·α), so {what} '
+                                 "does not exist; the linear tire is for the transient events and the handling "
+                                 'diagram below the limit; allowed for limits: "magic_formula", "friction", "fiala"',
+                                 file=str(self.source) if self.source else None, key="tires.model")
+
     def memo(self) -> dict:
         """A cache for values derived from this car object (digest, tires, load model, models, tables), owned
         by the object so they go with it (a module-level cache keyed by id() would keep them — and, through
