@@ -282,14 +282,15 @@ def test_periodic_non_convergence_is_reported(monkeypatch):
         assert not any("did not converge" in n for n in result.notes)
 
 
-def test_kernel_module_not_imported_when_disabled():
+def test_lapsim_jit_0_runs_the_kernel_source_interpreted():
+    """``LAPSIM_JIT=0`` runs the same kernel source as plain Python (numba's DISABLE_JIT): the same lap time."""
     code = ("import sys; from lapsim.solvers.qss import solve_qss, ConstantGGV; from lapsim.track import load_track;"
-            "r = solve_qss(load_track('autocross'), ConstantGGV(1.5));"
-            "print(r.time, 'lapsim.solvers.qss_jit' in sys.modules, 'numba' in sys.modules)")
+            "r = solve_qss(load_track('autocross'), ConstantGGV(1.5)); import numba;"
+            "print(repr(r.time), 'lapsim.solvers.qss_jit' in sys.modules, numba.config.DISABLE_JIT)")
     env = dict(os.environ, LAPSIM_JIT="0")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    time_s, mod, numba = out.stdout.split()
-    assert (mod, numba) == ("False", "False")
+    time_s, mod, disabled = out.stdout.split()
+    assert (mod, disabled) in (("True", "True"), ("True", "1"))
     assert float(time_s) == solve_qss(track("autocross"), ConstantGGV(1.5)).time
 
 
