@@ -81,3 +81,27 @@ def test_racing_line_trace_carries_its_corridor_and_the_map_draws_it(car):
     fig = plot_result(tr, res.metadata())
     gids = {a.get_gid() for a in fig.findobj()}
     assert {"corridor_centre", "corridor_left", "corridor_right"} <= gids
+
+
+def test_centreline_lap_on_a_cone_map_draws_cones_and_edges():
+    """A centreline lap of a cone map carries the corridor and the cones (metadata), and its track map draws
+    both, as a racing-line run's does (issue 17)."""
+    import numpy as np
+
+    from lapsim.config.loader import load_car
+    from lapsim.events import run_event
+    from lapsim.plots import plot_result
+
+    res = run_event("lap", load_car("fst05e"), "conemap-example", {})
+    tr, meta = res.trace, res.metadata()
+    assert {"x_left_m", "y_left_m", "x_right_m", "y_right_m"} <= set(tr.columns)
+    cones = meta["track"]["cones"]
+    assert len(cones["left"]) > 10 and len(cones["right"]) > 10
+    # every blue (left) cone is nearer the left edge than the right one
+    left = np.array(cones["left"])
+    dl = np.min(np.hypot(left[:, :1] - tr["x_left_m"].to_numpy(), left[:, 1:] - tr["y_left_m"].to_numpy()), axis=1)
+    dr = np.min(np.hypot(left[:, :1] - tr["x_right_m"].to_numpy(), left[:, 1:] - tr["y_right_m"].to_numpy()), axis=1)
+    assert np.all(dl < dr)
+    fig = plot_result(tr, meta)
+    gids = {a.get_gid() for a in fig.findobj()}
+    assert {"corridor_left", "corridor_right", "cones_left", "cones_right"} <= gids

@@ -16,7 +16,8 @@ Trace (one row per mesh node): ``s_m``, ``x_m``, ``y_m``, ``curvature_1pm``, ``v
 ``t_s``, ``gear`` (1-based), ``rpm``, ``limit`` ("accel", "brake", "corner"), ``throttle`` and ``brake`` (0..1),
 ``power_W`` (accumulator/crank power, negative when regenerating), ``energy_kWh`` (cumulative), ``soc`` (with a
 capacity), ``v_max_mps`` (cornering limit); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
-``x_centre_m``, ``y_centre_m``, ``x_left_m``, ``y_left_m``, ``x_right_m``, ``y_right_m`` (docs/racing-line.md).
+``x_centre_m``, ``y_centre_m``, ``x_left_m``, ``y_left_m``, ``x_right_m``, ``y_right_m`` (docs/racing-line.md); the
+corridor also on the centreline of a cone map, so its track map draws the edges.
 """
 
 from __future__ import annotations
@@ -290,6 +291,8 @@ def on_line(car, circuit, ggv, kind):
         extra = {}
         if "line_offset" in path.extras:
             extra["line_offset_m"] = np.asarray(path.extras["line_offset"], dtype=float)
+        if "cones_left" in circuit.extras:  # a cone map's edges for the track map, as a racing-line run has
+            extra.update(_corridor(circuit))
         return path, info, extra
     from lapsim.line import apply_line
 
@@ -301,12 +304,16 @@ def on_line(car, circuit, ggv, kind):
     if "line_offset" in path.extras:
         extra["line_offset_m"] = np.asarray(path.extras["line_offset"], dtype=float)
         if circuit.n == path.n:  # the line keeps the centreline's nodes: the corridor for the track map
-            nx, ny = -np.sin(circuit.heading), np.cos(circuit.heading)  # left normal (ISO)
-            extra.update(x_centre_m=circuit.x, y_centre_m=circuit.y,
-                         x_left_m=circuit.x + nx * circuit.width_left, y_left_m=circuit.y + ny * circuit.width_left,
-                         x_right_m=circuit.x - nx * circuit.width_right,
-                         y_right_m=circuit.y - ny * circuit.width_right)
+            extra.update(_corridor(circuit))
     return path, info, extra
+
+
+def _corridor(circuit) -> dict:
+    """Trace columns of the centreline and the two track edges at the circuit's nodes (m; left normal, ISO)."""
+    nx, ny = -np.sin(circuit.heading), np.cos(circuit.heading)
+    return dict(x_centre_m=circuit.x, y_centre_m=circuit.y,
+                x_left_m=circuit.x + nx * circuit.width_left, y_left_m=circuit.y + ny * circuit.width_left,
+                x_right_m=circuit.x - nx * circuit.width_right, y_right_m=circuit.y - ny * circuit.width_right)
 
 
 def line_summary(info: dict) -> dict:
@@ -357,7 +364,19 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
         return frame
 
     meta = dict(centreline.as_metadata(), line=line_info)
+    cones = cone_positions(centreline)
+    if cones:
+        meta["cones"] = cones
     return Result(event=event, car=car, summary=summary, trace=trace, track=meta, notes=notes)
+
+
+def cone_positions(circuit) -> dict:
+    """``{"left": [[x, y], ...], "right": ..., "orange": ..., "big_orange": ...}`` (m) of a cone-map circuit, for
+    the result metadata (the track map draws them); empty for other tracks."""
+    extras = getattr(circuit, "extras", {})
+    return {kind: np.asarray(extras[f"cones_{kind}"], dtype=float).tolist()
+            for kind in ("left", "right", "orange", "big_orange")
+            if f"cones_{kind}" in extras and len(extras[f"cones_{kind}"])}
 
 
 def solve(car, track, options):

@@ -3,7 +3,9 @@ apexes and sector marks, g-g scatter over the GGV envelope, gear and rpm.
 
 Artists carry gids so tests (and users) can find them: ``speed`` (the speed line, km/h), ``speed_limit`` (the
 cornering-limit speed), ``map`` (the coloured track line), ``apex``, ``sector``, ``gg`` (the scatter),
-``ggv:<speed>`` (envelope lines), ``gear``, ``rpm``.
+``ggv:<speed>`` (envelope lines), ``gear``, ``rpm``; on a cone map or a racing line ``corridor_centre``,
+``corridor_left``, ``corridor_right`` (the edges) and ``cones_left``, ``cones_right``, ``cones_orange``,
+``cones_big_orange``.
 """
 
 from __future__ import annotations
@@ -156,6 +158,13 @@ def plot_lap(trace, metadata):
             ex, ey = style.col(trace, f"x_{name}_m"), style.col(trace, f"y_{name}_m")
             if ex is not None and ey is not None:  # a racing-line run carries its corridor
                 ax.plot(ex, ey, gid=f"corridor_{name}", **kw)
+        cones = (metadata.get("track") or {}).get("cones") or {}
+        for kind, color in (("left", "#1f5fbf"), ("right", "#e8c81a"), ("orange", "#f08a24"),
+                            ("big_orange", "#d9480f")):
+            xy = np.asarray(cones.get(kind) or [], dtype=float).reshape(-1, 2)
+            if len(xy):
+                ax.plot(xy[:, 0], xy[:, 1], "^", color=color, ms=4 if kind != "big_orange" else 6, ls="none",
+                        gid=f"cones_{kind}", label=f"{kind.replace('_', ' ')} cones")
         pts = np.column_stack((x, y))
         segs = np.stack((pts[:-1], pts[1:]), axis=1)
         lc = LineCollection(segs, cmap="viridis", linewidths=3.0, gid="map")
