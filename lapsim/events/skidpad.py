@@ -96,7 +96,8 @@ def solve_batch(cars: list, track, options) -> list:
     When the batch clipped tire inputs, each car's own notes are found by evaluating it alone, when read."""
     radius = _radius(track, options)
     from lapsim.solvers.ggv import cornering_model
-    from lapsim.solvers.steady_state import CorneringModel, TrimResult, _channels, _limit_on_radius, classify_limit
+    from lapsim.solvers.steady_state import (CorneringModel, TrimResult, _channels, _limit_on_radius, check_validity,
+                                             classify_limit)
 
     out: list = [None] * len(cars)
     groups: dict = {}
@@ -122,6 +123,8 @@ def solve_batch(cars: list, track, options) -> list:
             c = np.tile([-1.0, 1.0], n) / R
             r = _limit_on_radius(st, R, c, ci)
             ch = _channels(st, r.v, r.c, r.x, ci)
+            # (as limit_on_radius; a car outside the validity is solved alone below, its error its row)
+            check_validity(st, r.v, r.c, r.x, ci=ci, ch=ch, allow_lift=True)
             limit = classify_limit(st, ch)
             for tire in (st.tire_f, st.tire_r):  # forget the search's clippings
                 tire.warnings()

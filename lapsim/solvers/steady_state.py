@@ -50,6 +50,22 @@ LIMIT_RTOL = 1e-5
 #: An axle counts as saturated at the limit when its slip stiffness has fallen below this share of the initial one.
 SAT_STIFFNESS = 0.15
 
+#: Validity of a steady-state limit state (:func:`validity_errors`): a trim beyond these bounds is not a state
+#: of the model (a car sliding sideways on its tires' longitudinal forces, a tire far outside any data) and the
+#: limit search raises :class:`SolverError` instead of reporting it.  A real FS car at the limit runs a body slip
+#: of a few degrees beyond the kinematic one and slip angles below ~15°; the bounds leave a wide margin above
+#: every bundled car (≤ 13.2° slip angle, ≤ 2° body slip beyond the kinematic one on R ≥ 3 m, wheelbase
+#: 1.2–3.6 m) and the drift branch of docs/physics-cornering.md (rear slip angles 12–13.6°).
+#: Body slip: |β − β_kin| ≤ BETA_VALID, β_kin = asin(c·b) the body slip with the rear axle rolling along the path
+#: (b the CG-to-rear-axle distance; 34° for a 3.6 m wheelbase on R = 3 m, so |β| itself is no measure).
+BETA_VALID = math.radians(25.0)
+#: Slip angle of every loaded wheel: |α| ≤ ALPHA_VALID, and within the tire's own fitted range
+#: (:meth:`lapsim.tires.base.Tire.slip_range`, the .tir file's ALPMIN/ALPMAX).
+ALPHA_VALID = math.radians(25.0)
+#: Slip ratio of every loaded wheel: |κ| ≤ KAPPA_VALID (the wheel spinning at twice its ground speed, or locked),
+#: and within the tire's fitted range (KPUMIN/KPUMAX).
+KAPPA_VALID = 1.0
+
 _FD_STEP = 1e-7
 #: Smallest number of forward-difference blocks worth the sparse tire evaluation (:meth:`CorneringModel._fd_plan`):
 #: below it the gather/take bookkeeping costs more than the skipped tire work (both give the same values).
@@ -709,6 +725,70 @@ def _channels(model: CorneringModel, v, c, x, ci=None) -> dict:
     return e
 
 
+def validity_errors(model: CorneringModel, v, c, x, ci=None, ch=None, allow_lift=False) -> list:
+    """Per element of the trims (v, c, x): None where the state lies inside the model's validity, else the reason
+    (one line) -- a body slip beyond :data:`BETA_VALID` from the kinematic one, a loaded wheel's slip angle or slip
+    ratio beyond the physical bounds :data:`ALPHA_VALID`, :data:`KAPPA_VALID` or its tire's fitted range
+    (:meth:`lapsim.tires.base.Tire.slip_range`), or a lifted wheel (Fz ≤ 0: the linear load transfer no longer
+    holds and the tire carries nothing, docs/physics.md).  ``ch``: the states' :func:`_channels` if already
+    computed.  The steady-state limits (:func:`limit_on_radius`, :func:`lateral_limit`) raise
+    :class:`SolverError` with it rather than report such a state."""
+    v = np.atleast_1d(np.asarray(v, dtype=float))
+    c = np.atleast_1d(np.asarray(c, dtype=float))
+    x = np.asarray(x, dtype=float).reshape(v.size, -1)
+    if ch is None:
+        ch = model.evaluate(v, c, x[:, 1], x[:, 0], model.kappa_of(x), detail=True, ci=ci)
+    alpha = np.asarray(ch["alpha"]).reshape(v.size, 4)
+    fz = np.asarray(ch["fz"]).reshape(v.size, 4)
+    kappa = model.kappa_of(x)
+    b = np.broadcast_to(model.params(ci).b, v.shape)
+    beta = x[:, 1]
+    beta_kin = np.arcsin(np.clip(c * b, -1.0, 1.0))
+    lims = []
+    for tire in (model.tire_f, model.tire_r):
+        a_max, k_lo, k_hi = tire.slip_range()
+        lims += [(min(ALPHA_VALID, a_max), max(-KAPPA_VALID, k_lo), min(KAPPA_VALID, k_hi))] * 2
+    a_lim = np.array([q[0] for q in lims])
+    k_lo = np.array([q[1] for q in lims])
+    k_hi = np.array([q[2] for q in lims])
+    loaded = fz > 0.0
+    bad_a = loaded & ~(np.abs(alpha) <= a_lim)
+    bad_k = loaded & ~((kappa >= k_lo) & (kappa <= k_hi))
+    bad_b = ~(np.abs(beta - beta_kin) <= BETA_VALID)
+    lifted = ~loaded & (not allow_lift)
+    out = []
+    deg = math.degrees
+    for i in np.nonzero(bad_a.any(axis=1) | bad_k.any(axis=1) | bad_b | lifted.any(axis=1))[0]:
+        why = []
+        if bad_b[i]:
+            why.append(f"body slip β = {deg(beta[i]):.1f}° is more than {deg(BETA_VALID):.0f}° from the kinematic "
+                       f"{deg(beta_kin[i]):.1f}°")
+        for w, corner in enumerate(CORNERS):
+            if lifted[i, w]:
+                why.append(f"wheel {corner.upper()} has lifted (Fz = {fz[i, w]:.0f} N)")
+            if bad_a[i, w]:
+                why.append(f"slip angle α_{corner} = {deg(alpha[i, w]):.1f}° is beyond ±{deg(a_lim[w]):.1f}°")
+            if bad_k[i, w]:
+                why.append(f"slip ratio κ_{corner} = {kappa[i, w]:.3f} is outside {k_lo[w]:g}..{k_hi[w]:g}")
+        out.append((int(i), "; ".join(why)))
+    res = [None] * v.size
+    for i, why in out:
+        turn = "left" if c[i] > 0 else "right"
+        res[i] = (f"the trim at the limit ({turn} turn, v = {v[i]:.3g} m/s, R = {1.0 / abs(c[i]):.4g} m) is outside "
+                  f"the model's validity: {why} (slip angles ≤ the tire's fitted range and "
+                  f"{deg(ALPHA_VALID):.0f}°, body slip within {deg(BETA_VALID):.0f}° of the kinematic one; "
+                  + ("" if allow_lift else "all wheels loaded; ") + "docs/physics-cornering.md)")
+    return res
+
+
+def check_validity(model: CorneringModel, v, c, x, ci=None, ch=None, what="steady-state limit",
+                   allow_lift=False) -> None:
+    """Raise :class:`SolverError` with the first reason of :func:`validity_errors`, if any."""
+    for why in validity_errors(model, v, c, x, ci=ci, ch=ch, allow_lift=allow_lift):
+        if why is not None:
+            raise SolverError(f"{what}: {why}")
+
+
 def classify_limit(model: CorneringModel, ch: dict):
     """Limiting factor per element at a limit state, from the tires' remaining slip stiffness there.
 
@@ -1122,6 +1202,9 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="v")
     res.channels = _channels(model, res.v, res.c, res.x)
+    check_validity(model, res.v.ravel(), res.c.ravel(), res.x.reshape(-1, model.n_unknowns),
+                   ch={k: res.channels[k] for k in ("alpha", "fz")}, what="steady-state limit on the radius",
+                   allow_lift=True)
     res.limit = classify_limit(model, res.channels)
     return res
 
@@ -1186,6 +1269,8 @@ def _lateral_limit(model, v, sgn, r_min, detail):
         res = _tv_refine(model, res, mode="c")
     if detail:
         res.channels = _channels(model, res.v, res.c, res.x)
+    check_validity(model, res.v, res.c, res.x, ch=res.channels if detail else None, what="lateral limit")
+    if detail:
         res.limit = classify_limit(model, res.channels)
         return res
     return np.abs(res.v * res.v * res.c)
@@ -1284,16 +1369,17 @@ def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
     sizes = np.array([v.size for v in vs])
     c_cap = 1.0 / r_min
     sgn = np.asarray(sg, dtype=float)   # (signs, 0 mapped to +1 by _lateral_limit_stacked)
-    out = []
-    for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min)):
-        res = _speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
-        out.append(res if detail else np.abs(res.v * res.v * res.c))
+    res_all = [_speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
+               for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min))]
+    ci = np.repeat(np.arange(n), sizes)
+    vv = np.concatenate([r.v for r in res_all])
+    cc = np.concatenate([r.c for r in res_all])
+    xx = np.concatenate([r.x for r in res_all])
+    ch = _channels(model, vv, cc, xx, ci) if detail else None
+    # (a car outside the validity raises: lateral_limit splits the group and solves that car alone)
+    check_validity(model, vv, cc, xx, ci=ci, ch=ch, what="lateral limit")
+    out = [res if detail else np.abs(res.v * res.v * res.c) for res in res_all]
     if detail:
-        ci = np.repeat(np.arange(n), sizes)
-        vv = np.concatenate([r.v for r in out])
-        cc = np.concatenate([r.c for r in out])
-        xx = np.concatenate([r.x for r in out])
-        ch = _channels(model, vv, cc, xx, ci)
         limit = classify_limit(model, ch)
         bounds = np.concatenate([[0], np.cumsum(sizes)])
         for j, r in enumerate(out):

@@ -61,6 +61,13 @@ class Tire(abc.ABC):
     def longitudinal_stiffness(self, fz, gamma=0.0):
         """dFx/dkappa at kappa = 0, alpha = 0 (N per unit slip ratio)."""
 
+    def slip_range(self):
+        """The slips the model's data cover, ``(alpha_max, kappa_min, kappa_max)`` (rad, slip ratio): |alpha| <=
+        alpha_max and kappa_min <= kappa <= kappa_max.  Models fitted to measurements (Magic Formula) return
+        their file's validity range; analytic ones (friction, Fiala, linear) have none: (inf, -inf, inf).  The
+        steady-state solvers use it with their own physical bounds (``steady_state.validity_errors``)."""
+        return (float("inf"), float("-inf"), float("inf"))
+
     def warnings(self) -> list[str]:
         """Messages about inputs clipped to the model's validity range since the last call (then cleared)."""
         return []

@@ -890,6 +890,12 @@ class MagicFormula52(Tire):
     def mu_x(self, fz, gamma=0.0):
         return np.abs(self._mu_pair(fz, gamma)[0])
 
+    def slip_range(self):
+        """The .tir file's fitted slips: |alpha| <= min(-ALPMIN, ALPMAX) (the file's alpha_W = -alpha, and the data
+        are mirrored for the other side, so the smaller half-range holds on both), KPUMIN <= kappa <= KPUMAX."""
+        p = self.p
+        return (float(min(-p["ALPMIN"], p["ALPMAX"])), float(p["KPUMIN"]), float(p["KPUMAX"]))
+
     def mu_y(self, fz, gamma=0.0):
         return np.abs(self._mu_pair(fz, gamma)[1])
 
