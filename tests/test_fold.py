@@ -272,10 +272,11 @@ def test_thread_pool_split_changes_nothing(solved, monkeypatch):
         assert np.array_equal(a, b)
 
 
-def test_certified_fold_is_reached_by_continuation_where_the_multisection_stops_early():
-    """A limited-slip variant (a sweep's random draw) on which the multisection stops at 0.0195 1/m at 24.8 m/s
-    (its candidates and re-tries fail near the differential's clip): the fold search follows the branch to its
-    fold at 0.0360 1/m.  Independent check: natural-parameter continuation with the trim corrector (small steps,
+def test_certified_fold_is_reached_by_continuation_where_the_multisection_stopped_early():
+    """A limited-slip variant (a sweep's random draw) on which the multisection stopped at 0.0195 1/m at 24.8 m/s
+    (54 % of the limit: its candidates and re-tries failed near the differential's clip; issue 17): the fold
+    search follows the branch to its fold at 0.0360 1/m, and the multisection now reaches it too (resumed
+    brackets growing after each false failure, the re-try continuing past it).  Independent check: natural-parameter continuation with the trim corrector (small steps,
     each from the last trim) trims all the way to 0.999 of the fold; the trim corrector does not converge 1e-4
     above it from the fold state."""
     ov = ["mass.total=226.3", "mass.front_fraction=0.473", "mass.cg_height=0.221", "aero.cl_a=4.62",
@@ -290,6 +291,8 @@ def test_certified_fold_is_reached_by_continuation_where_the_multisection_stops_
     assert r.ok[0]
     p_fold = r.p[0]
     assert 0.0355 < p_fold < 0.0365
+    p_ms, _ = multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert p_fold * (1 - 3e-5) <= p_ms[0] <= p_fold
     x = x_s.copy()
     v = vfix[i]
     for p in np.r_[np.geomspace(p_lo[0], 0.99 * p_fold, 60)[1:], np.linspace(0.99, 0.999, 10)[1:] * p_fold]:

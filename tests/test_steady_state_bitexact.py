@@ -3,7 +3,10 @@
 ``_frozen_steady_state.py`` is a verbatim copy of ``lapsim/solvers/steady_state.py`` taken before the per-call
 overhead work (commit 1a8f11f); every result here must be ``np.array_equal`` to it (same trims, same limits,
 same channels, same limiting factors).  Both use the same tire objects, so only the solver's arithmetic is
-compared.  The comparisons run with the compiled kernels off (``lapsim.jit.disabled()``): they pin the numpy
+compared.  The limit searches are the exception since issue 17 (fast-candidate failures are only tentative, the
+limited-slip clip's forward differences stay on one piece, resumed brackets grow, an unverified bracket raises):
+their limits are compared within the search tolerance (:func:`_same_limit`), the trims and residuals still bit for
+bit.  The comparisons run with the compiled kernels off (``lapsim.jit.disabled()``): they pin the numpy
 implementation, which ``tests/test_steady_state_jit.py`` compares with the kernels.
 """
 
@@ -46,6 +49,21 @@ def _same(a, b, path="result"):
         assert np.array_equal(a, b), path
 
 
+def _same_limit(a, b):
+    """Limits of the changed search (issue 17) against the frozen one: both stop within LIMIT_RTOL below the
+    limit, so their parameters agree to that; the limiting factor is the same."""
+    for name in ("v", "c"):
+        np.testing.assert_allclose(np.abs(getattr(a, name)), np.abs(getattr(b, name)), rtol=1.5 * ss.LIMIT_RTOL,
+                                   err_msg=name)
+    np.testing.assert_array_equal(np.sign(a.c), np.sign(b.c))
+    _same(a.converged, b.converged, "converged")
+    _same(a.limit, b.limit, "limit")
+
+
+def _same_ay(a, b):
+    np.testing.assert_allclose(a, b, rtol=3 * ss.LIMIT_RTOL)
+
+
 def _same_trim(a, b):
     for name in ("v", "c", "x", "converged", "limit"):
         _same(getattr(a, name), getattr(b, name), name)
@@ -59,15 +77,15 @@ def fst05e():
 
 def test_skidpad_limit_bit_for_bit(fst05e):
     R, d = np.array([9.125, 9.125]), np.array([-1.0, 1.0])
-    _same_trim(ss.limit_on_radius(fst05e, R, d), ref.limit_on_radius(fst05e, R, d))
-    _same_trim(ss.limit_on_radius(fst05e, 9.125), ref.limit_on_radius(fst05e, 9.125))
+    _same_limit(ss.limit_on_radius(fst05e, R, d), ref.limit_on_radius(fst05e, R, d))
+    _same_limit(ss.limit_on_radius(fst05e, 9.125), ref.limit_on_radius(fst05e, 9.125))
 
 
 def test_lateral_limit_30_speeds_bit_for_bit(fst05e):
     speeds = np.linspace(8.0, 35.0, 30)
-    _same(ss.lateral_limit(fst05e, speeds), ref.lateral_limit(fst05e, speeds))
-    _same_trim(ss.lateral_limit(fst05e, speeds[::3], direction=-1, detail=True),
-               ref.lateral_limit(fst05e, speeds[::3], direction=-1, detail=True))
+    _same_ay(ss.lateral_limit(fst05e, speeds), ref.lateral_limit(fst05e, speeds))
+    _same_limit(ss.lateral_limit(fst05e, speeds[::3], direction=-1, detail=True),
+                ref.lateral_limit(fst05e, speeds[::3], direction=-1, detail=True))
 
 
 def test_trim_bit_for_bit(fst05e):
@@ -97,18 +115,18 @@ def test_trim_bit_for_bit(fst05e):
 ], ids=["lsd", "locked", "parallel-steer", "compliant"])
 def test_other_cars_bit_for_bit(extra):
     car = build_car(mf_dict(**extra))
-    _same_trim(ss.limit_on_radius(car, 9.125, -1), ref.limit_on_radius(car, 9.125, -1))
+    _same_limit(ss.limit_on_radius(car, 9.125, -1), ref.limit_on_radius(car, 9.125, -1))
     speeds = np.array([9.0, 17.0, 26.0])
-    _same(ss.lateral_limit(car, speeds), ref.lateral_limit(car, speeds))
+    _same_ay(ss.lateral_limit(car, speeds), ref.lateral_limit(car, speeds))
 
 
 def test_awd_and_stacked_bit_for_bit(fst05e):
     car = build_car(closed_form_dict(drive="all", mu=1.5))
-    _same_trim(ss.limit_on_radius(car, 12.0), ref.limit_on_radius(car, 12.0))
+    _same_limit(ss.limit_on_radius(car, 12.0), ref.limit_on_radius(car, 12.0))
     cars = [load_car("fst05e", [f"aero.cl_a={cl:.2f}"]) for cl in (2.5, 3.5)]
     speeds = [np.linspace(8.0, 30.0, 6), np.linspace(9.0, 31.0, 5)]
     new = ss.lateral_limit(ss.CorneringModel.stacked([ss.CorneringModel(c) for c in cars]), speeds, detail=True)
     old = ref.lateral_limit(ref.CorneringModel.stacked([ref.CorneringModel(c) for c in cars]), speeds,
                             detail=True)
     for a, b in zip(new, old):
-        _same_trim(a, b)
+        _same_limit(a, b)

@@ -539,7 +539,8 @@ class CorneringModel:
             return out
         res = [(f_n - P.m * v * v * c) / P.mg, e["f_t"] / P.mg, e["m_z"] / (P.mg * P.l)]
         # torque vectoring: the batched search uses the equal-torque rule; _tv_refine frees the allocation
-        res += distribution_residuals(self.drive_of(ci), e["fx"], kappa, e["u"], e["fz"], v, P.m)
+        res += distribution_residuals(self.drive_of(ci), e["fx"], kappa, e["u"], e["fz"], v, P.m,
+                                      fd_block=self.n_unknowns + 1 if fd_blocks else 0)
         return np.stack(res, axis=-1)
 
     # -- guesses ----------------------------------------------------------------------------------------------
@@ -949,6 +950,9 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
     p_pr, d_pr, x_pr = np.full(n, np.nan), np.full(n, np.nan), np.full((n, k), np.nan)
     tent = np.zeros(n, bool)       # p_hi is an unverified failure
     done = np.zeros(n, bool)
+    n_false = np.zeros(n)          # consecutive false failures (the resumed bracket doubles each time)
+    p_cap = p_max.copy()           # the bound of the search, or a verified failure (_retry) below it
+    wide = np.zeros(n, bool)       # the det-extrapolated fold was passed: next round over the whole bracket
     frac_in = np.arange(1, n_cand + 1) / (n_cand + 1)      # strictly inside (p_lo, p_hi)
     frac_top = np.arange(1, n_cand + 1) / n_cand            # up to the extrapolated fold (inclusive)
 
@@ -961,19 +965,27 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         # a closed bracket on an unverified failure: re-try its upper end from the trim just below
         ver = np.nonzero(~done & tent & ((p_hi - p_lo) <= _VERIFY * p_hi))[0]
         if ver.size:
-            ok, pa, xa, da, pf = _retry(model, v_of, c_of, ver, p_lo[ver], x_lo[ver], p_hi[ver], ci,
+            # the continuation goes on past the tentative failure, to 3 % above it (twice as far after each
+            # further false failure in a row: a long stretch of the branch where the fast candidates fail, e.g.
+            # along a limited-slip differential's clip, costs log(length) cycles), never past a verified bound
+            target = np.minimum(p_cap[ver], p_hi[ver] * (1.0 + _RESUME * 2.0 ** n_false[ver]))
+            ok, pa, xa, da, pf = _retry(model, v_of, c_of, ver, p_lo[ver], x_lo[ver], target, ci,
                                         p_prev=p_pr[ver], x_prev=x_pr[ver])
-            accept(ver[ok], pa[ok], xa[ok], da[ok])
-            # it trims: a false failure; the search resumes above it (a tentative bracket 3 % higher)
-            p_hi[ver] = np.where(ok, np.minimum(p_max[ver], pa * (1.0 + _RESUME)), pf)
-            tent[ver] = ok & (p_hi[ver] < p_max[ver])
+            up = pa > p_lo[ver]
+            accept(ver[up], pa[up], xa[up], da[up])
+            # it trims: a false failure; the search resumes above it (a tentative bracket 3 % higher); else pf
+            # failed from a trim within _VERIFY below it: a verified bound
+            p_hi[ver] = np.where(ok, np.minimum(p_cap[ver], pa * (1.0 + _RESUME)), pf)
+            p_cap[ver] = np.where(ok, p_cap[ver], pf)
+            n_false[ver] = np.where(ok, n_false[ver] + 1.0, 0.0)
+            tent[ver] = ok & (p_hi[ver] < p_cap[ver])
         act = np.nonzero(~done & ((p_hi - p_lo) > rtol * p_hi))[0]
         if act.size == 0:
             break
         lo, hi = p_lo[act], p_hi[act]
         gap = _fold_gap(p_pr[act], d_pr[act], lo, d_lo[act])
         top = lo + 1.25 * gap
-        narrow = (top < hi) & extrapolate
+        narrow = (top < hi) & extrapolate & ~wide[act]
         P = np.where(narrow[:, None], lo[:, None] + (np.where(narrow, top, hi) - lo)[:, None] * frac_top,
                      lo[:, None] + (hi - lo)[:, None] * frac_in)                     # (na, K)
         idx = np.repeat(act, n_cand)
@@ -996,6 +1008,9 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         X = X.reshape(-1, n_cand, k)
         D = _det(J).reshape(-1, n_cand)
         n_ok = np.cumprod(conv, axis=1).sum(axis=1)
+        # every candidate up to 1.25 x the extrapolated fold trimmed: det J is falling without a fold ahead
+        # (e.g. along a limited-slip clip); the next round spreads its candidates over the whole bracket
+        wide[act] = narrow & (n_ok == n_cand)
         rows = np.nonzero(n_ok > 0)[0]
         e = act[rows]
         two = n_ok[rows] >= 2
@@ -1016,9 +1031,13 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         close = (p_lo[act] - p_pr[act]) < 0.01 * p_lo[act]
         done[act] |= close & (g <= rtol * p_lo[act]) & extrapolate
     else:
-        left = ~done & ((p_hi - p_lo) > 1e3 * rtol * p_hi)
+        # a search that stopped early is never reported as the limit: an unverified bracket (the failure above
+        # may be a false one) or one still wider than 1 % is a failure of the search
+        left = ~done & (tent | ((p_hi - p_lo) > 1e3 * rtol * p_hi))
         if np.any(left):
-            raise SolverError("steady-state limit search: no converged bracket after %d rounds" % max_rounds)
+            raise SolverError("steady-state limit search: no verified bracket of the limit after %d rounds "
+                              "(highest trim %.6g, unverified bound %.6g)"
+                              % (max_rounds, p_lo[left][0], p_hi[left][0]))
     return p_lo, x_lo
 
 
