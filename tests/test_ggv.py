@@ -97,7 +97,7 @@ def test_ideal_balance_matches_brake_model():
 def test_default_grid_and_edge(fst05e, fst05e_ggv):
     g = fst05e_ggv
     assert isinstance(g, GGVGrid)
-    assert g.speed.size == 30 and g.levels.size == 21
+    assert g.speed.size >= 20 and g.levels.size == 21    # 20 base speeds + the refinement's nodes
     assert g.speed[0] == 3.0 and abs(g.v_top - top_speed(fst05e)) < 1e-9
     assert np.all(g.ax_max_table[:, -1] >= 0.0)      # holds speed at the lateral limit
     assert np.all(g.ax_min_table <= 0.0)
@@ -172,7 +172,7 @@ def test_mirrored_track_same_time(fst05e_ggv, track):
 def test_long_format(fst05e_ggv):
     cols = fst05e_ggv.as_long()
     assert set(cols) == {"speed_mps", "ay_mps2", "ax_max_mps2", "ax_min_mps2"}
-    assert cols["speed_mps"].size == 30 * 21
+    assert cols["speed_mps"].size == fst05e_ggv.speed.size * 21
 
 
 # --------------------------------------------------------------------------------------------------------------

@@ -21,16 +21,17 @@ def test_ggv_formats_and_plot(tmp_path):
              "--plot", str(tmp_path / "g.png"), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
-    assert s["car"] == "fst05e" and s["n_speeds"] == 6 and s["n_levels"] == 5
+    n = s["n_speeds"]            # the 6 base speeds and the refinement's nodes for ay_max (docs/physics-lap.md)
+    assert s["car"] == "fst05e" and 6 < n <= 6 + 3 * 4 * 6 and s["n_levels"] == 5
     df = pd.read_parquet(tmp_path / "g.parquet")
-    assert list(df.columns) == ["speed_mps", "ay_mps2", "ax_max_mps2", "ax_min_mps2"] and len(df) == 30
+    assert list(df.columns) == ["speed_mps", "ay_mps2", "ax_max_mps2", "ax_min_mps2"] and len(df) == 5 * n
     assert (df["ax_min_mps2"] <= 0).all() and (tmp_path / "g.png").stat().st_size > 1000
     p = _run("fst05e", "--speeds", "6", "--format", "tum-ggv", "--out", str(tmp_path / "t.csv"), cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     text = (tmp_path / "t.csv").read_text().splitlines()
     assert text[0] == "# v_mps,ax_max_mps2,ay_max_mps2"
     tab = np.loadtxt(tmp_path / "t.csv", delimiter=",", comments="#")
-    assert tab.shape == (6, 3)
+    assert tab.shape == (n, 3)
     assert np.allclose(tab[:, 0], np.unique(df["speed_mps"]))
     assert np.allclose(tab[:, 2], df.groupby("speed_mps")["ay_mps2"].max().to_numpy())
     p = _run("fst05e", "--speeds", "6", "--format", "csv", "--no-write", cwd=tmp_path)

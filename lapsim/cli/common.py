@@ -4,6 +4,8 @@
 * ``--out PATH`` / ``--format parquet|csv`` / ``--no-write`` for every command whose product is data.
 * ``--json`` prints the summary as one JSON line instead of the human summary.
 * Speeds: ``--speed`` (m/s) or ``--speed-kph``.
+* ``--speeds`` / ``--levels`` / ``--v-min``: the GGV grid (``lapsim ggv``, and ``lapsim run`` for the events on
+  the GGV); ``--mesh``: a track's mesh spacing (``lapsim run``).
 """
 
 from __future__ import annotations
@@ -46,6 +48,24 @@ def json_option(f):
 def plot_option(f):
     return click.option("--plot", "plot", type=click.Path(dir_okay=False), default=None,
                         help="Also draw a figure to PATH (.png or .svg).")(f)
+
+
+def ggv_grid_options(f):
+    """--speeds, --levels, --v-min: the GGV grid (lapsim.solvers.ggv.grid_options turns them into car_ggv's
+    keywords)."""
+    f = click.option("--v-min", "v_min", type=float, default=None,
+                     help="GGV: lowest grid speed, m/s (default 3).")(f)
+    f = click.option("--levels", "n_levels", type=click.IntRange(2, 201), default=None,
+                     help="GGV: number of |ay|/ay_max levels from 0 to 1 (default 21).")(f)
+    f = click.option("--speeds", "n_speeds", type=click.IntRange(2, 400), default=None,
+                     help="GGV: number of base grid speeds from --v-min to the top speed (default 20; the grid "
+                          "adds nodes where ay_max needs them).")(f)
+    return f
+
+
+def mesh_option(f):
+    return click.option("--mesh", "mesh", type=float, default=None,
+                        help="Track mesh spacing, m (overrides the track file's mesh; open/closed tracks).")(f)
 
 
 def speed_options(f):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import car_argument, json_option, plot_option, print_summary, set_option
+from lapsim.cli.common import car_argument, ggv_grid_options, json_option, plot_option, print_summary, set_option
 
 FORMATS = ("parquet", "csv", "tum-ggv")
 
@@ -44,11 +44,7 @@ def write_tum_ggv(grid, path, metadata: dict) -> None:
 @click.command("ggv")
 @car_argument
 @set_option
-@click.option("--speeds", "n_speeds", type=click.IntRange(2, 400), default=None,
-              help="Number of grid speeds (default 30, from --v-min to the top speed).")
-@click.option("--levels", "n_levels", type=click.IntRange(2, 201), default=None,
-              help="Number of |ay|/ay_max levels from 0 to 1 (default 21).")
-@click.option("--v-min", type=float, default=None, help="Lowest grid speed, m/s (default 3).")
+@ggv_grid_options
 @json_option
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="Output file (default ./<car>-ggv.<parquet|csv>).")
@@ -68,14 +64,10 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
     """
     from lapsim import __version__
     from lapsim.config.loader import load_car
-    from lapsim.errors import InputError
-    from lapsim.solvers.ggv import DEFAULT_N_LEVELS, DEFAULT_N_SPEEDS, DEFAULT_V_MIN, car_ggv
+    from lapsim.solvers.ggv import car_ggv, grid_options
 
     car_obj = load_car(car, overrides)
-    if v_min is not None and not (0.0 < v_min < 100.0):
-        raise InputError(f"--v-min {v_min:g} m/s is not allowed; allowed: 0 < v < 100 m/s")
-    grid = car_ggv(car_obj, n_levels=n_levels or DEFAULT_N_LEVELS, n_speeds=n_speeds or DEFAULT_N_SPEEDS,
-                   v_min=DEFAULT_V_MIN if v_min is None else v_min)
+    grid = car_ggv(car_obj, **grid_options(n_speeds, n_levels, v_min))
     summary = ggv_summary(car_obj, grid)
     meta = {"lapsim_version": __version__, "product": "ggv", "car": car_obj.name, "car_sha256": car_obj.sha256(),
             "car_file": str(car_obj.source) if car_obj.source else None, "parameters": car_obj.params,

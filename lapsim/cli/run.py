@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, json_option, output_options, plot_option, print_summary,
-                               resolve_speed, set_option, speed_options)
+from lapsim.cli.common import (car_argument, ggv_grid_options, json_option, mesh_option, output_options, plot_option,
+                               print_summary, resolve_speed, set_option, speed_options)
 from lapsim.events import EVENTS
 
 
@@ -13,6 +13,7 @@ from lapsim.events import EVENTS
 @click.argument("event", type=click.Choice(sorted(EVENTS)), metavar="EVENT")
 @car_argument
 @click.option("--track", default=None, help="Track/event file or bundled track name (default: the event's own).")
+@mesh_option
 @set_option
 @speed_options
 @click.option("--standing-start", is_flag=True, default=None, help="Closed tracks: time a first lap from rest.")
@@ -27,11 +28,13 @@ from lapsim.events import EVENTS
               help="manoeuvre: driver-input table (TOML: t_s, steer_deg, throttle, brake_pedal_N).")
 @click.option("--duration", type=float, default=None, help="Transient: run length, s.")
 @click.option("--traction-control", is_flag=True, default=None, help="launch: hold the driven wheels at optimum slip.")
+@ggv_grid_options
 @json_option
 @output_options
 @plot_option
-def run(event, car, track, overrides, speed, speed_kph, standing_start, line, steer_deg, road_wheel_deg, steer_rate_deg,
-        inputs, duration, traction_control, as_json, out, fmt, no_write, plot):
+def run(event, car, track, mesh, overrides, speed, speed_kph, standing_start, line, steer_deg, road_wheel_deg,
+        steer_rate_deg, inputs, duration, traction_control, n_speeds, n_levels, v_min, as_json, out, fmt, no_write,
+        plot):
     """Solve EVENT for CAR (a car file or a bundled car name) and write the trace.
 
     \b
@@ -42,6 +45,7 @@ def run(event, car, track, overrides, speed, speed_kph, standing_start, line, st
       lapsim run acceleration cars/fst05e.toml --set powertrain.power_limit=80000 --json
       lapsim run braking fst05e --speed-kph 100
       lapsim run autocross fst05e --line min-curvature
+      lapsim run lap fst05e --track endurance --mesh 0.5 --speeds 40
       lapsim run step-steer fst05e --speed-kph 30 --steer-deg 8
     """
     from lapsim.config.loader import load_car
@@ -57,9 +61,13 @@ def run(event, car, track, overrides, speed, speed_kph, standing_start, line, st
         options["standing_start"] = True
     for key, value in (("line", line), ("steer_deg", steer_deg), ("road_wheel_deg", road_wheel_deg),
                        ("steer_rate_deg", steer_rate_deg), ("inputs", inputs), ("duration_s", duration),
-                       ("traction_control", traction_control)):
+                       ("traction_control", traction_control), ("mesh", mesh)):
         if value is not None:
             options[key] = value
+    if (n_speeds, n_levels, v_min) != (None, None, None):
+        from lapsim.solvers.ggv import grid_options
+
+        options["ggv"] = grid_options(n_speeds, n_levels, v_min)
     result = run_event(event, car_obj, track, options)
     if not no_write:
         path = out or f"./{car_obj.name}-{event}.{fmt}"

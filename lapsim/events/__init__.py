@@ -41,19 +41,28 @@ def event_module(name: str):
 def run_event(name: str, car, track=None, options: dict | None = None):
     """Solve event ``name`` for ``car`` on ``track`` (a track reference or object; None = the event default)."""
     module = event_module(name)
+    from lapsim.errors import InputError
     from lapsim.track import load_track
 
+    options = dict(options or {})
+    mesh = options.pop("mesh", None)   # a track option: applied when the track is loaded
     if track is None:
         track = module.DEFAULT_TRACK
     if isinstance(track, str) or hasattr(track, "__fspath__"):
-        track = load_track(track)
-    return module.solve(car, track, dict(options or {}))
+        track = load_track(track, mesh=mesh)
+    elif mesh is not None:
+        raise InputError(f"lapsim run {name}: --mesh needs a track file or name (the track is already built)")
+    if mesh is not None and getattr(track, "kind", None) != "circuit":
+        raise InputError(f"lapsim run {name}: --mesh is not used by a {getattr(track, 'kind', '?')} track; it "
+                         "applies to open and closed tracks (lap, autocross, endurance)")
+    return module.solve(car, track, options)
 
 
 #: option name in ``options`` -> the ``lapsim run`` flag that sets it (for error messages)
 CLI_FLAGS = {"speed_mps": "--speed/--speed-kph", "standing_start": "--standing-start", "line": "--line",
              "steer_deg": "--steer-deg", "road_wheel_deg": "--road-wheel-deg", "steer_rate_deg": "--steer-rate-deg",
-             "inputs": "--inputs", "duration_s": "--duration", "traction_control": "--traction-control"}
+             "inputs": "--inputs", "duration_s": "--duration", "traction_control": "--traction-control",
+             "ggv": "--speeds/--levels/--v-min", "mesh": "--mesh"}
 
 
 def reject_options(event: str, options: dict, allowed: tuple = ()) -> None:

@@ -19,7 +19,7 @@ def solve(car, track, options):
     reject_options("autocross", options, OPTIONS)
     circuit = require_circuit("autocross", track)
     return solve_circuit(car, circuit, "autocross", standing_start=options.get("standing_start"),
-                         line=options.get("line"))
+                         line=options.get("line"), grid=options.get("ggv"))
 
 
 def solve_batch(cars, track, options):
@@ -31,4 +31,4 @@ def solve_batch(cars, track, options):
     circuit = require_circuit("autocross", track)
     return solve_many(lambda car, ggv: solve_circuit(car, circuit, "autocross",
                                                      standing_start=options.get("standing_start"),
-                                                     line=options.get("line"), ggv=ggv), cars)
+                                                     line=options.get("line"), ggv=ggv), cars, options.get("ggv"))

@@ -43,9 +43,9 @@ def solve(car, track, options, ggv=None):
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import sector_times, solve_qss_laps
 
-    reject_options("endurance", options, ("line",))
+    reject_options("endurance", options, ("line", "ggv"))
     centreline = require_circuit("endurance", track, closed=True)
-    ggv = car_ggv(car) if ggv is None else ggv
+    ggv = car_ggv(car, **(options.get("ggv") or {})) if ggv is None else ggv
     circuit, line_info, line_cols = on_line(car, centreline, ggv, options.get("line"))
     flying, standing = solve_qss_laps(circuit, ggv)  # = solve_qss(standing_start=False / True), prepared once
     em = EnergyModel.of(car)
@@ -114,6 +114,6 @@ def solve_batch(cars, track, options):
     from lapsim.events import reject_options
     from lapsim.events.lap import solve_many
 
-    reject_options("endurance", options, ("line",))
+    reject_options("endurance", options, ("line", "ggv"))
     require_circuit("endurance", track, closed=True)
-    return solve_many(lambda car, ggv: solve(car, track, options, ggv=ggv), cars)
+    return solve_many(lambda car, ggv: solve(car, track, options, ggv=ggv), cars, options.get("ggv"))

@@ -27,7 +27,7 @@ from lapsim.constants import G
 from lapsim.errors import InputError
 
 DEFAULT_TRACK = None
-OPTIONS = ("standing_start", "line")
+OPTIONS = ("standing_start", "line", "ggv")
 J_PER_KWH = 3.6e6
 _ENERGY_CACHE: dict = {}
 
@@ -312,14 +312,15 @@ def line_summary(info: dict) -> dict:
     return out
 
 
-def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None):
+def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=None, grid=None):
     """Solve one lap/run and build the Result (shared by ``lap`` and ``autocross``); ``ggv``: the car's
-    :func:`lapsim.solvers.ggv.car_ggv` if already built."""
+    :func:`lapsim.solvers.ggv.car_ggv` if already built, else built on ``grid`` (the ``ggv`` option:
+    :func:`lapsim.solvers.ggv.grid_options`, default grid when None)."""
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import sector_times, solve_qss
 
-    ggv = car_ggv(car) if ggv is None else ggv
+    ggv = car_ggv(car, **(grid or {})) if ggv is None else ggv
     centreline = circuit
     circuit, line_info, line_cols = on_line(car, centreline, ggv, line)
     res = solve_qss(circuit, ggv, standing_start=standing_start)
@@ -360,10 +361,11 @@ def solve(car, track, options):
 
     reject_options("lap", options, OPTIONS)
     circuit = require_circuit("lap", track)
-    return solve_circuit(car, circuit, "lap", standing_start=options.get("standing_start"), line=options.get("line"))
+    return solve_circuit(car, circuit, "lap", standing_start=options.get("standing_start"), line=options.get("line"),
+                         grid=options.get("ggv"))
 
 
-def solve_many(solve_one, cars) -> list:
+def solve_many(solve_one, cars, grid=None) -> list:
     """Results (or exceptions) of ``solve_one(car, ggv)`` for the variants of a sweep chunk.
 
     The chunk's GGVs come from :func:`lapsim.solvers.ggv.ggv_batch` (identical variants built once, through the
@@ -374,7 +376,7 @@ def solve_many(solve_one, cars) -> list:
     from lapsim.solvers.ggv import ggv_batch
 
     out = []
-    for car, ggv in zip(cars, ggv_batch(cars, errors=True)):
+    for car, ggv in zip(cars, ggv_batch(cars, errors=True, **(grid or {}))):
         if isinstance(ggv, BaseException):
             out.append(ggv)
             continue
@@ -392,4 +394,4 @@ def solve_batch(cars, track, options):
     reject_options("lap", options, OPTIONS)
     circuit = require_circuit("lap", track)
     return solve_many(lambda car, ggv: solve_circuit(car, circuit, "lap", standing_start=options.get("standing_start"),
-                                                     line=options.get("line"), ggv=ggv), cars)
+                                                     line=options.get("line"), ggv=ggv), cars, options.get("ggv"))

@@ -47,9 +47,19 @@ from lapsim.numerics import linspace
 from lapsim.vehicle.brakes import BrakeModel
 from lapsim.vehicle.powertrain import Longitudinal, all_gears, axle_capacity
 
-#: Default speed grid: this many speeds, evenly spaced from DEFAULT_V_MIN to the top speed.
-DEFAULT_N_SPEEDS = 30
+#: Default speed grid: this many base speeds, evenly spaced from DEFAULT_V_MIN to the top speed, then refined for
+#: ay_max (:func:`refine_speeds`: a node at the kink of ay_max(v) where the limit radius reaches R_MIN, and nodes
+#: where the second differences estimate an interpolation error above AY_REFINE_RTOL).
+DEFAULT_N_SPEEDS = 20
 DEFAULT_V_MIN = 3.0
+#: Target of the refinement: the linear interpolation error of ay_max between grid nodes, estimated from the
+#: second differences of the nodes (|ay''|·h²/8), relative (issue 17: ≤ 0.3 % of the direct trim anywhere).
+AY_REFINE_RTOL = 1e-3
+#: Refinement passes (each one batched limit search over the new nodes) and the most nodes one pass puts into
+#: an interval; no interval is split below AY_REFINE_HMIN (m/s: a step of ay_max(v) is located, not chased).
+AY_REFINE_PASSES = 3
+AY_REFINE_SPLIT = 4
+AY_REFINE_HMIN = 0.02
 #: Default number of normalised lateral levels |ay|/ay_max in [0, 1].
 DEFAULT_N_LEVELS = 21
 #: Cache size (cars x grids).
@@ -604,22 +614,99 @@ def _symmetric(car) -> bool:
     return float(car.mass.left_fraction) == 0.5
 
 
-def trimmed_lateral_limit(car, speeds, model=None):
+def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
     """ay_max(v) (m/s², > 0) from the four-wheel trim at each speed; min of both directions for an asymmetric car.
 
     ``lateral_limit`` starts its low-speed branch on a tight radius (``R_MIN`` = 3 m) and itself retries a car
     that does not trim there (e.g. very small peak slips with parallel steer) on larger minimum radii.
+    ``limit_speed``: return ``(ay_max, kinks)``, kinks the limit speed on that radius per direction.
     """
     from lapsim.solvers.steady_state import lateral_limit
 
     model = cornering_model(car) if model is None else model
     directions = (1.0,) if _symmetric(car) else (1.0, -1.0)
-    out = None
+    out, kinks = None, []
     for d in directions:
-        ay = np.abs(lateral_limit(model, speeds, direction=d))
+        ay, vk = lateral_limit(model, speeds, direction=d, limit_speed=True)
+        ay = np.abs(ay)
+        kinks.append(vk)
         out = ay if out is None else np.minimum(out, ay)
     for tire in (model.tire_f, model.tire_r):
         tire.warnings()
+    return (out, kinks) if limit_speed else out
+
+
+def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL):
+    """The nodes one refinement pass adds to the grid (v, ay_max) (increasing; none that are nodes already).
+
+    The kinks of ay_max(v) (the limit speeds on the minimum radius: ay_max is constant below, rising above) become
+    nodes.  Elsewhere the interpolation error of interval i is estimated from the second divided differences D at
+    its end nodes, max(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i, leaving out stencils that contain a kink (their slope jump
+    is not curvature); an interval above ``tol`` gets m = ceil(√(est/tol)) − 1 evenly spaced nodes (1 to
+    AY_REFINE_SPLIT, spacing ≥ AY_REFINE_HMIN)."""
+    v = np.asarray(v, dtype=float)
+    ay = np.asarray(ay, dtype=float)
+    new = [k for k in kinks if v[0] < k < v[-1] and not np.any(v == k)]
+    if v.size >= 3:
+        h = v[1:] - v[:-1]
+        s = (ay[1:] - ay[:-1]) / h
+        d2 = np.zeros(v.size)
+        d2[1:-1] = 2.0 * (s[1:] - s[:-1]) / (h[1:] + h[:-1])
+        for k in kinks:
+            d2[1:-1] = np.where((v[:-2] < k) & (k < v[2:]), 0.0, d2[1:-1])
+        est = np.maximum(np.abs(d2[:-1]), np.abs(d2[1:])) * h * h / 8.0 / ay[:-1]
+        for i in np.nonzero(est > tol)[0]:
+            if any(v[i] < k < v[i + 1] for k in kinks):   # (the kink becomes a node first)
+                continue
+            m = min(int(math.ceil(math.sqrt(est[i] / tol))) - 1, AY_REFINE_SPLIT,
+                    int(h[i] / AY_REFINE_HMIN) - 1)
+            if m >= 1:
+                new.extend((v[i] + h[i] * np.arange(1, m + 1) / (m + 1)).tolist())
+    return np.unique(np.asarray(new, dtype=float))
+
+
+def refine_speeds(grids, solve):
+    """Refine the speed grids of several cars together: ``grids`` a list of base speed arrays, ``solve(list of
+    speed arrays) -> list of (ay_max, kinks)`` (None for a car without new speeds; an exception in a car's place
+    ends that car's refinement with it).  Returns per car (speeds, ay_max) or the exception.  Every car's nodes
+    depend only on its own values, so a car refined with others equals its own refinement
+    (:func:`ggv_batch`).  AY_REFINE_PASSES passes of :func:`_new_speeds`."""
+    first = solve([np.asarray(g, dtype=float) for g in grids])
+    state = []
+    for g, r in zip(grids, first):
+        if isinstance(r, BaseException):
+            state.append(r)
+        else:
+            state.append([np.asarray(g, dtype=float), np.asarray(r[0], dtype=float), list(r[1])])
+    for _ in range(AY_REFINE_PASSES):
+        todo = {}
+        for j, st in enumerate(state):
+            if not isinstance(st, BaseException):
+                new = _new_speeds(st[0], st[1], st[2])
+                if new.size:
+                    todo[j] = new
+        if not todo:
+            break
+        res = solve([todo.get(j) for j in range(len(state))])
+        for j, new in todo.items():
+            r = res[j]
+            if isinstance(r, BaseException):
+                state[j] = r
+                continue
+            v = np.concatenate([state[j][0], new])
+            ay = np.concatenate([state[j][1], np.asarray(r[0], dtype=float)])
+            order = np.argsort(v, kind="stable")
+            state[j][0], state[j][1] = v[order], ay[order]
+    return [st if isinstance(st, BaseException) else (st[0], st[1]) for st in state]
+
+
+def _refined_single(car, speeds):
+    """(speeds, ay_max) of one car's refined default grid (:func:`refine_speeds`)."""
+    model = cornering_model(car)
+    (out,) = refine_speeds([speeds], lambda sl: [None if s is None else
+                                                 trimmed_lateral_limit(car, s, model, limit_speed=True) for s in sl])
+    if isinstance(out, BaseException):
+        raise out
     return out
 
 
@@ -627,15 +714,20 @@ def build_ggv(car, speeds=None, n_levels: int = DEFAULT_N_LEVELS, n_speeds: int 
               v_min: float = DEFAULT_V_MIN, v_top: float | None = None):
     """The GGV of ``car`` as a :class:`GGVGrid` (no cache; see :func:`car_ggv`).
 
-    ``speeds`` (m/s, increasing) replaces the default grid of ``n_speeds`` speeds from ``v_min`` to the
-    top speed (:func:`top_speed`, or ``v_top``).
+    ``speeds`` (m/s, increasing) replaces the default grid of ``n_speeds`` base speeds from ``v_min`` to the
+    top speed (:func:`top_speed`, or ``v_top``); the default grid is refined for ay_max (:func:`refine_speeds`),
+    a given one is used as it is.
     """
     pre = _PRESOLVED.pop(_key(car, speeds, n_levels, n_speeds, v_min, v_top), None) if _PRESOLVED else None
     if pre is not None:  # ggv_batch solved this car's trimmed limit in a stacked batch (the same numbers)
         env, speeds, ay_max = pre
         return _finish(car, env, speeds, n_levels, ay_max)
+    given = speeds is not None
     env, speeds = _prepare(car, speeds, n_speeds, v_min, v_top)
-    return _finish(car, env, speeds, n_levels, trimmed_lateral_limit(car, speeds))
+    if given:
+        return _finish(car, env, speeds, n_levels, trimmed_lateral_limit(car, speeds))
+    speeds, ay_max = _refined_single(car, speeds)
+    return _finish(car, env, speeds, n_levels, ay_max)
 
 
 def _prepare(car, speeds, n_speeds, v_min, v_top):
@@ -667,6 +759,22 @@ def _finish(car, env, speeds, n_levels, ay_max):
     for tire in car.tires():
         tire.warnings()
     return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels)
+
+
+def grid_options(n_speeds=None, n_levels=None, v_min=None) -> dict:
+    """:func:`car_ggv`'s grid keywords from the command line's ``--speeds``, ``--levels``, ``--v-min`` (None:
+    the default); :class:`lapsim.errors.InputError` for a value outside its range."""
+    from lapsim.errors import InputError
+
+    if n_speeds is not None and not (2 <= int(n_speeds) <= 400):
+        raise InputError(f"--speeds {n_speeds} is not allowed; allowed: 2 to 400")
+    if n_levels is not None and not (2 <= int(n_levels) <= 201):
+        raise InputError(f"--levels {n_levels} is not allowed; allowed: 2 to 201")
+    if v_min is not None and not (0.0 < float(v_min) < 100.0):
+        raise InputError(f"--v-min {v_min:g} m/s is not allowed; allowed: 0 < v < 100 m/s")
+    return {"n_speeds": DEFAULT_N_SPEEDS if n_speeds is None else int(n_speeds),
+            "n_levels": DEFAULT_N_LEVELS if n_levels is None else int(n_levels),
+            "v_min": DEFAULT_V_MIN if v_min is None else float(v_min)}
 
 
 def _key(car, speeds, n_levels, n_speeds, v_min, v_top):
@@ -793,27 +901,51 @@ def _presolve(cars, grid) -> dict:
         rows = [(j, d) for j, p in enumerate(prep) for d in ((1.0,) if _symmetric(p[0]) else (1.0, -1.0))]
         if len(rows) < 2:
             continue
-        st = CorneringModel.stacked([prep[j][2] for j, _ in rows])
+        given = speeds0 is not None
+
+        def solve(speed_lists, prep=prep, rows=rows):
+            """One stacked lateral limit over the cars with speeds (both directions of an asymmetric car, the
+            smaller kept): per car (ay_max, kinks), None without speeds, or the exception."""
+            use = [(j, d) for j, d in rows if speed_lists[j] is not None]
+            res: list = [None] * len(prep)
+            if not use:
+                return res
+            if len({j for j, _ in use}) < 2 and len(use) < 2:   # one car alone: its own call
+                j, d = use[0]
+                try:
+                    res[j] = trimmed_lateral_limit(prep[j][0], speed_lists[j], prep[j][2], limit_speed=True)
+                except Exception as err:  # noqa: BLE001
+                    res[j] = err
+                return res
+            st = CorneringModel.stacked([prep[j][2] for j, _ in use])
+            try:
+                ays = lateral_limit(st, [speed_lists[j] for j, _ in use], direction=[d for _, d in use],
+                                    errors=True, limit_speed=True)
+            finally:
+                for tire in (st.tire_f, st.tire_r):  # forget the search's clippings (as trimmed_lateral_limit)
+                    tire.warnings()
+            for (j, _d), r in zip(use, ays):
+                if isinstance(r, BaseException) or isinstance(res[j], BaseException):
+                    res[j] = r if isinstance(r, BaseException) else res[j]
+                    continue
+                ay = np.abs(r[0])
+                res[j] = (ay, [r[1]]) if res[j] is None else (np.minimum(res[j][0], ay), res[j][1] + [r[1]])
+            return res
+
         try:
-            ays = lateral_limit(st, [prep[j][4] for j, _ in rows], direction=[d for _, d in rows], errors=True)
+            if given:
+                got = [r if r is None or isinstance(r, BaseException) else (p[4], r[0])
+                       for p, r in zip(prep, solve([p[4] for p in prep]))]
+            else:
+                got = refine_speeds([p[4] for p in prep], solve)
         except Exception:  # noqa: BLE001
             continue
-        finally:
-            for tire in (st.tire_f, st.tire_r):  # forget the search's clippings (as trimmed_lateral_limit)
-                tire.warnings()
-        ay_max: dict = {}
-        for (j, _d), ay in zip(rows, ays):
-            if isinstance(ay, BaseException) or (j in ay_max and ay_max[j] is None):
-                ay_max[j] = None
-            else:
-                ay = np.abs(ay)
-                ay_max[j] = ay if j not in ay_max else np.minimum(ay_max[j], ay)
-        for j, (c, key, model, env, speeds) in enumerate(prep):
-            if ay_max.get(j) is not None:
-                out[key] = (env, speeds, ay_max[j])
+        for (c, key, model, env, speeds), r in zip(prep, got):
+            if r is not None and not isinstance(r, BaseException):
+                out[key] = (env, r[0], r[1])
     return out
 
 
 __all__ = ["CombinedEnvelope", "combined_envelope", "build_ggv", "car_ggv", "clear_cache", "ggv_batch",
-           "shared_longitudinal",
+           "shared_longitudinal", "refine_speeds", "grid_options", "AY_REFINE_RTOL",
            "top_speed", "trimmed_lateral_limit", "DEFAULT_N_SPEEDS", "DEFAULT_N_LEVELS", "DEFAULT_V_MIN", "G"]

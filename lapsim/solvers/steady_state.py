@@ -1232,7 +1232,7 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
 R_MIN_LADDER = (6.0, 12.0, 25.0)
 
 
-def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False):
+def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False, limit_speed=False):
     """Maximum acceleration along the path normal ay_max(v) (m/s²) at each speed, at R = v²/ay (batched).
 
     For the GGV.  Below the speed at which the limit radius would fall under ``r_min`` the value at ``r_min`` is
@@ -1253,10 +1253,13 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     entry equals the single-car call.  A group whose search raises is split in halves (recursively); a single
     car goes through the single-car call with its :data:`R_MIN_LADDER`.  ``errors=True``: a car that fails gets
     its exception in its place instead of raising.
+
+    ``limit_speed=True`` (with ``detail`` False): each result is ``(ay_max, v_min)``, v_min the limit speed on
+    the minimum radius used (below it ay_max is constant: the kink of ay_max(v) the GGV grid puts a node at).
     """
     model = _as_model(car)
     if model.ncar is not None:
-        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors)
+        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors, limit_speed)
     v = np.atleast_1d(np.asarray(speeds, dtype=float)).ravel()
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
         raise SolverError("lateral_limit: speeds must be finite and > 0")
@@ -1264,7 +1267,7 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     err = None
     for rm in (float(r_min),) + tuple(r for r in R_MIN_LADDER if r > r_min):
         try:
-            return _lateral_limit(model, v, sgn, rm, detail)
+            return _lateral_limit(model, v, sgn, rm, detail, limit_speed)
         except SolverError as e:
             err = e
     raise err
@@ -1281,7 +1284,7 @@ def _speed_grid_result(p, x, v, sgn, c_cap) -> "TrimResult":
     return TrimResult(v=v_out, c=c_out, x=x_out, converged=np.ones(v.shape, bool))
 
 
-def _lateral_limit(model, v, sgn, r_min, detail):
+def _lateral_limit(model, v, sgn, r_min, detail, limit_speed=False):
     (p, x), = _lateral_elements(model, [v], np.array([sgn]), r_min)
     res = _speed_grid_result(p, x, v, sgn, 1.0 / r_min)
     if model.drive.torque_vectoring:
@@ -1292,7 +1295,8 @@ def _lateral_limit(model, v, sgn, r_min, detail):
     if detail:
         res.limit = classify_limit(model, res.channels)
         return res
-    return np.abs(res.v * res.v * res.c)
+    ay = np.abs(res.v * res.v * res.c)
+    return (ay, float(p[0])) if limit_speed else ay
 
 
 def _lateral_elements(model, vs, sg, r_min):
@@ -1337,7 +1341,7 @@ def _lateral_elements(model, vs, sg, r_min):
     return out
 
 
-def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
+def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors, limit_speed=False):
     """:func:`lateral_limit` of a stacked model (see there): a list with one result (or exception) per car."""
     n = model.ncar
     if model.drive.torque_vectoring:
@@ -1352,7 +1356,7 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
 
     def single(i):
         try:
-            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail)
+            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail, limit_speed=limit_speed)
         except Exception as err:  # noqa: BLE001
             if not errors:
                 raise
@@ -1369,7 +1373,7 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
                 single(i)
             return
         try:
-            res = _lateral_limit_stacked_core(sub, sub_vs, sg[idx], r_min, detail)
+            res = _lateral_limit_stacked_core(sub, sub_vs, sg[idx], r_min, detail, limit_speed)
         except Exception:  # noqa: BLE001 - one car without a trim on r_min: split the group
             h = len(idx) // 2
             run(idx[:h])
@@ -1382,14 +1386,14 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
     return out
 
 
-def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
+def _lateral_limit_stacked_core(model, vs, sg, r_min, detail, limit_speed=False):
     """:func:`_lateral_limit` for the cars of a stacked model, one batch (:func:`_lateral_elements`)."""
     n = model.ncar
     sizes = np.array([v.size for v in vs])
     c_cap = 1.0 / r_min
     sgn = np.asarray(sg, dtype=float)   # (signs, 0 mapped to +1 by _lateral_limit_stacked)
-    res_all = [_speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
-               for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min))]
+    elems = _lateral_elements(model, vs, sgn, r_min)
+    res_all = [_speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap) for j, (p, x) in enumerate(elems)]
     ci = np.repeat(np.arange(n), sizes)
     vv = np.concatenate([r.v for r in res_all])
     cc = np.concatenate([r.c for r in res_all])
@@ -1398,6 +1402,8 @@ def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
     # (a car outside the validity raises: lateral_limit splits the group and solves that car alone)
     check_validity(model, vv, cc, xx, ci=ci, ch=ch, what="lateral limit")
     out = [res if detail else np.abs(res.v * res.v * res.c) for res in res_all]
+    if limit_speed and not detail:
+        out = [(ay, float(p[0])) for ay, (p, _x) in zip(out, elems)]
     if detail:
         limit = classify_limit(model, ch)
         bounds = np.concatenate([[0], np.cumsum(sizes)])

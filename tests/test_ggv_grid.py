@@ -1,0 +1,137 @@
+"""The GGV's speed grid interpolates ay_max to 0.3 % of the direct trim between its nodes (issue 17), and
+`lapsim run` takes --mesh and the GGV grid options of `lapsim ggv`.
+
+The old grid (30 evenly spaced speeds) interpolated 10.46 m/s² against the model's 11.33 at 10 m/s on a
+long-wheelbase car (−7.7 %); docs/physics-lap.md, "Refinement", has the measurements."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from lapsim.config.loader import load_car
+from lapsim.solvers import ggv as ggv_mod
+from lapsim.solvers.ggv import build_ggv, refine_speeds, trimmed_lateral_limit
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _between(speed):
+    """Three points inside every interval of the grid (quarter, middle, three quarters)."""
+    lo, hi = speed[:-1], speed[1:]
+    return np.concatenate([lo + q * (hi - lo) for q in (0.25, 0.5, 0.75)])
+
+
+@pytest.mark.parametrize("name,ov", [("fst05e", []), ("fst05e", ["geometry.wheelbase=3.6"]),
+                                     ("fst05e", ["geometry.wheelbase=2.4"]), ("losi-5t", []),
+                                     ("losi-5t", ["geometry.wheelbase=3.6"])])
+def test_interpolated_ay_max_within_0p3_percent_of_the_trim(name, ov):
+    car = load_car(name, ov)
+    g = build_ggv(car)
+    v = _between(g.speed)
+    ay = trimmed_lateral_limit(car, v)
+    err = np.abs(g.ay_max(v) / ay - 1.0)
+    assert err.max() <= 3e-3, (v[np.argmax(err)], err.max())
+
+
+def test_fsae_combustion_within_0p3_percent_except_at_its_step():
+    """fsae-combustion's ay_max(v) steps by +0.46 % between 14.57 and 14.60 m/s (the first of two humps of its
+    limited-slip branch: docs/physics-cornering.md, "Not fixed: branches with two humps"); a step that small
+    does not show in the second differences at the grid's spacing, and no grid interpolates a step.  Everywhere
+    else the 0.3 % holds; next to the step the error is the step's (< 0.5 %).  Known defect, pinned here: when
+    the search reports the higher hump, the exception goes."""
+    car = load_car("fsae-combustion")
+    g = build_ggv(car)
+    v = _between(g.speed)
+    ay = trimmed_lateral_limit(car, v)
+    err = np.abs(g.ay_max(v) / ay - 1.0)
+    near = (v > 13.9) & (v < 15.0)
+    assert err[~near].max() <= 3e-3, (v[~near][np.argmax(err[~near])], err[~near].max())
+    assert err[near].max() < 5e-3
+    left, right = trimmed_lateral_limit(car, np.array([14.57, 14.60]))
+    assert right / left - 1.0 > 3e-3        # the step itself (a neighbouring 0.03 m/s moves ay_max ≈ 0.02 %)
+
+
+def test_the_kink_at_the_minimum_radius_is_a_node():
+    """Below the limit speed on R_MIN = 3 m ay_max is constant (the 3 m state), above it it rises: that speed
+    is a grid node, so the constant part is exact and the rise starts at a node."""
+    from lapsim.solvers.steady_state import lateral_limit
+
+    car = load_car("fst05e", ["geometry.wheelbase=3.6"])
+    g = build_ggv(car)
+    _, v_min = lateral_limit(car, g.speed[:2], limit_speed=True)
+    assert np.any(g.speed == v_min)
+    k = int(np.nonzero(g.speed == v_min)[0][0])
+    assert np.all(g.ay_max_table[:k + 1] == g.ay_max_table[0]) and g.ay_max_table[k + 1] > g.ay_max_table[k]
+
+
+@settings(max_examples=40, deadline=None)
+@given(vk=st.floats(4.0, 12.0), curv=st.floats(0.05, 3.0), decay=st.floats(0.5, 6.0),
+       slope=st.floats(0.0, 0.4), n=st.integers(8, 30))
+def test_refinement_reaches_its_tolerance_on_smooth_curves_with_a_kink(vk, curv, decay, slope, n):
+    """A synthetic ay_max(v): constant up to vk, then a steep rise that flattens (the shape of the trimmed limit);
+    the refined grid interpolates it within 3 × AY_REFINE_RTOL everywhere (the estimate is second-order), for
+    rises at least half a base spacing wide (a narrower feature between base nodes is invisible to any estimate
+    from the nodes; the trimmed limits' rise is 2–6 base spacings wide)."""
+    assume(decay >= 0.5 * 33.0 / (n - 1))
+    a0 = 10.0
+
+    def f(v):
+        u = np.maximum(v - vk, 0.0)
+        return a0 + curv * decay * (1.0 - np.exp(-u / decay)) * 3.0 + slope * u
+
+    def solve(lists):
+        return [None if s is None else (f(s), [vk]) for s in lists]
+
+    base = np.linspace(3.0, 36.0, n)
+    (speeds, ay), = refine_speeds([base], solve)
+    assert np.all(np.diff(speeds) > 0) and np.any(speeds == vk)
+    dense = np.linspace(3.0, 36.0, 4000)
+    err = np.abs(np.interp(dense, speeds, ay) / f(dense) - 1.0)
+    assert err.max() <= 3 * ggv_mod.AY_REFINE_RTOL
+
+
+def test_a_given_speed_grid_is_used_as_it_is():
+    car = load_car("fst05e")
+    sp = np.array([4.0, 11.0, 20.0, 30.0])
+    assert np.array_equal(build_ggv(car, speeds=sp).speed, sp)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "lapsim.cli.main", *args], capture_output=True, text=True,
+                          cwd=ROOT)
+
+
+def test_run_takes_mesh_and_the_ggv_grid_options():
+    import json
+
+    base = _cli("run", "lap", "fst05e", "--track", "endurance", "--no-write", "--json")
+    other = _cli("run", "lap", "fst05e", "--track", "endurance", "--mesh", "2", "--speeds", "12", "--levels", "11",
+                 "--v-min", "4", "--no-write", "--json")
+    assert base.returncode == 0 and other.returncode == 0, other.stderr
+    t0, t1 = json.loads(base.stdout)["time_s"], json.loads(other.stdout)["time_s"]
+    assert t0 != t1 and abs(t1 / t0 - 1.0) < 5e-3
+    # options an event does not use are refused (exit 2, one line)
+    for args, word in ((("--mesh", "1"), "--mesh"), (("--speeds", "12"), "--speeds")):
+        p = _cli("run", "skidpad", "fst05e", *args, "--no-write")
+        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        assert p.returncode == 2 and len(lines) == 1 and word in lines[0], p.stderr
+    p = _cli("run", "lap", "fst05e", "--track", "endurance", "--v-min", "0", "--no-write")
+    assert p.returncode == 2 and "--v-min" in p.stderr
+
+
+def test_run_and_ggv_share_the_grid_option_decorator():
+    from lapsim.cli.ggv import ggv
+    from lapsim.cli.run import run
+
+    def opts(cmd):
+        return {o.name: (o.opts, o.type.name, o.default) for o in cmd.params if o.name in ("n_speeds", "n_levels",
+                                                                                           "v_min")}
+
+    assert opts(run) == opts(ggv) and len(opts(run)) == 3
