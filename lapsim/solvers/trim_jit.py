@@ -185,6 +185,17 @@ def _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, m
     """The trim residuals of one state from its tire forces (CorneringModel._assemble + trim_residuals +
     distribution_residuals); ``cs`` the cos/sin of the road-wheel angles (:func:`_cos_sin`), ``u`` a (4,)
     buffer for the wheel speeds."""
+    _residuals_p(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, out, u, np.full(2, 2.0),
+                 False)
+
+
+@njit
+def _residuals_p(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, out, u, piece, record):
+    """:func:`_residuals` with the limited-slip clip's piece per driven-axle slot: ``record`` writes the piece
+    the state is on into ``piece`` (+1 clipped at +cap, −1 at −cap, 0 locked); else a piece of −1, 0 or +1 is
+    taken whatever the state (a value ≥ 2: free).  The forward-difference Jacobian of compliant models evaluates
+    its perturbations on the piece of the state (``distribution_residuals(fd_block=...)``'s rule on the numpy
+    path): on the same piece the values are those of the free clip bit for bit."""
     sfx = 0.0
     sfy = 0.0
     mzt = 0.0
@@ -226,7 +237,19 @@ def _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, m
         else:
             tbr = dflt[0]
             cap = dflt[1] + (tbr - 1.0) / (tbr + 1.0) * abs((fx[i] + fx[j]) * rad)
-            r = (dT - min(max(dT - scale * s, -cap), cap)) / scale
+            z = dT - scale * s
+            pc = piece[slot]
+            if record:
+                pc = 1.0 if z > cap else (-1.0 if z < -cap else 0.0)
+                piece[slot] = pc
+            if pc == 1.0:
+                r = (dT - cap) / scale
+            elif pc == -1.0:
+                r = (dT - (-cap)) / scale
+            elif pc == 0.0:
+                r = (dT - z) / scale
+            else:
+                r = (dT - min(max(z, -cap), cap)) / scale
         out[k] = r
         k += 1
     if dint[5] >= 0 and dint[6] >= 0:
@@ -292,7 +315,8 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
     cb, sb, v2 = _state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts,
                         fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
     _cos_sin(dw, cs, 0, 4)
-    _residuals(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u)
+    piece = np.full(2, 2.0)
+    _residuals_p(v, c, par, dint, dflt, cb, sb, v2, fz, kap, cs, ux, uy, fx, fy, mz, f, u, piece, True)
     if not want_jac:
         return
     for j in range(k):
@@ -302,7 +326,7 @@ def _eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, d
         cb2, sb2, v22 = _state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts,
                                fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz)
         _cos_sin(dw, cs, 0, 4)
-        _residuals(v, c, par, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u)
+        _residuals_p(v, c, par, dint, dflt, cb2, sb2, v22, fz, kap, cs, ux, uy, fx, fy, mz, rp, u, piece, False)
         for q in range(k):
             jac[q, j] = (rp[q] - f[q]) / h
 
