@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import click
 
-from lapsim.cli.common import (car_argument, default_stem, json_option, output_format, plot_option, print_summary,
-                               set_option)
+from lapsim.cli.common import (car_argument, default_stem, ggv_grid_options, json_option, output_format, plot_option,
+                               print_summary, set_option)
 
 FORMATS = ("parquet", "csv", "tum-ggv")
 #: --out suffixes of each format (tum-ggv: the ggv file; its ax_max_machines file is written beside it).
@@ -26,11 +26,7 @@ def ggv_summary(car, grid) -> dict:
 @click.command("ggv")
 @car_argument
 @set_option
-@click.option("--speeds", "n_speeds", type=click.IntRange(2, 400), default=None,
-              help="Number of grid speeds (default 30, from --v-min to the top speed).")
-@click.option("--levels", "n_levels", type=click.IntRange(2, 201), default=None,
-              help="Number of |ay|/ay_max levels from 0 to 1 (default 21).")
-@click.option("--v-min", type=float, default=None, help="Lowest grid speed, m/s (default 3).")
+@ggv_grid_options
 @json_option
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="Output file (default ./<car>-ggv.<parquet|csv>, with -<digest> of the --set arguments when "
@@ -53,19 +49,15 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
     """
     from lapsim import __version__
     from lapsim.config.loader import load_car
-    from lapsim.errors import InputError
     from lapsim.results.io import check_output_path
-    from lapsim.solvers.ggv import DEFAULT_N_LEVELS, DEFAULT_N_SPEEDS, DEFAULT_V_MIN, car_ggv
+    from lapsim.solvers.ggv import car_ggv, grid_options
 
     if not no_write:
         fmt = output_format(out, fmt, SUFFIXES)
         if out:
             check_output_path(out)
     car_obj = load_car(car, overrides)
-    if v_min is not None and not (0.0 < v_min < 100.0):
-        raise InputError(f"--v-min {v_min:g} m/s is not allowed; allowed: 0 < v < 100 m/s")
-    grid = car_ggv(car_obj, n_levels=n_levels or DEFAULT_N_LEVELS, n_speeds=n_speeds or DEFAULT_N_SPEEDS,
-                   v_min=DEFAULT_V_MIN if v_min is None else v_min)
+    grid = car_ggv(car_obj, **grid_options(n_speeds, n_levels, v_min))
     summary = ggv_summary(car_obj, grid)
     meta = {"lapsim_version": __version__, "product": "ggv", "car": car_obj.name, "car_sha256": car_obj.sha256(),
             "car_file": str(car_obj.source) if car_obj.source else None, "parameters": car_obj.params,

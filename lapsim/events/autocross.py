@@ -25,7 +25,7 @@ def solve(car, track, options):
 
     reject_options("autocross", options, OPTIONS)
     circuit = require_circuit("autocross", track)
-    return solve_circuit(car, circuit, "autocross", line=options.get("line"), **RUN)
+    return solve_circuit(car, circuit, "autocross", line=options.get("line"), grid=options.get("ggv"), **RUN)
 
 
 def solve_batch(cars, track, options):
@@ -36,4 +36,4 @@ def solve_batch(cars, track, options):
     reject_options("autocross", options, OPTIONS)
     circuit = require_circuit("autocross", track)
     return solve_many(lambda car, ggv: solve_circuit(car, circuit, "autocross", line=options.get("line"), ggv=ggv,
-                                                     **RUN), cars)
+                                                     **RUN), cars, options.get("ggv"))

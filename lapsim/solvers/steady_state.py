@@ -50,6 +50,22 @@ LIMIT_RTOL = 1e-5
 #: An axle counts as saturated at the limit when its slip stiffness has fallen below this share of the initial one.
 SAT_STIFFNESS = 0.15
 
+#: Validity of a steady-state limit state (:func:`validity_errors`): a trim beyond these bounds is not a state
+#: of the model (a car sliding sideways on its tires' longitudinal forces, a tire far outside any data) and the
+#: limit search raises :class:`SolverError` instead of reporting it.  A real FS car at the limit runs a body slip
+#: of a few degrees beyond the kinematic one and slip angles below ~15°; the bounds leave a wide margin above
+#: every bundled car (≤ 13.2° slip angle, ≤ 2° body slip beyond the kinematic one on R ≥ 3 m, wheelbase
+#: 1.2–3.6 m) and the drift branch of docs/physics-cornering.md (rear slip angles 12–13.6°).
+#: Body slip: |β − β_kin| ≤ BETA_VALID, β_kin = asin(c·b) the body slip with the rear axle rolling along the path
+#: (b the CG-to-rear-axle distance; 34° for a 3.6 m wheelbase on R = 3 m, so |β| itself is no measure).
+BETA_VALID = math.radians(25.0)
+#: Slip angle of every loaded wheel: |α| ≤ ALPHA_VALID, and within the tire's own fitted range
+#: (:meth:`lapsim.tires.base.Tire.slip_range`, the .tir file's ALPMIN/ALPMAX).
+ALPHA_VALID = math.radians(25.0)
+#: Slip ratio of every loaded wheel: |κ| ≤ KAPPA_VALID (the wheel spinning at twice its ground speed, or locked),
+#: and within the tire's fitted range (KPUMIN/KPUMAX).
+KAPPA_VALID = 1.0
+
 _FD_STEP = 1e-7
 #: Smallest number of forward-difference blocks worth the sparse tire evaluation (:meth:`CorneringModel._fd_plan`):
 #: below it the gather/take bookkeeping costs more than the skipped tire work (both give the same values).
@@ -523,7 +539,8 @@ class CorneringModel:
             return out
         res = [(f_n - P.m * v * v * c) / P.mg, e["f_t"] / P.mg, e["m_z"] / (P.mg * P.l)]
         # torque vectoring: the batched search uses the equal-torque rule; _tv_refine frees the allocation
-        res += distribution_residuals(self.drive_of(ci), e["fx"], kappa, e["u"], e["fz"], v, P.m)
+        res += distribution_residuals(self.drive_of(ci), e["fx"], kappa, e["u"], e["fz"], v, P.m,
+                                      fd_block=self.n_unknowns + 1 if fd_blocks else 0)
         return np.stack(res, axis=-1)
 
     # -- guesses ----------------------------------------------------------------------------------------------
@@ -709,6 +726,70 @@ def _channels(model: CorneringModel, v, c, x, ci=None) -> dict:
     return e
 
 
+def validity_errors(model: CorneringModel, v, c, x, ci=None, ch=None, allow_lift=False) -> list:
+    """Per element of the trims (v, c, x): None where the state lies inside the model's validity, else the reason
+    (one line) -- a body slip beyond :data:`BETA_VALID` from the kinematic one, a loaded wheel's slip angle or slip
+    ratio beyond the physical bounds :data:`ALPHA_VALID`, :data:`KAPPA_VALID` or its tire's fitted range
+    (:meth:`lapsim.tires.base.Tire.slip_range`), or a lifted wheel (Fz ≤ 0: the linear load transfer no longer
+    holds and the tire carries nothing, docs/physics.md).  ``ch``: the states' :func:`_channels` if already
+    computed.  The steady-state limits (:func:`limit_on_radius`, :func:`lateral_limit`) raise
+    :class:`SolverError` with it rather than report such a state."""
+    v = np.atleast_1d(np.asarray(v, dtype=float))
+    c = np.atleast_1d(np.asarray(c, dtype=float))
+    x = np.asarray(x, dtype=float).reshape(v.size, -1)
+    if ch is None:
+        ch = model.evaluate(v, c, x[:, 1], x[:, 0], model.kappa_of(x), detail=True, ci=ci)
+    alpha = np.asarray(ch["alpha"]).reshape(v.size, 4)
+    fz = np.asarray(ch["fz"]).reshape(v.size, 4)
+    kappa = model.kappa_of(x)
+    b = np.broadcast_to(model.params(ci).b, v.shape)
+    beta = x[:, 1]
+    beta_kin = np.arcsin(np.clip(c * b, -1.0, 1.0))
+    lims = []
+    for tire in (model.tire_f, model.tire_r):
+        a_max, k_lo, k_hi = tire.slip_range()
+        lims += [(min(ALPHA_VALID, a_max), max(-KAPPA_VALID, k_lo), min(KAPPA_VALID, k_hi))] * 2
+    a_lim = np.array([q[0] for q in lims])
+    k_lo = np.array([q[1] for q in lims])
+    k_hi = np.array([q[2] for q in lims])
+    loaded = fz > 0.0
+    bad_a = loaded & ~(np.abs(alpha) <= a_lim)
+    bad_k = loaded & ~((kappa >= k_lo) & (kappa <= k_hi))
+    bad_b = ~(np.abs(beta - beta_kin) <= BETA_VALID)
+    lifted = ~loaded & (not allow_lift)
+    out = []
+    deg = math.degrees
+    for i in np.nonzero(bad_a.any(axis=1) | bad_k.any(axis=1) | bad_b | lifted.any(axis=1))[0]:
+        why = []
+        if bad_b[i]:
+            why.append(f"body slip β = {deg(beta[i]):.1f}° is more than {deg(BETA_VALID):.0f}° from the kinematic "
+                       f"{deg(beta_kin[i]):.1f}°")
+        for w, corner in enumerate(CORNERS):
+            if lifted[i, w]:
+                why.append(f"wheel {corner.upper()} has lifted (Fz = {fz[i, w]:.0f} N)")
+            if bad_a[i, w]:
+                why.append(f"slip angle α_{corner} = {deg(alpha[i, w]):.1f}° is beyond ±{deg(a_lim[w]):.1f}°")
+            if bad_k[i, w]:
+                why.append(f"slip ratio κ_{corner} = {kappa[i, w]:.3f} is outside {k_lo[w]:g}..{k_hi[w]:g}")
+        out.append((int(i), "; ".join(why)))
+    res = [None] * v.size
+    for i, why in out:
+        turn = "left" if c[i] > 0 else "right"
+        res[i] = (f"the trim at the limit ({turn} turn, v = {v[i]:.3g} m/s, R = {1.0 / abs(c[i]):.4g} m) is outside "
+                  f"the model's validity: {why} (slip angles ≤ the tire's fitted range and "
+                  f"{deg(ALPHA_VALID):.0f}°, body slip within {deg(BETA_VALID):.0f}° of the kinematic one; "
+                  + ("" if allow_lift else "all wheels loaded; ") + "docs/physics-cornering.md)")
+    return res
+
+
+def check_validity(model: CorneringModel, v, c, x, ci=None, ch=None, what="steady-state limit",
+                   allow_lift=False) -> None:
+    """Raise :class:`SolverError` with the first reason of :func:`validity_errors`, if any."""
+    for why in validity_errors(model, v, c, x, ci=ci, ch=ch, allow_lift=allow_lift):
+        if why is not None:
+            raise SolverError(f"{what}: {why}")
+
+
 def classify_limit(model: CorneringModel, ch: dict):
     """Limiting factor per element at a limit state, from the tires' remaining slip stiffness there.
 
@@ -869,6 +950,9 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
     p_pr, d_pr, x_pr = np.full(n, np.nan), np.full(n, np.nan), np.full((n, k), np.nan)
     tent = np.zeros(n, bool)       # p_hi is an unverified failure
     done = np.zeros(n, bool)
+    n_false = np.zeros(n)          # consecutive false failures (the resumed bracket doubles each time)
+    p_cap = p_max.copy()           # the bound of the search, or a verified failure (_retry) below it
+    wide = np.zeros(n, bool)       # the det-extrapolated fold was passed: next round over the whole bracket
     frac_in = np.arange(1, n_cand + 1) / (n_cand + 1)      # strictly inside (p_lo, p_hi)
     frac_top = np.arange(1, n_cand + 1) / n_cand            # up to the extrapolated fold (inclusive)
 
@@ -881,19 +965,27 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         # a closed bracket on an unverified failure: re-try its upper end from the trim just below
         ver = np.nonzero(~done & tent & ((p_hi - p_lo) <= _VERIFY * p_hi))[0]
         if ver.size:
-            ok, pa, xa, da, pf = _retry(model, v_of, c_of, ver, p_lo[ver], x_lo[ver], p_hi[ver], ci,
+            # the continuation goes on past the tentative failure, to 3 % above it (twice as far after each
+            # further false failure in a row: a long stretch of the branch where the fast candidates fail, e.g.
+            # along a limited-slip differential's clip, costs log(length) cycles), never past a verified bound
+            target = np.minimum(p_cap[ver], p_hi[ver] * (1.0 + _RESUME * 2.0 ** n_false[ver]))
+            ok, pa, xa, da, pf = _retry(model, v_of, c_of, ver, p_lo[ver], x_lo[ver], target, ci,
                                         p_prev=p_pr[ver], x_prev=x_pr[ver])
-            accept(ver[ok], pa[ok], xa[ok], da[ok])
-            # it trims: a false failure; the search resumes above it (a tentative bracket 3 % higher)
-            p_hi[ver] = np.where(ok, np.minimum(p_max[ver], pa * (1.0 + _RESUME)), pf)
-            tent[ver] = ok & (p_hi[ver] < p_max[ver])
+            up = pa > p_lo[ver]
+            accept(ver[up], pa[up], xa[up], da[up])
+            # it trims: a false failure; the search resumes above it (a tentative bracket 3 % higher); else pf
+            # failed from a trim within _VERIFY below it: a verified bound
+            p_hi[ver] = np.where(ok, np.minimum(p_cap[ver], pa * (1.0 + _RESUME)), pf)
+            p_cap[ver] = np.where(ok, p_cap[ver], pf)
+            n_false[ver] = np.where(ok, n_false[ver] + 1.0, 0.0)
+            tent[ver] = ok & (p_hi[ver] < p_cap[ver])
         act = np.nonzero(~done & ((p_hi - p_lo) > rtol * p_hi))[0]
         if act.size == 0:
             break
         lo, hi = p_lo[act], p_hi[act]
         gap = _fold_gap(p_pr[act], d_pr[act], lo, d_lo[act])
         top = lo + 1.25 * gap
-        narrow = (top < hi) & extrapolate
+        narrow = (top < hi) & extrapolate & ~wide[act]
         P = np.where(narrow[:, None], lo[:, None] + (np.where(narrow, top, hi) - lo)[:, None] * frac_top,
                      lo[:, None] + (hi - lo)[:, None] * frac_in)                     # (na, K)
         idx = np.repeat(act, n_cand)
@@ -916,6 +1008,9 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         X = X.reshape(-1, n_cand, k)
         D = _det(J).reshape(-1, n_cand)
         n_ok = np.cumprod(conv, axis=1).sum(axis=1)
+        # every candidate up to 1.25 x the extrapolated fold trimmed: det J is falling without a fold ahead
+        # (e.g. along a limited-slip clip); the next round spreads its candidates over the whole bracket
+        wide[act] = narrow & (n_ok == n_cand)
         rows = np.nonzero(n_ok > 0)[0]
         e = act[rows]
         two = n_ok[rows] >= 2
@@ -936,9 +1031,13 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
         close = (p_lo[act] - p_pr[act]) < 0.01 * p_lo[act]
         done[act] |= close & (g <= rtol * p_lo[act]) & extrapolate
     else:
-        left = ~done & ((p_hi - p_lo) > 1e3 * rtol * p_hi)
+        # a search that stopped early is never reported as the limit: an unverified bracket (the failure above
+        # may be a false one) or one still wider than 1 % is a failure of the search
+        left = ~done & (tent | ((p_hi - p_lo) > 1e3 * rtol * p_hi))
         if np.any(left):
-            raise SolverError("steady-state limit search: no converged bracket after %d rounds" % max_rounds)
+            raise SolverError("steady-state limit search: no verified bracket of the limit after %d rounds "
+                              "(highest trim %.6g, unverified bound %.6g)"
+                              % (max_rounds, p_lo[left][0], p_hi[left][0]))
     return p_lo, x_lo
 
 
@@ -1122,6 +1221,9 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="v")
     res.channels = _channels(model, res.v, res.c, res.x)
+    check_validity(model, res.v.ravel(), res.c.ravel(), res.x.reshape(-1, model.n_unknowns),
+                   ch={k: res.channels[k] for k in ("alpha", "fz")}, what="steady-state limit on the radius",
+                   allow_lift=True)
     res.limit = classify_limit(model, res.channels)
     return res
 
@@ -1130,7 +1232,7 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
 R_MIN_LADDER = (6.0, 12.0, 25.0)
 
 
-def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False):
+def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False, limit_speed=False):
     """Maximum acceleration along the path normal ay_max(v) (m/s²) at each speed, at R = v²/ay (batched).
 
     For the GGV.  Below the speed at which the limit radius would fall under ``r_min`` the value at ``r_min`` is
@@ -1151,10 +1253,13 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     entry equals the single-car call.  A group whose search raises is split in halves (recursively); a single
     car goes through the single-car call with its :data:`R_MIN_LADDER`.  ``errors=True``: a car that fails gets
     its exception in its place instead of raising.
+
+    ``limit_speed=True`` (with ``detail`` False): each result is ``(ay_max, v_min)``, v_min the limit speed on
+    the minimum radius used (below it ay_max is constant: the kink of ay_max(v) the GGV grid puts a node at).
     """
     model = _as_model(car)
     if model.ncar is not None:
-        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors)
+        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors, limit_speed)
     v = np.atleast_1d(np.asarray(speeds, dtype=float)).ravel()
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
         raise SolverError("lateral_limit: speeds must be finite and > 0")
@@ -1162,7 +1267,7 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     err = None
     for rm in (float(r_min),) + tuple(r for r in R_MIN_LADDER if r > r_min):
         try:
-            return _lateral_limit(model, v, sgn, rm, detail)
+            return _lateral_limit(model, v, sgn, rm, detail, limit_speed)
         except SolverError as e:
             err = e
     raise err
@@ -1179,16 +1284,19 @@ def _speed_grid_result(p, x, v, sgn, c_cap) -> "TrimResult":
     return TrimResult(v=v_out, c=c_out, x=x_out, converged=np.ones(v.shape, bool))
 
 
-def _lateral_limit(model, v, sgn, r_min, detail):
+def _lateral_limit(model, v, sgn, r_min, detail, limit_speed=False):
     (p, x), = _lateral_elements(model, [v], np.array([sgn]), r_min)
     res = _speed_grid_result(p, x, v, sgn, 1.0 / r_min)
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="c")
     if detail:
         res.channels = _channels(model, res.v, res.c, res.x)
+    check_validity(model, res.v, res.c, res.x, ch=res.channels if detail else None, what="lateral limit")
+    if detail:
         res.limit = classify_limit(model, res.channels)
         return res
-    return np.abs(res.v * res.v * res.c)
+    ay = np.abs(res.v * res.v * res.c)
+    return (ay, float(p[0])) if limit_speed else ay
 
 
 def _lateral_elements(model, vs, sg, r_min):
@@ -1233,7 +1341,7 @@ def _lateral_elements(model, vs, sg, r_min):
     return out
 
 
-def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
+def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors, limit_speed=False):
     """:func:`lateral_limit` of a stacked model (see there): a list with one result (or exception) per car."""
     n = model.ncar
     if model.drive.torque_vectoring:
@@ -1248,7 +1356,7 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
 
     def single(i):
         try:
-            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail)
+            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail, limit_speed=limit_speed)
         except Exception as err:  # noqa: BLE001
             if not errors:
                 raise
@@ -1265,7 +1373,7 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
                 single(i)
             return
         try:
-            res = _lateral_limit_stacked_core(sub, sub_vs, sg[idx], r_min, detail)
+            res = _lateral_limit_stacked_core(sub, sub_vs, sg[idx], r_min, detail, limit_speed)
         except Exception:  # noqa: BLE001 - one car without a trim on r_min: split the group
             h = len(idx) // 2
             run(idx[:h])
@@ -1278,22 +1386,25 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors):
     return out
 
 
-def _lateral_limit_stacked_core(model, vs, sg, r_min, detail):
+def _lateral_limit_stacked_core(model, vs, sg, r_min, detail, limit_speed=False):
     """:func:`_lateral_limit` for the cars of a stacked model, one batch (:func:`_lateral_elements`)."""
     n = model.ncar
     sizes = np.array([v.size for v in vs])
     c_cap = 1.0 / r_min
     sgn = np.asarray(sg, dtype=float)   # (signs, 0 mapped to +1 by _lateral_limit_stacked)
-    out = []
-    for j, (p, x) in enumerate(_lateral_elements(model, vs, sgn, r_min)):
-        res = _speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap)
-        out.append(res if detail else np.abs(res.v * res.v * res.c))
+    elems = _lateral_elements(model, vs, sgn, r_min)
+    res_all = [_speed_grid_result(p, x, vs[j], float(sgn[j]), c_cap) for j, (p, x) in enumerate(elems)]
+    ci = np.repeat(np.arange(n), sizes)
+    vv = np.concatenate([r.v for r in res_all])
+    cc = np.concatenate([r.c for r in res_all])
+    xx = np.concatenate([r.x for r in res_all])
+    ch = _channels(model, vv, cc, xx, ci) if detail else None
+    # (a car outside the validity raises: lateral_limit splits the group and solves that car alone)
+    check_validity(model, vv, cc, xx, ci=ci, ch=ch, what="lateral limit")
+    out = [res if detail else np.abs(res.v * res.v * res.c) for res in res_all]
+    if limit_speed and not detail:
+        out = [(ay, float(p[0])) for ay, (p, _x) in zip(out, elems)]
     if detail:
-        ci = np.repeat(np.arange(n), sizes)
-        vv = np.concatenate([r.v for r in out])
-        cc = np.concatenate([r.c for r in out])
-        xx = np.concatenate([r.x for r in out])
-        ch = _channels(model, vv, cc, xx, ci)
         limit = classify_limit(model, ch)
         bounds = np.concatenate([[0], np.cumsum(sizes)])
         for j, r in enumerate(out):
