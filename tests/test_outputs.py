@@ -313,10 +313,11 @@ def test_tum_ggv_pair_as_tum_reads_it(tmp_path, capsys):
     # what trajectory_planning_helpers.import_veh_dyn_info does, with its checks
     ggv = np.loadtxt(tmp_path / "ggv.csv", comments="#", delimiter=",")
     mach = np.loadtxt(tmp_path / "ax_max_machines.csv", comments="#", delimiter=",")
-    assert ggv.shape == (6, 3) and mach.shape == (6, 2)
-    assert (ggv >= 0).all() and (ggv[:, 1:] <= 50).all() and (mach[:, 1] >= 0).all() and (mach[:, 1] <= 20).all()
     car = load_car("fst05e")
-    grid = car_ggv(car, n_speeds=6)
+    grid = car_ggv(car, n_speeds=6)           # 6 base speeds, refined where ay_max bends (docs/physics-lap.md)
+    n = grid.speed.size
+    assert n >= 6 and ggv.shape == (n, 3) and mach.shape == (n, 2)
+    assert (ggv >= 0).all() and (ggv[:, 1:] <= 50).all() and (mach[:, 1] >= 0).all() and (mach[:, 1] <= 20).all()
     k, m = drag_terms(car)
     drag = k * grid.speed ** 2 / m
     meta = json.loads((tmp_path / "ggv.csv.json").read_text())
