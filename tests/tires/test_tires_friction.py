@@ -174,7 +174,7 @@ def test_factory_fiala_and_magic_formula_cache():
     fiala = tire_from_spec(Spec(model="fiala", cornering_stiffness=3e4, longitudinal_stiffness=4e4,
                                 mu_static=1.5, mu_sliding=1.3))
     assert isinstance(fiala, FialaTire) and fiala.mu_k == 1.3 and fiala.unloaded_radius == 0.2
-    tir = Path(__file__).resolve().parents[1] / "tires" / "fsae_10in_generic.tir"
+    tir = Path(__file__).resolve().parents[2] / "tires" / "fsae_10in_generic.tir"
     clear_cache()
     a = tire_from_spec(Spec(model="magic_formula", tir=tir, radius=None))
     b = tire_from_spec(Spec(model="magic_formula", tir=tir, radius=None))
@@ -193,7 +193,7 @@ def test_factory_magic_formula_cache_by_file(tmp_path):
 
     from lapsim.tires.factory import clear_cache
 
-    tir = Path(__file__).resolve().parents[1] / "tires" / "fsae_10in_generic.tir"
+    tir = Path(__file__).resolve().parents[2] / "tires" / "fsae_10in_generic.tir"
     copy = tmp_path / "copy.tir"
     shutil.copyfile(tir, copy)
     link = tmp_path / "link.tir"

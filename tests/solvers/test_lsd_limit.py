@@ -31,7 +31,7 @@ from lapsim.config.loader import load_car
 from lapsim.errors import SolverError
 from lapsim.solvers import steady_state as ss
 
-REPRO = Path(__file__).resolve().parent / "data" / "fe-880kg-friction.toml"
+REPRO = Path(__file__).resolve().parents[1] / "data" / "fe-880kg-friction.toml"
 LSD = ['powertrain.differential="limited_slip"', "powertrain.lsd_bias_ratio=100"]
 SPEEDS = np.array([20.0, 40.0, 60.0])
 

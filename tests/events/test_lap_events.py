@@ -18,7 +18,7 @@ from lapsim.events.endurance import scored_time, stint_starts
 from lapsim.events.lap import EnergyModel
 from lapsim.track import load_track, track_from_dict
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 TRACE = ["s_m", "x_m", "y_m", "curvature_1pm", "v_mps", "ax_mps2", "ay_mps2", "t_s", "gear", "rpm", "limit",
          "throttle", "brake", "power_W", "energy_kWh", "v_max_mps"]

@@ -39,7 +39,7 @@ from lapsim.tires import mf52_jit as J  # noqa: E402
 from lapsim.tires.mf52 import MagicFormula52  # noqa: E402
 from lapsim.tires.mf52_d_jit import mf52_point_d  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 
 H_FZ = 1e-6          # relative load step

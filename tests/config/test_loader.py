@@ -12,7 +12,7 @@ from lapsim.config.loader import apply_overrides, car_from_dict, load_car
 from lapsim.config.schema import SCHEMA, tables
 from lapsim.errors import InputError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _error(**changes) -> str:

@@ -7,7 +7,7 @@ compared.  The limit searches are the exception since issue 17 (fast-candidate f
 limited-slip clip's forward differences stay on one piece, resumed brackets grow, an unverified bracket raises):
 their limits are compared within the search tolerance (:func:`_same_limit`), the trims and residuals still bit for
 bit.  The comparisons run with the compiled kernels off (``lapsim.jit.disabled()``): they pin the numpy
-implementation, which ``tests/test_steady_state_jit.py`` compares with the kernels.
+implementation, which ``tests/solvers/test_steady_state_jit.py`` compares with the kernels.
 """
 
 from __future__ import annotations

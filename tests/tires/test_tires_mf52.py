@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from lapsim.tires.mf52 import MagicFormula52
 from lapsim.tires.tir import read_tir
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 NON_SI = ROOT / "tests" / "data" / "fsae_10in_generic_mm_kN_deg.tir"
 

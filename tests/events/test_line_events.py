@@ -11,7 +11,7 @@ from lapsim.config.loader import load_car
 from lapsim.errors import InputError
 from lapsim.events import run_event
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

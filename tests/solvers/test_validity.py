@@ -20,7 +20,7 @@ from lapsim.errors import SolverError
 from lapsim.events import run_event
 from lapsim.solvers import steady_state as ss
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_sideways_trim_on_a_gripless_tire_is_a_solver_error():

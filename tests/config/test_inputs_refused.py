@@ -24,7 +24,7 @@ from lapsim.config.applicability import TIRE_COMMON_KEYS, TIRE_MODEL_KEYS
 from lapsim.config.loader import car_from_dict, load_car
 from lapsim.errors import InputError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FST05E = (ROOT / "cars" / "fst05e.toml").read_text()
 
 

@@ -15,7 +15,7 @@ from lapsim.track import load_track, track_from_dict
 from lapsim.track.formats import infer_format
 from lapsim.track.smoothing import smooth_resample, three_point_curvature
 
-TRACKS = Path(__file__).resolve().parents[1] / "tracks"
+TRACKS = Path(__file__).resolve().parents[2] / "tracks"
 
 
 def write_track(tmp_path, geometry_name, text, **keys):

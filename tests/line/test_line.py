@@ -14,7 +14,7 @@ from lapsim.line import (apply_line, curvature_integral, line_settings, line_to_
 from lapsim.solvers.qss import ConstantGGV, solve_qss
 from lapsim.track import load_track, track_from_dict
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HALF_CAR = 0.6      # half of a 1.2 m track
 MARGIN = 0.2
 GGV = ConstantGGV(mu=1.5, ax_drive=6.0)     # symmetric; traction-capped so a shorter line can pay

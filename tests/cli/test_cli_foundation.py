@@ -9,7 +9,7 @@ import pytest
 
 from lapsim.cli.main import cli, main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 CAR_TOML = """
 name = "clicar"

@@ -19,7 +19,7 @@ from lapsim.config.loader import load_car
 from lapsim.solvers import ggv as ggv_mod
 from lapsim.solvers.ggv import build_ggv, refine_speeds, trimmed_lateral_limit
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _between(speed):

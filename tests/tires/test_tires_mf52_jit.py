@@ -1,7 +1,7 @@
 """Properties of the Magic Formula kernel (``lapsim.tires.mf52_jit``), the one implementation of the equations.
 
-The equations themselves are checked independently in ``tests/test_tires_mf52.py`` (hand-computed reference
-points, closed-form stiffness and peaks, symmetry) and ``tests/test_mf52_derivatives.py`` (central differences).
+The equations themselves are checked independently in ``tests/tires/test_tires_mf52.py`` (hand-computed reference
+points, closed-form stiffness and peaks, symmetry) and ``tests/tires/test_mf52_derivatives.py`` (central differences).
 Here: the packed parameters and their flags, that a vectorised call of any shape, layout or dtype gives each
 element bit for bit what that element gives alone, the clip counts against an independent count, non-finite
 inputs, results independent of chunking and threads, and ``mf52_point`` called from another kernel.
@@ -24,7 +24,7 @@ from lapsim.tires import mf52_jit as J  # noqa: E402
 from lapsim.tires.mf52 import COEFFICIENT_DEFAULTS, SCALING_KEYS, MagicFormula52  # noqa: E402
 from lapsim.tires.tir import read_tir  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 
 pytestmark = pytest.mark.skipif(not jit.enabled(), reason="numba not available")

@@ -22,7 +22,7 @@ import pytest
 from lapsim.cli.main import main
 from lapsim.events import EVENTS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: event -> extra ``lapsim run`` arguments it needs, and one option it does not take
 ARGS = {

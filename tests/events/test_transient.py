@@ -18,7 +18,7 @@ from lapsim.transient.simulate import simulate
 from lapsim.transient.trim import steady_state
 from tests.conftest import make_car
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 C_F, C_R = 30000.0, 38000.0  # linear tire cornering stiffness per tire, N/rad
 
 

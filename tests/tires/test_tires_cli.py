@@ -13,7 +13,7 @@ from click.testing import CliRunner
 from lapsim.cli.main import cli
 from lapsim.tires.mf52 import MagicFormula52
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "tires" / "fsae_10in_generic.tir"
 
 
