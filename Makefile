@@ -5,6 +5,9 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# the test and cluster extras (pytest, hypothesis, dask) only for the targets that need them: `make run` on a
+# fresh clone does not pay for them (9 s of a ~45 s install)
+TSTAMP := $(VENV)/.installed-test
 
 .PHONY: run test bench validate docs install clean
 
@@ -13,15 +16,19 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip "setuptools>=77" wheel
 
 $(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,cluster]'
+	$(BIN)/python -m pip install --quiet -e .
 	touch $(STAMP)
 
-install: $(STAMP)
+$(TSTAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,cluster]'
+	touch $(TSTAMP)
+
+install: $(TSTAMP)
 
 run: $(STAMP)
 	$(BIN)/lapsim run skidpad cars/fst05e.toml --out out/fst05e-skidpad.parquet
 
-test: $(STAMP)
+test: $(TSTAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
