@@ -51,6 +51,13 @@ def main():
     elif which == "pythran":
         src = shutil.copy(os.path.join(HERE, "mf52_pythran.py"), outdir)
         so = os.path.join(outdir, "mf52_pythran" + suffix)
+        # pythran's default -std=c++17 fails on this kernel with gcc 12 ("lambda-expression in unevaluated
+        # context only available with -std=c++20"); its own flags otherwise (pythran-linux.cfg)
+        rc = os.path.join(outdir, "pythranrc")
+        with open(rc, "w") as fh:
+            fh.write("[compiler]\ncflags=-std=c++20 -fno-math-errno -fvisibility=hidden -fno-wrapv "
+                     "-Wno-unused-function -Wno-int-in-bool-context -Wno-unknown-warning-option\n")
+        os.environ["PYTHRANRC"] = rc
         step("pythran -O2", [os.path.join(bindir, "pythran"), "-O2", src, "-o", so], out)
     else:
         sys.exit("build.py cython|cython-empty|pythran OUTDIR")
