@@ -3,9 +3,9 @@ lateral_limit over 30 speeds (the GGV's lateral envelope, target ≈ 60 ms).
 
 Measured on the shared 2-core development machine (median of 5-7 runs, minimum in brackets; the per-variant sweep
 cost is ``sweep.skidpad_x16`` in bench_sweep.py ÷ 16).  "first" = before the batched search work, "sparse J" =
-sparse forward-difference Jacobians (docs/physics-cornering.md, fifth pass), "MF fast" = after the Magic Formula
+sparse forward-difference Jacobians (docs/performance.md, "Cornering limit", fifth pass), "MF fast" = after the Magic Formula
 small-call fast path (docs/tires.md, Speed), "now" = the solver's per-call overhead cut (sixth pass; all bit for
-bit the same results, tests/test_steady_state_bitexact.py):
+bit the same results, tests/solvers/test_steady_state_bitexact.py):
 
     case                                   first          sparse J       MF fast        now
     skidpad_limit_mf_both_directions       94 ms (71)     57 ms (57)     44.7 ms (44.6)  37.7 ms (37.5)
@@ -20,10 +20,10 @@ every car's result equals its single call exactly.  The single call is overhead-
 elements; the stacked one is compute-bound (MF 5.2 evaluation ≈ 65 % before the sparse Jacobians, ≈ 26 000
 residual rows per car).  The skid-pad limit now spends ≈ 18 ms in tire calls and ≈ 18 ms in the solver's own
 numpy/Python work.
-With the compiled kernels and the fold search (docs/physics-cornering.md, "Seventh pass"; medians of 7):
+With the compiled kernels and the fold search (docs/performance.md, "Cornering limit", "Seventh pass"; medians of 7):
 skidpad_limit_mf_both_directions 4.6 ms, skidpad_event_mf 6.1 ms, lateral_limit_mf_30_speeds 8.2 ms,
 lateral_limit_mf_30_speeds_stacked_x8 46.5 ms (5.8 ms per car); the table above is the numpy path's history.
-docs/physics-cornering.md ("Performance") lists what changed and what is left.
+docs/performance.md ("History", "Cornering limit") lists what changed and what is left.
 """
 
 from pathlib import Path
