@@ -28,10 +28,13 @@ def _run(tmp_path, env_extra=None):
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
 
 
-def test_notice_once_on_compile_and_silent_on_cache_hit(tmp_path):
+def test_notice_once_on_compile_silent_on_cache_hit_and_silenced(tmp_path):
     from lapsim.jit import COMPILE_NOTICE
 
     (tmp_path / "kern.py").write_text(KERNEL)
+    quiet = _run(tmp_path, {"LAPSIM_QUIET_COMPILE": "1"})     # compiles (empty cache), silenced
+    assert quiet.returncode == 0 and COMPILE_NOTICE.strip() not in quiet.stderr, quiet.stderr
+    (tmp_path / "kern.py").write_text(KERNEL + "\n")          # a changed source: compiles again
     first = _run(tmp_path)
     assert first.returncode == 0, first.stderr
     assert first.stdout.split() == ["10.0"]
@@ -39,11 +42,3 @@ def test_notice_once_on_compile_and_silent_on_cache_hit(tmp_path):
     assert first.stderr.count(COMPILE_NOTICE.strip()) == 1, first.stderr
     second = _run(tmp_path)
     assert second.returncode == 0 and COMPILE_NOTICE.strip() not in second.stderr, second.stderr
-
-
-def test_notice_can_be_silenced(tmp_path):
-    from lapsim.jit import COMPILE_NOTICE
-
-    (tmp_path / "kern.py").write_text(KERNEL)
-    run = _run(tmp_path, {"LAPSIM_QUIET_COMPILE": "1"})
-    assert run.returncode == 0 and COMPILE_NOTICE.strip() not in run.stderr
