@@ -13,7 +13,7 @@ here they are one pass over the intervals and one over the nodes, every floating
   clip(F_brake / F_brake,max, 0, 1) with F_brake,max = m_b (-ax_min) - resist(ax_min).
 
 ``np.maximum`` / ``np.minimum`` / ``np.clip`` / ``np.where`` are reproduced with numpy's NaN and tie rules, so the
-channels are bit for bit the numpy path's (``tests/test_qss_jit.py``).  The powertrain look-ups (best gear, wheel
+channels are bit for bit the numpy path's (``tests/solvers/test_qss_jit.py``).  The powertrain look-ups (best gear, wheel
 force, rpm) and the envelope's ax_min stay the vehicle model's own calls.  Only imported when
 :func:`lapsim.jit.enabled`.
 """

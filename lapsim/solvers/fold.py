@@ -25,7 +25,7 @@ bound and warm start); :func:`limit_search` solves those with the existing multi
 depends only on its own inputs: a batch equals the single solves bit for bit (batches of 2 × :data:`CHUNK_MIN`
 elements or more run in chunks on the tire module's thread pool, which changes no element).
 
-Cost (fst05e, the 30-speed lateral limit, 31 elements; tests/test_fold.py): ≈ 16 residual+Jacobian evaluations
+Cost (fst05e, the 30-speed lateral limit, 31 elements; tests/solvers/test_fold.py): ≈ 16 residual+Jacobian evaluations
 and ≈ 14 residual-only ones per element for the search, 2 + 4 for the certification, against ≈ 134 for the
 multisection (plus ≈ 4 for the start trims in both).  Wall time on the shared 2-core machine (min of 9 runs),
 ``_limit_search`` → :func:`limit_search`: 30-speed lateral limit 50.2 → 6.9 ms (10.8 ms on one thread), the

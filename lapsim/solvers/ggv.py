@@ -453,8 +453,13 @@ class CombinedEnvelope:
         finally:
             self.lon.ay = np.zeros(())
 
-    def ax_max(self, v, ay):
-        """Largest longitudinal acceleration (m/s²) at speed v and point-mass lateral acceleration ay."""
+    def ax_max(self, v, ay, edge=None):
+        """Largest longitudinal acceleration (m/s²) at speed v and point-mass lateral acceleration ay.
+
+        ``edge`` (bool array of the broadcast shape, optional): the points on the envelope's edge ay = ay_pm(v),
+        where the car just holds its speed (ax = 0 by the definition of ay_pm).  There the driven wheels sit at
+        the top of their Fx(κ) curve, where the slip fixed point may not settle within its tolerance
+        (dFx/dκ = 0): an unconverged edge point is the steady state, 0, instead of an error."""
         # (an instance that replaced lon.state, e.g. a test's, goes through it)
         fast = self._ax_conv(v, ay) if "state" not in self.lon.__dict__ else None
         if fast is not None:
@@ -468,6 +473,9 @@ class CombinedEnvelope:
             st, best, pick = self.state(v, ay)
             ax = pick(st.ax)
             ok = None if st.converged is None else pick(np.broadcast_to(st.converged, np.shape(st.ax)))
+        if ok is not None and edge is not None:
+            ax = np.where(ok | ~edge, ax, 0.0)
+            ok = ok | edge
         if ok is not None:  # the drive state's slip fixed point must have a solution where it is used
             if not ok.all():
                 from lapsim.errors import SolverError
@@ -749,7 +757,9 @@ def _finish(car, env, speeds, n_levels, ay_max):
     ay_pm = env.ay_pm(speeds)
     ay = ay_pm[:, None] * levels[None, :]
     vv = np.broadcast_to(speeds[:, None], ay.shape)
-    ax_max = env.ax_max(vv, ay)
+    edge = np.zeros(ay.shape, dtype=bool)
+    edge[:, -1] = True
+    ax_max = env.ax_max(vv, ay, edge=edge)
     ax_min = env.ax_min(vv, ay)
     # the edge is the steady state (ax = 0 up to the root tolerance), and the top speed is where ax_max(v, 0)
     # reaches 0 (a rev limit can make it jump below 0 there): never below 0 on either

@@ -20,7 +20,7 @@ result arrays, as numba kernels.  The equations are those of ``docs/track-file.m
 
 Every floating-point operation is the one of the Python reference in the same order (math.sqrt is IEEE
 correctly rounded in both; no fast-math, so no reassociation or fused multiply-add), so the results are bit for
-bit those of the Python/numpy path (``tests/test_qss_jit.py`` checks it).  The one outside dependency is
+bit those of the Python/numpy path (``tests/solvers/test_qss_jit.py`` checks it).  The one outside dependency is
 ``np.interp``: it is bit for bit numpy's on builds of numpy that do not contract ``slope * dx + y`` into a fused
 multiply-add (x86-64 wheels; an FMA build would differ in the last bit of ay_max).
 

@@ -594,7 +594,7 @@ def mf52_point_d(P, fz, kappa, alpha, gamma, side, counts, D):
             gamma_w = P[CAMMAX]
             dg = 0.0
         scale = fz / fz_c if loaded else 0.0    # a zero load carries nothing (values 0, derivatives 0)
-    # the values are bit for bit those of mf52_jit._evaluate (tests/test_mf52_derivatives.py)
+    # the values are bit for bit those of mf52_jit._evaluate (tests/tires/test_mf52_derivatives.py)
     (fx, fy, mz, fx_f, fx_k, fx_a, fx_g, fy_f, fy_k, fy_a, fy_g,
      mz_f, mz_k, mz_a, mz_g) = _evaluate_d(P, fz_c, kappa, alpha_w, gamma_w)
     if loaded:

@@ -25,7 +25,7 @@ with the MF 6.1 camber forms for FITTYP 61/62; ``docs/tires.md`` lists each one)
 They are evaluated term by term in the order of ``MagicFormula52._evaluate`` (the same folded constants, the
 same terms skipped where their coefficient is zero, the same small-denominator guard), so the results agree with
 the numpy path to rounding (numba's libm ``sin``/``atan``/``tan`` may differ from numpy's by an ulp; the
-comparison is ``tests/test_tires_mf52_jit.py``).  The validity-range clipping, the clip counting, the load
+comparison is ``tests/tires/test_tires_mf52_jit.py``).  The validity-range clipping, the clip counting, the load
 scaling ``Fz/Fz_clipped``, the zero force at ``Fz <= 0`` and the TYRESIDE mirror are those of
 ``MagicFormula52._forces``, per element.
 

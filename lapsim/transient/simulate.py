@@ -5,7 +5,7 @@ Integrator: :func:`scipy.integrate.solve_ivp` with the stiff BDF method (variabl
 problem is stiff: a wheel's spin mode has the time constant τ ≈ I·max(v, VXLOW)/(C_κ·R²) (≈ 2 ms at 12 m/s for
 fst05e, 0.2 ms at VXLOW), the load-transfer lag is 20 ms, while the body modes are ~0.1–1 s.  Tolerances
 (defaults): ``rtol = 1e-5`` and an absolute tolerance per state, :data:`ATOL` (m/s, rad/s, rad, m, m/s², ...);
-tests/test_transient.py::test_tolerance_convergence shows them converged (tightening both 1000×/100× changes the
+tests/events/test_transient.py::test_tolerance_convergence shows them converged (tightening both 1000×/100× changes the
 step-steer metrics by < 0.1 %).
 Outputs are sampled from the dense output on a uniform grid (``dt_out``, default 0.005 s) plus the end time, and
 every channel is recomputed there from the model (one vectorised call).

@@ -135,3 +135,25 @@ def test_run_and_ggv_share_the_grid_option_decorator():
                                                                                            "v_min")}
 
     assert opts(run) == opts(ggv) and len(opts(run)) == 3
+
+
+def test_an_edge_point_at_the_top_of_the_drive_curve_is_the_steady_state():
+    """A 10 000-variant sweep variant whose grid node 34.83 m/s lies where the edge ay = ay_pm(v) puts the driven
+    wheels at the top of Fx(κ): the slip fixed point does not settle there (dFx/dκ = 0) and the build failed.
+    The edge is the steady state by the definition of ay_pm: ax_max there is 0 (to the root tolerance), the
+    envelope builds, and inside the edge the fixed point converges as before."""
+    import numpy as np
+
+    from lapsim.config.loader import load_car
+    from lapsim.solvers import ggv as G
+
+    car = load_car("fst05e", ["aero.cl_a=3.6818181818181817", "mass.front_fraction=0.4383838383838384"])
+    env, speeds = G._prepare(car, None, G.DEFAULT_N_SPEEDS, G.DEFAULT_V_MIN, None)
+    v = speeds[18:19]
+    edge_ay = env.ay_pm(v)
+    ax, ok = env._ax_conv(v, edge_ay)
+    assert not ok.any() and abs(ax[0, 0]) < 1e-5          # the case: unconverged, at ax = 0 to the tolerance
+    inside = env._ax_conv(v, edge_ay * (1 - 1e-6))[1]
+    assert inside.all()
+    grid = G.build_ggv(car)
+    assert np.all(grid.ax_max_table[:, -1] >= 0.0) and np.all(grid.ax_max_table[:, -1] < 1e-4)
