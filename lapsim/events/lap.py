@@ -76,38 +76,15 @@ class EnergyModel:
         self.capacity_kWh = None if acc.capacity_kWh is None else float(acc.capacity_kWh)
         self.soc0 = float(acc.initial_soc)
 
-    def gear(self, v):
-        """0-based best gear at speeds v."""
-        return self.pt.best_gear(np.asarray(v, dtype=float))
-
-    def forces(self, v2, ax, grade_acc, gear):
-        """Tractive force needed at the wheels (N, > 0 driving) and the brake force (N, ≥ 0)."""
-        m_mot = self.pt.motor_equivalent_mass(gear)
-        resist = self.k_drag * v2 + self.r0 + self.r_v2 * v2 + self.r_ax * ax + self.m * grade_acc
-        f_drive = (self.m + self.m_w + m_mot) * ax + resist
-        m_brake = self.m + self.m_w + (m_mot if self.electric else 0.0)  # a combustion engine is declutched
-        b = np.maximum(-((m_brake) * ax + resist), 0.0)
-        return f_drive, np.where(f_drive > 0.0, 0.0, b)
-
-    def regen_force(self, v, gear, brake):
-        """Brake force the motors recover (N): the driven axles' share, within the motors' torque/power."""
-        if not self.regen:
-            return np.zeros_like(brake)
-        cap = self.pt.wheel_force(v, gear) / (self.eta * self.eta)  # motor torque at the wheel without losses
-        return np.minimum(self.regen_share * brake, cap)
-
     def channels(self, circuit, res, ggv, e0_J: float = 0.0) -> dict:
         """Per-node channels and per-interval energy (J) of a QSS result on ``circuit``.
 
-        With :func:`lapsim.jit.enabled` the arithmetic runs in :mod:`lapsim.events.lap_jit` (bit for bit
-        :meth:`_channels_numpy`, the reference); the powertrain look-ups are batched: one all-gears wheel-force
-        call for the intervals and the nodes together gives the best gear (its argmax, as
-        :meth:`Powertrain.best_gear`) and the node's largest drive force (its max, as ``max_drive_force``).
+        The arithmetic (drive and brake forces, regeneration, power, throttle, brake, energy; docs/physics-lap.md,
+        "Energy") is the kernel :mod:`lapsim.events.lap_jit`, its one implementation; the powertrain look-ups are
+        batched: one all-gears wheel-force call for the intervals and the nodes together gives the best gear (its
+        argmax, as :meth:`Powertrain.best_gear`) and the node's largest drive force (its max, as
+        ``max_drive_force``).
         """
-        from lapsim import jit
-
-        if not jit.enabled():
-            return self._channels_numpy(circuit, res, ggv, e0_J)
         from lapsim.events import lap_jit
 
         v = np.ascontiguousarray(res.v, dtype=float)
@@ -137,39 +114,6 @@ class EnergyModel:
         return {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
                 "energy_J": energy, "e_int": e_int, "e_regen_J": float(np.sum(er_int)), "f_int": f_int,
                 "b_int": b_int}
-
-    def _channels_numpy(self, circuit, res, ggv, e0_J: float = 0.0) -> dict:
-        """:meth:`channels` in numpy (the reference)."""
-        v = res.v
-        u = v * v
-        ds = np.diff(res.s)
-        grade = G * np.diff(circuit.elevation) / ds
-        # intervals: constant acceleration, u linear in s -> drag and rolling integrate exactly with the mean u
-        a_int = np.diff(u) / (2.0 * ds)
-        u_mid = 0.5 * (u[1:] + u[:-1])
-        v_mid = 0.5 * (v[1:] + v[:-1])
-        g_int = self.gear(v_mid)
-        f_int, b_int = self.forces(u_mid, a_int, grade, g_int)
-        regen_int = self.regen_force(v_mid, g_int, b_int)
-        e_int = np.where(f_int > 0.0, f_int / self.eta, 0.0) * ds - self.eta * regen_int * ds
-        e_regen = float(np.sum(self.eta * regen_int * ds))
-        # nodes
-        g_node = np.concatenate((grade[:1], 0.5 * (grade[1:] + grade[:-1]), grade[-1:]))
-        gear = self.gear(v)
-        f, b = self.forces(u, res.ax, g_node, gear)
-        regen = self.regen_force(v, gear, b)
-        power = np.where(f > 0.0, f * v / self.eta, 0.0) - self.eta * regen * v
-        f_max = self.pt.max_drive_force(v)
-        throttle = np.clip(np.where(f > 0.0, f / np.where(f_max > 0, f_max, 1.0), 0.0), 0.0, 1.0)
-        ax_min = np.asarray(ggv.ax_min(v, res.ay), dtype=float)
-        m_b = self.m + self.m_w + (self.pt.motor_equivalent_mass(gear) if self.electric else 0.0)
-        resist = self.k_drag * u + self.r0 + self.r_v2 * u + self.r_ax * ax_min + self.m * g_node
-        b_max = m_b * (-ax_min) - resist
-        brake = np.clip(np.where(b_max > 0.0, b / np.where(b_max > 0, b_max, 1.0), 0.0), 0.0, 1.0)
-        rpm = np.maximum(self.pt.motor_rpm(v, gear), self.pt.clutch_rpm)
-        energy = e0_J + np.concatenate(([0.0], np.cumsum(e_int)))
-        return {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
-                "energy_J": energy, "e_int": e_int, "e_regen_J": e_regen, "f_int": f_int, "b_int": b_int}
 
     @classmethod
     def of(cls, car) -> "EnergyModel":

@@ -1,7 +1,7 @@
 """Compiled per-node arithmetic of the lap events' drive and energy channels (:class:`lapsim.events.lap.EnergyModel`).
 
-The equations are those of ``docs/physics-lap.md`` ("Energy") as :meth:`EnergyModel.channels` writes them in numpy;
-here they are one pass over the intervals and one over the nodes, every floating-point operation in numpy's order:
+The equations are those of ``docs/physics-lap.md`` ("Energy"), the one implementation of them (the numpy twin
+``EnergyModel._channels_numpy`` was removed, issue 16); one pass over the intervals and one over the nodes:
 
 * per interval j (constant acceleration, u = v^2 linear in s): a = (u_j+1 - u_j) / (2 ds), u_m = (u_j + u_j+1) / 2,
   grade g dz/ds;

@@ -350,19 +350,28 @@ def test_lap_events_bit_for_bit(car):
         assert_same_event(*both(run))
 
 
-def test_energy_channels_bit_for_bit_with_regen():
+def test_energy_channels_with_regen_are_consistent():
+    """The energy kernel's bookkeeping with regeneration (its numpy twin is gone): the energy trace starts at e0 and
+    accumulates the per-interval energies; recovered energy is counted back, never more than the braking work;
+    throttle and brake are shares in [0, 1], never both at a node; power is negative only while braking."""
     from lapsim.events.lap import EnergyModel
 
     car, ggv = car_and_ggv("fst05e-regen")
     em = EnergyModel.of(car)
     assert em.regen and em.electric
     for name in ("autocross", "hilly_open", "hilly_closed_banked"):
-        res = solve_qss(track(name), ggv)
-        fast, ref = both(lambda: em.channels(track(name), res, ggv, e0_J=1234.5))
-        assert fast.keys() == ref.keys()
-        for key in ref:
-            assert same(fast[key], ref[key]), key
-        assert fast["e_regen_J"] > 0.0
+        c = track(name)
+        res = solve_qss(c, ggv)
+        ch = em.channels(c, res, ggv, e0_J=1234.5)
+        e = ch["energy_J"]
+        assert e[0] == 1234.5
+        np.testing.assert_allclose(np.diff(e), ch["e_int"], rtol=1e-12, atol=1e-9)
+        ds = np.diff(res.s)
+        assert 0.0 < ch["e_regen_J"] <= float(np.sum(ch["b_int"] * ds)) + 1e-9
+        th, br = ch["throttle"], ch["brake"]
+        assert np.all((0.0 <= th) & (th <= 1.0) & (0.0 <= br) & (br <= 1.0))
+        assert not np.any((th > 0.0) & (br > 0.0))
+        assert np.all(br[ch["power_W"] < 0.0] > 0.0)
 
 
 def test_trace_limit_column_fast_path_equals_inference(monkeypatch):
