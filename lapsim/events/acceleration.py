@@ -13,8 +13,9 @@ is integrated in time by classical RK4 with a fixed step (``dt``, default 10 ms)
   (the step is cut at the end of the shift);
 * the start line (x = staging), the finish (x = staging + length) and 100 km/h located by Hermite interpolation.
 
-:func:`simulate` is batched: every argument has a leading variant axis and each variant has its own step cuts and
-events (no shared step control), so a sweep integrates many cars at once (:func:`solve_batch`).
+The integrator is one kernel, :func:`lapsim.events.acceleration_jit.run` (one call per variant, each with its own
+step cuts and events: no shared step control); :func:`solve_batch` builds the a(v, gear) tables of many cars at
+once.  (The numpy twins ``simulate``/``simulate_one`` were removed, issue 16.)
 
 ``time_s`` runs from the start line to the finish line; ``time_0_100_s`` from the start of motion (t = 0, at
 rest ``staging`` behind the line).  Trace distance ``s_m`` is from the start line (negative while staging),
@@ -23,7 +24,6 @@ rest ``staging`` behind the line).  Trace distance ``s_m`` is from the start lin
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -42,349 +42,6 @@ T_MAX = 300.0
 #: a single car whose rev-limited top speed (×1.02) is below this (m/s) is tabulated up to it (no speed bound)
 V_TABLE_DIRECT = 80.0
 
-
-def _hermite(y0, d0, y1, d1, h, th):
-    """Cubic Hermite interpolant on a step of length h at fraction th (values y, derivatives d)."""
-    th2, th3 = th * th, th * th * th
-    return ((2 * th3 - 3 * th2 + 1) * y0 + (th3 - 2 * th2 + th) * h * d0 + (-2 * th3 + 3 * th2) * y1
-            + (th3 - th2) * h * d1)
-
-
-def _hermite_d(y0, d0, y1, d1, h, th):
-    """d/dθ of :func:`_hermite`."""
-    th2 = th * th
-    return ((6 * th2 - 6 * th) * y0 + (3 * th2 - 4 * th + 1) * h * d0 + (-6 * th2 + 6 * th) * y1
-            + (3 * th2 - 2 * th) * h * d1)
-
-
-def _hermite_root(y0, d0, y1, d1, h, target):
-    """θ in [0, 1] where the Hermite interpolant reaches ``target`` (y0 < target ≤ y1 assumed)."""
-    den = np.where(y1 != y0, y1 - y0, 1.0)
-    th = np.clip((target - y0) / den, 0.0, 1.0)
-    for _ in range(12):
-        f = _hermite(y0, d0, y1, d1, h, th) - target
-        df = _hermite_d(y0, d0, y1, d1, h, th)
-        th = np.clip(th - f / np.where(np.abs(df) > 1e-300, df, 1e-300), 0.0, 1.0)
-    return th
-
-
-def _roots(y0, d0, y1, d1, h, target, c):
-    """:func:`_hermite_root_1` for the variants ``c`` (an event concerns a few variants of a step: scalar
-    Newton per variant is cheaper than array operations, and the same arithmetic as :func:`simulate_one`)."""
-    return np.array([_hermite_root_1(float(y0[k]), float(d0[k]), float(y1[k]), float(d1[k]), float(h[k]),
-                                     float(target[k])) for k in c])
-
-
-def simulate(tables, dv, v_up, shift_time, staging, length, dt=DT, v_mark=V_100, t_max=T_MAX, nv=None):
-    """Integrate a batch of standing-start runs.
-
-    Parameters (leading axis n = variants)
-    ----------
-    tables : (n, 1 + G, Nv) acceleration (m/s²) on the speed grid v = k·dv; row 0 with the drive cut (shift),
-        row 1 + g in 0-based gear g.
-    dv : grid spacing (m/s)
-    v_up : (n, G) upshift speed of each gear (inf = never)
-    shift_time, staging, length : (n,) s, m, m
-    dt : fixed step (s), a scalar or (n,)
-    nv : (n,) number of speed nodes that belong to each variant (default all): a variant's lookups stay on its
-        own nodes (the last cell extrapolates), so its run does not depend on the padding of the batch.
-
-    Returns a dict of per-variant arrays (``t_line``, ``t_finish``, ``v_finish``, ``t_mark``, ``shifts``) and the
-    step history ``hist`` (a tuple of (T, n) arrays t, x, v, gear, shifting; T rows, shared by the batch) plus
-    ``events`` rows per variant.
-    """
-    tables = np.asarray(tables, dtype=float)
-    n, n_rows, nv_tab = tables.shape
-    v_up = np.asarray(v_up, dtype=float)
-    shift_time = np.broadcast_to(np.asarray(shift_time, dtype=float), (n,))
-    staging = np.broadcast_to(np.asarray(staging, dtype=float), (n,))
-    x_finish = staging + np.broadcast_to(np.asarray(length, dtype=float), (n,))
-    dt = np.broadcast_to(np.asarray(dt, dtype=float), (n,)).copy()
-    # value and slope per cell: a = c0[i] + c1[i]·(v/dv − i), as one flat array indexed by row·nv + i
-    c0 = tables.reshape(-1)
-    c1 = np.diff(tables, axis=-1, append=tables[..., -1:]).reshape(-1)
-    base = np.arange(n) * n_rows * nv_tab
-    inv_dv = 1.0 / dv
-    n_gears = v_up.shape[1]
-    v_up_ext = np.concatenate([v_up, np.full((n, 1), np.inf)], axis=1)
-    ar = np.arange(n)
-    i_max = (nv_tab - 2 if nv is None else np.broadcast_to(np.asarray(nv, dtype=np.int64), (n,)) - 2)
-
-    def acc(v, off, imax=i_max):
-        xg = v * inv_dv
-        i = xg.astype(np.int64)
-        np.minimum(i, imax, out=i)
-        j = off + i
-        return c0[j] + c1[j] * (xg - i)
-
-    def rk4(x, v, a0, h, off, imax=i_max):
-        hh = 0.5 * h
-        v2 = v + hh * a0
-        k2 = acc(v2, off, imax)
-        v3 = v + hh * k2
-        k3 = acc(v3, off, imax)
-        v4 = v + h * k3
-        k4 = acc(v4, off, imax)
-        h6 = h / 6.0
-        return x + h6 * (v + 2.0 * (v2 + v3) + v4), v + h6 * (a0 + 2.0 * (k2 + k3) + k4)
-
-    t = np.zeros(n)
-    x = np.zeros(n)
-    v = np.zeros(n)
-    g = np.zeros(n, dtype=np.int64)
-    sl = np.zeros(n)  # shift time left
-    done = np.zeros(n, dtype=bool)
-    pending = np.zeros(n, dtype=bool)
-    t_line = np.where(staging <= 0.0, 0.0, np.nan)
-    line_open = staging > 0.0
-    mark_open = np.ones(n, dtype=bool)
-    t_fin = np.full(n, np.nan)
-    v_fin = np.full(n, np.nan)
-    t_mark = np.full(n, np.nan)
-    shifts = [[] for _ in range(n)]  # (t, v, from_gear)
-    events = [[] for _ in range(n)]  # (t, x, v, gear, shifting) exact event rows
-    hist = [(t, x, v, g, sl > 0)]
-    vu = v_up_ext[ar, g]
-    check_shift = True
-    shifting = sl > 0.0
-    off = base + (g + 1) * nv_tab
-    a0 = acc(v, off)
-
-    steps = 0
-    while True:
-        steps += 1
-        if check_shift:  # shifts that start now (speed reached at the end of the last step, or already above)
-            for _ in range(n_gears):
-                start = ~done & ~shifting & (g < n_gears - 1) & (pending | (v >= vu))
-                pending = np.zeros(n, dtype=bool)
-                if not start.any():
-                    break
-                for k in np.nonzero(start)[0]:
-                    shifts[k].append((t[k], v[k], int(g[k])))
-                instant = start & (shift_time <= 0.0)
-                g = np.where(instant, g + 1, g)
-                sl = np.where(start & ~instant, shift_time, sl)
-                shifting = sl > 0.0
-                hist.append((t, x, v, g, shifting))  # the same instant, drive cut (or the new gear)
-                vu = v_up_ext[ar, g]
-                if not instant.any():
-                    break
-            off = base + np.where(shifting, 0, g + 1) * nv_tab
-            a0 = acc(v, off)
-            check_shift = False
-        h = np.where(shifting, np.minimum(dt, sl), dt)
-        h[done] = 0.0
-        x1, v1 = rk4(x, v, a0, h, off)
-        a1 = acc(v1, off)
-        cross = (v1 >= vu) & ~shifting & ~done
-        if cross.any():  # cut the step at the upshift speed (only the crossing variants are recomputed)
-            c = np.nonzero(cross)[0]
-            th = _roots(v, a0, v1, a1, h, vu, c)
-            h[c] = th * h[c]
-            im = i_max if np.ndim(i_max) == 0 else i_max[c]
-            xc, vc = rk4(x[c], v[c], a0[c], h[c], off[c], im)
-            x1[c], v1[c] = xc, vc
-            a1[c] = acc(vc, off[c], im)
-            pending = cross
-            check_shift = True
-        fin = (x1 >= x_finish) & ~done
-        line = line_open & (x1 >= staging)
-        mark = mark_open & (v1 >= v_mark) & ~done
-        if line.any() or fin.any() or mark.any():
-            for mask, target, which in ((line, staging, "line"), (fin, x_finish, "fin")):
-                if mask.any():
-                    c = np.nonzero(mask)[0]
-                    th = _roots(x, v, x1, v1, h, target, c)
-                    te = t[c] + th * h[c]
-                    ve = _hermite(v[c], a0[c], v1[c], a1[c], h[c], th)
-                    xe = _hermite(x[c], v[c], x1[c], v1[c], h[c], th)
-                    for i, k in enumerate(c):
-                        events[k].append((te[i], xe[i], ve[i], int(g[k]), bool(shifting[k])))
-                    if which == "line":
-                        t_line[c] = te
-                        line_open = line_open & ~mask
-                    else:
-                        t_fin[c] = te
-                        v_fin[c] = ve
-            if mark.any():
-                c = np.nonzero(mark)[0]
-                th = _roots(v, a0, v1, a1, h, np.full(n, v_mark), c)
-                te = t[c] + th * h[c]
-                xe = _hermite(x[c], v[c], x1[c], v1[c], h[c], th)
-                for i, k in enumerate(c):
-                    if not (fin[k] and te[i] > t_fin[k]):
-                        events[k].append((te[i], xe[i], v_mark, int(g[k]), bool(shifting[k])))
-                        t_mark[k] = te[i]
-                mark_open = mark_open & ~mark
-            done = done | fin
-        t = t + h
-        x, v, a0 = x1, v1, a1
-        hist.append((t, x, v, g, shifting))
-        if shifting.any():
-            ended = shifting & (sl - h <= 1e-12)
-            sl = np.where(shifting, np.where(ended, 0.0, sl - h), sl)
-            if ended.any():
-                g = np.where(ended, g + 1, g)
-                shifting = sl > 0.0
-                vu = v_up_ext[ar, g]
-                check_shift = True
-                hist.append((t, x, v, g, shifting))  # the same instant, drive back in the new gear
-        if done.all():
-            break
-        if steps % 256 == 0 and t[~done].min() > t_max:
-            bad = np.nonzero(~done)[0]
-            raise SolverError(f"acceleration: variant(s) {bad.tolist()} did not reach the finish within "
-                              f"{t_max:g} s (top speed too low or no drive force)")
-    hist = tuple(np.array(c) for c in zip(*hist))
-    return {"t_line": t_line, "t_finish": t_fin, "v_finish": v_fin, "t_mark": t_mark, "shifts": shifts,
-            "events": events, "hist": hist, "steps": steps}
-
-
-def _hermite_root_1(y0, d0, y1, d1, h, target):
-    """Scalar :func:`_hermite_root`."""
-    th = (target - y0) / (y1 - y0) if y1 != y0 else 1.0
-    th = min(max(th, 0.0), 1.0)
-    for _ in range(12):
-        th2, th3 = th * th, th * th * th
-        f = ((2 * th3 - 3 * th2 + 1) * y0 + (th3 - 2 * th2 + th) * h * d0 + (-2 * th3 + 3 * th2) * y1
-             + (th3 - th2) * h * d1) - target
-        df = ((6 * th2 - 6 * th) * y0 + (3 * th2 - 4 * th + 1) * h * d0 + (-6 * th2 + 6 * th) * y1
-              + (3 * th2 - 2 * th) * h * d1)
-        if df == 0.0:
-            break
-        th_new = min(max(th - f / df, 0.0), 1.0)
-        if th_new == th:  # a fixed point: the remaining iterations would return it unchanged
-            break
-        th = th_new
-    return th
-
-
-def simulate_one(table, dv, v_up, shift_time, staging, length, dt=DT, v_mark=V_100, t_max=T_MAX):
-    """:func:`simulate` for one variant with Python floats (the same algorithm, ~10× faster for n = 1).
-
-    ``table`` (1 + G, Nv), ``v_up`` (G,); returns the same dict with length-1 arrays.
-    """
-    table = np.asarray(table, dtype=float)
-    rows = table.tolist()  # Python floats: scalar arithmetic on them is several times faster than on numpy's
-    slopes = np.diff(table, axis=1, append=table[:, -1:]).tolist()
-    nv = table.shape[1]
-    i_max = nv - 2
-    inv_dv = 1.0 / dv
-    n_gears = len(v_up)
-    vups = [float(u) for u in v_up] + [math.inf]
-    shift_time, staging, dt = float(shift_time), float(staging), float(dt)
-    x_finish = staging + float(length)
-
-    def acc(v, r0, r1):
-        xg = v * inv_dv
-        i = int(xg)
-        if i > i_max:
-            i = i_max
-        return r0[i] + r1[i] * (xg - i)
-
-    t = x = v = 0.0
-    g = 0
-    sl = 0.0
-    pending = False
-    t_line = 0.0 if staging <= 0.0 else math.nan
-    t_fin = v_fin = t_mark = math.nan
-    shifts, events = [], []
-    hist = [(t, x, v, g, False)]
-    r0, r1 = rows[1], slopes[1]
-    a0 = acc(v, r0, r1)
-    check = True
-    steps = 0
-    while True:
-        steps += 1
-        if check:
-            while sl <= 0.0 and g < n_gears - 1 and (pending or v >= vups[g]):
-                pending = False
-                shifts.append((t, v, g))
-                if shift_time <= 0.0:
-                    g += 1
-                    hist.append((t, x, v, g, False))
-                else:
-                    sl = shift_time
-                    hist.append((t, x, v, g, True))
-                    break
-            pending = False
-            r0, r1 = (rows[0], slopes[0]) if sl > 0.0 else (rows[g + 1], slopes[g + 1])
-            a0 = acc(v, r0, r1)
-            check = False
-        shifting = sl > 0.0
-        h = min(dt, sl) if shifting else dt
-        vu = vups[g]
-        for _attempt in range(2):  # RK4 with the table lookups inlined (the same arithmetic as acc)
-            hh = 0.5 * h
-            v2 = v + hh * a0
-            xg = v2 * inv_dv
-            i = int(xg)
-            if i > i_max:
-                i = i_max
-            k2 = r0[i] + r1[i] * (xg - i)
-            v3 = v + hh * k2
-            xg = v3 * inv_dv
-            i = int(xg)
-            if i > i_max:
-                i = i_max
-            k3 = r0[i] + r1[i] * (xg - i)
-            v4 = v + h * k3
-            xg = v4 * inv_dv
-            i = int(xg)
-            if i > i_max:
-                i = i_max
-            k4 = r0[i] + r1[i] * (xg - i)
-            h6 = h / 6.0
-            x1 = x + h6 * (v + 2.0 * (v2 + v3) + v4)
-            v1 = v + h6 * (a0 + 2.0 * (k2 + k3) + k4)
-            xg = v1 * inv_dv
-            i = int(xg)
-            if i > i_max:
-                i = i_max
-            a1 = r0[i] + r1[i] * (xg - i)
-            if shifting or v1 < vu or pending:
-                break
-            h = _hermite_root_1(v, a0, v1, a1, h, vu) * h
-            pending = check = True
-        done = x1 >= x_finish
-        if t_line != t_line and x1 >= staging:
-            th = _hermite_root_1(x, v, x1, v1, h, staging)
-            t_line = t + th * h
-            events.append((t_line, float(_hermite(x, v, x1, v1, h, th)), float(_hermite(v, a0, v1, a1, h, th)),
-                           g, shifting))
-        if done:
-            th = _hermite_root_1(x, v, x1, v1, h, x_finish)
-            t_fin = t + th * h
-            v_fin = float(_hermite(v, a0, v1, a1, h, th))
-            events.append((t_fin, float(_hermite(x, v, x1, v1, h, th)), v_fin, g, shifting))
-        if t_mark != t_mark and v1 >= v_mark:
-            th = _hermite_root_1(v, a0, v1, a1, h, v_mark)
-            te = t + th * h
-            if not (done and te > t_fin):
-                t_mark = te
-                events.append((te, float(_hermite(x, v, x1, v1, h, th)), v_mark, g, shifting))
-        t += h
-        x, v, a0 = x1, v1, a1
-        hist.append((t, x, v, g, shifting))
-        if shifting:
-            sl -= h
-            if sl <= 1e-12:
-                sl = 0.0
-                g += 1
-                check = True
-                hist.append((t, x, v, g, False))
-        if done:
-            break
-        if t > t_max:
-            raise SolverError(f"acceleration: did not reach the finish within {t_max:g} s (top speed too low or "
-                              "no drive force)")
-    arr = np.array
-    return {"t_line": arr([t_line]), "t_finish": arr([t_fin]), "v_finish": arr([v_fin]), "t_mark": arr([t_mark]),
-            "shifts": [shifts], "events": [events], "steps": steps,
-            "hist": tuple(np.array(c).reshape(-1, 1) for c in zip(*hist))}
-
-
-# ------------------------------------------------------------------------------------------------------------
 
 def _options(options):
     from lapsim.events import reject_options
@@ -536,39 +193,20 @@ def solve_batch(cars, track, options=None):
     for car in cars:  # (a batch that raises is solved car by car: only the linear-tire cars fail)
         car.require_finite_grip("the acceleration's traction limit")
     lons, batches, preps = prepare_batch(cars, dv, staging + length)
-    n = len(cars)
-    gmax = max(p[0].shape[0] - 1 for p in preps)
-    nv_k = np.array([p[0].shape[1] for p in preps])
-    nv = int(nv_k.max())
-    tables = np.empty((n, 1 + gmax, nv))
-    v_up = np.full((n, gmax), np.inf)
-    for k, (tab, vu) in enumerate(preps):
-        g = tab.shape[0]
-        # pad: extra gears never engaged; extra speeds extend the last value (never read: nv per variant)
-        tables[k, :g, :tab.shape[1]] = tab
-        tables[k, :g, tab.shape[1]:] = tab[:, -1:]
-        tables[k, g:] = tables[k, g - 1]
-        v_up[k, :len(vu)] = vu
     shift_time = np.array([lon.pt.shift_time for lon in lons])
-    single = n == 1 and not options.get("batched")
-    sim = _simulate_jit(preps, shift_time, staging, length, dt, dv, single)
-    if sim is not None:  # the compiled integrator: each variant's run as simulate_one's, to rounding
-        pass
-    elif single:
-        sim = simulate_one(tables[0], dv, v_up[0], shift_time[0], staging, length, dt)
-    else:
-        sim = simulate(tables, dv, v_up, shift_time, staging, length, dt, nv=nv_k)
+    single = len(cars) == 1 and not options.get("batched")
+    sim = _simulate(preps, shift_time, staging, length, dt, dv, single)
     return _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv)
 
 
-def _simulate_jit(preps, shift_time, staging, length, dt, dv, single, v_mark=V_100, t_max=T_MAX):
-    """The runs of the variants by :func:`lapsim.events.acceleration_jit.run` (one call per variant), as
-    :func:`simulate`'s dict with the step history per variant (``hist_each``); None when
-    :func:`lapsim.jit.enabled` is false."""
-    from lapsim import jit
+def _simulate(preps, shift_time, staging, length, dt, dv, single, v_mark=V_100, t_max=T_MAX):
+    """The runs of the variants by :func:`lapsim.events.acceleration_jit.run` (one call per variant): a dict of
+    per-variant arrays ``t_line``, ``t_finish``, ``v_finish``, ``t_mark`` (s, s, m/s, s), lists ``shifts``
+    [(t, v, gear)], ``events`` [(t, x, v, gear, shifting)] and the step history ``hist_each`` (t, x, v, gear,
+    shifting) per variant.
 
-    if not jit.enabled():
-        return None
+    preps: per variant (table (1 + G, Nv) of a(v, gear) with the shift row, m/s² on the ``dv`` grid; upshift speeds
+    (G,), m/s); shift_time (n,), s; staging, length: m; dt: s."""
     from lapsim.events import acceleration_jit as kern
 
     n = len(preps)
@@ -621,10 +259,7 @@ def _fraction_positive(m0, m1):
 def _trace_rows(sim, k):
     """(t, x, v, gear, shifting) arrays of variant k: the steps before the finish and the exact events, in time
     order (stable: the two rows of a shift boundary keep their order), exact repeats dropped."""
-    if "hist_each" in sim:  # the compiled integrator's per-variant history
-        ht, hx, hv, hg, hs = sim["hist_each"][k]
-    else:
-        ht, hx, hv, hg, hs = (c[:, k] for c in sim["hist"])
+    ht, hx, hv, hg, hs = sim["hist_each"][k]
     t_fin = float(sim["t_finish"][k])
     keep = ht < t_fin - 1e-12
     ev = sim["events"][k]

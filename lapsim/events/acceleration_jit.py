@@ -1,12 +1,10 @@
-"""Compiled integrator of the acceleration event (:func:`lapsim.events.acceleration.simulate_one`).
+"""The integrator of the acceleration event (its one implementation; the numpy twins were removed, issue 16).
 
 One standing-start run on the car's a(v, gear) table: classical RK4 with the fixed step ``dt``, the table linear
 between its nodes v = k·dv; the step cut at the upshift speed and at the end of a shift (drive cut for
 ``shift_time``), the start line, the finish and 100 km/h located by cubic Hermite interpolation of the step
-(``docs/physics-longitudinal.md`` §2).  The arithmetic, the event logic and the step history are those of
-:func:`~lapsim.events.acceleration.simulate_one` (which agrees with the batched numpy :func:`simulate` bit for
-bit), so a run is the same run to rounding; every variant is integrated on its own (no shared step control).
-Only imported when :func:`lapsim.jit.enabled`.
+(``docs/physics-longitudinal.md`` §3).  Every variant is integrated on its own (no shared step control), so a
+sweep row equals its single run.  ``LAPSIM_JIT=0`` runs this source as Python.
 """
 
 from __future__ import annotations
@@ -21,7 +19,7 @@ from lapsim.vehicle.powertrain_jit import _keep
 
 @njit
 def _hermite(y0, d0, y1, d1, h, th):
-    """Cubic Hermite interpolant on a step of length h at fraction th (acceleration._hermite)."""
+    """Cubic Hermite interpolant on a step of length h at fraction th."""
     th2 = th * th
     th3 = th * th * th
     return ((2 * th3 - 3 * th2 + 1) * y0 + (th3 - 2 * th2 + th) * h * d0 + (-2 * th3 + 3 * th2) * y1
@@ -30,7 +28,7 @@ def _hermite(y0, d0, y1, d1, h, th):
 
 @njit
 def _hermite_root(y0, d0, y1, d1, h, target):
-    """θ in [0, 1] where the Hermite interpolant reaches ``target`` (acceleration._hermite_root_1: Newton from the
+    """θ in [0, 1] where the Hermite interpolant reaches ``target`` (Newton from the
     linear guess, at most 12 steps, stopping at a fixed point)."""
     th = (target - y0) / (y1 - y0) if y1 != y0 else 1.0
     th = 0.0 if 0.0 > th else th
