@@ -6,7 +6,7 @@ import numpy as np
 
 
 def plot_ggv(grid, path, title=None, n_slices: int = 6):
-    """Figure of a :class:`lapsim.solvers.qss.GGVGrid` to ``path`` (.png / .svg), matplotlib Agg."""
+    """Figure of a :class:`lapsim.solvers.envelope.GGVGrid` to ``path`` (.png / .svg), matplotlib Agg."""
     import matplotlib
 
     matplotlib.use("Agg")

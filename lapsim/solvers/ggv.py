@@ -1,4 +1,4 @@
-"""The car's GGV envelope from the vehicle model, tabulated as a :class:`lapsim.solvers.qss.GGVGrid`.
+"""The car's GGV envelope from the vehicle model, tabulated as a :class:`lapsim.solvers.envelope.GGVGrid`.
 
 Equations, sources and measurements: ``docs/physics-lap.md``.  In short, on a speed grid (default
 :data:`DEFAULT_N_SPEEDS` speeds from :data:`DEFAULT_V_MIN` to the straight-line top speed) x normalised lateral
@@ -751,7 +751,7 @@ def _prepare(car, speeds, n_speeds, v_min, v_top):
 
 def _finish(car, env, speeds, n_levels, ay_max):
     """The rest of a build, given ay_max(speeds) from the trimmed lateral limit."""
-    from lapsim.solvers.qss import GGVGrid
+    from lapsim.solvers.envelope import GGVGrid
 
     levels = linspace(0.0, 1.0, int(n_levels))
     ay_pm = env.ay_pm(speeds)

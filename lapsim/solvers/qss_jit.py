@@ -24,7 +24,7 @@ bit those of the Python/numpy path (``tests/solvers/test_qss_jit.py`` checks it)
 ``np.interp``: it is bit for bit numpy's on builds of numpy that do not contract ``slope * dx + y`` into a fused
 multiply-add (x86-64 wheels; an FMA build would differ in the last bit of ay_max).
 
-The envelope is packed once per envelope (:func:`lapsim.solvers.qss._kernel_envelope`) into one float64 array
+The envelope is packed once per envelope (:func:`lapsim.solvers.envelope.kernel_envelope`) into one float64 array
 (a header of constants, then the grid's tables; a :class:`ConstantGGV` is the header alone).  Only imported when
 :func:`lapsim.jit.enabled`.
 """

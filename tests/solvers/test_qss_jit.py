@@ -188,7 +188,7 @@ def test_envelope_lookups_match_scalar_functions(env):
     from lapsim.solvers import qss_jit
 
     ggv = ENVELOPES[env]()
-    e = qss._kernel_envelope(ggv, qss_jit)
+    e = qss.kernel_envelope(ggv, qss_jit)
     fmax, fmin = ggv.scalar_functions()
     rng = np.random.default_rng(2)
     aym = lambda v: float(np.asarray(ggv.ay_max(v)))  # noqa: E731
@@ -223,7 +223,7 @@ def test_interp_matches_numpy():
     from lapsim.solvers import qss_jit
 
     grid = nonuniform_grid()
-    e = qss._kernel_envelope(grid, qss_jit)
+    e = qss.kernel_envelope(grid, qss_jit)
     nv = grid.speed.size
     xs = np.concatenate((grid.speed, np.linspace(-3.0, 45.0, 997), [np.nan, np.inf, -np.inf, -0.0]))
     nl = grid.levels.size
@@ -298,11 +298,11 @@ def test_grid_kernel_pack_is_cached_and_consistent():
     from lapsim.solvers import qss_jit
 
     grid = aero_grid()
-    e1 = qss._kernel_envelope(grid, qss_jit)
-    assert qss._kernel_envelope(grid, qss_jit) is e1
+    e1 = qss.kernel_envelope(grid, qss_jit)
+    assert qss.kernel_envelope(grid, qss_jit) is e1
     assert e1.size == qss_jit.HEADER + 4 * grid.speed.size - 2 + grid.levels.size + 2 * grid.ax_max_table.size
     assert e1[qss_jit.UNIFORM_V] == 1.0 and e1[qss_jit.UNIFORM_L] == 1.0
-    e2 = qss._kernel_envelope(nonuniform_grid(), qss_jit)
+    e2 = qss.kernel_envelope(nonuniform_grid(), qss_jit)
     assert e2[qss_jit.UNIFORM_V] == 0.0 and e2[qss_jit.UNIFORM_L] == 0.0
 
 
