@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lapsim.solvers import steady_state as ss
+from lapsim.solvers.trim_settings import FD_STEP, RETRY_ITER, TOL
 
 #: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (:mod:`lapsim.threads`).
 CHUNK_MIN = 8
@@ -100,8 +100,8 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     cars = np.zeros(n, dtype=np.int64) if ci is None else np.ascontiguousarray(np.asarray(ci).astype(np.int64))
     cfg = fold_jit.default_config() if config is None else np.array(config, dtype=float)
     cfg[fold_jit.C_VERIFY] = 1.0 if verify else 0.0
-    cfg[fold_jit.C_V_ITER] = ss._RETRY_ITER      # steady_state._retry's corrector
-    cfg[fold_jit.C_TOL] = ss.TOL
+    cfg[fold_jit.C_V_ITER] = RETRY_ITER      # steady_state._retry's corrector
+    cfg[fold_jit.C_TOL] = TOL
     P = np.empty(n)
     X = np.empty((n, k))
     status = np.empty(n, dtype=np.int64)
@@ -113,7 +113,7 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     tr = np.full((n, int(trace), 8), np.nan)
     args = (x0, p0, phi, mv, vfix, cfix, cars)
     outs = (P, X, status, acc, ne, nr, dg, info, tr)
-    consts = (jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint, jt.dflt, jt.compliant, ss._FD_STEP, cfg)
+    consts = (jt.PAR, jt.TFP, jt.TRP, jt.side, jt.kidx, jt.dint, jt.dflt, jt.compliant, FD_STEP, cfg)
 
     def run(lo, hi):
         counts = np.zeros((2, 5), dtype=np.int64)
@@ -150,51 +150,12 @@ def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     ``p_hi``; ``ci`` the car of each element of a stacked model.  Returns the limit p, the trim x there and ``ok``:
     False where the answer is not certified (module docstring) — there p, x are the highest trim the search met on
     the branch (at least the start), a lower bound of the limit; the caller solves those elements by the
-    multisection (:func:`limit_search`).  Where the compiled kernels do not apply every element is returned not
-    ok, with the start.  ``verify``: run certification step 3 (≈ 2 evaluations with Jacobian and 4 residual-only
-    ones per element)."""
+    multisection (:func:`lapsim.solvers.steady_state.limit_search`).  Where the compiled kernels do not apply
+    every element is returned not ok, with the start.  ``verify``: run certification step 3 (≈ 2 evaluations
+    with Jacobian and 4 residual-only ones per element)."""
     r = fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=ci, verify=verify)
     if r is None:
         x0 = np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns).copy()
         p0 = np.broadcast_to(np.asarray(p_start, dtype=float), (x0.shape[0],)).copy()
         return p0, x0, np.zeros(x0.shape[0], dtype=bool)
     return r.p, r.x, r.ok
-
-
-def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, warm=False, stats=None):
-    """``steady_state._limit_search`` with the fold search first: the start trims (``_start``), :func:`fold_limits`,
-    and the multisection for the elements that are not certified — the drop-in form (returns (p, x)).
-
-    ``warm``: the multisection of an uncertified element starts from the highest trim the fold search met instead
-    of the start trim.  ``stats`` (a dict, optional) receives the :class:`FoldResult` and the fallback's elements.
-    Torque-vectoring models go to the plain multisection unchanged (their refinement starts from it)."""
-    if model.drive.torque_vectoring:
-        return ss._limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=ci)
-    vfix, cfix, p_start, p_hi = (np.asarray(a, dtype=float) for a in (vfix, cfix, p_start, p_hi))
-    mv = np.asarray(mv, dtype=bool)
-    v_s = np.where(mv, p_start, vfix)
-    c_s = cfix * np.where(mv, 1.0, p_start)
-    v_s, c_s, x_s = ss._start(model, v_s, c_s, mode=mv, ci=ci)
-    p_lo = np.where(mv, v_s, np.abs(c_s))
-    r = fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=ci, verify=verify)
-    if r is None:
-        p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
-    else:
-        p, x, ok = r.p.copy(), r.x.copy(), r.ok
-    rest = np.nonzero(~ok)[0]
-    if stats is not None:
-        stats["fold"] = r
-        stats["fallback"] = rest
-    if rest.size:
-        sub = None if ci is None else np.asarray(ci)[rest]
-
-        def v_of(q, i):
-            return np.where(mv[rest][i], q, vfix[rest][i])
-
-        def c_of(q, i):
-            return cfix[rest][i] * np.where(mv[rest][i], 1.0, q)
-
-        lo, xlo = (p[rest], x[rest]) if warm else (p_lo[rest], x_s[rest])
-        pm, xm = ss._multisection(model, v_of, c_of, lo.copy(), p_hi[rest].copy(), xlo.copy(), ci=sub)
-        p[rest], x[rest] = pm, xm
-    return p, x

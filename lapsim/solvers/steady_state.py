@@ -37,14 +37,15 @@ import numpy as np
 
 from lapsim.constants import CORNERS, G
 from lapsim.errors import SolverError
+from lapsim.solvers.trim_settings import FD_STEP as _FD_STEP
+from lapsim.solvers.trim_settings import RETRY_ITER as _RETRY_ITER
+from lapsim.solvers.trim_settings import TOL
 from lapsim.vehicle.drive import AXLES, DriveConfig, distribution_residuals, drive_config
 from lapsim.vehicle.loads import load_model
 from lapsim.vehicle.mass import mass_properties
 
 #: Smallest path radius the limit searches consider (m): below it the kinematics leave the FS envelope.
 R_MIN = 3.0
-#: Absolute tolerance on the normalised residuals (forces ÷ m·g, moment ÷ m·g·l).
-TOL = 1e-10
 #: Relative tolerance of the limit search on the searched parameter.
 LIMIT_RTOL = 1e-5
 #: An axle counts as saturated at the limit when its slip stiffness has fallen below this share of the initial one.
@@ -66,7 +67,6 @@ ALPHA_VALID = math.radians(25.0)
 #: and within the tire's fitted range (KPUMIN/KPUMAX).
 KAPPA_VALID = 1.0
 
-_FD_STEP = 1e-7
 #: Smallest number of forward-difference blocks worth the sparse tire evaluation (:meth:`CorneringModel._fd_plan`):
 #: below it the gather/take bookkeeping costs more than the skipped tire work (both give the same values).
 _FD_SPARSE_MIN = 40
@@ -1044,7 +1044,6 @@ def _multisection(model, v_of, c_of, p_lo, p_hi, x_lo, n_cand=5, rtol=LIMIT_RTOL
 #: A failed trial point bounds the limit search only if it fails from a converged trim closer than this share
 #: of the searched parameter (secant or tangent predictor, :data:`_RETRY_ITER` iterations).
 _VERIFY = 2e-3
-_RETRY_ITER = 15
 #: Largest continuation step of a re-try (share of p).
 _STEP_MAX = 0.02
 #: After a false failure the search resumes below a tentative bracket this share higher.
@@ -1161,31 +1160,53 @@ def _start(model, v, c, mode="v", tries=6, ci=None):
                       "(check the tire data and the drivetrain)")
 
 
-def _limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None):
+def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, warm=False, stats=None):
     """The limit p per element: v (``mv``, at curvature ``cfix``) or |c| (at speed ``vfix``, curvature
-    ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``.
+    ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``: ``(p, x)``.
 
-    Where the compiled kernels apply (Magic Formula tires, :func:`lapsim.jit.enabled`, not torque vectoring) the
-    fold search of :mod:`lapsim.solvers.fold` runs first and the multisection below solves only the elements
-    whose fold it could not certify."""
-    if not model.drive.torque_vectoring and model.jit_eval() is not None:
-        from lapsim.solvers import fold
-
-        return fold.limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=ci)
+    Where the compiled kernels apply (Magic Formula tires, not torque vectoring) the fold search
+    (:func:`lapsim.solvers.fold.fold_search`) runs first and the multisection solves only the elements whose
+    fold it could not certify.  ``warm``: the multisection of an uncertified element starts from the highest trim
+    the fold search met instead of the start trim; ``verify``: the fold's certification step 3; ``stats`` (a dict,
+    optional) receives the :class:`~lapsim.solvers.fold.FoldResult` (``"fold"``) and the fallback's elements
+    (``"fallback"``).  Torque-vectoring models take the plain multisection (their refinement starts from it)."""
+    vfix, cfix, p_start, p_hi = (np.asarray(a, dtype=float) for a in (vfix, cfix, p_start, p_hi))
+    mv = np.asarray(mv, dtype=bool)
     v_s = np.where(mv, p_start, vfix)
     c_s = cfix * np.where(mv, 1.0, p_start)
     v_s, c_s, x_s = _start(model, v_s, c_s, mode=mv, ci=ci)
     p_lo = np.where(mv, v_s, np.abs(c_s))
+    tv = model.drive.torque_vectoring
+    r = None
+    if not tv and model.jit_eval() is not None:
+        from lapsim.solvers import fold
 
-    def v_of(p, i):
-        return np.where(mv[i], p, vfix[i])
+        r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=ci, verify=verify)
+    if r is None:
+        p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
+    else:
+        p, x, ok = r.p.copy(), r.x.copy(), r.ok
+    rest = np.nonzero(~ok)[0]
+    if stats is not None:
+        stats["fold"] = r
+        stats["fallback"] = rest
+    if rest.size:
+        sub = None if ci is None else np.asarray(ci)[rest]
 
-    def c_of(p, i):
-        return cfix[i] * np.where(mv[i], 1.0, p)
+        def v_of(q, i):
+            return np.where(mv[rest][i], q, vfix[rest][i])
 
-    if model.drive.torque_vectoring:
-        return _multisection(model, v_of, c_of, p_lo, p_hi, x_s, n_cand=11, ci=ci, extrapolate=False)
-    return _multisection(model, v_of, c_of, p_lo, p_hi, x_s, ci=ci)
+        def c_of(q, i):
+            return cfix[rest][i] * np.where(mv[rest][i], 1.0, q)
+
+        lo, xlo = (p[rest], x[rest]) if warm else (p_lo[rest], x_s[rest])
+        kw = dict(n_cand=11, extrapolate=False) if tv else {}
+        pm, xm = _multisection(model, v_of, c_of, lo.copy(), p_hi[rest].copy(), xlo.copy(), ci=sub, **kw)
+        p[rest], x[rest] = pm, xm
+    return p, x
+
+
+_limit_search = limit_search
 
 
 def _radius_bounds(model, R, ci=None):

@@ -93,28 +93,6 @@ def path_closes(points: np.ndarray) -> bool:
     return bool(np.hypot(*(points[-1] - points[0])) <= CLOSURE_SPACINGS * float(np.median(steps)))
 
 
-def geometry_track_table(path: Path) -> dict:
-    """The track table of a geometry file given directly as the track: format from the suffix and header
-    (:func:`infer_format`), ``kind = "closed"`` when the path closes (:func:`path_closes`; for a cone map the blue
-    row chained from the start), else ``"open"``."""
-    path = Path(path)
-    try:
-        fmt = infer_format(path)
-    except InputError as err:
-        raise InputError(f"{err.message.split(';')[0]}: expected a centreline CSV ('# x_m,y_m,w_tr_right_m,"
-                         "w_tr_left_m' or x,y rows), a cone CSV (tag,x,y rows) or a cone-map YAML; or write a "
-                         "track TOML file with file and format", file=str(path)) from None
-    if fmt == "centreline-csv":
-        line = read_centreline_csv(path)
-        closed = path_closes(np.column_stack((line.x, line.y)))
-    else:
-        from lapsim.track.cones import order_row, start_point
-
-        cmap = read_cones_yaml(path) if fmt == "cones-yaml" else read_cones_csv(path)
-        closed = len(cmap.left) >= 3 and path_closes(order_row(cmap.left, start_point(cmap)[0], True))
-    return {"kind": "closed" if closed else "open", "file": path.name, "format": fmt}
-
-
 def read_centreline_csv(path: Path) -> Centreline:
     """Read a TUM-style centreline CSV (see the module docstring)."""
     rows = []

@@ -31,7 +31,7 @@ def load_track(ref: str | Path, *, mesh: float | None = None) -> Track:
     """Load a track file: ``ref`` is a path, or the bare name of a bundled track (``"skidpad"``).
 
     A geometry file (``.csv``/``.txt``: TUM racetrack or centreline CSV, cone CSV; ``.yaml``/``.yml``: cone map) is
-    a track by itself: :func:`lapsim.track.formats.geometry_track_table` (all other keys at their defaults).
+    a track by itself: :func:`geometry_track_table` (all other keys at their defaults).
 
     ``mesh`` [m] overrides the file's ``mesh`` (open/closed tracks only; ignored for the other kinds).
     Returns an :class:`AccelerationTrack`, :class:`SkidpadTrack` or :class:`Circuit`.
@@ -42,7 +42,7 @@ def load_track(ref: str | Path, *, mesh: float | None = None) -> Track:
 
     path = resolve(ref, "tracks")
     if path.suffix.lower() in formats.GEOMETRY_SUFFIXES:
-        return track_from_dict(formats.geometry_track_table(path), path=path, mesh=mesh)
+        return track_from_dict(geometry_track_table(path), path=path, mesh=mesh)
     text = read_text(path, "track file")
     try:
         data = tomllib.loads(text)
@@ -74,3 +74,30 @@ def track_from_dict(data: dict, path: Path | None = None, *, mesh: float | None 
     from lapsim.track.circuit import circuit_from_table
 
     return circuit_from_table(table, name=name, closed=(kind == "closed"), path=path, mesh_override=mesh)
+
+
+def geometry_track_table(path: Path) -> dict:
+    """The track table of a geometry file given directly as the track: format from the suffix and header
+    (:func:`~lapsim.track.formats.infer_format`), ``kind = "closed"`` when the path closes
+    (:func:`~lapsim.track.formats.path_closes`; for a cone map the blue row chained from the start), else
+    ``"open"``.  (Here, not in ``formats``: it needs the cone ordering of :mod:`lapsim.track.cones`, which reads
+    ``formats``' types.)"""
+    import numpy as np
+
+    from lapsim.track import formats
+    from lapsim.track.cones import order_row, start_point
+
+    path = Path(path)
+    try:
+        fmt = formats.infer_format(path)
+    except InputError as err:
+        raise InputError(f"{err.message.split(';')[0]}: expected a centreline CSV ('# x_m,y_m,w_tr_right_m,"
+                         "w_tr_left_m' or x,y rows), a cone CSV (tag,x,y rows) or a cone-map YAML; or write a "
+                         "track TOML file with file and format", file=str(path)) from None
+    if fmt == "centreline-csv":
+        line = formats.read_centreline_csv(path)
+        closed = formats.path_closes(np.column_stack((line.x, line.y)))
+    else:
+        cmap = formats.read_cones_yaml(path) if fmt == "cones-yaml" else formats.read_cones_csv(path)
+        closed = len(cmap.left) >= 3 and formats.path_closes(order_row(cmap.left, start_point(cmap)[0], True))
+    return {"kind": "closed" if closed else "open", "file": path.name, "format": fmt}

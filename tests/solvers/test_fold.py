@@ -169,7 +169,7 @@ def test_fold_limits_signature_and_drop_in(solved):
     # the drop-in search: certified elements from the fold search, the others by the multisection (from the
     # same start trims, so those equal the multisection's bit for bit)
     stats = {}
-    pl, xl = fold.limit_search(model, vfix, cfix, mv, p_start, p_hi, stats=stats)
+    pl, xl = ss.limit_search(model, vfix, cfix, mv, p_start, p_hi, stats=stats)
     rest = stats["fallback"]
     assert np.array_equal(rest, np.nonzero(~r.ok)[0])
     assert np.array_equal(pl[rest], p_ms[rest]) and np.array_equal(pl[r.ok], r.p[r.ok])
