@@ -1,11 +1,10 @@
-"""Compiled (numba) Magic Formula 5.2 / PAC2002 kernel: the per-element form of :class:`MagicFormula52`.
+"""Compiled (numba) Magic Formula 5.2 / PAC2002 kernel: the one implementation of the equations of
+:class:`~lapsim.tires.mf52.MagicFormula52`, per element.
 
-The numpy implementation in :mod:`lapsim.tires.mf52` evaluates the equations as a few hundred array operations
-per call, which is what a small call (the solvers pass 4 to a few hundred wheel states) costs; here the same
-equations are straight-line scalar code compiled once per machine (numba's cache), so a call costs little more
-than the arithmetic.  ``MagicFormula52._forces`` uses :func:`mf52_array` when :func:`lapsim.jit.enabled`;
-other kernels (the steady-state trim residuals) call :func:`mf52_point` per wheel.  This module is imported only
-when the kernels are enabled (it imports numba).
+The equations are straight-line scalar code compiled once per machine (numba's cache), so a call costs little
+more than the arithmetic.  ``MagicFormula52._forces`` calls :func:`forces` (array form, :func:`mf52_array`);
+other kernels (the steady-state trim residuals) call :func:`mf52_point` per wheel.  ``LAPSIM_JIT=0`` runs this
+source as Python.
 
 Equations (Pacejka, *Tire and Vehicle Dynamics*, 2nd ed. 2006, section 4.3.2, in the PAC2002 / MF-Tyre 5.2 form,
 with the MF 6.1 camber forms for FITTYP 61/62; ``docs/tires.md`` lists each one):
@@ -22,12 +21,11 @@ with the MF 6.1 camber forms for FITTYP 61/62; ``docs/tires.md`` lists each one)
   ``S_Vyk`` with RVY1-RVY6 and LVYKA) and the combined aligning moment 4.E71-4.E78 (``alpha_t,eq``,
   ``alpha_r,eq``, ``s`` with SSZ1-SSZ4).
 
-They are evaluated term by term in the order of ``MagicFormula52._evaluate`` (the same folded constants, the
-same terms skipped where their coefficient is zero, the same small-denominator guard), so the results agree with
-the numpy path to rounding (numba's libm ``sin``/``atan``/``tan`` may differ from numpy's by an ulp; the
-comparison is ``tests/tires/test_tires_mf52_jit.py``).  The validity-range clipping, the clip counting, the load
-scaling ``Fz/Fz_clipped``, the zero force at ``Fz <= 0`` and the TYRESIDE mirror are those of
-``MagicFormula52._forces``, per element.
+Terms whose coefficient is zero are skipped (flags in the packed vector), and small denominators are guarded.
+Per element: the validity-range clipping and clip counting, the load scaling ``Fz/Fz_clipped``, the zero force
+at ``Fz <= 0`` and the TYRESIDE mirror (``lapsim.tires.mf52``'s module docstring).  Checked against hand-computed
+points, closed forms and symmetry (``tests/tires/test_tires_mf52.py``) and for its shape, layout, clip-count and
+chunking properties (``tests/tires/test_tires_mf52_jit.py``).
 
 Interface
 ---------
@@ -53,7 +51,7 @@ from lapsim import threads
 _EPS = 1e-12
 _TWO_PI = 2.0 / math.pi
 
-#: The clip-event kinds, in the order of the ``counts`` arrays (the names of ``MagicFormula52._count``).
+#: The clip-event kinds, in the order of the ``counts`` arrays (the keys of ``MagicFormula52._clips``).
 COUNT_KINDS = ("fz_low", "fz_high", "kappa", "alpha", "gamma")
 
 #: Layout of the packed parameter vector ``P`` (:func:`pack`).  Flags are 1.0 / 0.0.  ``*_0, *_1`` pairs are
@@ -172,8 +170,7 @@ def pack(tire) -> np.ndarray:
     """The packed parameter vector of a :class:`~lapsim.tires.mf52.MagicFormula52` (layout :data:`LAYOUT`),
     cached as ``tire._jit_params`` (the tire is immutable after construction).
 
-    The constants are read from the tire's folded plan (``MagicFormula52._build_plan``), so they are the very
-    numbers the numpy path multiplies by."""
+    The constants are folded from the tire's coefficients ``tire.p`` (:func:`_pack`)."""
     P = tire.__dict__.get("_jit_params")
     if P is None:
         P = tire._jit_params = _pack(tire)
@@ -292,7 +289,7 @@ def _pack(tire) -> np.ndarray:
 
 def add_counts(tire, counts) -> None:
     """Add a ``counts`` array (clip events in the order :data:`COUNT_KINDS`) to the tire's clip bookkeeping,
-    which ``tire.warnings()`` reports (the same kinds and meaning as ``MagicFormula52._count``)."""
+    which ``tire.warnings()`` reports."""
     clips = tire._clips
     for kind, n in zip(COUNT_KINDS, counts):
         n = int(n)
@@ -378,8 +375,8 @@ def _cos_mf(b, c, e, x, e_zero, c_one):
 
 @njit
 def _evaluate(P, fz, kappa, alpha_w, gamma, combined):
-    """Fx, Fy, Mz (ISO-W, the measured side) at clipped inputs with fz > 0: ``MagicFormula52._evaluate`` for one
-    element (equation numbers of Pacejka 2006, section 4.3.2)."""
+    """Fx, Fy, Mz (ISO-W, the measured side) at clipped inputs with fz > 0, one element (equation numbers of
+    Pacejka 2006, section 4.3.2)."""
     mf61 = P[MF61] != 0.0
     dfz = (fz - P[FZ0]) * P[INV_FZ0]                        # (4.E2)
     a = math.tan(alpha_w)                                   # alpha*  (4.E3)
@@ -530,8 +527,7 @@ def _point_w(P, fz, kappa, alpha_w, gamma_w, m, combined, counts):
     test, clipping and counting, the load scaling and the mirrored outputs."""
     if (fz >= P[FZ_LO] and fz <= P[FZ_HI] and kappa >= P[KPUMIN] and kappa <= P[KPUMAX]
             and alpha_w >= P[ALPMIN] and alpha_w <= P[ALPMAX] and gamma_w >= P[CAMMIN] and gamma_w <= P[CAMMAX]):
-        # loaded and in range (the usual case): nothing clipped or counted, Fz/Fz_c = 1 (x * 1.0 is exactly x,
-        # so these are the unscaled outputs of the numpy path's in-range branch)
+        # loaded and in range (the usual case): nothing clipped or counted, Fz/Fz_c = 1 (x * 1.0 is exactly x)
         fz_c = fz
         scale = 1.0
     else:
@@ -603,11 +599,10 @@ _NO_CLIPS = (0, 0, 0, 0, 0)
 
 
 def forces(tire, fz, kappa, alpha, gamma, side, combined, alpha_sign):
-    """``MagicFormula52._forces`` through :func:`mf52_array`: the same broadcasting, output shapes and types
-    (numpy float64 scalars for 0-d inputs), clip counts and results to rounding.  The inputs are copied into one
-    (5, n) block (as the numpy path copies them into its (4, ...) block); calls of ``2 * _CHUNK_MIN`` points or
-    more are split into contiguous chunks over the tire module's thread pool (the kernel releases the GIL),
-    which changes no element's result."""
+    """``MagicFormula52._forces`` through :func:`mf52_array`: the inputs broadcast as numpy does, the outputs of
+    the broadcast shape (numpy float64 scalars for 0-d inputs).  The inputs are copied into one (5, n) block; calls of
+    ``2 * CHUNK_MIN`` points or more are split into contiguous chunks over the kernels' thread pool
+    (:mod:`lapsim.threads`; the kernel releases the GIL), which changes no element's result."""
     P = tire.__dict__.get("_jit_params")
     if P is None:
         P = pack(tire)
