@@ -29,7 +29,7 @@ from __future__ import annotations
 import contextlib
 import os
 
-_STATE = {"forced_off": 0, "available": None, "env_on": None, "listener": False}
+_STATE = {"forced_off": 0, "available": None, "listener": False}
 
 #: the line printed (once per process) when a kernel has to be compiled rather than loaded from the cache
 COMPILE_NOTICE = ("lapsim: compiling numba kernels (first use on this machine or after an update; "
@@ -61,12 +61,7 @@ def available() -> bool:
 def enabled() -> bool:
     """Use the kernels (compiled, or their source interpreted under ``LAPSIM_JIT=0``): numba is available and no
     :func:`disabled` block is active."""
-    if _STATE["forced_off"]:
-        return False
-    on = _STATE["env_on"]
-    if on is None:      # checked once per process (kernels are called often)
-        on = _STATE["env_on"] = available()
-    return on
+    return not _STATE["forced_off"] and available()
 
 
 @contextlib.contextmanager

@@ -236,7 +236,6 @@ def _simulate(preps, shift_time, staging, length, dt, dv, single, v_mark=V_100, 
 
 def solve(car, track, options):
     """Acceleration event of one car (see the module docstring)."""
-    car.require_finite_grip("the acceleration's traction limit")
     return solve_batch([car], track, options)[0]
 
 

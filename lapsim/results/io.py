@@ -30,9 +30,9 @@ def _reason(err: OSError, path: Path) -> str:
     """The cause of a failed write, in words (no traceback)."""
     import errno
 
-    for parent in (path, *path.parents):          # a regular file where a folder is needed
-        if parent != path and parent.exists() and not parent.is_dir():
-            return f"{parent} is a file, not a folder"
+    blocker = _file_in_the_way(path)
+    if blocker is not None:
+        return f"{blocker} is a file, not a folder"
     if err.errno == errno.ENOSPC:
         return "no space left on the device (ENOSPC)"
     if err.errno in (errno.EACCES, errno.EPERM):
@@ -54,16 +54,23 @@ def output_error(path, err: OSError):
     return InputError(f"cannot write {path}: {_reason(err, path)}; nothing was written")
 
 
+def _file_in_the_way(path: Path) -> Path | None:
+    """The nearest existing ancestor of ``path`` when it is a regular file (a folder is needed there), else
+    None."""
+    for parent in path.parents:
+        if parent.exists():
+            return None if parent.is_dir() else parent
+    return None
+
+
 def check_output_path(path) -> None:
     """Refuse early (before any work) an output path under a regular file or an existing folder."""
     path = Path(path)
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                from lapsim.errors import InputError
+    blocker = _file_in_the_way(path)
+    if blocker is not None:
+        from lapsim.errors import InputError
 
-                raise InputError(f"cannot write {path}: {parent} is a file, not a folder")
-            break
+        raise InputError(f"cannot write {path}: {blocker} is a file, not a folder")
     if path.is_dir():
         from lapsim.errors import InputError
 

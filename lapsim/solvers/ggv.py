@@ -921,7 +921,7 @@ def _presolve(cars, grid) -> dict:
             res: list = [None] * len(prep)
             if not use:
                 return res
-            if len({j for j, _ in use}) < 2 and len(use) < 2:   # one car alone: its own call
+            if len(use) == 1:   # one car, one direction: its own call
                 j, d = use[0]
                 try:
                     res[j] = trimmed_lateral_limit(prep[j][0], speed_lists[j], prep[j][2], limit_speed=True)
