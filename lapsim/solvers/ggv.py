@@ -209,14 +209,15 @@ class _CombinedLongitudinal(Longitudinal):
             return super()._jit_lateral(shape)
         shape = tuple(shape)
         a = self._ay
-        if a.shape != shape and np.broadcast_shapes(shape, a.shape) != shape:
-            return None
 
         def flat(x, m):  # broadcast to shape + m (unless it has that shape), contiguous, flattened to (E,) + m
             x = x if x.shape == shape + m else np.broadcast_to(x, shape + m)
             return np.ascontiguousarray(x).reshape((-1,) + m)
 
         return True, flat(np.abs(a), ()), flat(self._need, (2,)), flat(self._fz_ay, (4,))
+
+    def _lateral_shape(self):
+        return self._ay.shape
 
     def _gather(self, name, fz):
         """Table ``name`` at loads fz (..., 4): (longitudinal capacity, lateral capacity) for "drive"/"brake",
@@ -582,7 +583,7 @@ class CombinedEnvelope:
 
 def _envelope_kernels(lon):
     """(lapsim.solvers.ggv_jit, the straight-line model's packed rows) when :func:`lapsim.jit.enabled`, else None."""
-    jp = lon._jit_pack(lean=False)
+    jp = lon._jit_pack()
     if jp is None:
         return None
     from lapsim.solvers import ggv_jit

@@ -209,7 +209,7 @@ class BrakeModel:
         lateral part."""
         if type(self) is not BrakeModel or np.ndim(beta) != 0:
             return None
-        jp = self.lon._jit_pack(lean=False)
+        jp = self.lon._jit_pack()
         if jp is None or self.lon._jit_lateral(np.shape(v))[0]:
             return None
         from lapsim.vehicle import brakes_jit

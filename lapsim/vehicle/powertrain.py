@@ -778,31 +778,40 @@ class Longitudinal:
                 "m_mot": p["m_mot"], "a_m": p["a_m"], "a_tm": p["a_tm"], "kappa": p["kappa_new"], "converged": ok}
 
     # -- the compiled path (lapsim.vehicle.powertrain_jit) ---------------------------------------------------
-    def _jit_pack(self, lean=True):
-        """(kernels, packed rows) for the compiled kernels, or None: numba off, or (``lean``) a layout with a
-        mixed tire/motor combination, which the drive-state kernels do not cover; packed once."""
+    def _jit_pack(self):
+        """(kernels, packed rows) for the compiled kernels, or None (numba off); packed once."""
         kern = _kernels()
         if kern is None:
             return None
         pk = self.__dict__.get("_jit_rows")
         if pk is None:
             pk = self._jit_rows = kern.pack_lon(self)
-        return None if lean and not pk[1][0, kern.I_LEAN] else (kern, pk)
+        return kern, pk
 
     def _jit_lateral(self, shape):
         """The combined model's per-element lateral inputs for a call on ``shape``: (comb, |ay|, lateral force per
-        axle (E, 2), lateral load transfer (E, 4)); comb False for the straight line.  None: not compiled."""
+        axle (E, 2), lateral load transfer (E, 4)); comb False for the straight line."""
         z = np.zeros((1, 4))
         return False, z[0], z, z
 
+    def _lateral_shape(self):
+        """The shape of the combined model's lateral acceleration (() for the straight line)."""
+        return ()
+
+    def _elements(self, v, gear, shifting):
+        """``v`` broadcast to the shape of the call's elements: v, gear, shifting (and the combined model's ay)."""
+        shape = np.broadcast_shapes(v.shape, np.shape(gear), np.shape(shifting), self._lateral_shape())
+        return v if shape == v.shape else np.broadcast_to(v, shape)
+
     def _jit_elements(self, v, gear, shifting):
-        """Flat contiguous (v, gear, shifting) for a kernel, or None when a gear is not an index in range (the
-        numpy path raises or wraps)."""
+        """Flat contiguous (v, gear, shifting) for a kernel; a gear that is not a 0-based index in range is a
+        ValueError."""
         g = np.asarray(gear)
         if g.dtype.kind not in "iu":
-            return None
+            raise ValueError(f"gear must be a 0-based integer gear index, got dtype {g.dtype}")
         if v.size and g.size and (int(g.min()) < 0 or int(g.max()) >= self.pt.n_gears):  # the gears before
-            return None                                                                  # broadcasting
+            raise ValueError(f"gear index out of range 0..{self.pt.n_gears - 1}: "       # broadcasting
+                             f"{int(g.min())}..{int(g.max())}")
         gf = np.ascontiguousarray(g if g.shape == v.shape else np.broadcast_to(g, v.shape),
                                   dtype=np.int64).reshape(-1)
         sh = np.asarray(shifting, dtype=bool)
@@ -839,6 +848,7 @@ class Longitudinal:
     def _ax_jit(self, v, gear, shifting=False):
         """(ax, converged) of :meth:`state` at the same elements (the same kernel call, the other channels not
         assembled), or None where the kernel does not apply."""
+        v = self._elements(v, gear, shifting)
         out = self._lon_state_kernel(v, gear, shifting, None)
         if out is None:
             return None
@@ -903,7 +913,7 @@ class Longitudinal:
         1e-9; this one ~4.)  An element whose residual after an Aitken step is not below half the one before it
         (not contracting), or still unconverged at its last pass, is solved by :meth:`_slip_fallback`, and
         ``converged`` flags the ones that still are not; a NaN residual stops an element with its pass."""
-        v = np.asarray(v, dtype=float)
+        v = self._elements(np.asarray(v, dtype=float), gear, shifting)
         jst = self._state_jit(v, gear, shifting, a_traction)
         if jst is not None:  # the compiled kernel: the same equations and stopping rules (to rounding)
             return jst
@@ -1390,10 +1400,10 @@ class DriveBatch:
         kern = _kernels()
         if kern is None:
             return None
-        pk = self.__dict__.get("_jit_rows", False)
-        if pk is False:
+        pk = self.__dict__.get("_jit_rows")
+        if pk is None:
             pk = self._jit_rows = kern.pack_batch(self)
-        return None if pk is None else (kern, pk)
+        return kern, pk
 
     def traction_accel(self, v, valid, lift=None):
         jp = self._jit_pack()
@@ -1402,7 +1412,7 @@ class DriveBatch:
             v = np.ascontiguousarray(v, dtype=float)
             out = np.empty(v.shape)
             kern.batch_traction(F, I, TB, v, v if lift is None else np.ascontiguousarray(_bcast(lift, v.shape)),
-                                lift is not None, self.NEWTON_ITER, self.NEWTON_TOL, out)
+                                lift is not None, out)
             return out
         drag = self.k_drag * v * v
         lift = self.a_lift(v) if lift is None else lift
@@ -1658,12 +1668,12 @@ class DriveBatch:
             ev = (sel // K).astype(np.int64)
             L = np.ascontiguousarray(np.broadcast_to(L0, (n, K, 4)).reshape(n * K, 4)[sel])
         ve, a_te = fl(v), fl(a_t)
-        res = np.empty((7, E))
+        res = np.empty((8, E))
         kref = np.empty(E)
         stalled = np.empty(E, dtype=bool)
         kern.batch_drive_point(F, I, cx, cy, TB, ev, ve, fl(n_g), fl(m_mot_g), a_te, fl(lift), fl(drag), fl(r0), L,
                                self.KAPPA_ITER, 1e-9, res, kref, stalled)
-        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
+        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa", "a_tm")
         out = dict(zip(keys, res))
         out["converged"] = np.ones(E, dtype=bool)
         if stalled.any():
@@ -1691,13 +1701,13 @@ class DriveBatch:
         lift = self.a_lift(vn) if lift_nodes is None else lift_nodes
         a_t = np.ascontiguousarray(np.broadcast_to(a_traction, (n, K)))
         gear = np.ascontiguousarray(gear, dtype=np.int64)
-        res = np.empty((7, n * K))
+        res = np.empty((8, n * K))
         kref = np.empty(n * K)
         stalled = np.empty(n * K, dtype=bool)
         kern.batch_drive_tiles(F, I, cx, cy, TB, gear, np.ascontiguousarray(self.ratios, dtype=float), a_t, vn,
                                np.ascontiguousarray(np.broadcast_to(lift, vn.shape)), self.KAPPA_ITER, 1e-9, res,
                                kref, stalled)
-        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa")
+        keys = ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa", "a_tm")
         out = dict(zip(keys, res))
         conv = np.ones(n * K, dtype=bool)
         if stalled.any():
@@ -1712,7 +1722,7 @@ class DriveBatch:
                 conv[pos[mk]] = q["converged"]
         return {"ax": out["ax"].reshape(n, K), "M": out["M"].reshape(n, K), "f_t": out["f_t"].reshape(n, K),
                 "f_p": out["f_p"].reshape(n, K), "a_m": out["a_m"].reshape(n, K),
-                "kappa": out["kappa"].reshape(n, K), "a_t": a_t, "converged": conv.reshape(n, K)}
+                "kappa": out["kappa"].reshape(n, K), "a_t": out["a_tm"].reshape(n, K), "converged": conv.reshape(n, K)}
 
     def _state_lean(self, v, gear, shifting, valid, a_traction, full=True, tiles=1, lift_nodes=None):
         n, K = v.shape
@@ -1740,29 +1750,30 @@ class DriveBatch:
                else np.broadcast_to(a_traction, v.shape))
         sel = np.flatnonzero(~shifting.reshape(-1))
         pt = self._drive_point(v, n_g, m_mot_g, a_t, lift, drag, rr[0], L0, sel, gear)
+        pt.setdefault("a_tm", np.broadcast_to(a_t, v.shape).reshape(-1)[sel])
         a_shift = self._linear_root(0.0, self.m_wf + self.m_wr, lift, drag, rr)
         if len(sel) == n * K:
-            ax, M, f_t, f_p, m_mot, a_m, kappa, conv = (pt[k].reshape(n, K) for k in
-                                                        ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa",
-                                                         "converged"))
+            ax, M, f_t, f_p, m_mot, a_m, kappa, a_tm, conv = (pt[k].reshape(n, K) for k in
+                                                              ("ax", "M", "f_t", "f_p", "m_mot", "a_m", "kappa",
+                                                               "a_tm", "converged"))
         else:  # drive cut: no drive force, no slip, the motor declutched (as Longitudinal.state)
             f_t = self.motors * self._torque(v / self.radius * n_g * RPM_PER_RAD_S) * n_g * self.eff / self.radius
             with np.errstate(divide="ignore"):
                 f_p = np.where(v > 0.0, self.p_lim * self.eff / np.maximum(v, 1e-300), np.inf)
             zero = np.zeros(v.shape)
             a_m = np.full(v.shape, np.inf)
-            for _terms, mcoef, mextra, tire_only in self._combos():
-                if not tire_only:
+            for terms, mcoef, mextra, tire_only in self._combos():
+                if not terms:  # the motor-only combinations at M = 0
                     a_m = np.minimum(a_m, self._linear_root(mcoef * zero, mextra(zero), lift, drag, rr))
             ax, M, m_mot, kappa = a_shift.copy(), zero.copy(), zero.copy(), zero.copy()
+            a_tm = np.array(np.broadcast_to(a_t, v.shape))
             conv = np.ones(v.shape, dtype=bool)
             for key, arr in (("ax", ax), ("M", M), ("f_t", f_t), ("f_p", f_p), ("m_mot", m_mot), ("a_m", a_m),
-                             ("kappa", kappa), ("converged", conv)):
+                             ("kappa", kappa), ("a_tm", a_tm), ("converged", conv)):
                 arr.reshape(-1)[sel] = pt[key]
         if not full:
-            return {"ax": ax, "M": M, "f_t": f_t, "f_p": f_p, "a_m": a_m, "kappa": kappa, "a_t": a_t,
+            return {"ax": ax, "M": M, "f_t": f_t, "f_p": f_p, "a_m": a_m, "kappa": kappa, "a_t": a_tm,
                     "converged": conv}
-        a_tm = a_t
         fz = self.loads(v, ax)
         cap_f, cap_r = self.axle_caps(fz)
         cap = {"rear": cap_r, "front": cap_f, "all": cap_f + cap_r}[self.drive]
@@ -1794,7 +1805,7 @@ class DriveBatch:
         v = np.asarray(v, dtype=float)
         gear = np.asarray(gear)
         shifting = np.asarray(shifting, dtype=bool)
-        if self._lean():
+        if self._jit_pack() is not None or self._lean():
             return self._state_lean(v, gear, shifting, valid, a_traction, full=full, tiles=tiles,
                                     lift_nodes=lift_nodes)
         drag = self.k_drag * v * v

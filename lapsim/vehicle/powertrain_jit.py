@@ -35,8 +35,9 @@ Array arguments (all float64 unless marked int64; SI units):
 
 The C helpers take these arrays under the same names (their docstrings name the others).
 
-Only non-mixed layouts (every constraint combination is tire-only or motor-only: all but ideal all-wheel drive
-with a unit per axle/wheel) are compiled; the others keep the numpy path.
+Every layout is covered: the constraint combinations are tire-only (solved once per node), motor-only (closed
+form in each pass) or mixed (ideal all-wheel drive with a unit per axle/wheel: an axle's tires plus half the
+motor force, a root in each pass of the slip fixed point, :func:`_mixed_root`, :func:`_secant_batch`).
 """
 
 from __future__ import annotations
@@ -78,11 +79,11 @@ cython.declare(F_M=cython.Py_ssize_t, F_C0=cython.Py_ssize_t, F_CV2=cython.Py_ss
                F_MWU=cython.Py_ssize_t, F_MWD=cython.Py_ssize_t, F_MWS=cython.Py_ssize_t, F_FDA=cython.Py_ssize_t,
                F_HASP=cython.Py_ssize_t, F_SPLIT=cython.Py_ssize_t, F_CAY=cython.Py_ssize_t,
                F_SHARE=cython.Py_ssize_t, F_TC=cython.Py_ssize_t, TC_N=cython.Py_ssize_t, F_MC=cython.Py_ssize_t,
-               MC_N=cython.Py_ssize_t, NFP=cython.Py_ssize_t,
+               MC_N=cython.Py_ssize_t, F_NITER=cython.Py_ssize_t, F_NTOL=cython.Py_ssize_t, NFP=cython.Py_ssize_t,
                I_DRIVE=cython.Py_ssize_t, I_RULE=cython.Py_ssize_t, I_NF=cython.Py_ssize_t, I_GOFF=cython.Py_ssize_t,
                I_COFF=cython.Py_ssize_t, I_CLEN=cython.Py_ssize_t, I_ROFF=cython.Py_ssize_t, I_NG=cython.Py_ssize_t,
                I_NTC=cython.Py_ssize_t, I_NMC=cython.Py_ssize_t, I_ND=cython.Py_ssize_t, I_D0=cython.Py_ssize_t,
-               I_LEAN=cython.Py_ssize_t, NIP=cython.Py_ssize_t,
+               I_NXC=cython.Py_ssize_t, NIP=cython.Py_ssize_t,
                O_FT=cython.Py_ssize_t, O_FP=cython.Py_ssize_t, O_M=cython.Py_ssize_t, O_MMOT=cython.Py_ssize_t,
                O_AM=cython.Py_ssize_t, O_ATM=cython.Py_ssize_t, O_AX=cython.Py_ssize_t, O_FZ=cython.Py_ssize_t,
                O_CAP=cython.Py_ssize_t, O_ROLL=cython.Py_ssize_t, O_FDRIVE=cython.Py_ssize_t,
@@ -101,15 +102,20 @@ F_M, F_C0, F_CV2, F_CAX, F_CRR = 0, 1, 5, 9, 13
  F_TBR, F_PRE_F, F_PRE_R, F_R1, F_MWU, F_MWD, F_MWS, F_FDA, F_HASP, F_SPLIT) = range(17, 40)
 F_CAY = 40                    #: 4 lateral load-transfer coefficients (combined model)
 F_SHARE = 44                  #: 2 static lateral shares (front b/l, rear a/l)
-F_TC = 46                     #: tire-only combinations, 2 x TC_N: n_terms, j1, c1, j2, c2, m_extra, q1, m_tot
-TC_N = 8
-F_MC = F_TC + 2 * TC_N        #: motor-only combinations, 2 x MC_N: mcoef, type, p1, p2, p3, ma, mb
+#: combinations with traction terms, 4 x TC_N: n_terms, j1, c1, j2, c2, beta, q1, m_tot, mcoef, alpha -- first
+#: the I_NTC tire-only ones (mcoef 0, m_extra = beta; q1 = m + beta + r1, m_tot = m + beta), then the I_NXC mixed
+#: ones (ideal all-wheel drive with a unit per axle/wheel: force Σ c·P_j(a) + mcoef·M, m_extra = alpha·m_mot + beta)
+F_TC = 46
+TC_N = 10
+F_MC = F_TC + 4 * TC_N        #: motor-only combinations, 2 x MC_N: mcoef, type, p1, p2, p3, ma, mb
 MC_N = 7
-NFP = F_MC + 2 * MC_N
+F_NITER = F_MC + 2 * MC_N     #: the straight-line secant roots' iteration cap and tolerance (Longitudinal.NEWTON_*)
+F_NTOL = F_NITER + 1
+NFP = F_NTOL + 1
 # ---- the packed per-car int row ------------------------------------------------------------------------------
 (I_DRIVE, I_RULE, I_NF, I_GOFF, I_COFF, I_CLEN, I_ROFF, I_NG, I_NTC, I_NMC, I_ND, I_D0) = range(12)
-I_LEAN = I_D0 + 4             #: 1: no mixed tire/motor combination (the drive-state kernels apply)
-NIP = I_LEAN + 1
+I_NXC = I_D0 + 4              #: the number of mixed tire/motor combinations (after the I_NTC tire-only ones)
+NIP = I_NXC + 1
 # ---- columns of a pass (the channels of Longitudinal._slip_pass / DriveBatch._drive_point) -------------------
 O_FT, O_FP, O_M, O_MMOT, O_AM, O_ATM, O_AX, O_FZ, O_CAP, O_ROLL, O_FDRIVE, O_FHUB, O_KNEW = (0, 1, 2, 3, 4, 5, 6,
                                                                                            7, 11, 12, 13, 14, 15)
@@ -132,9 +138,9 @@ globals().update(
     F_MOTORS=F_MOTORS, F_EFF=F_EFF, F_RADIUS=F_RADIUS, F_INERTIA=F_INERTIA, F_RADIUS2=F_RADIUS2, F_PE=F_PE,
     F_CLUTCH=F_CLUTCH, F_REV=F_REV, F_INV=F_INV, F_XTOP=F_XTOP, F_TBR=F_TBR, F_PRE_F=F_PRE_F, F_PRE_R=F_PRE_R,
     F_R1=F_R1, F_MWU=F_MWU, F_MWD=F_MWD, F_MWS=F_MWS, F_FDA=F_FDA, F_HASP=F_HASP, F_SPLIT=F_SPLIT, F_CAY=F_CAY,
-    F_SHARE=F_SHARE, F_TC=F_TC, TC_N=TC_N, F_MC=F_MC, MC_N=MC_N, NFP=NFP,
+    F_SHARE=F_SHARE, F_TC=F_TC, TC_N=TC_N, F_MC=F_MC, MC_N=MC_N, F_NITER=F_NITER, F_NTOL=F_NTOL, NFP=NFP,
     I_DRIVE=I_DRIVE, I_RULE=I_RULE, I_NF=I_NF, I_GOFF=I_GOFF, I_COFF=I_COFF, I_CLEN=I_CLEN, I_ROFF=I_ROFF,
-    I_NG=I_NG, I_NTC=I_NTC, I_NMC=I_NMC, I_ND=I_ND, I_D0=I_D0, I_LEAN=I_LEAN, NIP=NIP,
+    I_NG=I_NG, I_NTC=I_NTC, I_NMC=I_NMC, I_ND=I_ND, I_D0=I_D0, I_NXC=I_NXC, NIP=NIP,
     O_FT=O_FT, O_FP=O_FP, O_M=O_M, O_MMOT=O_MMOT, O_AM=O_AM, O_ATM=O_ATM, O_AX=O_AX, O_FZ=O_FZ, O_CAP=O_CAP,
     O_ROLL=O_ROLL, O_FDRIVE=O_FDRIVE, O_FHUB=O_FHUB, O_KNEW=O_KNEW, NO=NO,
     E_V=E_V, E_N=E_N, E_MMG=E_MMG, E_SH=E_SH, E_AT=E_AT, E_LIFT=E_LIFT, E_DRAG=E_DRAG, E_R0=E_R0,
@@ -174,10 +180,10 @@ def _split_code(pt) -> int:
 
 
 def lon_combos(lon):
-    """The tire-only and motor-only constraint combinations of a :class:`Longitudinal` (its ``_combos``) as
-    packed values: ([(terms, m_extra(0))], [(mcoef, type, p1, p2, p3)]) with a motor combination's
-    m_extra(m_mot) written as ``_combos`` does, type 0 = (m_mot + p1) + p2, type 1 = (p1 + p2) + (0.5·m_mot)/p3.
-    None for a mixed layout (a combination with a traction and a motor term) or more than two of a kind."""
+    """The constraint combinations of a :class:`Longitudinal` (its ``_combos``) as packed values:
+    ([(terms, m_extra(0))] tire-only, [(terms, mcoef, alpha, beta)] mixed, [(mcoef, type, p1, p2, p3)] motor-only),
+    a mixed combination's m_extra(m_mot) = alpha·m_mot + beta, a motor combination's written as ``_combos`` does:
+    type 0 = (m_mot + p1) + p2, type 1 = (p1 + p2) + (0.5·m_mot)/p3."""
     pt, m_wf, m_wr = lon.pt, lon.m_wf, lon.m_wr
     s = pt.torque_split_front
     per_axle = pt.layout in ("per_axle", "per_wheel")
@@ -187,36 +193,37 @@ def lon_combos(lon):
         m_wj, m_wu = (m_wr, m_wf) if j == 1 else (m_wf, m_wr)
         mot = [(m_wj, m_wu)]
     elif s is None:
-        if per_axle:
-            return None  # ideal allocation with a unit per axle: mixed tire/motor combinations
         mot = [(m_wf, m_wr)]
     else:
         mot = None
-    tire, motor = [], []
+    tire, mixed, motor = [], [], []
     for terms, mcoef, mextra in lon._combos():
         if terms and mcoef == 0.0:
             tire.append((terms, float(mextra(0.0))))
-        elif terms:
-            return None
+        elif terms:  # ideal allocation, a unit per axle: P_j(a) + M/2, m_extra = m_mot/2 + the other axle's wheels
+            (j, _c), = terms
+            mixed.append((terms, float(mcoef), 0.5, m_wr if j == 0 else m_wf))
         elif mot is not None:
             motor.append((float(mcoef), 0, float(mot[0][0]), float(mot[0][1]), 1.0))
         elif per_axle:  # m_wf + m_wr + 0.5·m_mot/s, then /(1 − s)
             motor.append((float(mcoef), 1, m_wf, m_wr, s if len(motor) == 0 else 1 - s))
         else:
             motor.append((float(mcoef), 0, m_wf, m_wr, 1.0))
-    if len(tire) > 2 or len(motor) > 2:
-        return None
-    return tire, motor
+    assert len(tire) <= 2 and len(mixed) <= 2 and len(motor) <= 2, "the packed rows hold two of each kind"
+    return tire, mixed, motor
+
+
+def _pack_terms(F, o, terms):
+    F[..., o] = len(terms)
+    for t, (j, cc) in enumerate(terms):
+        F[..., o + 1 + 2 * t], F[..., o + 2 + 2 * t] = j, cc
 
 
 def pack_lon(lon):
     """(F, I, R, (crx, cry, TB)): the float and int rows (1, NFP), (1, NIP) of a single :class:`Longitudinal`
     (its ``_CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
-    T_DRIVE, T_KREF, T_BRAKE, T_LAT: value and slope; the lateral rows zero for the straight-line model).
-    For a mixed layout (I_LEAN = 0) the combinations are left out: only the envelope's own roots
-    (lapsim.solvers.ggv_jit, lapsim.vehicle.brakes_jit) use such a pack."""
-    cb = lon_combos(lon)
-    tire, motor = ([], []) if cb is None else cb
+    T_DRIVE, T_KREF, T_BRAKE, T_LAT: value and slope; the lateral rows zero for the straight-line model)."""
+    tire, mixed, motor = lon_combos(lon)
     pt = lon.pt
     F = np.zeros(NFP)
     F[F_M] = lon.m
@@ -237,26 +244,28 @@ def pack_lon(lon):
     F[F_MWD] = {"rear": lon.m_wr, "front": lon.m_wf, "all": lon.m_wf + lon.m_wr}[pt.drive]
     F[F_MWS] = lon.m_wf + lon.m_wr
     F[F_SPLIT] = np.nan if pt.torque_split_front is None else pt.torque_split_front
+    F[F_NITER], F[F_NTOL] = lon.NEWTON_ITER, lon.NEWTON_TOL
     if hasattr(lon, "c_ay"):
         F[F_CAY:F_CAY + 4] = lon.c_ay
         F[F_SHARE:F_SHARE + 2] = lon.share
     for c, (terms, mx) in enumerate(tire):
         o = F_TC + c * TC_N
-        F[o] = len(terms)
-        for t, (j, cc) in enumerate(terms):
-            F[o + 1 + 2 * t], F[o + 2 + 2 * t] = j, cc
+        _pack_terms(F, o, terms)
         F[o + 5], F[o + 6], F[o + 7] = mx, lon.m + mx + F[F_R1], lon.m + mx
+    for c, (terms, mcoef, alpha, beta) in enumerate(mixed):
+        o = F_TC + (len(tire) + c) * TC_N
+        _pack_terms(F, o, terms)
+        F[o + 5], F[o + 8], F[o + 9] = beta, mcoef, alpha
     for c, (mcoef, typ, p1, p2, p3) in enumerate(motor):
         o = F_MC + c * MC_N
         F[o:o + 5] = mcoef, typ, p1, p2, p3
     I = np.zeros(NIP, dtype=np.int64)
     I[I_DRIVE], I[I_RULE], I[I_NF] = _DRIVES[pt.drive], _rule(pt), len(g.fz)
     I[I_COFF], I[I_CLEN], I[I_ROFF], I[I_NG] = 0, len(pt.rpm), 0, pt.n_gears
-    I[I_NTC], I[I_NMC] = len(tire), len(motor)
+    I[I_NTC], I[I_NMC], I[I_NXC] = len(tire), len(motor), len(mixed)
     I[I_ND] = len(lon.driven)
     I[I_D0:I_D0 + len(lon.driven)] = lon.driven
-    I[I_D0 + len(lon.driven):I_LEAN] = -1
-    I[I_LEAN] = cb is not None
+    I[I_D0 + len(lon.driven):I_NXC] = -1
     lat = lon._tab["lat"] if hasattr(lon, "lat_table") else None  # the combined model's lateral table
     gd, gs = g._flat[id(g.drive)]
     gk, gks = g._flat[id(g.kappa_ref)]
@@ -271,10 +280,7 @@ def pack_lon(lon):
 
 def pack_batch(batch):
     """(F, I, (crx, cry, TB)) of a :class:`DriveBatch` (one row per variant; the torque curves concatenated, each
-    variant's at I_COFF; TB rows T_DRIVE, T_KREF of the batch's stacked tables): the batch's own values, None for
-    a mixed layout."""
-    if not batch._lean():
-        return None
+    variant's at I_COFF; TB rows T_DRIVE, T_KREF of the batch's stacked tables): the batch's own values."""
     n = batch.n
     F = np.zeros((n, NFP))
     col = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n, 1))[:, 0]  # noqa: E731
@@ -300,16 +306,25 @@ def pack_batch(batch):
     m_wu = {"rear": batch.m_wf, "front": batch.m_wr, "all": 0.0}[batch.drive]
     F[:, F_MWU] = col(m_wu)
     F[:, F_FDA] = col(batch.m + m_wu + batch.r1)  # as DriveBatch._drive_point's "fda"
-    tire = motor = 0
-    for terms, mcoef, mextra, tire_only in batch._combos():
+    F[:, F_NITER], F[:, F_NTOL] = batch.NEWTON_ITER, batch.NEWTON_TOL
+    combos = batch._combos()
+    tire = sum(1 for c in combos if c[3])
+    tire_i = mixed = motor = 0
+    for terms, mcoef, mextra, tire_only in combos:
         if tire_only:
-            o = F_TC + tire * TC_N
+            o = F_TC + tire_i * TC_N
+            tire_i += 1
             F[:, o] = len(terms)
             for t, (j, cc) in enumerate(terms):
                 F[:, o + 1 + 2 * t], F[:, o + 2 + 2 * t] = j, col(cc)
             mx = mextra(0.0)
             F[:, o + 6], F[:, o + 7] = col(batch.m + mx + batch.r1), col(batch.m + mx)
-            tire += 1
+        elif terms:  # mixed (ideal allocation, a unit per axle): m_extra = m_mot/2 + the other axle's wheels
+            o = F_TC + (tire + mixed) * TC_N
+            _pack_terms(F, o, terms)
+            (j, _c), = terms
+            F[:, o + 5], F[:, o + 8], F[:, o + 9] = col(batch.m_wr if j == 0 else batch.m_wf), mcoef, 0.5
+            mixed += 1
         else:
             o = F_MC + motor * MC_N
             beta = mextra(np.zeros((n, 1)))
@@ -320,11 +335,10 @@ def pack_batch(batch):
     I = np.zeros((n, NIP), dtype=np.int64)
     I[:, I_DRIVE], I[:, I_RULE], I[:, I_NF] = _DRIVES[batch.drive], _rule(batch.pts[0]), nf
     I[:, I_GOFF] = np.arange(n) * 4 * nf
-    I[:, I_NTC], I[:, I_NMC] = tire, motor
+    I[:, I_NTC], I[:, I_NMC], I[:, I_NXC] = tire, motor, mixed
     I[:, I_ND] = len(batch.driven)
     I[:, I_D0:I_D0 + len(batch.driven)] = batch.driven
-    I[:, I_D0 + len(batch.driven):I_LEAN] = -1
-    I[:, I_LEAN] = 1
+    I[:, I_D0 + len(batch.driven):I_NXC] = -1
     crx, cry, off = [], [], 0
     for k, pt in enumerate(batch.pts):
         crx.append(pt.rpm)
@@ -797,6 +811,12 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
         mx = _m_extra(F, k, o, m_mot)
         a_m = nmin(a_m, nmin((((F[k, o] * M) - r0) - drag) / ((m + mx) + r1), lift))
     a_tm = el[e, E_AT]
+    ntc: cython.Py_ssize_t = I[k, I_NTC]
+    for c in range(ntc, ntc + (0 if sh else I[k, I_NXC])):  # the mixed combinations: P_j(a) + mcoef·M (not
+        o = F_TC + c * TC_N                                     # in a drive cut: a_tm is the tires' a_t there)
+        mx = F[k, o + 9] * m_mot + F[k, o + 5]
+        a_tm = nmin(a_tm, _mixed_root(F, I, k, TB, comb, el, e, c, F[k, o + 8] * M, m + mx,
+                                      cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
     ax = el[e, E_ASHIFT] if sh else nmin(nmin(a_tm, a_m), lift)
     corner_loads(F, k, v, ax, comb, el, e, fz)
     cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
@@ -934,6 +954,15 @@ def _sliding(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bin
         o = F_MC + c * MC_N
         need = (((m + _m_extra(F, k, o, m_mot)) * a + rolling) + drag) - 0
         M = nmax(M, need / F[k, o])
+    ntc: cython.Py_ssize_t = I[k, I_NTC]
+    if I[k, I_NXC] > 0:  # the mixed ones: mcoef·M = (m + m_extra)·a + R + D − c·P_j(a)
+        cf, cr = axle_range(F, I, k, TB, T_DRIVE, comb, el, e, fz, 0, 1, I[k, I_RULE])
+        for c in range(ntc, ntc + I[k, I_NXC]):
+            o = F_TC + c * TC_N
+            jx = cython.cast(cython.Py_ssize_t, F[k, o + 1])
+            need = ((((m + (F[k, o + 9] * m_mot + F[k, o + 5])) * a + rolling) + drag)
+                    - (0 + F[k, o + 2] * (cf if jx == 0 else cr)))
+            M = nmax(M, need / F[k, o + 8])
     O[oi, O_FT] = W[il, O_FT]
     O[oi, O_FP] = W[il, O_FP]
     O[oi, O_M] = M
@@ -1158,8 +1187,10 @@ def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB:
 @cython.exceptval(check=False)
 @cython.nogil
 def _g_trac(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
-            c: cython.Py_ssize_t, a: cython.double, fz: Vec) -> cython.double:
-    """Longitudinal._traction_root's g(a) (N) of tire-only combination c: m_tot·a − Σ c_j·P_j(a) − 0 + R(a) + D."""
+            c: cython.Py_ssize_t, a: cython.double, const: cython.double, m_tot: cython.double,
+            fz: Vec) -> cython.double:
+    """Longitudinal._traction_root's g(a) (N) of combination c (with traction terms): m_tot·a − Σ c_j·P_j(a) −
+    const + R(a) + D (const = mcoef·M of a mixed combination, 0 for a tire-only one)."""
     o = F_TC + c * TC_N
     corner_loads(F, k, el[e, E_V], a, comb, el, e, fz)
     nt = cython.cast(cython.Py_ssize_t, F[k, o])
@@ -1177,7 +1208,68 @@ def _g_trac(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint
         j = cython.cast(cython.Py_ssize_t, F[k, o + 1 + 2 * t])
         term = F[k, o + 2 + 2 * t] * (cf if j == 0 else cr)
         s = 0 + term if t == 0 else s + term
-    return (((F[k, o + 7] * a - s) - 0.0) + rolling_force(F, k, fz)) + el[e, E_DRAG]
+    return (((m_tot * a - s) - const) + rolling_force(F, k, fz)) + el[e, E_DRAG]
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+@cython.nogil
+def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
+                c: cython.Py_ssize_t, const: cython.double, m_tot: cython.double, iters: cython.Py_ssize_t,
+                tol: cython.double, fz: Vec) -> cython.double:
+    """The root (m/s²) of :func:`_g_trac` of combination c for element e alone, capped at its front lift: the
+    straight line's secant from the cap (lapsim.numerics.secant_root_below_cap: slope m_tot, steps until one is
+    below tol·(1 + |a|), ``iters`` at most), or with ``comb`` the combined model's Illinois on [−20 g, cap]
+    (:func:`_traction_illinois`'s rule: bracket below 1e-11·(1 + |a|) or residual below 1e-9·m_tot, 80 steps)."""
+    lift = el[e, E_LIFT]
+    cap = lift if isfinite(lift) else CAP_DEFAULT
+    g0 = _g_trac(F, I, k, TB, comb, el, e, c, cap, const, m_tot, fz)
+    if not (g0 > 0.0):
+        return cap
+    a2: cython.double
+    an: cython.double
+    if not comb:
+        a0 = cap
+        a1 = cap - g0 / m_tot
+        g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
+        for _ in range(iters):
+            den = g1 - g0
+            a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
+            step = abs(a2 - a1)
+            a0 = a1
+            g0 = g1
+            a1 = a2
+            if not (step > tol * (1.0 + abs(a1))):
+                break
+            g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
+        return a1
+    hi = cap
+    g_hi = g0
+    lo = LO_DEFAULT
+    g_lo = _g_trac(F, I, k, TB, comb, el, e, c, lo, const, m_tot, fz)
+    side = 0.0
+    a = hi
+    for _ in range(80):
+        den = g_hi - g_lo
+        an = hi - g_hi * (hi - lo) / den if den > 0 else 0.5 * (lo + hi)
+        an = nmin(nmax(an, lo), hi)
+        gn = _g_trac(F, I, k, TB, comb, el, e, c, an, const, m_tot, fz)
+        if gn > 0.0:
+            hi = an
+            g_hi = gn
+            if side > 0:
+                g_lo = 0.5 * g_lo
+            side = 1.0
+        else:
+            lo = an
+            g_lo = gn
+            if side < 0:
+                g_hi = 0.5 * g_hi
+            side = -1.0
+        a = an
+        if (hi - lo <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot):
+            break
+    return a
 
 
 @cython.cfunc
@@ -1204,10 +1296,10 @@ def _traction_secant(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat,
         lift = el[e, E_LIFT]
         cap = lift if isfinite(lift) else CAP_DEFAULT
         a0[q] = cap
-        g0[q] = _g_trac(F, I, k, TB, False, el, e, c, cap, fz)
+        g0[q] = _g_trac(F, I, k, TB, False, el, e, c, cap, 0.0, m_tot, fz)
         below[q] = g0[q] > 0.0
         a1[q] = cap - (g0[q] if below[q] != 0.0 else 0.0) / m_tot
-        g1[q] = _g_trac(F, I, k, TB, False, el, e, c, a1[q], fz)
+        g1[q] = _g_trac(F, I, k, TB, False, el, e, c, a1[q], 0.0, m_tot, fz)
     # an element not below its cap, or whose step was exactly 0, is at a fixed point of the iteration (its next
     # steps are 0): it is not evaluated again (the same numbers)
     for q in range(E):
@@ -1232,7 +1324,7 @@ def _traction_secant(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat,
             break
         for q in range(E):
             if still[q] != 0.0:
-                g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], fz)
+                g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], 0.0, m_tot, fz)
     for q in range(E):
         if below[q] != 0.0:
             out[q] = a1[q]
@@ -1264,7 +1356,7 @@ def _traction_illinois(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Ma
     for q in range(E):
         lift = el[nodes[q], E_LIFT]
         hi[q] = lift if isfinite(lift) else CAP_DEFAULT
-        g_hi[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, hi[q], fz)
+        g_hi[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, hi[q], 0.0, m_tot, fz)
         below[q] = g_hi[q] > 0.0
         anyb = anyb or below[q] != 0.0
     if not anyb:
@@ -1275,7 +1367,7 @@ def _traction_illinois(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Ma
         side[q] = 0.0
         a[q] = hi[q]
         lo[q] = LO_DEFAULT
-        g_lo[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, LO_DEFAULT, fz)
+        g_lo[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, LO_DEFAULT, 0.0, m_tot, fz)
     for _ in range(80):
         done: cython.bint = True
         for q in range(E):
@@ -1284,7 +1376,7 @@ def _traction_illinois(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Ma
             den = g_hi[q] - g_lo[q]
             an = hi[q] - g_hi[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
             an = nmin(nmax(an, lo[q]), hi[q])
-            gn = _g_trac(F, I, k, TB, True, el, nodes[q], c, an, fz)
+            gn = _g_trac(F, I, k, TB, True, el, nodes[q], c, an, 0.0, m_tot, fz)
             if gn > 0.0:
                 hi[q] = an
                 g_hi[q] = gn
@@ -1621,10 +1713,11 @@ def lon_slip_elements(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, 
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
-def _g_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssize_t, a: cython.double, L: CMat,
-             e: cython.Py_ssize_t, q0: cython.double, q1: cython.double) -> cython.double:
-    """DriveBatch._traction_root's g(a) = Q0 + Q1·a − Σ c_j·cap_j(a) (N) of tire-only combination c
-    (Q0 = r0 − 0 + D, Q1 = m + m_extra + r1; the loads L[e] + cax·a of the combination's corners, L (·, 4) N)."""
+def _g_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssize_t, a: cython.double,
+             l0: cython.double, l1: cython.double, l2: cython.double, l3: cython.double, q0: cython.double,
+             q1: cython.double) -> cython.double:
+    """DriveBatch._traction_root's g(a) = Q0 + Q1·a − Σ c_j·cap_j(a) (N) of combination c (Q0 = r0 − const + D,
+    Q1 = m + m_extra + r1; the loads l_i + cax·a of the combination's corners, l0..l3 the loads at a = 0, N)."""
     o = F_TC + c * TC_N
     tot: cython.double = q0 + q1 * a
     nt = cython.cast(cython.Py_ssize_t, F[k, o])
@@ -1639,13 +1732,15 @@ def _g_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssi
     i: cython.Py_ssize_t
     jj: cython.Py_ssize_t
     pv: cython.double
+    li: cython.double
     for t in range(nt):
         j = cython.cast(cython.Py_ssize_t, F[k, o + 1 + 2 * t])
         pv0 = 0.0
         pv1 = 0.0
         for s in range(2):
             i = 2 * j + s
-            xc = nmin(nmax((L[e, i] + F[k, F_CAX + i] * a) * inv, 0.0), xtop)
+            li = l0 if i == 0 else (l1 if i == 1 else (l2 if i == 2 else l3))
+            xc = nmin(nmax((li + F[k, F_CAX + i] * a) * inv, 0.0), xtop)
             if xc != xc:
                 pv = xc
             else:
@@ -1661,21 +1756,48 @@ def _g_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssi
     return tot
 
 
-def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: cython.bint, iters: cython.Py_ssize_t,
-                   tol: cython.double, out: Mat):
+@cython.cfunc
+@cython.exceptval(check=False)
+@cython.nogil
+def _secant_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssize_t, lift: cython.double,
+                  l0: cython.double, l1: cython.double, l2: cython.double, l3: cython.double, q0: cython.double,
+                  q1: cython.double, m_tot: cython.double) -> cython.double:
+    """DriveBatch._traction_root of one element: the secant root (m/s²) of :func:`_g_batch` from the cap (the front
+    lift ``lift``, 100 g where infinite), first step g/m_tot, until a step is below tol·(1 + |a|) (F_NITER
+    steps at most, tol F_NTOL); the cap where g(cap) ≤ 0."""
+    cap = lift if isfinite(lift) else CAP_DEFAULT
+    g0 = _g_batch(F, I, TB, k, c, cap, l0, l1, l2, l3, q0, q1)
+    if not (g0 > 0.0):
+        return cap
+    iters = cython.cast(cython.Py_ssize_t, F[k, F_NITER])
+    tol = F[k, F_NTOL]
+    a0 = cap
+    a1 = a0 - g0 / m_tot
+    g1 = _g_batch(F, I, TB, k, c, a1, l0, l1, l2, l3, q0, q1)
+    a2: cython.double
+    for _ in range(iters):
+        den = g1 - g0
+        a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
+        step = abs(a2 - a1)
+        a0 = a1
+        g0 = g1
+        a1 = a2
+        if not (step > tol * (1.0 + abs(a1))):
+            break
+        g1 = _g_batch(F, I, TB, k, c, a1, l0, l1, l2, l3, q0, q1)
+    return a1
+
+
+def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: cython.bint, out: Mat):
     """DriveBatch.traction_accel at speeds V (n, K) (m/s) into out (n, K) (m/s²): min over the tire-only
     combinations of the secant root from the cap (the front-lift acceleration LIFT (n, K), or computed when not
-    ``has_lift``), each element stopping on its own (DriveBatch._traction_root); the drag (k·v)·v, r0 and the
+    ``has_lift``), each element stopping on its own (:func:`_secant_batch`); the drag (k·v)·v, r0 and the
     loads at a = 0 as DriveBatch computes them."""
     n = V.shape[0]
     K = V.shape[1]
-    L: Mat = np.empty((1, 4))
     k: cython.Py_ssize_t
     j: cython.Py_ssize_t
-    i: cython.Py_ssize_t
     c: cython.Py_ssize_t
-    res: cython.double
-    a2: cython.double
     with cython.nogil:
         for k in range(n):
             for j in range(K):
@@ -1683,34 +1805,14 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
                 lift = LIFT[k, j] if has_lift else _lift_straight(F, k, v)
                 drag = (F[k, F_KDRAG] * v) * v
                 r0 = _r0(F, k, v)
-                for i in range(4):
-                    L[0, i] = F[k, F_C0 + i] + (F[k, F_CV2 + i] * v) * v
                 a_t = INF
                 for c in range(I[k, I_NTC]):
                     o = F_TC + c * TC_N
-                    q0 = (r0 - 0.0) + drag
-                    q1 = F[k, o + 6]
-                    m_tot = F[k, o + 7]
-                    cap = lift if isfinite(lift) else CAP_DEFAULT
-                    g0 = _g_batch(F, I, TB, k, c, cap, L, 0, q0, q1)
-                    if not (g0 > 0.0):
-                        res = cap
-                    else:
-                        a0 = cap
-                        a1 = a0 - g0 / m_tot
-                        g1 = _g_batch(F, I, TB, k, c, a1, L, 0, q0, q1)
-                        res = a1
-                        for _ in range(iters):
-                            den = g1 - g0
-                            a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
-                            step = abs(a2 - a1)
-                            a0 = a1
-                            g0 = g1
-                            a1 = a2
-                            res = a1
-                            if not (step > tol * (1.0 + abs(a1))):
-                                break
-                            g1 = _g_batch(F, I, TB, k, c, a1, L, 0, q0, q1)
+                    res = _secant_batch(F, I, TB, k, c, lift, F[k, F_C0] + (F[k, F_CV2] * v) * v,
+                                        F[k, F_C0 + 1] + (F[k, F_CV2 + 1] * v) * v,
+                                        F[k, F_C0 + 2] + (F[k, F_CV2 + 2] * v) * v,
+                                        F[k, F_C0 + 3] + (F[k, F_CV2 + 3] * v) * v, (r0 - 0.0) + drag,
+                                        F[k, o + 6], F[k, o + 7])
                     a_t = nmin(a_t, res)
                 out[k, j] = a_t
 
@@ -1773,7 +1875,8 @@ def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ss
                 stalled: BVec) -> cython.void:
     """DriveBatch._drive_point of one element of variant k (speed ve m/s, ratio nge, motor mass mmg kg, tire-only
     acceleration a_te and front lift lif m/s², drag and r0 N, loads at a = 0 of its corners l0..l3 N) into
-    column oi of out (7, ·) (ax, M, f_t, f_p, m_mot, a_m, κ), kref and stalled: the slip fixed point
+    column oi of out (8, ·) (ax, M, f_t, f_p, m_mot, a_m, κ, a_tm: a_te and the mixed combinations' roots),
+    kref and stalled: the slip fixed point
     κ = Φ(κ) = κ_ref·slip_shape(u) iterated until the slip changes by < ``ktol`` (``kiter`` passes at most),
     Steffensen-accelerated as :meth:`DriveBatch._drive_point`: after a plain step κ = Φ(x) the next iterate is
     x_A = Φ(κ) − (Φ(κ) − κ)² / ((Φ(κ) − κ) − (κ − x)) when that denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref, then a
@@ -1800,6 +1903,11 @@ def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ss
     coff: cython.Py_ssize_t = I[k, I_COFF]
     clen: cython.Py_ssize_t = I[k, I_CLEN]
     tbr = F[k, F_TBR]
+    ntc: cython.Py_ssize_t = I[k, I_NTC]
+    nxc: cython.Py_ssize_t = I[k, I_NXC]
+    m = F[k, F_M]
+    r1 = F[k, F_R1]
+    a_tm = a_te
     kq = 0.0
     kr = 0.0
     st: cython.bint = False
@@ -1841,7 +1949,16 @@ def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ss
             o = F_MC + c * MC_N
             am = nmin((F[k, o] * M - r0d) / (F[k, o + 6] + F[k, o + 5] * m_mot), lif)
             a_m = am if c == 0 else nmin(a_m, am)
-        ax = nmin(atl, a_m)
+        if nxc > 0:  # the mixed combinations: P_j(a) + mcoef·M, each root from the cap (DriveBatch._traction_root)
+            a_tm = a_te
+            for c in range(ntc, ntc + nxc):
+                o = F_TC + c * TC_N
+                mx = F[k, o + 9] * m_mot + F[k, o + 5]
+                a_tm = nmin(a_tm, _secant_batch(F, I, TB, k, c, lif, l0, l1, l2, l3, (r0 - F[k, o + 8] * M) + drag,
+                                                (m + mx) + r1, m + mx))
+            ax = nmin(nmin(a_tm, lif), a_m)
+        else:
+            ax = nmin(atl, a_m)
         if it == 0 or not (ax == ax_last):
             cap = 0.0
             ks = 0.0
@@ -1897,6 +2014,7 @@ def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ss
     out[4, oi] = m_mot
     out[5, oi] = a_m
     out[6, oi] = k_new
+    out[7, oi] = a_tm
     kref[oi] = kr
     stalled[oi] = st
 
@@ -1904,9 +2022,9 @@ def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ss
 def batch_drive_point(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, ev: CIVec, v: CVec, n_g: CVec, mmg: CVec,
                       a_t: CVec, lift: CVec, drag: CVec, r0: CVec, L: CMat, kiter: cython.Py_ssize_t,
                       ktol: cython.double, out: Mat, kref: Vec, stalled: BVec):
-    """DriveBatch._drive_point (non-mixed layouts) of the elements E (variant ev (E,) int64, speed v m/s, ratio
+    """DriveBatch._drive_point of the elements E (variant ev (E,) int64, speed v m/s, ratio
     n_g, motor mass mmg kg, a_t and front lift m/s², drag and r0 N, each (E,); loads at a = 0 L (E, 4) N): each
-    element's slip fixed point iterated on its own (:func:`_drive_elem`); out (7, E), the elements still
+    element's slip fixed point iterated on its own (:func:`_drive_elem`); out (8, E), the elements still
     unconverged flagged in ``stalled`` (E,) bool with their reference slip in ``kref`` (E,)."""
     e: cython.Py_ssize_t
     with cython.nogil:
@@ -1921,7 +2039,7 @@ def batch_drive_tiles(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, gear: CIM
     block per gear: DriveBatch.state with ``tiles``): element (k, j) is node j % Kn in gear gear[k, j] (int64;
     ratio ratios[k, gear] of ratios (n, G), motor mass motors·I·N²/r²), tire-only acceleration a_t (n, K) and
     the nodes' front lift LIFT (n, Kn) (m/s²), the node's drag (k·v)·v, r0 and loads at a = 0 as DriveBatch
-    computes them; out (7, n·K), kref (n·K,), stalled (n·K,) bool."""
+    computes them; out (8, n·K), kref (n·K,), stalled (n·K,) bool."""
     n = gear.shape[0]
     K = gear.shape[1]
     Kn = V.shape[1]

@@ -20,7 +20,7 @@ BUNDLED = ["fst05e", "fsae-combustion", "losi-5t"]
 _BASE = dict(rpm=[0.0, 6000.0, 12000.0], torque=[260.0, 240.0, 120.0], gear_ratios=[3.0, 2.0, 1.5],
              final_drive=3.0, power_limit=50000.0, tires={"load_sensitivity": -1.2e-4, "wheel_inertia": 0.3},
              motor_inertia=0.01, aero={"cl_a": 3.0, "cd_a": 1.2}, motors=1)
-#: every compiled layout (the mixed one, ideal all-wheel drive with a unit per axle, keeps the numpy path)
+#: layouts the kernels follow numpy's stopping rules in (the mixed one: test_mixed_layout_is_compiled)
 LAYOUTS = {
     "rear": dict(drive="rear"),
     "front": dict(drive="front"),
@@ -46,11 +46,11 @@ def _car(name):
     return closed_car(**kw)
 
 
-def _close(a, b, what=""):
+def _close(a, b, what="", tol=RTOL):
     a, b = np.asarray(a), np.asarray(b)
     assert a.shape == b.shape, what
     if a.dtype.kind in "fc":
-        np.testing.assert_allclose(a, b, rtol=RTOL, atol=1e-12, err_msg=what)
+        np.testing.assert_allclose(a, b, rtol=tol, atol=max(tol, 1e-12), err_msg=what)
     else:
         np.testing.assert_array_equal(a, b, err_msg=what)
 
@@ -105,19 +105,29 @@ def test_slip_elements(name):
         _close(q[key], ref[key], key)
 
 
-def test_mixed_layout_keeps_the_numpy_path():
+def test_mixed_layout_is_compiled():
+    """Ideal all-wheel drive with a unit per axle (mixed tire/motor combinations): compiled too; each element's
+    mixed roots stop on their own (numpy's stop together), so the two agree to the roots' tolerances."""
     from lapsim.vehicle.powertrain import DriveBatch, longitudinal, longitudinal_many
 
     car = closed_car(**{**_BASE, "drive": "all", "layout": "per_axle", "motors": 2})
     lon = longitudinal(car)
-    assert lon._jit_pack() is None
-    assert DriveBatch(longitudinal_many([car]))._jit_pack() is None
+    assert lon._jit_pack() is not None
     vv, gg, ss = _grid(lon)
     st = lon.state(vv, gg, ss)
     with jit.disabled():
         ref = lon.state(vv, gg, ss)
-    for f in ("ax", "kappa", "fz"):
-        np.testing.assert_array_equal(getattr(st, f), getattr(ref, f))
+    for f in ("ax", "kappa", "fz", "a_traction", "motor_force"):  # (in a drive cut a_traction is the tires' own)
+        a, b = getattr(st, f), getattr(ref, f)
+        if f == "a_traction":
+            a, b = a[~ss], b[~ss]
+        np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-8, err_msg=f)
+    batch = DriveBatch(longitudinal_many([car]))
+    sb = batch.state(vv[None], gg[None], ss[None], np.ones((1, vv.size), dtype=bool))
+    for f in ("ax", "kappa", "a_traction", "motor_force"):  # the slip (and the motor speed) to the fixed point's
+        loose = f in ("kappa", "motor_force")                 # tolerance
+        np.testing.assert_allclose(getattr(sb, f)[0], getattr(st, f), rtol=1e-8 if loose else 1e-12,
+                                   atol=1e-8 if loose else 1e-12, err_msg=f)
 
 
 @pytest.mark.parametrize("name", ["rear", "awd-split-per-axle", "lsd-asym", "launch-slip", "clutch"])
@@ -230,7 +240,7 @@ def test_combined_envelope(name):
 
     if name == "hydraulic":
         car = closed_car(brakes=CHAIN, aero={"cl_a": 3.0, "cd_a": 1.2})
-    elif name == "awd-ideal-per-axle":  # a mixed layout: the drive state stays numpy, the envelope roots compile
+    elif name == "awd-ideal-per-axle":  # a mixed layout: its roots stop element by element (numpy's together)
         car = closed_car(**{**_BASE, "drive": "all", "layout": "per_axle", "motors": 2})
     else:
         car = _car(name)
@@ -239,7 +249,7 @@ def test_combined_envelope(name):
     with jit.disabled():
         ref = _envelope_tables(CombinedEnvelope(car), car)
     for key in ref:
-        _close(got[key], ref[key], key)
+        _close(got[key], ref[key], key, 1e-8 if name == "awd-ideal-per-axle" else RTOL)
 
 
 def test_ggv_build_without_the_trim():
