@@ -29,7 +29,7 @@ import numpy as np
 
 from lapsim.constants import G
 from lapsim.errors import InputError, SolverError
-from lapsim.numerics import linspace, linspace_rows
+from lapsim.numerics import linspace_rows
 from lapsim.results import Result
 
 DEFAULT_TRACK = "acceleration"
@@ -65,22 +65,6 @@ def _track_params(track):
     return length, staging
 
 
-def build_table(lon, dv=DV, v_max=None):
-    """(1 + G, Nv) acceleration table of one :class:`Longitudinal` on v = k·dv up to ``v_max``, and the
-    upshift speeds (G,) from the same table."""
-    pt = lon.pt
-    v_max = lon.v_table_max if v_max is None else v_max
-    nv = int(np.ceil(v_max / dv)) + 2
-    v = np.arange(nv) * dv
-    ng = pt.n_gears
-    vv = np.tile(v, ng + 1)
-    gg = np.repeat(np.r_[0, np.arange(ng)], nv)
-    ss = np.repeat(np.r_[True, np.zeros(ng, dtype=bool)], nv)
-    st = lon.state(vv, gg, ss, a_traction=np.tile(lon.traction_accel(v), ng + 1))
-    force = st.motor_force.reshape(ng + 1, nv)[1:]
-    return st.ax.reshape(ng + 1, nv), table_shift_speeds(v, force)
-
-
 def table_shift_speeds(v, force):
     """Upshift speed per gear from the tabulated powertrain force (slip included): the first v where gear g+1
     gives more force than gear g (which includes gear g reaching its rev limit); inf for the top gear."""
@@ -96,71 +80,49 @@ def table_shift_speeds(v, force):
     return np.maximum.accumulate(out)
 
 
-def speed_bound(lon, distance):
-    """Upper bound (m/s) of the speed reachable within ``distance`` from rest: sqrt(2·a_hi·distance)·1.1,
-    a_hi the largest bound min(tire limit, powertrain force/m) on a coarse grid up to the top speed (never above
-    the rev-limited top speed in the top gear)."""
-    v_top = lon.pt.top_speed_rev()
-    vc = linspace(0.0, min(v_top, 150.0), 16)
-    # a ≤ the tires' limit and a ≤ (powertrain force)/m at every speed
-    a_hi = max(float(np.max(np.minimum(lon.traction_accel(vc), lon.pt.max_drive_force(vc) / lon.m))), 0.5)
-    return min(v_top * 1.02, np.sqrt(2.0 * a_hi * distance) * 1.1 + 1.0)
-
-
-def _prepare(car, dv, distance):
-    from lapsim.vehicle.powertrain import longitudinal
-
-    lon = longitudinal(car)
-    table, v_up = build_table(lon, dv, speed_bound(lon, distance))
-    return lon, table, v_up
-
-
 def _group_tables(batch, dv, distance):
-    """The a(v, gear) tables of one :class:`lapsim.vehicle.powertrain.DriveBatch` (the same equations as
-    :func:`build_table` after :func:`speed_bound`, car by car): a list of ((1 + G, nv) table, (G,) v_up) and
-    the node channels of the fixed point (a dict of (n, G·nv) arrays, see DriveBatch.state(full=False))."""
+    """The a(v, gear) tables of one :class:`lapsim.vehicle.powertrain.DriveBatch`: a list of ((1 + G, nv) table,
+    (G,) v_up) and the node channels of the fixed point (a dict of (n, G·nv) arrays, see
+    DriveBatch.state(full=False)).  Row 0 of a table is the drive cut, row 1 + g gear g."""
     n = batch.n
-    # speed extent of the table: the reachable-speed bound of speed_bound (tire and powertrain limits on 16
-    # speeds), except for a single car whose rev-limited top speed (×1.02) is below V_TABLE_DIRECT: tabulated up
-    # to that (cheaper for one car than the bound's root).  Any upper bound of the reachable speed gives the same
-    # run, bit for bit: nodes beyond it are never read, and every node is computed on its own.
+    # speed extent of the table: the reachable-speed bound sqrt(2·a_hi·distance)·1.1 + 1, a_hi the largest
+    # min(tire limit, powertrain force/m) on 16 speeds up to the rev-limited top speed, except for a single car
+    # whose rev-limited top speed (×1.02) is below V_TABLE_DIRECT: tabulated up to that (cheaper for one car than
+    # the bound's root).  Any upper bound of the reachable speed gives the same run, bit for bit: nodes beyond it
+    # are never read, and every node is computed on its own.
     v_top = np.array([lon.pt.top_speed_rev() for lon in batch.lons])
     v_max = v_top * 1.02
     if n > 1 or np.any(v_max > V_TABLE_DIRECT):
         vc = linspace_rows(0.0, np.minimum(v_top, 150.0), 16)
-        a_t = batch.traction_accel(vc, np.ones(vc.shape, dtype=bool))
+        a_t = batch.traction_accel(vc)
         f_max = batch.max_drive_force(vc)
         a_hi = np.maximum(np.max(np.minimum(a_t, f_max / batch.m), axis=1), 0.5)
         v_max = np.minimum(v_max, np.sqrt(2.0 * a_hi * distance) * 1.1 + 1.0)
     nv_k = np.ceil(v_max / dv).astype(np.int64) + 2
     nv = int(nv_k.max())
     v = np.arange(nv) * dv
-    valid = np.broadcast_to(np.arange(nv) < nv_k[:, None], (n, nv))
     ng = batch.g_max
     vb = np.broadcast_to(v, (n, nv))
-    lift = batch.a_lift(vb)
-    a_tr = batch.traction_accel(vb, valid, lift=lift)
-    vv = np.tile(v, (n, ng))
-    gg = np.broadcast_to(np.repeat(np.arange(ng), nv), (n, ng * nv))
-    ch = batch.state(vv, gg, np.zeros(vv.shape, dtype=bool), np.tile(valid, (1, ng)),
-                     a_traction=np.tile(a_tr, (1, ng)), full=False, tiles=ng, lift_nodes=lift)
-    # the drive cut: (m + m_wf + m_wr + r1)·a = −R0 − D, capped at the front-lift acceleration (closed form)
-    a_shift = batch._linear_root(0.0, batch.m_wf + batch.m_wr, lift, batch.k_drag * vb * vb,
-                                 batch._rolling_coefs(vb))
-    ax, force = ch["ax"].reshape(n, ng, nv), ch["M"].reshape(n, ng, nv)
+    a_tr = batch.traction_accel(vb)
+    # the drive cut (gear 0, shifting) and every gear at every node
+    vv = np.tile(v, (n, ng + 1))
+    gg = np.broadcast_to(np.r_[np.zeros(nv, dtype=np.int64), np.repeat(np.arange(ng), nv)], (n, (ng + 1) * nv))
+    ss = np.broadcast_to(np.r_[np.ones(nv, dtype=bool), np.zeros(ng * nv, dtype=bool)], gg.shape)
+    ch = batch.state(vv, gg, ss, a_traction=np.tile(a_tr, (1, ng + 1)), full=False)
+    ax, force = ch["ax"].reshape(n, ng + 1, nv), ch["M"].reshape(n, ng + 1, nv)
     out = []
     for k in range(n):
         gk, nk = int(batch.n_gears[k]), int(nv_k[k])
-        table = np.concatenate([a_shift[k, None, :nk], ax[k, :gk, :nk]])
-        out.append((table, table_shift_speeds(v[:nk], force[k, :gk, :nk])))
-    return out, ch
+        table = ax[k, :gk + 1, :nk].copy()
+        out.append((table, table_shift_speeds(v[:nk], force[k, 1:gk + 1, :nk])))
+    return out, {key: x[:, nv:] for key, x in ch.items()}
 
 
 def prepare_batch(cars, dv=DV, distance=75.3):
     """Straight-line models, a(v, gear) tables and upshift speeds of many cars at once.
 
     Returns (lons, batches, preps): ``lons[k]`` the :class:`Longitudinal` of car k, ``batches`` a list of
-    (:class:`DriveBatch`, member indices, node channels) and ``preps[k]`` = (table, v_up) as :func:`build_table` gives them.
+    (:class:`DriveBatch`, member indices, node channels) and ``preps[k]`` = (table (1 + G, nv), v_up (G,)).
     Grip tables are built together (each tire model evaluated once on the stacked load grids), the tables per
     batch signature with the parameters stacked on a leading variant axis.
     """
@@ -240,19 +202,11 @@ def solve(car, track, options):
 
 
 def _fraction_positive(m0, m1):
-    """Share of a step on which a linearly interpolated margin is > 0 (2-d arrays: compiled when the kernels
-    are enabled, the same values; ~60 µs of numpy for a run's 3 × 400 margins)."""
-    from lapsim import jit
+    """Share of a step on which a linearly interpolated margin is > 0, elementwise on 2-d arrays m0, m1 (the
+    run's margins at the steps' two ends): :func:`lapsim.events.acceleration_jit.fraction_positive`."""
+    from lapsim.events import acceleration_jit
 
-    if jit.enabled() and np.ndim(m0) == 2:
-        from lapsim.events import acceleration_jit
-
-        return acceleration_jit.fraction_positive(np.asarray(m0, dtype=float), np.asarray(m1, dtype=float))
-    both = (m0 > 0) & (m1 > 0)
-    cross = (m0 > 0) != (m1 > 0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        th = np.where(cross, m0 / np.where(m0 != m1, m0 - m1, 1.0), 0.0)
-    return np.where(both, 1.0, np.where(cross, np.where(m0 > 0, th, 1.0 - th), 0.0))
+    return acceleration_jit.fraction_positive(np.asarray(m0, dtype=float), np.asarray(m1, dtype=float))
 
 
 def _trace_rows(sim, k):
@@ -325,7 +279,7 @@ def _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv):
         s = np.zeros((len(members), K), dtype=bool)
         for i, k in enumerate(members):
             _, _, v[i, :kk[i]], g[i, :kk[i]], s[i, :kk[i]] = rows[k]
-        st = batch.state(v, g, s, np.arange(K) < kk[:, None])
+        st = batch.state(v, g, s)
         ng = batch.g_max
         conv = ch["converged"].reshape(len(members), ng, -1)
         for i, k in enumerate(members):

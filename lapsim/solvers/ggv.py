@@ -38,14 +38,13 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from dataclasses import replace
 
 import numpy as np
 
 from lapsim.constants import G
 from lapsim.numerics import linspace
 from lapsim.vehicle.brakes import BrakeModel
-from lapsim.vehicle.powertrain import Longitudinal, all_gears, axle_capacity
+from lapsim.vehicle.powertrain import Longitudinal, all_gears
 
 #: Default speed grid: this many base speeds, evenly spaced from DEFAULT_V_MIN to the top speed, then refined for
 #: ay_max (:func:`refine_speeds`: a node at the kink of ay_max(v) where the limit radius reaches R_MIN, and nodes
@@ -91,54 +90,19 @@ def cornering_model(car):
     return model
 
 
-def _illinois(f, lo, hi, f_lo, f_hi, xtol=1e-12, ftol=1e-10, max_iter=60):
-    """Vectorised Illinois (modified regula falsi) root of a continuous f on brackets [lo, hi] with
-    f(lo) >= 0 > f(hi) (elementwise).  Returns the last iterate on the f >= 0 side (a feasible point)."""
-    lo, hi = lo.astype(float).copy(), hi.astype(float).copy()
-    f_lo, f_hi = f_lo.astype(float).copy(), f_hi.astype(float).copy()
-    side = np.zeros(lo.shape)
-    found = np.zeros(lo.shape, dtype=bool)
-    root = lo.copy()
-    for _ in range(max_iter):
-        den = f_lo - f_hi
-        x = np.where(den > 0, lo + f_lo * (hi - lo) / np.where(den > 0, den, 1.0), 0.5 * (lo + hi))
-        x = np.clip(x, lo, hi)
-        fx = f(x)
-        hit = ~found & (np.abs(fx) <= ftol)   # on the root up to ftol (possibly by round-off on the f < 0 side)
-        root = np.where(hit, x, root)
-        found |= hit
-        ok = fx >= 0.0
-        lo, f_lo = np.where(ok, x, lo), np.where(ok, fx, f_lo)
-        hi, f_hi = np.where(ok, hi, x), np.where(ok, f_hi, fx)
-        f_hi = np.where(ok & (side > 0), 0.5 * f_hi, f_hi)   # lo moved twice: halve the stale end
-        f_lo = np.where(~ok & (side < 0), 0.5 * f_lo, f_lo)
-        side = np.where(ok, 1.0, -1.0)
-        if np.all(found | (hi - lo <= xtol * (1.0 + np.abs(hi)))):
-            break
-    return np.where(found, root, lo)
-
-
-def _columns(*cols):
-    """``np.stack(cols, axis=-1)`` of equal-length 1-D arrays, filled column by column (no stack overhead)."""
-    out = np.empty((cols[0].size, len(cols)))
-    for j, c in enumerate(cols):
-        out[:, j] = c
-    return out
-
-
 # --------------------------------------------------------------------------------------------------------------
 # The point-mass combined-slip model
 # --------------------------------------------------------------------------------------------------------------
 class _CombinedLongitudinal(Longitudinal):
-    """:class:`Longitudinal` with a lateral acceleration ``self.ay`` (broadcast to the states' shape).
+    """:class:`Longitudinal` with a lateral acceleration ``self.ay`` (broadcast to the states' shape): the drive
+    state of the compiled kernel with the combined model's inputs (:func:`lapsim.vehicle.powertrain_jit.lon_state`
+    with ``comb``).
 
-    Loads include the lateral transfer; the driven tires' capacities are reduced by the friction ellipse.  (The
-    straight-line class has no ay argument; this subclass overrides its public ``loads`` and ``axle_caps``.)
-    With ``ay`` = 0 everywhere it *is* the straight-line model (every override hands over to it).
-
-    Speed: the lateral capacity μy·Fz is tabulated on the grip table's load grid, so one index computation and one
-    gather give a wheel's longitudinal capacity and its lateral capacity together; the lateral demand per axle
-    m·|ay|·(b/l, a/l) and the lateral load transfer are computed once when ``ay`` is set.
+    Loads include the lateral transfer; the driven tires' capacities are reduced by the friction ellipse
+    P_x·sqrt(1 − ρ²), ρ = m·|ay|·share / Σ μy·Fz of the axle.  With ``ay`` = 0 everywhere it *is* the
+    straight-line model.  The lateral capacity μy·Fz is tabulated on the grip table's load grid (value and slope
+    per cell, the last cell's slope extrapolating above the table); the lateral demand per axle m·|ay|·(b/l, a/l)
+    and the lateral load transfer are computed once when ``ay`` is set.
     """
 
     def __init__(self, car, grip=None):
@@ -167,25 +131,12 @@ class _CombinedLongitudinal(Longitudinal):
                 lat_of[(tid, g)] = row
             tire.warnings()
         self.lat_table = np.array([lat_of[(id(tire), gamma)] for tire, gamma in corners])
-        n = self._n_fz = fz.size
-        self._inv_dfz = self.grip._inv_dfz
-        self._x_top = n - 1.000001
-        self._offsets = np.arange(4) * n
-
-        def flat(t):  # the grip table's layout: value and slope per cell, corner-major
-            return t.ravel(), np.diff(t, axis=1, append=t[:, -1:]).ravel()
-
-        lat_v, lat_s = flat(self.lat_table)
-        # the last cell's slope extrapolates μy·Fz above the table (the longitudinal tables are clamped there)
-        lat_s = lat_s.reshape(4, n)
+        n = fz.size
+        # the grip table's layout: value and slope per cell, corner-major; the last cell's slope extrapolates
+        # μy·Fz above the table (the longitudinal tables are clamped there)
+        lat_s = np.diff(self.lat_table, axis=1, append=self.lat_table[:, -1:])
         lat_s[:, -1] = lat_s[:, -2]
-        lat_s = lat_s.ravel()
-        self._tab = {}
-        for name, table in (("drive", self.grip.drive), ("brake", self.grip.brake)):
-            known = getattr(self.grip, "_flat", {}).get(id(table))  # the grip table's own flat(table)
-            v_, s_ = flat(table) if known is None else known
-            self._tab[name] = _columns(v_, s_, lat_v, lat_s)   # (4n, 4)
-        self._tab["lat"] = _columns(lat_v, lat_s)
+        self.lat_flat = (self.lat_table.ravel(), lat_s.reshape(4 * n))
         self.ay = np.zeros(())
 
     # -- the lateral acceleration and what depends on it only -------------------------------------------------
@@ -219,146 +170,6 @@ class _CombinedLongitudinal(Longitudinal):
     def _lateral_shape(self):
         return self._ay.shape
 
-    def _gather(self, name, fz):
-        """Table ``name`` at loads fz (..., 4): (longitudinal capacity, lateral capacity) for "drive"/"brake",
-        the lateral capacity alone for "lat".  Longitudinal: exactly :class:`GripTable`'s lookup (0 at loads ≤ 0,
-        clamped above the table); lateral: linear, extrapolated above the table, 0 at loads ≤ 0."""
-        x = np.maximum(fz * self._inv_dfz, 0.0)
-        xc = np.minimum(x, self._x_top)
-        i = xc.astype(np.int64)
-        t = self._tab[name][i + self._offsets]
-        if name == "lat":
-            return t[..., 0] + t[..., 1] * (x - i)
-        return t[..., 0] + t[..., 1] * (xc - i), t[..., 2] + t[..., 3] * (x - i)
-
-    def _ellipse_of(self, lat):
-        """(..., 2) ellipse factor sqrt(1 − ρ²) per axle from the wheels' lateral capacities lat (..., 4)."""
-        axle = lat[..., ::2] + lat[..., 1::2]
-        r = self._need / np.maximum(axle, 1e-100)  # a bare axle: r huge, no overflow in r²
-        return np.sqrt(np.maximum(1.0 - r * r, 0.0))
-
-    def lat_capacity(self, fz):
-        """(..., 4) lateral force capacity μy·Fz of each tire at loads fz."""
-        return self._gather("lat", np.asarray(fz, dtype=float))
-
-    def rho(self, fz, ay=None):
-        """(..., 2) lateral utilisation of the front and rear axle at loads fz and lateral acceleration ay."""
-        ay = self.ay if ay is None else ay
-        cap = self.lat_capacity(fz)
-        axle = np.stack([cap[..., 0] + cap[..., 1], cap[..., 2] + cap[..., 3]], axis=-1)
-        need = self.m * np.abs(np.asarray(ay, dtype=float))[..., None] * self.share
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = np.where(axle > 0, need / np.where(axle > 0, axle, 1.0), np.where(need > 0, np.inf, 0.0))
-        return r
-
-    def ellipse(self, fz):
-        """(..., 4) friction-ellipse factor sqrt(1 − ρ²) of each wheel (0 when its axle is saturated)."""
-        r = self.rho(fz)
-        f = np.sqrt(np.maximum(1.0 - r * r, 0.0))
-        return np.repeat(f, 2, axis=-1)
-
-    def capacities(self, name, fz):
-        """(..., 4) ellipse-reduced longitudinal capacities ("drive" or "brake") at loads fz."""
-        p, lat = self._gather(name, fz)
-        if self._ay_zero:
-            return p
-        e = self._ellipse_of(lat)
-        return p * np.repeat(e, 2, axis=-1)
-
-    def a_lift(self, v):
-        """Front-wheel lift, and for a rear-driven car also the acceleration at which the (undriven) front axle,
-        unloading, can no longer carry its lateral share: μy·Fz_front(a) = m·|ay|·b/l (bisection)."""
-        lift = super().a_lift(v)
-        if self.pt.drive != "rear" or self._ay_zero:
-            return lift
-        v = np.asarray(v, dtype=float)
-        ay = np.broadcast_to(np.asarray(self.ay, dtype=float), np.broadcast_shapes(v.shape, np.shape(self.ay)))
-        lift = np.broadcast_to(lift, ay.shape)
-        need = self.m * np.abs(ay) * self.share[0]
-
-        def margin(a):
-            cap = self._gather("lat", self.loads(v, a))
-            return cap[..., 0] + cap[..., 1] - need
-
-        hi = np.where(np.isfinite(lift), lift, 100.0 * G)
-        lo = np.zeros(ay.shape)
-        m_hi = margin(hi)
-        ok_hi = m_hi >= 0.0
-        if np.all(ok_hi):
-            return lift
-        m_lo = margin(lo)
-        root = _illinois(margin, lo, np.where(ok_hi, lo + 1.0, hi), np.maximum(m_lo, 0.0),
-                         np.where(ok_hi, -1.0, m_hi), ftol=1e-9 * self.m)
-        return np.where(ok_hi, lift, np.minimum(root, lift))
-
-    def loads(self, v, a):
-        if self._ay_zero:
-            return super().loads(v, a)
-        v = np.asarray(v, dtype=float)[..., None]
-        a = np.asarray(a, dtype=float)[..., None]
-        return self.c0 + self.cv2 * v * v + self.cax * a + self._fz_ay
-
-    def _traction_root(self, terms, const, m_extra, v, a_cap, drag):
-        """Root of g(a) = (m + m_extra)·a − Σ c·P_axle(a) − const + R(a) + D, capped at a_cap.
-
-        Replaces the straight-line secant (which relies on a convex g): with the friction ellipse an axle's
-        capacity is 0 until its load can carry its lateral share and then rises steeply, so g has a kink.  g is
-        still increasing (an axle gains capacity more slowly than the car's inertia grows), so a bracketed
-        Illinois (modified regula falsi) iteration on [−20 g, a_cap] is safe and superlinear.  (Near the lateral
-        limit g can change sign more than once; this bracket picks the root the envelope has always used.)
-        """
-        if self._ay_zero:
-            return super()._traction_root(terms, const, m_extra, v, a_cap, drag)
-        m_tot = self.m + m_extra
-
-        def g(a):
-            fz = self.loads(v, a)
-            caps = self.axle_caps(fz)
-            return m_tot * a - sum(c * caps[j] for j, c in terms) - const + np.sum(self.crr * fz, axis=-1) + drag
-
-        hi = np.broadcast_to(np.where(np.isfinite(a_cap), a_cap, 100.0 * G), np.shape(drag)).astype(float)
-        g_hi = g(hi)
-        below = g_hi > 0.0
-        if not np.any(below):
-            return hi
-        lo = np.full(hi.shape, -20.0 * G)
-        g_lo = g(lo)
-        side = np.zeros(hi.shape)
-        a = hi.copy()
-        for _ in range(80):
-            den = g_hi - g_lo
-            a_new = np.where(den > 0, hi - g_hi * (hi - lo) / np.where(den > 0, den, 1.0), 0.5 * (lo + hi))
-            a_new = np.clip(a_new, lo, hi)
-            g_new = g(a_new)
-            pos = g_new > 0.0
-            # Illinois: halve the function value of the end that stays twice in a row
-            hi, g_hi, g_lo = (np.where(pos, a_new, hi), np.where(pos, g_new, g_hi),
-                              np.where(pos & (side > 0), 0.5 * g_lo, g_lo))
-            lo2 = np.where(pos, lo, a_new)
-            g_lo = np.where(pos, g_lo, g_new)
-            g_hi = np.where(~pos & (side < 0), 0.5 * g_hi, g_hi)
-            side = np.where(pos, 1.0, -1.0)
-            lo = lo2
-            a = a_new
-            if np.all(~below | (hi - lo <= 1e-11 * (1.0 + np.abs(a))) | (np.abs(g_new) <= 1e-9 * m_tot)):
-                break
-        return np.where(below, a, hi)
-
-    def axle_caps(self, fz):
-        if self._ay_zero:
-            return super().axle_caps(fz)
-        p = self.capacities("drive", fz)
-        return (axle_capacity(p[..., 0], p[..., 1], self.pt, self.r_f),
-                axle_capacity(p[..., 2], p[..., 3], self.pt, self.r_r))
-
-
-class _CombinedBrakes(BrakeModel):
-    """:class:`BrakeModel` on the combined loads, each tire's braking capacity reduced by the ellipse."""
-
-    def _caps(self, fz):
-        p = self.lon.capacities("brake", fz)
-        return p[..., 0] + p[..., 1], p[..., 2] + p[..., 3]
-
 
 class CombinedEnvelope:
     """The point-mass combined-slip envelope of a car (module docstring).  All methods vectorised.
@@ -371,41 +182,10 @@ class CombinedEnvelope:
     def __init__(self, car):
         self.car = car
         self.lon = _CombinedLongitudinal(car)
-        self.brakes = _CombinedBrakes(car, lon=self.lon)
+        self.brakes = BrakeModel(car, lon=self.lon)  # the braking parameters (balance, rotating masses, B_max)
         self.pt = self.lon.pt
-        # the same car with a powertrain that never limits: the tires' own limit (ay_pm)
-        self._tires_only = replace(self.pt, rpm=np.array([0.0, 1e12]), torque=np.array([1e12, 1e12]),
-                                   power_limit=None, launch_rpm=None, ratios=np.array([1.0]))
 
     # -- the point-mass steady lateral limit ----------------------------------------------------------------
-    def _steady_margin(self, v, ay):
-        """> 0 where the car can hold speed v at lateral acceleration ay (ax = 0, tires only)."""
-        lon = self.lon
-        lon.ay = ay
-        fz = lon.loads(v, 0.0)
-        rho = lon.rho(fz)
-        drag = lon.k_drag * v * v
-        need = np.sum(lon.crr * fz, axis=-1) + drag
-        cap_f, cap_r = lon.axle_caps(fz)
-        pt = self.pt
-        if pt.drive == "rear":
-            cap = cap_r
-        elif pt.drive == "front":
-            cap = cap_f
-        else:
-            s = pt.torque_split_front
-            if s is None:
-                cap = cap_f + cap_r
-            elif s <= 0.0:
-                cap = cap_r
-            elif s >= 1.0:
-                cap = cap_f
-            else:
-                cap = np.minimum(cap_f / s, cap_r / (1.0 - s))
-        lon.ay = np.zeros(())
-        # continuous and decreasing in ay: the drive margin, or the lateral margin of the worst axle
-        return np.minimum(cap - need, self.lon.m * G * (1.0 - np.minimum(np.max(rho, axis=-1), 10.0)))
-
     def ay_pm(self, v):
         """Largest steady lateral acceleration of the point-mass model at speeds v (m/s²), by bisection."""
         v = np.atleast_1d(np.asarray(v, dtype=float))
@@ -415,15 +195,11 @@ class CombinedEnvelope:
         fz_tot = np.sum(lon.c0) + np.sum(lon.cv2) * v * v
         lo = np.zeros_like(v)
         hi = 1.5 * mu * fz_tot / lon.m + 1.0
-        jp = _envelope_kernels(lon)
-        if jp is not None:  # the compiled Illinois (the same arithmetic and stopping rule)
-            kern, (F, I, _R, (_cx, _cy, TB)) = jp
-            out = np.empty(v.size)
-            kern.ay_pm(F, I, TB, np.ascontiguousarray(v.ravel()), np.ascontiguousarray(lo.ravel()),
-                       np.ascontiguousarray(hi.ravel()), 1e-9 * lon.m, out)
-            return out.reshape(v.shape)
-        f = lambda ay: self._steady_margin(v, ay)  # noqa: E731
-        return _illinois(f, lo, hi, np.maximum(f(lo), 0.0), f(hi), ftol=1e-9 * lon.m)
+        kern, (F, I, _R, (_cx, _cy, TB)) = _envelope_kernels(lon)
+        out = np.empty(v.size)
+        kern.ay_pm(F, I, TB, np.ascontiguousarray(v.ravel()), np.ascontiguousarray(lo.ravel()),
+                   np.ascontiguousarray(hi.ravel()), 1e-9 * lon.m, out)
+        return out.reshape(v.shape)
 
     # -- the combined limits -------------------------------------------------------------------------------
     def state(self, v, ay):
@@ -442,15 +218,15 @@ class CombinedEnvelope:
         return st, best, pick
 
     def _ax_conv(self, v, ay):
-        """(ax, converged) per gear at (v, ay) as :meth:`state` gives them (the compiled kernel's channels only,
-        without assembling the other ones), or None where the kernel does not apply."""
+        """(ax, converged) per gear at (v, ay) as :meth:`state` gives them (the kernel's channels only, without
+        assembling the other ones)."""
         v, ay = np.asarray(v, dtype=float), np.asarray(ay, dtype=float)
         if v.shape != ay.shape:
             v, ay = np.broadcast_arrays(v, ay)
         vv, gg = all_gears(v, self.pt.n_gears)
         self.lon.ay = ay[..., None] if vv.shape == ay.shape + (1,) else np.broadcast_to(ay[..., None], vv.shape)
         try:
-            return self.lon._ax_jit(vv, gg)
+            return self.lon.ax_conv(vv, gg)
         finally:
             self.lon.ay = np.zeros(())
 
@@ -461,30 +237,22 @@ class CombinedEnvelope:
         where the car just holds its speed (ax = 0 by the definition of ay_pm).  There the driven wheels sit at
         the top of their Fx(κ) curve, where the slip fixed point may not settle within its tolerance
         (dFx/dκ = 0): an unconverged edge point is the steady state, 0, instead of an error."""
-        # (an instance that replaced lon.state, e.g. a test's, goes through it)
-        fast = self._ax_conv(v, ay) if "state" not in self.lon.__dict__ else None
-        if fast is not None:
-            ax, conv = fast
-            if ax.shape[-1] == 1:  # one gear: it is the best
-                ax, ok = ax[..., 0].copy(), conv[..., 0]
-            else:
-                best = np.argmax(ax, axis=-1)[..., None]
-                ax, ok = (np.take_along_axis(x, best, axis=-1)[..., 0] for x in (ax, conv))
+        ax, conv = self._ax_conv(v, ay)
+        if ax.shape[-1] == 1:  # one gear: it is the best
+            ax, ok = ax[..., 0].copy(), conv[..., 0]
         else:
-            st, best, pick = self.state(v, ay)
-            ax = pick(st.ax)
-            ok = None if st.converged is None else pick(np.broadcast_to(st.converged, np.shape(st.ax)))
-        if ok is not None and edge is not None:
+            best = np.argmax(ax, axis=-1)[..., None]
+            ax, ok = (np.take_along_axis(x, best, axis=-1)[..., 0] for x in (ax, conv))
+        if edge is not None:
             ax = np.where(ok | ~edge, ax, 0.0)
             ok = ok | edge
-        if ok is not None:  # the drive state's slip fixed point must have a solution where it is used
-            if not ok.all():
-                from lapsim.errors import SolverError
+        if not ok.all():  # the drive state's slip fixed point must have a solution where it is used
+            from lapsim.errors import SolverError
 
-                bad = np.argwhere(~np.asarray(ok))[0]
-                vb, ab = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ay, dtype=float))
-                raise SolverError(f"GGV: the driven wheels' slip did not converge at v = {vb[tuple(bad)]:.2f} m/s, "
-                                  f"ay = {ab[tuple(bad)]:.2f} m/s² (docs/physics-longitudinal.md, slip fixed point)")
+            bad = np.argwhere(~np.asarray(ok))[0]
+            vb, ab = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ay, dtype=float))
+            raise SolverError(f"GGV: the driven wheels' slip did not converge at v = {vb[tuple(bad)]:.2f} m/s, "
+                              f"ay = {ab[tuple(bad)]:.2f} m/s² (docs/physics-longitudinal.md, slip fixed point)")
         return ax
 
     def ax_min(self, v, ay):
@@ -493,14 +261,13 @@ class CombinedEnvelope:
         return -np.maximum(self._decel(v, ay), 0.0)
 
     def _decel(self, v, ay):
-        """:meth:`BrakeModel.decel` on the combined loads (the ellipse-reduced brake capacities).
+        """:meth:`BrakeModel.decel` on the combined loads (the ellipse-reduced brake capacities), by
+        :func:`lapsim.solvers.ggv_jit.decel`.
 
         The same limits (front β·B ≤ P_f + m_wf·d, rear, hydraulic B ≤ B_max, rear lift) and the same secant
-        iteration from the cap as :meth:`BrakeModel._root`, but the limits of all elements are stacked into one
-        iteration in which each element stops when its own step is below the tolerance (the active elements are
-        compacted, so a slow element does not keep the converged ones iterating).  An element the secant does not
-        converge within its iteration cap (it can stall on the ellipse's kink) is finished by a bracketed Illinois
-        root on [0, cap] (its residual is ≤ 0 at d = 0).
+        iteration from the cap as the straight-line braking roots, each element stopping when its own step is
+        below the tolerance.  An element the secant does not converge within its iteration cap (it can stall on
+        the ellipse's kink) is finished by a bracketed Illinois root on [0, cap] (its residual is ≤ 0 at d = 0).
         """
         br, lon = self.brakes, self.lon
         shape = v.shape
@@ -509,86 +276,19 @@ class CombinedEnvelope:
         beta = float(br.beta)
         m_tot = br.m + br.m_wf + br.m_wr
         kinds = [k for k, on in ((0, beta > 0.0), (1, beta < 1.0), (2, bool(np.isfinite(br.b_max)))) if on]
-        jp = _envelope_kernels(lon)
-        if jp is not None:  # the compiled secant + Illinois (the same arithmetic and stopping rules)
-            kern, (F, I, _R, (_cx, _cy, TB)) = jp
-            out = np.empty(v.size)
-            kern.decel(F, I, TB, np.ascontiguousarray(v), np.ascontiguousarray(ay), bool(np.any(ay)),
-                       np.array(kinds, dtype=np.int64), beta, m_tot, br.m_wf, br.m_wr,
-                       float(br.b_max) if np.isfinite(br.b_max) else 0.0, br.TOL, _SECANT_ITER, out)
-            return out.reshape(shape)
-        lift = br.d_lift(v)
-        cap = np.where(np.isfinite(lift), lift, 100.0 * G)
-        n = v.size
-        kind = np.repeat(np.array(kinds), n)
-        ve = np.tile(v, len(kinds))
-        base = lon.c0 + lon.cv2 * ve[:, None] * ve[:, None]
-        lon.ay = np.tile(ay, len(kinds))
-        need, fz_ay = (lon._need, lon._fz_ay) if not lon._ay_zero else (None, None)
-        lon.ay = np.zeros(())
-        drag = lon.k_drag * ve * ve
-        cf = np.where(kind == 0, beta, np.where(kind == 1, 1.0 - beta, 1.0))
-        cw = np.where(kind == 0, br.m_wf, np.where(kind == 1, br.m_wr, 0.0))
-        b_max = float(br.b_max) if np.isfinite(br.b_max) else 0.0
-        crr, cax = lon.crr, lon.cax
-
-        def resid(d, ix):
-            fz = base[ix] + cax * (-d)[:, None]
-            if need is not None:
-                fz = fz + fz_ay[ix]
-            rolling = np.sum(crr * fz, axis=-1)
-            b = m_tot * d - drag[ix] - rolling
-            p, lat = lon._gather("brake", fz)
-            if need is not None:
-                axle = lat[..., ::2] + lat[..., 1::2]
-                r = need[ix] / np.maximum(axle, 1e-100)
-                e = np.sqrt(np.maximum(1.0 - r * r, 0.0))
-                p = p * np.repeat(e, 2, axis=-1)
-            k = kind[ix]
-            cap_ = np.where(k == 0, p[:, 0] + p[:, 1], np.where(k == 1, p[:, 2] + p[:, 3], b_max))
-            return cf[ix] * b - cap_ - cw[ix] * d
-
-        capk = np.tile(cap, len(kinds))
-        allix = np.arange(kind.size)
-        g0 = resid(capk, allix)
-        below = g0 > 0.0
-        out = capk.copy()
-        ix = allix[below]
-        a0, g0 = capk[ix], g0[ix]
-        lo, hi = np.zeros(ix.size), a0.copy()    # resid(lo) <= 0 < resid(hi): the bracket seen so far
-        a1 = a0 - g0 / m_tot
-        g1 = resid(a1, ix)
-        for _ in range(_SECANT_ITER):
-            pos = g1 > 0.0
-            hi = np.where(pos, np.minimum(hi, a1), hi)
-            lo = np.where(pos, lo, np.maximum(lo, a1))
-            den = g1 - g0
-            ok = np.abs(den) > 0.0
-            a2 = np.where(ok, a1 - g1 * (a1 - a0) / np.where(ok, den, 1.0), a1)
-            moving = np.abs(a2 - a1) > br.TOL * (1.0 + np.abs(a2))
-            out[ix] = a2
-            if not moving.all():
-                ix, a1, g1, a2, lo, hi = ix[moving], a1[moving], g1[moving], a2[moving], lo[moving], hi[moving]
-            if ix.size == 0:
-                break
-            a0, g0, a1 = a1, g1, a2
-            g1 = resid(a1, ix)
-        if ix.size:  # stalled (the ellipse's sqrt edge): a bracketed root of the decreasing −resid
-            f = lambda d: -resid(d, ix)  # noqa: E731
-            lo = np.minimum(lo, hi)
-            out[ix] = _illinois(f, lo, hi, np.maximum(f(lo), 0.0), f(hi), xtol=br.TOL, ftol=1e-9 * m_tot)
-        d = np.min(np.concatenate([out.reshape(len(kinds), n), lift[None, :]]), axis=0)
-        return d.reshape(shape)
+        kern, (F, I, _R, (_cx, _cy, TB)) = _envelope_kernels(lon)
+        out = np.empty(v.size)
+        kern.decel(F, I, TB, np.ascontiguousarray(v), np.ascontiguousarray(ay), bool(np.any(ay)),
+                   np.array(kinds, dtype=np.int64), beta, m_tot, br.m_wf, br.m_wr,
+                   float(br.b_max) if np.isfinite(br.b_max) else 0.0, br.TOL, _SECANT_ITER, out)
+        return out.reshape(shape)
 
 
 def _envelope_kernels(lon):
-    """(lapsim.solvers.ggv_jit, the straight-line model's packed rows) when :func:`lapsim.jit.enabled`, else None."""
-    jp = lon._jit_pack()
-    if jp is None:
-        return None
+    """(lapsim.solvers.ggv_jit, the straight-line model's packed rows)."""
     from lapsim.solvers import ggv_jit
 
-    return ggv_jit, jp[1]
+    return ggv_jit, lon._jit_pack()[1]
 
 
 def combined_envelope(car) -> CombinedEnvelope:

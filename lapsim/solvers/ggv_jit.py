@@ -1,8 +1,8 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True, infer_types=True
 """Compiled kernels of the point-mass combined envelope (:class:`lapsim.solvers.ggv.CombinedEnvelope`).
 
-* :func:`ay_pm` -- the point-mass steady lateral limit ay_pm(v): the Illinois root (``ggv._illinois``) of the
-  steady margin min(P_drive − R − D, m·g·(1 − max ρ)) at ax = 0 (:meth:`CombinedEnvelope._steady_margin`);
+* :func:`ay_pm` -- the point-mass steady lateral limit ay_pm(v): the Illinois root (powertrain_jit.illinois_*) of the
+  steady margin min(P_drive − R − D, m·g·(1 − max ρ)) at ax = 0;
 * :func:`decel` -- the braking limit on the combined loads (:meth:`CombinedEnvelope._decel`): the front, rear and
   hydraulic limits β·B ≤ P_f + m_wf·d, (1 − β)·B ≤ P_r + m_wr·d, B ≤ B_max with B = (m + m_wf + m_wr)·d − D − R(d),
   each tire's braking capacity reduced by the friction ellipse P_x·sqrt(1 − ρ²), by the secant from the cap with
@@ -75,7 +75,7 @@ def _set_ay(F: CMat, k: cython.Py_ssize_t, ay: cython.double, el: Mat, e: cython
 @cython.nogil
 def _steady_margin(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, v: cython.double, ay: cython.double, el: Mat,
                    fz: Vec, p: Vec) -> cython.double:
-    """CombinedEnvelope._steady_margin (N) at (v m/s, ay m/s²): the drive margin P_drive − R − D at ax = 0 or the
+    """The point-mass steady margin (N) at (v m/s, ay m/s²): the drive margin P_drive − R − D at ax = 0 or the
     lateral margin m·g·(1 − min(max ρ, 10)) of the worst axle, whichever is smaller (> 0: the car holds speed v
     at ay); el (1, NE), fz, p (4,): scratch."""
     _set_ay(F, k, ay, el, 0)
@@ -114,7 +114,7 @@ def _steady_margin(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, v: cython.
 
 
 def ay_pm(F: CMat, I: CIMat, TB: CMat, v: CVec, lo_in: CVec, hi_in: CVec, ftol: cython.double, out: Vec):
-    """CombinedEnvelope.ay_pm: ggv._illinois of the steady margin on [lo_in, hi_in] (E,) (m/s²) at each speed of
+    """CombinedEnvelope.ay_pm: the Illinois root (illinois_*) of the steady margin on [lo_in, hi_in] (E,) (m/s²) at each speed of
     v (E,) (m/s) (xtol 1e-12, ``ftol`` N, 60 iterations, all speeds stopping together), into out (E,) (m/s²)."""
     k: cython.Py_ssize_t = 0
     E = v.shape[0]
@@ -268,7 +268,7 @@ def decel(F: CMat, I: CIMat, TB: CMat, v: CVec, ay: CVec, comb: cython.bint, kin
                 st_lo[ns] = lo_q
                 st_hi[ns] = hi_q
                 ns += 1
-        if ns:  # the stalled ones: ggv._illinois of −resid on [min(lo, hi), hi], all together
+        if ns:  # the stalled ones: the Illinois root of −resid on [min(lo, hi), hi], all together
             ftol = 1e-9 * m_tot
             for s in range(ns):
                 q = st_q[s]

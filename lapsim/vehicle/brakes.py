@@ -41,7 +41,6 @@ from typing import Any
 
 import numpy as np
 
-from lapsim.constants import G
 
 #: default balance when neither balance_front nor the chain is given (schema doc)
 DEFAULT_BALANCE = 0.6
@@ -203,31 +202,19 @@ class BrakeModel:
         p = self.lon.grip.brake_force(fz)
         return p[..., 0] + p[..., 1], p[..., 2] + p[..., 3]
 
-    def _jit_root(self, kind, v, beta, m_tot, cap):
-        """The root of limit ``kind`` (lapsim.vehicle.brakes_jit: FRONT, REAR, HYDRAULIC, BOTH) by the compiled
-        secant, or None: numba off, a subclass with its own capacities, a balance per speed, or loads with a
-        lateral part."""
-        if type(self) is not BrakeModel or np.ndim(beta) != 0:
-            return None
-        jp = self.lon._jit_pack()
-        if jp is None or self.lon._jit_lateral(np.shape(v))[0]:
-            return None
+    def _root(self, kind, v, beta, m_tot, cap):
+        """The deceleration (m/s²) of limit ``kind`` (lapsim.vehicle.brakes_jit: FRONT, REAR, HYDRAULIC, BOTH) at
+        speeds v, capped at the rear lift ``cap``: the compiled secant from the cap (straight line; the combined
+        model's braking is lapsim.solvers.ggv_jit.decel)."""
         from lapsim.vehicle import brakes_jit
 
-        F, I, _R, (_cx, _cy, TB) = jp[1]
+        F, I, _R, (_cx, _cy, TB) = self.lon._jit_pack()[1]
         v = np.asarray(v, dtype=float)
         out = np.empty(v.size)
         brakes_jit.root(F, I, TB, kind, np.ascontiguousarray(v.ravel()),
                         np.ascontiguousarray(np.broadcast_to(cap, v.shape)).ravel(), float(beta), m_tot, self.m_wf,
                         self.m_wr, float(self.b_max) if np.isfinite(self.b_max) else 0.0, self.ITER, self.TOL, out)
         return out.reshape(v.shape)
-
-    def _root(self, resid, m_tot, cap):
-        """Smallest d in [0, cap] with resid(d) = 0 (resid convex increasing), secant from the cap."""
-        from lapsim.numerics import secant_root_below_cap
-
-        cap = np.where(np.isfinite(cap), cap, 100.0 * G)
-        return secant_root_below_cap(resid, cap, m_tot, self.ITER, self.TOL)
 
     def _b_total(self, v, d):
         """Brake force B needed for deceleration d: (m + m_w)·d − D − R(d)."""
@@ -239,28 +226,14 @@ class BrakeModel:
     def state(self, v, balance=None) -> BrakeState:
         """Braking limit at speeds v with balance ``balance`` (default the car's)."""
         v = np.asarray(v, dtype=float)
-        beta = self.beta if balance is None else np.asarray(balance, dtype=float)
+        beta = self.beta if balance is None else float(balance)
         m_tot = self.m + self.m_wf + self.m_wr
         lift = self.d_lift(v)
-
-        def front(d):
-            b, fz = self._b_total(v, d)
-            return beta * b - self._caps(fz)[0] - self.m_wf * d
-
-        def rear(d):
-            b, fz = self._b_total(v, d)
-            return (1.0 - beta) * b - self._caps(fz)[1] - self.m_wr * d
-
-        def solve(kind, resid):  # the compiled secant when it applies (the same arithmetic and stopping rule)
-            d = self._jit_root(kind, v, beta, m_tot, lift)
-            return self._root(resid, m_tot, lift) if d is None else d
-
-        d_f = solve(0, front) if np.any(beta > 0) else np.full(v.shape, np.inf)
-        d_r = solve(1, rear) if np.any(beta < 1) else np.full(v.shape, np.inf)
-        d_f = np.where(beta > 0, d_f, np.inf)
-        d_r = np.where(beta < 1, d_r, np.inf)
+        # front: β·B(d) = P_f(d) + m_wf·d; rear: (1 − β)·B(d) = P_r(d) + m_wr·d; hydraulic: B(d) = B_max
+        d_f = self._root(0, v, beta, m_tot, lift) if beta > 0 else np.full(v.shape, np.inf)
+        d_r = self._root(1, v, beta, m_tot, lift) if beta < 1 else np.full(v.shape, np.inf)
         if np.isfinite(self.b_max):
-            d_h = solve(2, lambda d: self._b_total(v, d)[0] - self.b_max)
+            d_h = self._root(2, v, beta, m_tot, lift)
         else:
             d_h = np.full(v.shape, np.inf)
         stack = np.stack(np.broadcast_arrays(d_f, d_r, d_h, lift))
@@ -283,16 +256,8 @@ class BrakeModel:
         """
         v = np.asarray(v, dtype=float)
         m_tot = self.m + self.m_wf + self.m_wr
-
-        def both(d):
-            b, fz = self._b_total(v, d)
-            pf, pr = self._caps(fz)
-            return b - pf - pr - (self.m_wf + self.m_wr) * d
-
         lift = self.d_lift(v)
-        d = self._jit_root(3, v, self.beta, m_tot, lift)
-        if d is None:
-            d = self._root(both, m_tot, lift)
+        d = self._root(3, v, self.beta, m_tot, lift)  # B(d) = P_f + P_r + (m_wf + m_wr)·d
         b, fz = self._b_total(v, d)
         pf, _ = self._caps(fz)
         beta = np.where(b > 0, (pf + self.m_wf * d) / np.where(b > 0, b, 1.0), 0.5)

@@ -1,18 +1,18 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True, infer_types=True
-"""Compiled kernels of the quasi-steady straight-line drive state (:mod:`lapsim.vehicle.powertrain`).
+"""Compiled kernels of the quasi-steady straight-line drive state (:mod:`lapsim.vehicle.powertrain`): its one
+implementation (issue 16; ``LAPSIM_JIT=0`` runs this source as Python, with the same numbers).
 
-The per-element arithmetic of
-
-* :meth:`Longitudinal.state` -- the tire-only traction roots (:meth:`Longitudinal._traction_root`, a secant from
-  the cap, all elements stopping together), the driven-wheel slip fixed point κ = Φ(κ) (each element on its own,
-  Steffensen-accelerated: :meth:`Longitudinal.state`, :meth:`Longitudinal._slip_pass`), and the bracketed fallback
-  of the elements it leaves unconverged (:meth:`Longitudinal._slip_solve`: scan, Illinois, the sliding state of
-  :meth:`Longitudinal._sliding`), with the point-mass combined-slip extension of
-  :class:`lapsim.solvers.ggv._CombinedLongitudinal` (lateral load transfer, friction ellipse P_x·sqrt(1 − ρ²), the
-  Illinois traction root and the lateral front-lift limit);
-* :meth:`Longitudinal.slip_elements` -- the fallback alone (what :class:`DriveBatch` hands over);
-* :meth:`DriveBatch.traction_accel` and :meth:`DriveBatch._drive_point` -- the same equations in the batch's own
-  operation order, every element iterating on its own.
+* :func:`lon_state` -- :meth:`Longitudinal.state`: the roots of the combinations with traction terms
+  (:func:`_mixed_root`: a secant from the cap on the straight line, Illinois on [−20 g, cap] in the combined
+  model; every element on its own), and each element's drive point (:func:`_drive_point`): the driven-wheel slip
+  fixed point κ = Φ(κ) (:func:`_lon_pass`, Steffensen-accelerated) and the bracketed fallback of the elements it
+  leaves unconverged (:func:`_slip_solve`: scan, Illinois, the sliding state of :func:`_sliding`), with the
+  point-mass combined-slip extension of :class:`lapsim.solvers.ggv._CombinedLongitudinal` (lateral load
+  transfer, friction ellipse P_x·sqrt(1 − ρ²), the lateral front-lift limit);
+* :func:`batch_state`, :func:`batch_traction` -- :class:`DriveBatch`: the same drive point and roots for the
+  elements of many cars (one packed row per variant);
+* :func:`lon_traction`, :func:`lon_slip_residual`, :func:`batch_lift`, :func:`batch_max_drive_force` -- the
+  tire-only acceleration, the fixed point's residual (a check), the front lift, the powertrain's force.
 
 The equations are those of ``docs/physics-longitudinal.md`` (§1: drive force min(F_T, F_P) at the motor speed
 v·(1 + κ)·N/r, the constraint combinations (m + m_extra)·a = F − R(a) − D, the slip shape
@@ -28,7 +28,7 @@ Array arguments (all float64 unless marked int64; SI units):
 * ``F`` (n, NFP): the packed per-car float row (layout ``F_*`` below: kg, N, N/(m/s)², N/(m/s²), m, kg·m², W,
   rpm, ...); ``I`` (n, NIP) int64: the per-car int row (``I_*``); ``R`` (G,): gear ratios (motor/wheel);
 * ``cx``, ``cy``: the torque curves' rpm and N·m per motor, concatenated (each car's at I_COFF, I_CLEN long);
-* ``TB`` (NTB or 4, 4·n_fz·n): the grip tables, value and slope per load cell (N, N per cell; ``T_*`` rows);
+* ``TB`` (NTB, 4·n_fz·n): the grip tables, value and slope per load cell (N, N per cell; ``T_*`` rows);
 * ``el`` (E, NE): the per-element context (``E_*``); ``fz``, ``p`` (4,): corner loads N, capacities N (scratch);
 * ``P``/``O``/``W`` (E or 3, NO): the channels of a pass (``O_*``: N, kg, m/s², N);
 * ``S`` (≥ 4 + NIL, nodes), ``B`` (NIL, n): scratch of the all-together roots, the Illinois state (``IL_*``).
@@ -37,7 +37,7 @@ The C helpers take these arrays under the same names (their docstrings name the 
 
 Every layout is covered: the constraint combinations are tire-only (solved once per node), motor-only (closed
 form in each pass) or mixed (ideal all-wheel drive with a unit per axle/wheel: an axle's tires plus half the
-motor force, a root in each pass of the slip fixed point, :func:`_mixed_root`, :func:`_secant_batch`).
+motor force, a root in each pass of the slip fixed point, :func:`_mixed_root`).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ cython.declare(F_M=cython.Py_ssize_t, F_C0=cython.Py_ssize_t, F_CV2=cython.Py_ss
                F_INERTIA=cython.Py_ssize_t, F_RADIUS2=cython.Py_ssize_t, F_PE=cython.Py_ssize_t,
                F_CLUTCH=cython.Py_ssize_t, F_REV=cython.Py_ssize_t, F_INV=cython.Py_ssize_t, F_XTOP=cython.Py_ssize_t,
                F_TBR=cython.Py_ssize_t, F_PRE_F=cython.Py_ssize_t, F_PRE_R=cython.Py_ssize_t, F_R1=cython.Py_ssize_t,
-               F_MWU=cython.Py_ssize_t, F_MWD=cython.Py_ssize_t, F_MWS=cython.Py_ssize_t, F_FDA=cython.Py_ssize_t,
+               F_MWU=cython.Py_ssize_t, F_MWD=cython.Py_ssize_t, F_MWS=cython.Py_ssize_t,
                F_HASP=cython.Py_ssize_t, F_SPLIT=cython.Py_ssize_t, F_CAY=cython.Py_ssize_t,
                F_SHARE=cython.Py_ssize_t, F_TC=cython.Py_ssize_t, TC_N=cython.Py_ssize_t, F_MC=cython.Py_ssize_t,
                MC_N=cython.Py_ssize_t, F_NITER=cython.Py_ssize_t, F_NTOL=cython.Py_ssize_t, NFP=cython.Py_ssize_t,
@@ -99,7 +99,7 @@ cython.declare(F_M=cython.Py_ssize_t, F_C0=cython.Py_ssize_t, F_CV2=cython.Py_ss
 # ---- the packed per-car float row ----------------------------------------------------------------------------
 F_M, F_C0, F_CV2, F_CAX, F_CRR = 0, 1, 5, 9, 13
 (F_KDRAG, F_MWF, F_MWR, F_MOTORS, F_EFF, F_RADIUS, F_INERTIA, F_RADIUS2, F_PE, F_CLUTCH, F_REV, F_INV, F_XTOP,
- F_TBR, F_PRE_F, F_PRE_R, F_R1, F_MWU, F_MWD, F_MWS, F_FDA, F_HASP, F_SPLIT) = range(17, 40)
+ F_TBR, F_PRE_F, F_PRE_R, F_R1, F_MWU, F_MWD, F_MWS, _F_FREE, F_HASP, F_SPLIT) = range(17, 40)
 F_CAY = 40                    #: 4 lateral load-transfer coefficients (combined model)
 F_SHARE = 44                  #: 2 static lateral shares (front b/l, rear a/l)
 #: combinations with traction terms, 4 x TC_N: n_terms, j1, c1, j2, c2, beta, q1, m_tot, mcoef, alpha -- first
@@ -116,7 +116,7 @@ NFP = F_NTOL + 1
 (I_DRIVE, I_RULE, I_NF, I_GOFF, I_COFF, I_CLEN, I_ROFF, I_NG, I_NTC, I_NMC, I_ND, I_D0) = range(12)
 I_NXC = I_D0 + 4              #: the number of mixed tire/motor combinations (after the I_NTC tire-only ones)
 NIP = I_NXC + 1
-# ---- columns of a pass (the channels of Longitudinal._slip_pass / DriveBatch._drive_point) -------------------
+# ---- columns of a pass (the channels of the drive state, LongState) ------------------------------------------
 O_FT, O_FP, O_M, O_MMOT, O_AM, O_ATM, O_AX, O_FZ, O_CAP, O_ROLL, O_FDRIVE, O_FHUB, O_KNEW = (0, 1, 2, 3, 4, 5, 6,
                                                                                            7, 11, 12, 13, 14, 15)
 NO = 16
@@ -137,7 +137,7 @@ globals().update(
     F_M=F_M, F_C0=F_C0, F_CV2=F_CV2, F_CAX=F_CAX, F_CRR=F_CRR, F_KDRAG=F_KDRAG, F_MWF=F_MWF, F_MWR=F_MWR,
     F_MOTORS=F_MOTORS, F_EFF=F_EFF, F_RADIUS=F_RADIUS, F_INERTIA=F_INERTIA, F_RADIUS2=F_RADIUS2, F_PE=F_PE,
     F_CLUTCH=F_CLUTCH, F_REV=F_REV, F_INV=F_INV, F_XTOP=F_XTOP, F_TBR=F_TBR, F_PRE_F=F_PRE_F, F_PRE_R=F_PRE_R,
-    F_R1=F_R1, F_MWU=F_MWU, F_MWD=F_MWD, F_MWS=F_MWS, F_FDA=F_FDA, F_HASP=F_HASP, F_SPLIT=F_SPLIT, F_CAY=F_CAY,
+    F_R1=F_R1, F_MWU=F_MWU, F_MWD=F_MWD, F_MWS=F_MWS, F_HASP=F_HASP, F_SPLIT=F_SPLIT, F_CAY=F_CAY,
     F_SHARE=F_SHARE, F_TC=F_TC, TC_N=TC_N, F_MC=F_MC, MC_N=MC_N, F_NITER=F_NITER, F_NTOL=F_NTOL, NFP=NFP,
     I_DRIVE=I_DRIVE, I_RULE=I_RULE, I_NF=I_NF, I_GOFF=I_GOFF, I_COFF=I_COFF, I_CLEN=I_CLEN, I_ROFF=I_ROFF,
     I_NG=I_NG, I_NTC=I_NTC, I_NMC=I_NMC, I_ND=I_ND, I_D0=I_D0, I_NXC=I_NXC, NIP=NIP,
@@ -266,91 +266,35 @@ def pack_lon(lon):
     I[I_ND] = len(lon.driven)
     I[I_D0:I_D0 + len(lon.driven)] = lon.driven
     I[I_D0 + len(lon.driven):I_NXC] = -1
-    lat = lon._tab["lat"] if hasattr(lon, "lat_table") else None  # the combined model's lateral table
+    lat = getattr(lon, "lat_flat", None)  # the combined model's lateral table (value, slope per cell)
     gd, gs = g._flat[id(g.drive)]
     gk, gks = g._flat[id(g.kappa_ref)]
     gb, gbs = g._flat[id(g.brake)]
     TB = np.zeros((NTB, gd.size))
     TB[T_DRIVE], TB[T_DRIVE + 1], TB[T_KREF], TB[T_KREF + 1], TB[T_BRAKE], TB[T_BRAKE + 1] = gd, gs, gk, gks, gb, gbs
     if lat is not None:
-        TB[T_LAT], TB[T_LAT + 1] = lat[:, 0], lat[:, 1]
+        TB[T_LAT], TB[T_LAT + 1] = lat
     return (F.reshape(1, NFP), I.reshape(1, NIP), np.ascontiguousarray(pt.ratios, dtype=float),
             (np.ascontiguousarray(pt.rpm, dtype=float), np.ascontiguousarray(pt.torque, dtype=float), TB))
 
 
-def pack_batch(batch):
-    """(F, I, (crx, cry, TB)) of a :class:`DriveBatch` (one row per variant; the torque curves concatenated, each
-    variant's at I_COFF; TB rows T_DRIVE, T_KREF of the batch's stacked tables): the batch's own values."""
-    n = batch.n
-    F = np.zeros((n, NFP))
-    col = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n, 1))[:, 0]  # noqa: E731
-    F[:, F_M] = col(batch.m)
-    F[:, F_C0:F_C0 + 4] = batch.c0.reshape(n, 4)
-    F[:, F_CV2:F_CV2 + 4] = batch.cv2.reshape(n, 4)
-    F[:, F_CAX:F_CAX + 4] = batch.cax.reshape(n, 4)
-    F[:, F_CRR:F_CRR + 4] = batch.crr.reshape(n, 4)
-    F[:, F_KDRAG], F[:, F_MWF], F[:, F_MWR] = col(batch.k_drag), col(batch.m_wf), col(batch.m_wr)
-    F[:, F_MOTORS], F[:, F_EFF], F[:, F_RADIUS] = col(batch.motors), col(batch.eff), col(batch.radius)
-    F[:, F_INERTIA] = col(batch.motor_inertia)
-    F[:, F_RADIUS2] = col(batch.radius ** 2)
-    F[:, F_HASP] = np.isfinite(col(batch.p_lim))
-    F[:, F_PE] = col(batch.p_lim * batch.eff)
-    F[:, F_CLUTCH], F[:, F_REV] = col(batch.clutch), col(batch.rev)
-    F[:, F_INV] = batch.inv_dfz.reshape(n)
-    F[:, F_XTOP] = batch.nf - 1.000001
-    lsd = batch.differential == "limited_slip"
-    F[:, F_TBR] = col(batch.lsd_tbr) if lsd else np.nan
-    F[:, F_PRE_F] = col(batch.lsd_pre_f) if lsd else 0.0
-    F[:, F_PRE_R] = col(batch.lsd_pre_r) if lsd else 0.0
-    F[:, F_R1] = col(batch.r1)
-    m_wu = {"rear": batch.m_wf, "front": batch.m_wr, "all": 0.0}[batch.drive]
-    F[:, F_MWU] = col(m_wu)
-    F[:, F_FDA] = col(batch.m + m_wu + batch.r1)  # as DriveBatch._drive_point's "fda"
-    F[:, F_NITER], F[:, F_NTOL] = batch.NEWTON_ITER, batch.NEWTON_TOL
-    combos = batch._combos()
-    tire = sum(1 for c in combos if c[3])
-    tire_i = mixed = motor = 0
-    for terms, mcoef, mextra, tire_only in combos:
-        if tire_only:
-            o = F_TC + tire_i * TC_N
-            tire_i += 1
-            F[:, o] = len(terms)
-            for t, (j, cc) in enumerate(terms):
-                F[:, o + 1 + 2 * t], F[:, o + 2 + 2 * t] = j, col(cc)
-            mx = mextra(0.0)
-            F[:, o + 6], F[:, o + 7] = col(batch.m + mx + batch.r1), col(batch.m + mx)
-        elif terms:  # mixed (ideal allocation, a unit per axle): m_extra = m_mot/2 + the other axle's wheels
-            o = F_TC + (tire + mixed) * TC_N
-            _pack_terms(F, o, terms)
-            (j, _c), = terms
-            F[:, o + 5], F[:, o + 8], F[:, o + 9] = col(batch.m_wr if j == 0 else batch.m_wf), mcoef, 0.5
-            mixed += 1
-        else:
-            o = F_MC + motor * MC_N
-            beta = mextra(np.zeros((n, 1)))
-            alpha = mextra(np.ones((n, 1))) - beta
-            F[:, o], F[:, o + 5], F[:, o + 6] = col(mcoef), col(alpha), col(batch.m + beta + batch.r1)
-            motor += 1
-    nf = batch.nf
-    I = np.zeros((n, NIP), dtype=np.int64)
-    I[:, I_DRIVE], I[:, I_RULE], I[:, I_NF] = _DRIVES[batch.drive], _rule(batch.pts[0]), nf
-    I[:, I_GOFF] = np.arange(n) * 4 * nf
-    I[:, I_NTC], I[:, I_NMC], I[:, I_NXC] = tire, motor, mixed
-    I[:, I_ND] = len(batch.driven)
-    I[:, I_D0:I_D0 + len(batch.driven)] = batch.driven
-    I[:, I_D0 + len(batch.driven):I_NXC] = -1
-    crx, cry, off = [], [], 0
-    for k, pt in enumerate(batch.pts):
-        crx.append(pt.rpm)
-        cry.append(pt.torque)
-        I[k, I_COFF], I[k, I_CLEN] = off, len(pt.rpm)
-        off += len(pt.rpm)
-    gd, gs = batch._tab["drive"]
-    gk, gks = batch._tab["kappa_ref"]
-    TB = np.zeros((4, gd.size))
-    TB[T_DRIVE], TB[T_DRIVE + 1], TB[T_KREF], TB[T_KREF + 1] = gd, gs, gk, gks
-    return F, I, (np.ascontiguousarray(np.concatenate(crx), dtype=float),
-                  np.ascontiguousarray(np.concatenate(cry), dtype=float), TB)
+def pack_batch(lons, g_max):
+    """(F, I, R, (crx, cry, TB)) of the :class:`Longitudinal` models ``lons`` of a :class:`DriveBatch`: their
+    :func:`pack_lon` rows stacked, each variant's torque curve, gear ratios (padded to ``g_max`` with its top
+    gear: a duplicate, never engaged) and tables at its offsets I_COFF, I_ROFF, I_GOFF."""
+    packs = [lon._jit_pack()[1] for lon in lons]
+    F = np.ascontiguousarray(np.concatenate([pk[0] for pk in packs]))
+    I = np.ascontiguousarray(np.concatenate([pk[1] for pk in packs]))
+    R = np.concatenate([np.r_[pk[2], np.full(g_max - len(pk[2]), pk[2][len(pk[2]) - 1])] for pk in packs])
+    off = goff = 0
+    for k, pk in enumerate(packs):
+        I[k, I_COFF], I[k, I_ROFF], I[k, I_GOFF] = off, k * g_max, goff
+        off += len(pk[3][0])
+        goff += pk[3][2].shape[1]
+    return F, I, np.ascontiguousarray(R, dtype=float), (
+        np.ascontiguousarray(np.concatenate([pk[3][0] for pk in packs])),
+        np.ascontiguousarray(np.concatenate([pk[3][1] for pk in packs])),
+        np.ascontiguousarray(np.concatenate([pk[3][2] for pk in packs], axis=1)))
 
 
 # ==============================================================================================================
@@ -773,12 +717,14 @@ def _m_extra(F: CMat, k: cython.Py_ssize_t, o: cython.Py_ssize_t, m_mot: cython.
 @cython.exceptval(check=False)
 @cython.nogil
 def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat,
-              comb: cython.bint, el: Mat, e: cython.Py_ssize_t, first: cython.bint, O: Mat, oi: cython.Py_ssize_t,
-              fz: Vec, p: Vec) -> cython.void:
-    """Longitudinal._slip_pass of element e at slip ``kap`` into row ``oi`` of O (NO columns): F_T at the motor
-    speed v·(1 + κ)·N/r, F_P = P·η/(v·(1 + κ)), the motor-only roots (m + m_extra)·a = mcoef·M − R(a) − D, ax,
-    the loads and capacities at ax, F_drive, u = F_drive/P and Φ(κ) = κ_ref·slip_shape(u).  Sets el[e, E_KREF]
-    (the mean κ_ref of the driven tires at these loads) when ``first``; fz, p (4,): scratch."""
+              comb: cython.bint, el: Mat, e: cython.Py_ssize_t, first: cython.bint, reuse: cython.bint, O: Mat,
+              oi: cython.Py_ssize_t, fz: Vec, p: Vec) -> cython.void:
+    """One pass of the slip fixed point of element e at slip ``kap`` into row ``oi`` of O (NO columns): F_T at the
+    motor speed v·(1 + κ)·N/r, F_P = P·η/(v·(1 + κ)), the motor-only roots (m + m_extra)·a = mcoef·M − R(a) − D,
+    the mixed ones, ax, the loads and capacities at ax, F_drive, u = F_drive/P and Φ(κ) = κ_ref·slip_shape(u).
+    Sets el[e, E_KREF] (the mean κ_ref of the driven tires at these loads) when ``first``; fz, p (4,): scratch.
+    ``reuse``: row oi holds this element's previous pass; where ax equals its ax the tire side (loads, capacities,
+    u, Φ: functions of ax alone) is kept, the same numbers without the table lookups."""
     v = el[e, E_V]
     n = el[e, E_N]
     sh: cython.bint = el[e, E_SH] != 0.0
@@ -818,6 +764,15 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
         a_tm = nmin(a_tm, _mixed_root(F, I, k, TB, comb, el, e, c, F[k, o + 8] * M, m + mx,
                                       cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
     ax = el[e, E_ASHIFT] if sh else nmin(nmin(a_tm, a_m), lift)
+    O[oi, O_FT] = f_t
+    O[oi, O_FP] = f_p
+    O[oi, O_M] = M
+    O[oi, O_MMOT] = m_mot
+    O[oi, O_AM] = a_m
+    O[oi, O_ATM] = a_tm
+    if reuse and ax == O[oi, O_AX]:
+        return
+    O[oi, O_AX] = ax
     corner_loads(F, k, v, ax, comb, el, e, fz)
     cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
     rolling = rolling_force(F, k, fz)
@@ -844,13 +799,6 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
             s = kv if t_ == 0 else s + kv
         el[e, E_KREF] = s / nd
     knew = 0.0 if sh else el[e, E_KREF] * _slip_shape(u)
-    O[oi, O_FT] = f_t
-    O[oi, O_FP] = f_p
-    O[oi, O_M] = M
-    O[oi, O_MMOT] = m_mot
-    O[oi, O_AM] = a_m
-    O[oi, O_ATM] = a_tm
-    O[oi, O_AX] = ax
     for i in range(4):
         O[oi, O_FZ + i] = fz[i]
     O[oi, O_CAP] = cap
@@ -866,7 +814,7 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
 @cython.nogil
 def _g_slide(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
              a: cython.double, m_u: cython.double, u_s: cython.double, fz: Vec) -> cython.double:
-    """Longitudinal._sliding's g(a) = (m + m_wu)·a + R(a) + D − u*·P(a) (N)."""
+    """The sliding state's g(a) = (m + m_wu)·a + R(a) + D − u*·P(a) (N)."""
     corner_loads(F, k, el[e, E_V], a, comb, el, e, fz)
     return ((m_u * a + rolling_force(F, k, fz)) + el[e, E_DRAG]) - u_s * _drive_cap(F, I, k, TB, comb, el, e, fz)
 
@@ -877,7 +825,7 @@ def _g_slide(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bin
 def _sliding(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
              W: Mat, il: cython.Py_ssize_t, ih: cython.Py_ssize_t, ks: cython.double, O: Mat, oi: cython.Py_ssize_t,
              fz: Vec) -> cython.bint:
-    """Longitudinal._sliding of element e at the jump slip ks (the states at the bracket's ends in rows il (low
+    """The sliding state of element e at the jump slip ks (the states at the bracket's ends in rows il (low
     slip) and ih (high slip) of W (3, NO)) into row ``oi`` of O (O_KNEW untouched): the driven tires deliver u*·P
     at the slip of the held engine speed, u* = 1.5·s − 0.5·s³, s = κ*/κ_ref, bracketed by the two sides'
     accelerations; returns ok."""
@@ -1002,18 +950,19 @@ def _sort_nan_last(a: Vec) -> cython.void:
 @cython.nogil
 def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat, comb: cython.bint, el: Mat,
                 e: cython.Py_ssize_t, kscan: cython.Py_ssize_t, xtol: cython.double, rtol: cython.double,
-                fb_iter: cython.Py_ssize_t, P: Mat, W: Mat, fz: Vec, p: Vec, pts: Vec, has0: cython.bint,
-                k0: cython.double) -> tuple[cython.double, cython.bint]:
-    """Longitudinal._slip_solve of element e (its κ_ref in el[e, E_KREF]): the root of r(κ) = Φ(κ) − κ on
+                fb_iter: cython.Py_ssize_t, P: Mat, oi: cython.Py_ssize_t, W: Mat, fz: Vec, p: Vec, pts: Vec,
+                has0: cython.bint, k0: cython.double) -> tuple[cython.double, cython.bint]:
+    """The bracketed slip solve of element e (its κ_ref in el[e, E_KREF]; docs/physics-longitudinal.md §1): the
+    root of r(κ) = Φ(κ) − κ on
     [0, κ_ref] (scan of ``kscan`` + 1 points and both sides of the rev-limit and clutch slips, Illinois with a
     bisection every third step if the bracket has not halved, to ``xtol``/``rtol``), the bracket's middle where
-    the two ends' states agree, else the sliding state.  The pass at the solution into row e of P (E, NO) (W
+    the two ends' states agree, else the sliding state.  The pass at the solution into row oi of P (·, NO) (W
     (3, NO): three scratch rows, pts (kscan + 4,): scratch); returns (κ, converged).
 
-    Written as one loop around a single pass (the same passes in the same order as numpy's: Φ(0), the scan, the
-    Illinois steps, the bracket's two ends, the solution).  The rows of the passes at the bracket's ends (rl, rh)
+    Written as one loop around a single pass (Φ(0), the scan, the Illinois steps, the bracket's two ends, the
+    solution).  The rows of the passes at the bracket's ends (rl, rh)
     and of the last pass are kept: a pass at a slip they hold (the bracket's ends, a root hit by the last step) is
-    not evaluated again -- a pass depends on the slip alone, so the same numbers as numpy's repeated pass.
+    not evaluated again -- a pass depends on the slip alone, so the same numbers as a repeated pass.
     ``has0``: Φ(0) is ``k0`` (lon_state's first pass, at κ = 0), not evaluated again."""
     kref = el[e, E_KREF]
     npt = kscan + 4
@@ -1077,7 +1026,7 @@ def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB:
         if continue_pass:
             if row < 0:
                 row = 0 if (rl != 0 and rh != 0) else (1 if (rl != 1 and rh != 1) else 2)
-                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, W, row, fz, p)
+                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, False, W, row, fz, p)
                 rlast = row
                 klast = kap
             r = W[row, O_KNEW] - kap
@@ -1169,12 +1118,12 @@ def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB:
     sol: cython.bint = root or cont
     c: cython.Py_ssize_t
     for c in range(NO):
-        P[e, c] = W[row, c]
+        P[oi, c] = W[row, c]
     kappa = x if sol else W[row, O_KNEW]
     ok: cython.bint = sol
     if jump:
         ks = 0.5 * (lo + hi)
-        ok = _sliding(F, I, k, TB, comb, el, e, W, rl, rh, ks, P, e, fz)
+        ok = _sliding(F, I, k, TB, comb, el, e, W, rl, rh, ks, P, oi, fz)
         kappa = ks
     return kappa, ok
 
@@ -1189,7 +1138,7 @@ def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB:
 def _g_trac(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
             c: cython.Py_ssize_t, a: cython.double, const: cython.double, m_tot: cython.double,
             fz: Vec) -> cython.double:
-    """Longitudinal._traction_root's g(a) (N) of combination c (with traction terms): m_tot·a − Σ c_j·P_j(a) −
+    """The residual g(a) (N) of combination c (with traction terms): m_tot·a − Σ c_j·P_j(a) −
     const + R(a) + D (const = mcoef·M of a mixed combination, 0 for a tire-only one)."""
     o = F_TC + c * TC_N
     corner_loads(F, k, el[e, E_V], a, comb, el, e, fz)
@@ -1212,6 +1161,7 @@ def _g_trac(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint
 
 
 @cython.cfunc
+@cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
 def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
@@ -1220,7 +1170,8 @@ def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.
     """The root (m/s²) of :func:`_g_trac` of combination c for element e alone, capped at its front lift: the
     straight line's secant from the cap (lapsim.numerics.secant_root_below_cap: slope m_tot, steps until one is
     below tol·(1 + |a|), ``iters`` at most), or with ``comb`` the combined model's Illinois on [−20 g, cap]
-    (:func:`_traction_illinois`'s rule: bracket below 1e-11·(1 + |a|) or residual below 1e-9·m_tot, 80 steps)."""
+    (_CombinedLongitudinal's rule: bracket below 1e-11·(1 + |a|) or residual below 1e-9·m_tot, 80 steps).  The
+    one root of the combinations with traction terms (tire-only: const 0; mixed), every element on its own."""
     lift = el[e, E_LIFT]
     cap = lift if isfinite(lift) else CAP_DEFAULT
     g0 = _g_trac(F, I, k, TB, comb, el, e, c, cap, const, m_tot, fz)
@@ -1273,132 +1224,6 @@ def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.
 
 
 @cython.cfunc
-@cython.exceptval(check=False)
-@cython.nogil
-def _traction_secant(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, nodes: CIVec, c: cython.Py_ssize_t,
-                     iters: cython.Py_ssize_t, tol: cython.double, out: Vec, fz: Vec, S: Mat) -> cython.void:
-    """lapsim.numerics.secant_root_below_cap of g (m/s²) over the elements ``nodes`` together (the straight-line
-    traction root from the cap, every step below tol·(1 + |a|) or ``iters``), into out (len(nodes),); S (≥ 6,
-    len(nodes)): scratch."""
-    E = nodes.shape[0]
-    m_tot = F[k, F_TC + c * TC_N + 7]
-    a0 = S[0]
-    a1 = S[1]
-    g0 = S[2]
-    g1 = S[3]
-    below = S[4]  # 1.0 / 0.0
-    still = S[5]
-    q: cython.Py_ssize_t
-    e: cython.Py_ssize_t
-    cap: cython.double
-    for q in range(E):
-        e = nodes[q]
-        lift = el[e, E_LIFT]
-        cap = lift if isfinite(lift) else CAP_DEFAULT
-        a0[q] = cap
-        g0[q] = _g_trac(F, I, k, TB, False, el, e, c, cap, 0.0, m_tot, fz)
-        below[q] = g0[q] > 0.0
-        a1[q] = cap - (g0[q] if below[q] != 0.0 else 0.0) / m_tot
-        g1[q] = _g_trac(F, I, k, TB, False, el, e, c, a1[q], 0.0, m_tot, fz)
-    # an element not below its cap, or whose step was exactly 0, is at a fixed point of the iteration (its next
-    # steps are 0): it is not evaluated again (the same numbers)
-    for q in range(E):
-        still[q] = below[q]
-    a2: cython.double
-    for _ in range(iters):
-        more: cython.bint = False
-        for q in range(E):
-            if still[q] == 0.0:
-                continue
-            den = g1[q] - g0[q]
-            a2 = a1[q] - g1[q] * (a1[q] - a0[q]) / den if abs(den) > 0.0 else a1[q]
-            step = abs(a2 - a1[q])
-            a0[q] = a1[q]
-            g0[q] = g1[q]
-            a1[q] = a2
-            if step > tol * (1.0 + abs(a2)):
-                more = True
-            if step == 0.0:
-                still[q] = 0.0
-        if not more:
-            break
-        for q in range(E):
-            if still[q] != 0.0:
-                g1[q] = _g_trac(F, I, k, TB, False, el, nodes[q], c, a1[q], 0.0, m_tot, fz)
-    for q in range(E):
-        if below[q] != 0.0:
-            out[q] = a1[q]
-        else:
-            lift = el[nodes[q], E_LIFT]
-            out[q] = lift if isfinite(lift) else CAP_DEFAULT
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-@cython.nogil
-def _traction_illinois(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, nodes: CIVec, c: cython.Py_ssize_t,
-                       out: Vec, fz: Vec, S: Mat) -> cython.void:
-    """_CombinedLongitudinal._traction_root: Illinois on [−20 g, cap] over the elements ``nodes`` together (all
-    stop when every element's bracket is below 1e-11·(1 + |a|) or its residual below 1e-9·m_tot), into out
-    (len(nodes),) (m/s²); S (≥ 7, len(nodes)): scratch."""
-    E = nodes.shape[0]
-    m_tot = F[k, F_TC + c * TC_N + 7]
-    hi = S[0]
-    g_hi = S[1]
-    below = S[2]  # 1.0 / 0.0
-    lo = S[3]
-    g_lo = S[4]
-    side = S[5]
-    a = S[6]
-    anyb: cython.bint = False
-    q: cython.Py_ssize_t
-    an: cython.double
-    for q in range(E):
-        lift = el[nodes[q], E_LIFT]
-        hi[q] = lift if isfinite(lift) else CAP_DEFAULT
-        g_hi[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, hi[q], 0.0, m_tot, fz)
-        below[q] = g_hi[q] > 0.0
-        anyb = anyb or below[q] != 0.0
-    if not anyb:
-        for q in range(E):
-            out[q] = hi[q]
-        return
-    for q in range(E):
-        side[q] = 0.0
-        a[q] = hi[q]
-        lo[q] = LO_DEFAULT
-        g_lo[q] = _g_trac(F, I, k, TB, True, el, nodes[q], c, LO_DEFAULT, 0.0, m_tot, fz)
-    for _ in range(80):
-        done: cython.bint = True
-        for q in range(E):
-            if below[q] == 0.0:  # its result is the cap, and it is done
-                continue
-            den = g_hi[q] - g_lo[q]
-            an = hi[q] - g_hi[q] * (hi[q] - lo[q]) / den if den > 0 else 0.5 * (lo[q] + hi[q])
-            an = nmin(nmax(an, lo[q]), hi[q])
-            gn = _g_trac(F, I, k, TB, True, el, nodes[q], c, an, 0.0, m_tot, fz)
-            if gn > 0.0:
-                hi[q] = an
-                g_hi[q] = gn
-                if side[q] > 0:
-                    g_lo[q] = 0.5 * g_lo[q]
-                side[q] = 1.0
-            else:
-                lo[q] = an
-                g_lo[q] = gn
-                if side[q] < 0:
-                    g_hi[q] = 0.5 * g_hi[q]
-                side[q] = -1.0
-            a[q] = an
-            if not ((hi[q] - lo[q] <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot)):
-                done = False
-        if done:
-            break
-    for q in range(E):
-        out[q] = a[q] if below[q] != 0.0 else hi[q]
-
-
-@cython.cfunc
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
@@ -1415,7 +1240,7 @@ def _margin_lift(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: 
 @cython.nogil
 def illinois_start(B: Mat, s: cython.Py_ssize_t, lo: cython.double, hi: cython.double, f_lo: cython.double,
                    f_hi: cython.double) -> cython.void:
-    """Start element s of an Illinois root search (``lapsim.solvers.ggv._illinois``) on [lo, hi] with the values
+    """Start element s of an Illinois root search (modified regula falsi; the shared state) on [lo, hi] with the values
     f(lo) ≥ 0 ≥ f(hi): its column of the state B (NIL, n) (rows IL_*)."""
     B[IL_LO, s] = lo
     B[IL_HI, s] = hi
@@ -1483,7 +1308,7 @@ def _lift_combined(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, n
                    fz: Vec, S: Mat) -> cython.void:
     """_CombinedLongitudinal.a_lift of a rear-driven car at ay ≠ 0 for the elements ``nodes`` (|ay| in ay_abs
     (E,), m/s²): the straight front lift, or where the unloading front axle can no longer carry its lateral share
-    μy·Fz_front(a) = m·|ay|·b/l (the Illinois of lapsim.solvers.ggv._illinois over all elements together: xtol
+    μy·Fz_front(a) = m·|ay|·b/l (the shared Illinois (illinois_*) over all elements together: xtol
     1e-12, ftol 1e-9·m, 60 iterations), into out (len(nodes),) (m/s²); S (4 + NIL, len(nodes)): scratch."""
     E = nodes.shape[0]
     lift = S[0]
@@ -1533,50 +1358,109 @@ def _lift_combined(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, n
 
 
 @cython.cfunc
+@cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
-def _context(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: CVec, gear: CIVec, sh: CBVec, el: Mat) -> cython.void:
-    """The per-element context el (E, NE) of a Longitudinal call (Longitudinal._slip_context) at speeds v (E,)
-    (m/s), gears (E,) (0-based) and drive cuts sh (E,): v, ratio, motor mass motors·I·N²/r², drive cut, drag, r0
-    and the straight front lift; a_t, a_shift and κ_ref are set later."""
-    E = v.shape[0]
-    roff: cython.Py_ssize_t = I[k, I_ROFF]
-    e: cython.Py_ssize_t
-    for e in range(E):
-        ve = v[e]
-        n = R[roff + gear[e]]
-        el[e, E_V] = ve
-        el[e, E_N] = n
-        el[e, E_MMG] = (((F[k, F_MOTORS] * F[k, F_INERTIA]) * n) * n) / F[k, F_RADIUS2]
-        el[e, E_SH] = 1.0 if sh[e] else 0.0
-        el[e, E_DRAG] = (F[k, F_KDRAG] * ve) * ve
-        el[e, E_R0] = _r0(F, k, ve)
-        el[e, E_LIFT] = _lift_straight(F, k, ve)
+def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.double, gear: cython.longlong,
+                  sh: cython.bint, el: Mat, e: cython.Py_ssize_t) -> cython.void:
+    """Row e of the per-element context el (·, NE) of car k at speed v (m/s), 0-based gear and drive cut sh: v,
+    ratio N, motor mass motors·I·N²/r², drive cut, drag (k·v)·v, r0 and the straight front lift (a_t, a_shift
+    and κ_ref are set later)."""
+    n = R[I[k, I_ROFF] + gear]
+    el[e, E_V] = v
+    el[e, E_N] = n
+    el[e, E_MMG] = (((F[k, F_MOTORS] * F[k, F_INERTIA]) * n) * n) / F[k, F_RADIUS2]
+    el[e, E_SH] = 1.0 if sh else 0.0
+    el[e, E_DRAG] = (F[k, F_KDRAG] * v) * v
+    el[e, E_R0] = _r0(F, k, v)
+    el[e, E_LIFT] = _lift_straight(F, k, v)
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _shift_accel(F: CMat, k: cython.Py_ssize_t, el: Mat, e: cython.Py_ssize_t) -> cython.double:
+    """The drive cut's acceleration (m/s²): (m + m_wf + m_wr + r1)·a = −r0 − D, capped at the front lift."""
+    return nmin(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((F[k, F_M] + F[k, F_MWS]) + F[k, F_R1]), el[e, E_LIFT])
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _drive_point(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat, comb: cython.bint, el: Mat,
+                 e: cython.Py_ssize_t, kiter: cython.Py_ssize_t, ktol: cython.double, kscan: cython.Py_ssize_t,
+                 xtol: cython.double, rtol: cython.double, fb_iter: cython.Py_ssize_t, P: Mat, oi: cython.Py_ssize_t,
+                 W: Mat, fz: Vec, p: Vec, pts: Vec) -> tuple[cython.double, cython.bint]:
+    """The drive point of element e (its context in row e of el: E_AT, E_ASHIFT set): the slip fixed point
+    κ = Φ(κ) and the pass at it into row oi of P (·, NO); returns (κ, converged).  W (3, NO), pts (kscan + 4,),
+    fz, p (4,): scratch.
+
+    κ_0 = 0; a pass at κ gives f = Φ(κ) and d = |f − κ|; it stops at d < ``ktol`` (κ := f, the row of that pass).
+    Else, after a plain step (κ = Φ(x), x the previous iterate) the next iterate is Aitken's (Steffensen's)
+    x_A = f − (f − κ)² / ((f − κ) − (κ − x)), taken when the denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref (else f, a
+    plain step); after an accepted x_A the next step is plain.  An element whose residual after an Aitken step
+    is not below half the residual before it (not contracting), or that is still unconverged at its ``kiter``-th
+    pass, goes to the bracketed fallback (:func:`_slip_solve`); a NaN residual stops it with its pass."""
+    kap = 0.0
+    xprev = 0.0
+    dprev = INF
+    k0 = 0.0
+    plain: cython.bint = False  # kap = Φ(xprev) (a plain step): the next pass may extrapolate
+    aitk: cython.bint = False   # kap came from an accepted Aitken step
+    fb: cython.bint = False
+    it: cython.Py_ssize_t
+    for it in range(kiter):
+        _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, it == 0, it > 0, P, oi, fz, p)
+        f = P[oi, O_KNEW]
+        if it == 0:
+            k0 = f  # Φ(0): the fallback's first value
+        d = abs(f - kap)
+        if d < ktol:
+            kap = f
+            break
+        if d == d:
+            if it == kiter - 1 or (aitk and d > 0.5 * dprev):
+                fb = True
+                break
+            nxt = f
+            aitk = False
+            if plain:
+                den = (f - kap) - (kap - xprev)
+                if den != 0.0:
+                    xa = f - ((f - kap) * (f - kap)) / den
+                    if xa >= 0.0 and xa <= el[e, E_KREF]:
+                        nxt = xa
+                        aitk = True
+            plain = not aitk
+            xprev = kap
+            dprev = d
+            kap = nxt
+        else:  # NaN: stops with this pass's row (not handed to the fallback)
+            kap = f
+            break
+    if fb:
+        return _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, oi, W, fz, p, pts,
+                           kiter > 0, k0)
+    return kap, True
 
 
 def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec, gear: CIVec, sh: CBVec, a_t_in: CVec,
               has_at: cython.bint, comb: cython.bint, ay_abs: CVec, need: CMat, fzay: CMat, rep: cython.Py_ssize_t,
               kiter: cython.Py_ssize_t, ktol: cython.double, kscan: cython.Py_ssize_t, xtol: cython.double,
-              rtol: cython.double, fb_iter: cython.Py_ssize_t, newton_iter: cython.Py_ssize_t,
-              newton_tol: cython.double, P: Mat, kappa: Vec, conv: BVec):
-    """:meth:`Longitudinal.state` (non-mixed layouts) of one car (F (1, NFP), I (1, NIP), R (G,), cx/cy/TB: see
-    the module docstring) at elements (v (E,) m/s, gear (E,) int64 0-based, drive cut ``sh`` (E,) bool):
-    the pass channels at the solution into P (E, NO), the slip into ``kappa`` (E,), the converged flags into
-    ``conv`` (E,) bool; returns the front-lift acceleration (E,) (m/s²).
+              rtol: cython.double, fb_iter: cython.Py_ssize_t, P: Mat, kappa: Vec, conv: BVec):
+    """:meth:`Longitudinal.state` of one car (F (1, NFP), I (1, NIP), R (G,), cx/cy/TB: see the module docstring)
+    at elements (v (E,) m/s, gear (E,) int64 0-based, drive cut ``sh`` (E,) bool): the pass channels at the
+    solution into P (E, NO), the slip into ``kappa`` (E,), the converged flags into ``conv`` (E,) bool; returns
+    the front-lift acceleration (E,) (m/s²).
 
     ``comb``: the combined model with lateral acceleration |ay| (``ay_abs`` (E,), m/s²), lateral force per axle
     ``need`` (E, 2) (N) and lateral load transfer ``fzay`` (E, 4) (N) (the call has some ay ≠ 0); ``has_at``:
-    ``a_t_in`` (E,) (m/s²) is the tire-only acceleration already known.  ``rep`` > 1: the elements are ``rep``
+    ``a_t_in`` (E,) (m/s²) is the tire-only acceleration already known, else the tire-only roots
+    (:func:`_mixed_root` with no motor term, each element on its own).  ``rep`` > 1: the elements are ``rep``
     gears of each (v, ay) node (element e of node e // rep): the gear-independent front lift and tire-only roots
-    are solved on the nodes (the same numbers: the all-together stopping rules see the same set of trajectories).
-
-    The slip fixed point κ = Φ(κ), each element on its own (as :meth:`Longitudinal.state`): κ_0 = 0, a pass at
-    κ gives f = Φ(κ) and d = |f − κ|; it stops at d < ``ktol`` (κ := f, the row of that pass).  Else, after a
-    plain step (κ = Φ(x), x the previous iterate) the next iterate is Aitken's (Steffensen's)
-    x_A = f − (f − κ)² / ((f − κ) − (κ − x)), taken when the denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref (else f,
-    a plain step); after an accepted x_A the next step is plain.  An element whose residual after an Aitken step
-    is not below half the residual before it (not contracting), or that is still unconverged at its ``kiter``-th
-    pass, goes to the bracketed fallback (:func:`_slip_solve`); a NaN residual stops it with its pass."""
+    are solved on the nodes.  Each element's drive point: :func:`_drive_point`."""
     E = v.shape[0]
     k: cython.Py_ssize_t = 0
     el: Mat = np.zeros((E, NE))
@@ -1585,9 +1469,7 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
     nn = E // rep
     nodes: IVec = np.arange(nn, dtype=np.int64) * rep
     tmp: Vec = np.empty(nn)
-    at: Vec = np.full(nn, INF)
     S: Mat = np.empty((4 + NIL, nn))
-    k0: Vec = np.zeros(E)
     W: Mat = np.empty((3, NO))
     pts: Vec = np.empty(kscan + 4)
     lift_out = np.empty(E)
@@ -1596,9 +1478,9 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
     i: cython.Py_ssize_t
     c: cython.Py_ssize_t
     q: cython.Py_ssize_t
-    it: cython.Py_ssize_t
     with cython.nogil:
-        _context(F, I, k, R, v, gear, sh, el)
+        for e in range(E):
+            _context_elem(F, I, k, R, v[e], gear[e], sh[e], el, e)
         if comb:
             for e in range(E):
                 el[e, E_NEED0] = need[e, 0]
@@ -1613,188 +1495,110 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
             for e in range(E):
                 el[e, E_AT] = a_t_in[e]
         else:
-            for c in range(I[k, I_NTC]):
-                if comb:
-                    _traction_illinois(F, I, k, TB, el, nodes, c, tmp, fz, S)
-                else:
-                    _traction_secant(F, I, k, TB, el, nodes, c, newton_iter, newton_tol, tmp, fz, S)
-                for q in range(nn):
-                    at[q] = nmin(at[q], tmp[q])
+            for q in range(nn):
+                e = nodes[q]
+                a_t = INF
+                for c in range(I[k, I_NTC]):
+                    a_t = nmin(a_t, _mixed_root(F, I, k, TB, comb, el, e, c, 0.0, F[k, F_TC + c * TC_N + 7],
+                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                tmp[q] = a_t
             for e in range(E):
-                el[e, E_AT] = at[e // rep]
-        m = F[k, F_M]
+                el[e, E_AT] = tmp[e // rep]
         for e in range(E):
-            el[e, E_ASHIFT] = nmin(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
-                                   el[e, E_LIFT])
-            kappa[e] = 0.0
-        for e in range(E):
-            # each element on its own (Longitudinal.state's rule): Steffensen-accelerated fixed point, see the
-            # docstring; stops when |Φ(κ) − κ| < ktol, or hands the element to the fallback
-            kap = 0.0
-            xprev = 0.0
-            dprev = INF
-            plain: cython.bint = False  # kap = Φ(xprev) (a plain step): the next pass may extrapolate
-            aitk: cython.bint = False   # kap came from an accepted Aitken step
-            fb: cython.bint = False
-            for it in range(kiter):
-                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, it == 0, P, e, fz, p)
-                f = P[e, O_KNEW]
-                if it == 0:
-                    k0[e] = f  # Φ(0): the fallback's first value
-                d = abs(f - kap)
-                if d < ktol:
-                    kap = f
-                    break
-                if d == d:
-                    if it == kiter - 1 or (aitk and d > 0.5 * dprev):
-                        fb = True
-                        break
-                    nxt = f
-                    aitk = False
-                    if plain:
-                        den = (f - kap) - (kap - xprev)
-                        if den != 0.0:
-                            xa = f - ((f - kap) * (f - kap)) / den
-                            if xa >= 0.0 and xa <= el[e, E_KREF]:
-                                nxt = xa
-                                aitk = True
-                    plain = not aitk
-                    xprev = kap
-                    dprev = d
-                    kap = nxt
-                else:  # NaN: stops with this pass's row (not handed to the fallback)
-                    kap = f
-                    break
-            kappa[e] = kap
-            conv[e] = True
-            if fb:
-                kap2, ok = _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p,
-                                       pts, kiter > 0, k0[e])
-                kappa[e] = kap2
-                conv[e] = ok
-        for e in range(E):
+            el[e, E_ASHIFT] = _shift_accel(F, k, el, e)
+            kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, comb, el, e, kiter, ktol, kscan, xtol, rtol,
+                                             fb_iter, P, e, W, fz, p, pts)
             lift[e] = el[e, E_LIFT]
     return lift_out
 
 
-def lon_slip_elements(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec, gear: CIVec, a_t: CVec,
-                      kref: CVec, kscan: cython.Py_ssize_t, xtol: cython.double, rtol: cython.double,
-                      fb_iter: cython.Py_ssize_t, P: Mat, kappa: Vec, conv: BVec):
-    """:meth:`Longitudinal.slip_elements`: the bracketed slip solve of straight-line drive elements (v (E,) m/s,
-    gear (E,) int64, tire-only acceleration a_t (E,) m/s², reference slip kref (E,)): the pass at the solution
-    into P (E, NO), the slip into kappa (E,), the converged flags into conv (E,) bool."""
-    E = v.shape[0]
+def lon_traction(F: CMat, I: CIMat, TB: CMat, v: CVec, out: Vec):
+    """:meth:`Longitudinal.traction_accel`: the tire-only acceleration (m/s²) of one car on the straight at
+    speeds v (E,) (m/s) into out (E,): the least root of its tire-only combinations (:func:`_mixed_root`, capped at
+    the front lift)."""
+    el: Mat = np.zeros((1, NE))
+    fz: Vec = np.empty(4)
+    e: cython.Py_ssize_t
+    c: cython.Py_ssize_t
     k: cython.Py_ssize_t = 0
-    el: Mat = np.zeros((E, NE))
+    with cython.nogil:
+        for e in range(v.shape[0]):
+            el[0, E_V] = v[e]
+            el[0, E_DRAG] = (F[k, F_KDRAG] * v[e]) * v[e]
+            el[0, E_LIFT] = _lift_straight(F, k, v[e])
+            a_t = INF
+            for c in range(I[k, I_NTC]):
+                a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
+                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+            out[e] = a_t
+
+
+def lon_slip_residual(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec, gear: CIVec, kappa: CVec,
+                      out: Vec):
+    """Φ(κ) − κ of the straight-line slip fixed point of one car at elements (v (E,) m/s, gear (E,) int64, slip
+    kappa (E,)) into out (E,): the tire-only roots, the first pass at κ = 0 (the reference slip) and the pass at
+    κ, as :func:`_drive_point` evaluates them."""
+    el: Mat = np.zeros((1, NE))
+    Pe: Mat = np.empty((1, NO))
     fz: Vec = np.empty(4)
     p: Vec = np.empty(4)
-    sh: BVec = np.zeros(E, dtype=np.uint8)
+    e: cython.Py_ssize_t
+    c: cython.Py_ssize_t
+    k: cython.Py_ssize_t = 0
+    with cython.nogil:
+        for e in range(v.shape[0]):
+            _context_elem(F, I, k, R, v[e], gear[e], False, el, 0)
+            a_t = INF
+            for c in range(I[k, I_NTC]):
+                a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
+                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+            el[0, E_AT] = a_t
+            el[0, E_ASHIFT] = _shift_accel(F, k, el, 0)
+            _lon_pass(0.0, F, I, k, cx, cy, TB, False, el, 0, True, False, Pe, 0, fz, p)
+            _lon_pass(kappa[e], F, I, k, cx, cy, TB, False, el, 0, False, False, Pe, 0, fz, p)
+            out[e] = Pe[0, O_KNEW] - kappa[e]
+
+
+# ==============================================================================================================
+# DriveBatch: the cars of a batch stacked (one row of F, I per variant)
+# ==============================================================================================================
+def batch_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, ev: CIVec, v: CVec, gear: CIVec, sh: CBVec,
+                a_t: CVec, kiter: cython.Py_ssize_t, ktol: cython.double, kscan: cython.Py_ssize_t,
+                xtol: cython.double, rtol: cython.double, fb_iter: cython.Py_ssize_t, cols: CIVec, out: Mat,
+                kappa: Vec, conv: BVec, lift: Vec):
+    """:meth:`DriveBatch.state`: the drive point (:func:`_drive_point`, as :func:`lon_state`'s) of the elements E
+    of a batch (variant ev (E,) int64, speed v (E,) m/s, 0-based gear (E,) int64, drive cut sh (E,) bool, tire-only
+    acceleration a_t (E,) m/s²): the pass columns ``cols`` (C,) int64 (O_*) at the solution into out (E, C), the
+    slip into kappa (E,), the converged flags into conv (E,) bool, the front lift into lift (E,) (m/s²)."""
+    el: Mat = np.zeros((1, NE))
+    Pe: Mat = np.empty((1, NO))
     W: Mat = np.empty((3, NO))
+    fz: Vec = np.empty(4)
+    p: Vec = np.empty(4)
     pts: Vec = np.empty(kscan + 4)
     e: cython.Py_ssize_t
-    with cython.nogil:
-        _context(F, I, k, R, v, gear, sh, el)
-        m = F[k, F_M]
-        for e in range(E):
-            el[e, E_AT] = a_t[e]
-            el[e, E_KREF] = kref[e]
-            el[e, E_ASHIFT] = nmin(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((m + F[k, F_MWS]) + F[k, F_R1]),
-                                   el[e, E_LIFT])
-            kap, ok = _slip_solve(F, I, k, cx, cy, TB, False, el, e, kscan, xtol, rtol, fb_iter, P, W, fz, p, pts,
-                                  False, 0.0)
-            kappa[e] = kap
-            conv[e] = ok
-
-
-# ==============================================================================================================
-# DriveBatch
-# ==============================================================================================================
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _g_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssize_t, a: cython.double,
-             l0: cython.double, l1: cython.double, l2: cython.double, l3: cython.double, q0: cython.double,
-             q1: cython.double) -> cython.double:
-    """DriveBatch._traction_root's g(a) = Q0 + Q1·a − Σ c_j·cap_j(a) (N) of combination c (Q0 = r0 − const + D,
-    Q1 = m + m_extra + r1; the loads l_i + cax·a of the combination's corners, l0..l3 the loads at a = 0, N)."""
-    o = F_TC + c * TC_N
-    tot: cython.double = q0 + q1 * a
-    nt = cython.cast(cython.Py_ssize_t, F[k, o])
-    inv = F[k, F_INV]
-    xtop = F[k, F_XTOP]
-    nf: cython.Py_ssize_t = I[k, I_NF]
-    goff: cython.Py_ssize_t = I[k, I_GOFF]
-    rule: cython.Py_ssize_t = I[k, I_RULE]
-    t: cython.Py_ssize_t
     j: cython.Py_ssize_t
-    s: cython.Py_ssize_t
-    i: cython.Py_ssize_t
-    jj: cython.Py_ssize_t
-    pv: cython.double
-    li: cython.double
-    for t in range(nt):
-        j = cython.cast(cython.Py_ssize_t, F[k, o + 1 + 2 * t])
-        pv0 = 0.0
-        pv1 = 0.0
-        for s in range(2):
-            i = 2 * j + s
-            li = l0 if i == 0 else (l1 if i == 1 else (l2 if i == 2 else l3))
-            xc = nmin(nmax((li + F[k, F_CAX + i] * a) * inv, 0.0), xtop)
-            if xc != xc:
-                pv = xc
-            else:
-                jj = cython.cast(cython.Py_ssize_t, xc)
-                ix = goff + i * nf + jj
-                pv = TB[T_DRIVE, ix] + TB[T_DRIVE + 1, ix] * (xc - jj)
-            if s == 0:
-                pv0 = pv
-            else:
-                pv1 = pv
-        cap_j = _axle(pv0, pv1, rule, F[k, F_TBR], F[k, F_PRE_F] if j == 0 else F[k, F_PRE_R])
-        tot = tot - F[k, o + 2 + 2 * t] * cap_j
-    return tot
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-@cython.nogil
-def _secant_batch(F: CMat, I: CIMat, TB: CMat, k: cython.Py_ssize_t, c: cython.Py_ssize_t, lift: cython.double,
-                  l0: cython.double, l1: cython.double, l2: cython.double, l3: cython.double, q0: cython.double,
-                  q1: cython.double, m_tot: cython.double) -> cython.double:
-    """DriveBatch._traction_root of one element: the secant root (m/s²) of :func:`_g_batch` from the cap (the front
-    lift ``lift``, 100 g where infinite), first step g/m_tot, until a step is below tol·(1 + |a|) (F_NITER
-    steps at most, tol F_NTOL); the cap where g(cap) ≤ 0."""
-    cap = lift if isfinite(lift) else CAP_DEFAULT
-    g0 = _g_batch(F, I, TB, k, c, cap, l0, l1, l2, l3, q0, q1)
-    if not (g0 > 0.0):
-        return cap
-    iters = cython.cast(cython.Py_ssize_t, F[k, F_NITER])
-    tol = F[k, F_NTOL]
-    a0 = cap
-    a1 = a0 - g0 / m_tot
-    g1 = _g_batch(F, I, TB, k, c, a1, l0, l1, l2, l3, q0, q1)
-    a2: cython.double
-    for _ in range(iters):
-        den = g1 - g0
-        a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
-        step = abs(a2 - a1)
-        a0 = a1
-        g0 = g1
-        a1 = a2
-        if not (step > tol * (1.0 + abs(a1))):
-            break
-        g1 = _g_batch(F, I, TB, k, c, a1, l0, l1, l2, l3, q0, q1)
-    return a1
+    k: cython.Py_ssize_t
+    with cython.nogil:
+        for e in range(v.shape[0]):
+            k = ev[e]
+            _context_elem(F, I, k, R, v[e], gear[e], sh[e] != 0, el, 0)
+            el[0, E_AT] = a_t[e]
+            el[0, E_ASHIFT] = _shift_accel(F, k, el, 0)
+            kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, False, el, 0, kiter, ktol, kscan, xtol, rtol,
+                                             fb_iter, Pe, 0, W, fz, p, pts)
+            for j in range(cols.shape[0]):
+                out[e, j] = Pe[0, cols[j]]
+            lift[e] = el[0, E_LIFT]
 
 
 def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: cython.bint, out: Mat):
-    """DriveBatch.traction_accel at speeds V (n, K) (m/s) into out (n, K) (m/s²): min over the tire-only
-    combinations of the secant root from the cap (the front-lift acceleration LIFT (n, K), or computed when not
-    ``has_lift``), each element stopping on its own (:func:`_secant_batch`); the drag (k·v)·v, r0 and the
-    loads at a = 0 as DriveBatch computes them."""
+    """DriveBatch.traction_accel at speeds V (n, K) (m/s) into out (n, K) (m/s²): :func:`lon_traction` of each
+    variant (the front-lift cap LIFT (n, K), or computed when not ``has_lift``)."""
     n = V.shape[0]
     K = V.shape[1]
+    el: Mat = np.zeros((1, NE))
+    fz: Vec = np.empty(4)
     k: cython.Py_ssize_t
     j: cython.Py_ssize_t
     c: cython.Py_ssize_t
@@ -1802,18 +1606,13 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
         for k in range(n):
             for j in range(K):
                 v = V[k, j]
-                lift = LIFT[k, j] if has_lift else _lift_straight(F, k, v)
-                drag = (F[k, F_KDRAG] * v) * v
-                r0 = _r0(F, k, v)
+                el[0, E_V] = v
+                el[0, E_DRAG] = (F[k, F_KDRAG] * v) * v
+                el[0, E_LIFT] = LIFT[k, j] if has_lift else _lift_straight(F, k, v)
                 a_t = INF
                 for c in range(I[k, I_NTC]):
-                    o = F_TC + c * TC_N
-                    res = _secant_batch(F, I, TB, k, c, lift, F[k, F_C0] + (F[k, F_CV2] * v) * v,
-                                        F[k, F_C0 + 1] + (F[k, F_CV2 + 1] * v) * v,
-                                        F[k, F_C0 + 2] + (F[k, F_CV2 + 2] * v) * v,
-                                        F[k, F_C0 + 3] + (F[k, F_CV2 + 3] * v) * v, (r0 - 0.0) + drag,
-                                        F[k, o + 6], F[k, o + 7])
-                    a_t = nmin(a_t, res)
+                    a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
+                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
                 out[k, j] = a_t
 
 
@@ -1862,199 +1661,3 @@ def batch_max_drive_force(F: CMat, I: CIMat, cx: CVec, cy: CVec, ratios: CMat, n
                     f = nmin((((F[k, F_MOTORS] * t) * nr) * F[k, F_EFF]) / radius, f_p)
                     best = f if g == 0 else nmax(best, f)
                 out[k, j] = best
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _drive_elem(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, k: cython.Py_ssize_t, ve: cython.double,
-                nge: cython.double, mmg: cython.double, a_te: cython.double, lif: cython.double, drag: cython.double,
-                r0: cython.double, l0: cython.double, l1: cython.double, l2: cython.double, l3: cython.double,
-                kiter: cython.Py_ssize_t, ktol: cython.double, out: Mat, oi: cython.Py_ssize_t, kref: Vec,
-                stalled: BVec) -> cython.void:
-    """DriveBatch._drive_point of one element of variant k (speed ve m/s, ratio nge, motor mass mmg kg, tire-only
-    acceleration a_te and front lift lif m/s², drag and r0 N, loads at a = 0 of its corners l0..l3 N) into
-    column oi of out (8, ·) (ax, M, f_t, f_p, m_mot, a_m, κ, a_tm: a_te and the mixed combinations' roots),
-    kref and stalled: the slip fixed point
-    κ = Φ(κ) = κ_ref·slip_shape(u) iterated until the slip changes by < ``ktol`` (``kiter`` passes at most),
-    Steffensen-accelerated as :meth:`DriveBatch._drive_point`: after a plain step κ = Φ(x) the next iterate is
-    x_A = Φ(κ) − (Φ(κ) − κ)² / ((Φ(κ) − κ) − (κ − x)) when that denominator is ≠ 0 and 0 ≤ x_A ≤ κ_ref, then a
-    plain step; stalled (to the fallback) when the residual after an Aitken step is not below half the one
-    before it, or at the last pass.  A pass whose acceleration equals the last pass's (the tires limit, or the
-    motor force does not depend on the slip) reuses the last pass's tire side (loads, capacities, u, Φ): the same
-    numbers without the table lookups."""
-    radius = F[k, F_RADIUS]
-    cr = ((ve / radius) * nge) * RPM
-    cl = F[k, F_CLUTCH]
-    rev = F[k, F_REV]
-    cft = ((F[k, F_MOTORS] * nge) * F[k, F_EFF]) / radius
-    r0d = r0 + drag
-    atl = nmin(a_te, lif)
-    hasp: cython.bint = F[k, F_HASP] != 0.0
-    pe = F[k, F_PE]
-    inv = F[k, F_INV]
-    xtop = F[k, F_XTOP]
-    nf: cython.Py_ssize_t = I[k, I_NF]
-    goff: cython.Py_ssize_t = I[k, I_GOFF]
-    nd: cython.Py_ssize_t = I[k, I_ND]
-    rule: cython.Py_ssize_t = I[k, I_RULE]
-    fda = F[k, F_FDA]
-    coff: cython.Py_ssize_t = I[k, I_COFF]
-    clen: cython.Py_ssize_t = I[k, I_CLEN]
-    tbr = F[k, F_TBR]
-    ntc: cython.Py_ssize_t = I[k, I_NTC]
-    nxc: cython.Py_ssize_t = I[k, I_NXC]
-    m = F[k, F_M]
-    r1 = F[k, F_R1]
-    a_tm = a_te
-    kq = 0.0
-    kr = 0.0
-    st: cython.bint = False
-    ax = 0.0
-    M = 0.0
-    f_t = 0.0
-    f_p = 0.0
-    m_mot = 0.0
-    a_m = 0.0
-    k_new = 0.0
-    ax_last = 0.0
-    xprev = 0.0
-    dprev = INF
-    plain: cython.bint = False
-    aitk: cython.bint = False
-    it: cython.Py_ssize_t
-    c: cython.Py_ssize_t
-    t: cython.Py_ssize_t
-    i: cython.Py_ssize_t
-    jj: cython.Py_ssize_t
-    pv: cython.double
-    kv: cython.double
-    li: cython.double
-    for it in range(kiter):
-        opk = 1.0 + kq
-        rpm = cr * opk
-        q = nmax(rpm, cl)
-        tq = _interp(q, cx, cy, coff, clen)
-        f_t = cft * (0.0 if q > rev else tq)
-        if hasp:
-            vs = ve * opk
-            f_p = pe / nmax(vs, 1e-300) if vs > 0.0 else INF
-            M = nmin(f_t, f_p)
-        else:
-            f_p = INF
-            M = f_t
-        m_mot = 0.0 if rpm < cl else mmg
-        for c in range(I[k, I_NMC]):
-            o = F_MC + c * MC_N
-            am = nmin((F[k, o] * M - r0d) / (F[k, o + 6] + F[k, o + 5] * m_mot), lif)
-            a_m = am if c == 0 else nmin(a_m, am)
-        if nxc > 0:  # the mixed combinations: P_j(a) + mcoef·M, each root from the cap (DriveBatch._traction_root)
-            a_tm = a_te
-            for c in range(ntc, ntc + nxc):
-                o = F_TC + c * TC_N
-                mx = F[k, o + 9] * m_mot + F[k, o + 5]
-                a_tm = nmin(a_tm, _secant_batch(F, I, TB, k, c, lif, l0, l1, l2, l3, (r0 - F[k, o + 8] * M) + drag,
-                                                (m + mx) + r1, m + mx))
-            ax = nmin(nmin(a_tm, lif), a_m)
-        else:
-            ax = nmin(atl, a_m)
-        if it == 0 or not (ax == ax_last):
-            cap = 0.0
-            ks = 0.0
-            pv0 = 0.0
-            for t in range(nd):
-                i = I[k, I_D0 + t]
-                li = l0 if i == 0 else (l1 if i == 1 else (l2 if i == 2 else l3))
-                xc = nmin(nmax((li + F[k, F_CAX + i] * ax) * inv, 0.0), xtop)
-                if xc != xc:
-                    pv = xc
-                    kv = xc
-                else:
-                    jj = cython.cast(cython.Py_ssize_t, xc)
-                    w = xc - jj
-                    ix = goff + i * nf + jj
-                    pv = TB[T_DRIVE, ix] + TB[T_DRIVE + 1, ix] * w
-                    kv = TB[T_KREF, ix] + TB[T_KREF + 1, ix] * w
-                ks = kv if t == 0 else ks + kv
-                if t % 2 == 0:
-                    pv0 = pv
-                else:
-                    cj = _axle(pv0, pv, rule, tbr, F[k, F_PRE_F] if i // 2 == 0 else F[k, F_PRE_R])
-                    cap = cj if t == 1 else cap + cj
-            f_drive = fda * ax + r0d
-            u = nmax(f_drive, 0.0) / cap if cap > 0 else 1.0
-            if it == 0:
-                kr = ks / nd
-            k_new = kr * _slip_shape(u)
-            ax_last = ax
-        d = abs(k_new - kq)
-        if not (d >= ktol):
-            break
-        if it == kiter - 1 or (aitk and d > 0.5 * dprev):
-            st = True
-            break
-        nxt = k_new
-        aitk = False
-        if plain:
-            den = (k_new - kq) - (kq - xprev)
-            if den != 0.0:
-                xa = k_new - ((k_new - kq) * (k_new - kq)) / den
-                if xa >= 0.0 and xa <= kr:
-                    nxt = xa
-                    aitk = True
-        plain = not aitk
-        xprev = kq
-        dprev = d
-        kq = nxt
-    out[0, oi] = ax
-    out[1, oi] = M
-    out[2, oi] = f_t
-    out[3, oi] = f_p
-    out[4, oi] = m_mot
-    out[5, oi] = a_m
-    out[6, oi] = k_new
-    out[7, oi] = a_tm
-    kref[oi] = kr
-    stalled[oi] = st
-
-
-def batch_drive_point(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, ev: CIVec, v: CVec, n_g: CVec, mmg: CVec,
-                      a_t: CVec, lift: CVec, drag: CVec, r0: CVec, L: CMat, kiter: cython.Py_ssize_t,
-                      ktol: cython.double, out: Mat, kref: Vec, stalled: BVec):
-    """DriveBatch._drive_point of the elements E (variant ev (E,) int64, speed v m/s, ratio
-    n_g, motor mass mmg kg, a_t and front lift m/s², drag and r0 N, each (E,); loads at a = 0 L (E, 4) N): each
-    element's slip fixed point iterated on its own (:func:`_drive_elem`); out (8, E), the elements still
-    unconverged flagged in ``stalled`` (E,) bool with their reference slip in ``kref`` (E,)."""
-    e: cython.Py_ssize_t
-    with cython.nogil:
-        for e in range(ev.shape[0]):
-            _drive_elem(F, I, cx, cy, TB, ev[e], v[e], n_g[e], mmg[e], a_t[e], lift[e], drag[e], r0[e], L[e, 0],
-                        L[e, 1], L[e, 2], L[e, 3], kiter, ktol, out, e, kref, stalled)
-
-
-def batch_drive_tiles(F: CMat, I: CIMat, cx: CVec, cy: CVec, TB: CMat, gear: CIMat, ratios: CMat, a_t: CMat, V: CMat,
-                      LIFT: CMat, kiter: cython.Py_ssize_t, ktol: cython.double, out: Mat, kref: Vec, stalled: BVec):
-    """:func:`batch_drive_point` of the elements (n, K) that repeat the nodes V (n, Kn) (m/s) K/Kn times (one
-    block per gear: DriveBatch.state with ``tiles``): element (k, j) is node j % Kn in gear gear[k, j] (int64;
-    ratio ratios[k, gear] of ratios (n, G), motor mass motors·I·N²/r²), tire-only acceleration a_t (n, K) and
-    the nodes' front lift LIFT (n, Kn) (m/s²), the node's drag (k·v)·v, r0 and loads at a = 0 as DriveBatch
-    computes them; out (8, n·K), kref (n·K,), stalled (n·K,) bool."""
-    n = gear.shape[0]
-    K = gear.shape[1]
-    Kn = V.shape[1]
-    k: cython.Py_ssize_t
-    j: cython.Py_ssize_t
-    i: cython.Py_ssize_t
-    with cython.nogil:
-        for k in range(n):
-            c = (F[k, F_MOTORS] * F[k, F_INERTIA])
-            for j in range(K):
-                i = j % Kn
-                v = V[k, i]
-                nge = ratios[k, gear[k, j]]
-                mmg = ((c * nge) * nge) / F[k, F_RADIUS2]
-                _drive_elem(F, I, cx, cy, TB, k, v, nge, mmg, a_t[k, j], LIFT[k, i], (F[k, F_KDRAG] * v) * v,
-                            _r0(F, k, v), F[k, F_C0] + (F[k, F_CV2] * v) * v,
-                            F[k, F_C0 + 1] + (F[k, F_CV2 + 1] * v) * v, F[k, F_C0 + 2] + (F[k, F_CV2 + 2] * v) * v,
-                            F[k, F_C0 + 3] + (F[k, F_CV2 + 3] * v) * v, kiter, ktol, out, k * K + j, kref, stalled)

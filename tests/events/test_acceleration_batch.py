@@ -82,14 +82,14 @@ def test_drive_batch_is_longitudinal_state(kw):
     gg = np.tile(np.repeat(np.arange(3), v.size), (2, 1))
     ss = np.zeros(vv.shape, dtype=bool)
     ss[:, ::7] = True  # some elements with the drive cut
-    st = batch.state(vv, gg, ss, np.ones(vv.shape, dtype=bool))
+    st = batch.state(vv, gg, ss)
     for k, car in enumerate(cars):
         ref = longitudinal(car).state(vv[k], gg[k], ss[k])
         # the grip tables are the same tables
         np.testing.assert_array_equal(lons[k].grip.drive, longitudinal(car).grip.drive)
-        for f in ("ax", "motor_force", "fz", "power", "rpm", "traction_limit", "drive_force"):
-            np.testing.assert_allclose(getattr(st, f)[k], getattr(ref, f), rtol=1e-7, atol=1e-6, err_msg=f)
-        assert (st.mode[k] == ref.mode).mean() > 0.99
+        # the same drive-point kernel, element by element: the same numbers
+        for f in ref.__dataclass_fields__:
+            np.testing.assert_array_equal(getattr(st, f)[k], getattr(ref, f), err_msg=f)
 
 
 def test_lazy_trace_pickles_and_copies():

@@ -1,7 +1,5 @@
 """The GGV refuses a drive state whose slip fixed point did not converge (never a made-up envelope)."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -15,12 +13,12 @@ def test_unconverged_drive_state_is_a_solver_error():
     v, ay = np.array([10.0, 20.0]), np.array([0.0, 5.0])
     good = env.ax_max(v, ay)
     assert np.all(np.isfinite(good))
-    real_state = env.lon.state
+    real = env.lon.ax_conv
 
-    def unconverged(vv, gg):
-        st = real_state(vv, gg)
-        return dataclasses.replace(st, converged=np.zeros(np.shape(st.ax), dtype=bool))
+    def unconverged(vv, gg):  # the kernel's (ax, converged) with every element flagged
+        ax, _conv = real(vv, gg)
+        return ax, np.zeros(np.shape(ax), dtype=bool)
 
-    env.lon.state = unconverged
+    env.lon.ax_conv = unconverged
     with pytest.raises(SolverError, match="did not converge at v = 10.00 m/s"):
         env.ax_max(v, ay)

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from lapsim.constants import G
-from lapsim.vehicle.powertrain import (POWER, TORQUE, TRACTION, ax_max, longitudinal, powertrain, slip_shape)
+from lapsim.vehicle.powertrain import POWER, TORQUE, TRACTION, ax_max, longitudinal, powertrain
 from longitudinal_cars import F, H, L, M, MU, closed_car
 
 RPM = 60.0 / (2 * math.pi)
@@ -61,10 +61,16 @@ def test_power_limit_with_slip():
     assert pt.max_drive_force(20.0) == pytest.approx(50000 * 0.9 / 20.0)
 
 
-def test_slip_shape_inverts_the_friction_cubic():
-    u = np.linspace(0, 1, 11)
-    s = slip_shape(u)
-    assert np.allclose(1.5 * s - 0.5 * s ** 3, u)
+def test_slip_below_the_traction_limit_follows_the_friction_cubic():
+    """Torque-limited: the driven tires' utilisation u = F_drive/P and their slip s = κ/κ_peak satisfy the
+    friction tire's curve u = 1.5·s − 0.5·s³ (the slip the powertrain's force needs; κ_peak = 0.12 default)."""
+    for t in (200.0, 500.0, 700.0):
+        car = closed_car("rear", rpm=[0.0, 1e5], torque=[t, t], motors=1)
+        st_ = longitudinal(car).state(np.linspace(0.0, 30.0, 7), 0)
+        assert (st_.mode == TORQUE).all()
+        u = st_.drive_force / st_.traction_limit
+        s = st_.kappa / 0.12
+        np.testing.assert_allclose(1.5 * s - 0.5 * s ** 3, u, rtol=1e-8, atol=1e-9)
 
 
 def test_rwd_closed_form_and_awd():

@@ -11,7 +11,7 @@ import pytest
 
 from lapsim.config.loader import load_car
 from lapsim.errors import SolverError
-from lapsim.events.acceleration import solve, solve_batch, speed_bound
+from lapsim.events.acceleration import solve, solve_batch
 from lapsim.track import AccelerationTrack
 from lapsim.vehicle.powertrain import DriveBatch, Longitudinal, longitudinal
 
@@ -20,8 +20,8 @@ CARS = ["fst05e", "fsae-combustion", "losi-5t"]
 
 
 def _grid(lon, dv=0.05):
-    nv = int(np.ceil(speed_bound(lon, 75.3) / dv)) + 2
-    v = np.arange(nv) * dv
+    v = np.arange(0.0, min(lon.pt.top_speed_rev() * 1.02, 45.0), dv)
+    nv = v.size
     ng = lon.pt.n_gears
     return np.tile(v, ng), np.repeat(np.arange(ng), nv)
 
@@ -50,10 +50,7 @@ def test_every_table_element_is_a_fixed_point_or_a_sliding_state(name):
     v, g = _grid(lon)
     st = lon.state(v, g)
     assert st.converged.all()
-    c = lon._slip_context(v, g, np.zeros(v.shape, dtype=bool), lon.traction_accel(v), lon.a_lift(v),
-                          lon.k_drag * v * v)
-    lon._slip_pass(np.zeros(v.shape), c)  # sets the reference slip of the first pass
-    res = np.abs(lon._slip_pass(st.kappa, c)["kappa_new"] - st.kappa)
+    res = np.abs(lon.slip_residual(v, g, st.kappa))
     # a fixed point, or the engine held at the rev limit / the clutch rpm by the slip (the sliding state)
     held = np.isclose(st.rpm, lon.pt.rev_limit, rtol=1e-9) | np.isclose(st.rpm, lon.pt.clutch_rpm, rtol=1e-9)
     assert np.all((res < 1e-9) | held)
@@ -101,14 +98,21 @@ def test_batched_fallback_rows_independent_of_the_batch():
 
 
 def _flag(monkeypatch, where):
-    orig = Longitudinal.slip_elements
+    """DriveBatch.state flags the elements at speeds ``where(v)`` unconverged (as the kernel does for an element
+    with neither a fixed point nor a sliding state)."""
+    import dataclasses
 
-    def fake(self, v, gear, a_t, kref):
-        q = orig(self, v, gear, a_t, kref)
-        q["converged"] = q["converged"] & ~where(np.asarray(v))
-        return q
+    orig = DriveBatch.state
 
-    monkeypatch.setattr(Longitudinal, "slip_elements", fake)
+    def fake(self, v, gear, shifting, a_traction=None, full=True):
+        out = orig(self, v, gear, shifting, a_traction, full)
+        bad = where(np.asarray(v))
+        if full:
+            return dataclasses.replace(out, converged=out.converged & ~bad)
+        out["converged"] = out["converged"] & ~bad
+        return out
+
+    monkeypatch.setattr(DriveBatch, "state", fake)
 
 
 def test_unconverged_node_read_by_the_run_raises(monkeypatch):
@@ -118,7 +122,8 @@ def test_unconverged_node_read_by_the_run_raises(monkeypatch):
 
 
 def test_unconverged_node_never_read_is_a_note(monkeypatch):
-    _flag(monkeypatch, lambda v: v > 33.0)  # rev-limit windows of gears 4-6, above the 29.2 m/s trap speed
+    # above the 29.2 m/s trap speed and the last upshift speed compared (gear 5 -> 6 at 35.1 m/s)
+    _flag(monkeypatch, lambda v: v > 36.0)
     r = solve(load_car("fsae-combustion"), FROM_REST, {})
     assert any("never reads" in n for n in r.notes)
     monkeypatch.undo()
