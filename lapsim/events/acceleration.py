@@ -103,12 +103,13 @@ def _group_tables(batch, dv, distance):
     v = np.arange(nv) * dv
     ng = batch.g_max
     vb = np.broadcast_to(v, (n, nv))
-    a_tr = batch.traction_accel(vb)
+    lift = batch.a_lift(vb)
+    a_tr = batch.traction_accel(vb, lift=lift)
     # the drive cut (gear 0, shifting) and every gear at every node
     vv = np.tile(v, (n, ng + 1))
     gg = np.broadcast_to(np.r_[np.zeros(nv, dtype=np.int64), np.repeat(np.arange(ng), nv)], (n, (ng + 1) * nv))
     ss = np.broadcast_to(np.r_[np.ones(nv, dtype=bool), np.zeros(ng * nv, dtype=bool)], gg.shape)
-    ch = batch.state(vv, gg, ss, a_traction=np.tile(a_tr, (1, ng + 1)), full=False)
+    ch = batch.state(vv, gg, ss, a_traction=np.tile(a_tr, (1, ng + 1)), full=False, lift=np.tile(lift, (1, ng + 1)))
     ax, force = ch["ax"].reshape(n, ng + 1, nv), ch["M"].reshape(n, ng + 1, nv)
     out = []
     for k in range(n):

@@ -763,9 +763,9 @@ class DriveBatch:
     #: the pass channels of a ``full=False`` call, in :func:`batch_state`'s output order
     _TABLE_KEYS = ("ax", "M", "f_t", "f_p", "a_m", "a_t")
 
-    def state(self, v, gear, shifting, a_traction=None, full=True):
+    def state(self, v, gear, shifting, a_traction=None, full=True, lift=None):
         """:meth:`Longitudinal.state` of each variant at element arrays v, gear (0-based), shifting (n, K)
-        (``a_traction``: their :meth:`traction_accel` if known).
+        (``a_traction``: their :meth:`traction_accel` if known; ``lift``: their :meth:`a_lift`, likewise).
 
         ``full=False``: only what an a(v, gear) table needs, a dict of (n, K) arrays ax, M (motor force), f_t,
         f_p, a_m, a_t (the tire-involving combinations' acceleration), kappa, converged."""
@@ -780,14 +780,16 @@ class DriveBatch:
         out = np.empty((E, len(cols)))
         kappa = np.empty(E)
         conv = np.empty(E, dtype=bool)
-        lift = np.empty(E)
+        lift_out = np.empty(E)
         kern.batch_state(F, I, R, cx, cy, TB, np.repeat(np.arange(n, dtype=np.int64), K),
                          np.ascontiguousarray(v).reshape(-1),
                          np.ascontiguousarray(np.broadcast_to(gear, (n, K)), dtype=np.int64).reshape(-1),
                          np.ascontiguousarray(np.broadcast_to(shifting, (n, K)), dtype=bool).reshape(-1),
-                         np.ascontiguousarray(_bcast(a_t, (n, K))).reshape(-1), self.KAPPA_ITER, lon.KAPPA_TOL,
+                         np.ascontiguousarray(_bcast(a_t, (n, K))).reshape(-1),
+                         np.zeros(1) if lift is None else np.ascontiguousarray(_bcast(lift, (n, K))).reshape(-1),
+                         lift is not None, self.KAPPA_ITER, lon.KAPPA_TOL,
                          lon.KAPPA_SCAN, lon.KAPPA_XTOL, lon.KAPPA_RTOL, lon.KAPPA_FALLBACK_ITER,
-                         np.array(cols, dtype=np.int64), out, kappa, conv, lift)
+                         np.array(cols, dtype=np.int64), out, kappa, conv, lift_out)
         if not full:
             ch = {key: out[:, j].reshape(n, K) for j, key in enumerate(self._TABLE_KEYS)}
             ch["kappa"], ch["converged"] = kappa.reshape(n, K), conv.reshape(n, K)
@@ -799,7 +801,7 @@ class DriveBatch:
         rpm = np.maximum(v * (1.0 + kappa) / self.radius * n_g * RPM_PER_RAD_S, self.clutch)
         m_w_undriven = {"rear": self.m_wf, "front": self.m_wr, "all": 0.0}[self.drive]
         return LongState.assemble(v=v, shifting=shifting, ax=col(kern.O_AX), a_t=col(kern.O_ATM),
-                                  a_m=col(kern.O_AM), lift=lift.reshape(n, K),
+                                  a_m=col(kern.O_AM), lift=lift_out.reshape(n, K),
                                   fz=out[:, kern.O_FZ:kern.O_FZ + 4].reshape(n, K, 4), cap=col(kern.O_CAP),
                                   rolling=col(kern.O_ROLL), f_drive=col(kern.O_FDRIVE), f_hub=col(kern.O_FHUB),
                                   M=col(kern.O_M), f_t=col(kern.O_FT), f_p=col(kern.O_FP), m_mot=col(kern.O_MMOT),

@@ -709,6 +709,15 @@ def _m_extra(F: CMat, k: cython.Py_ssize_t, o: cython.Py_ssize_t, m_mot: cython.
     return mx
 
 
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _shift_accel(F: CMat, k: cython.Py_ssize_t, el: Mat, e: cython.Py_ssize_t) -> cython.double:
+    """The drive cut's acceleration (m/s²): (m + m_wf + m_wr + r1)·a = −r0 − D, capped at the front lift."""
+    return nmin(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((F[k, F_M] + F[k, F_MWS]) + F[k, F_R1]), el[e, E_LIFT])
+
+
 # ==============================================================================================================
 # Longitudinal: one pass of the slip fixed point
 # ==============================================================================================================
@@ -763,7 +772,7 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
         mx = F[k, o + 9] * m_mot + F[k, o + 5]
         a_tm = nmin(a_tm, _mixed_root(F, I, k, TB, comb, el, e, c, F[k, o + 8] * M, m + mx,
                                       cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
-    ax = el[e, E_ASHIFT] if sh else nmin(nmin(a_tm, a_m), lift)
+    ax = _shift_accel(F, k, el, e) if sh else nmin(nmin(a_tm, a_m), lift)
     O[oi, O_FT] = f_t
     O[oi, O_FP] = f_p
     O[oi, O_M] = M
@@ -774,16 +783,16 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
         return
     O[oi, O_AX] = ax
     corner_loads(F, k, v, ax, comb, el, e, fz)
-    cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
-    rolling = rolling_force(F, k, fz)
-    f_drive = (((m * ax) + (F[k, F_MWU] * ax)) + rolling) + drag
-    f_hub = 0.0 if sh else f_drive + F[k, F_MWD] * ax
-    u = nmax(f_drive, 0.0) / cap if cap > 0 else 1.0
     nd: cython.Py_ssize_t
     t_: cython.Py_ssize_t
     i: cython.Py_ssize_t
     j: cython.Py_ssize_t
     kv: cython.double
+    cap = _drive_cap(F, I, k, TB, comb, el, e, fz)
+    rolling = rolling_force(F, k, fz)
+    f_drive = (((m * ax) + (F[k, F_MWU] * ax)) + rolling) + drag
+    f_hub = 0.0 if sh else f_drive + F[k, F_MWD] * ax
+    u = nmax(f_drive, 0.0) / cap if cap > 0 else 1.0
     if first:
         nd = I[k, I_ND]
         s = 0.0
@@ -1362,10 +1371,11 @@ def _lift_combined(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, n
 @cython.exceptval(check=False)
 @cython.nogil
 def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.double, gear: cython.longlong,
-                  sh: cython.bint, el: Mat, e: cython.Py_ssize_t) -> cython.void:
+                  sh: cython.bint, el: Mat, e: cython.Py_ssize_t, lift: cython.double,
+                  has_lift: cython.bint) -> cython.void:
     """Row e of the per-element context el (·, NE) of car k at speed v (m/s), 0-based gear and drive cut sh: v,
-    ratio N, motor mass motors·I·N²/r², drive cut, drag (k·v)·v, r0 and the straight front lift (a_t, a_shift
-    and κ_ref are set later)."""
+    ratio N, motor mass motors·I·N²/r², drive cut, drag (k·v)·v, r0 and the straight front lift (``lift`` if
+    ``has_lift``: :func:`_lift_straight` at v computed before; a_t and κ_ref are set later)."""
     n = R[I[k, I_ROFF] + gear]
     el[e, E_V] = v
     el[e, E_N] = n
@@ -1373,16 +1383,7 @@ def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.do
     el[e, E_SH] = 1.0 if sh else 0.0
     el[e, E_DRAG] = (F[k, F_KDRAG] * v) * v
     el[e, E_R0] = _r0(F, k, v)
-    el[e, E_LIFT] = _lift_straight(F, k, v)
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _shift_accel(F: CMat, k: cython.Py_ssize_t, el: Mat, e: cython.Py_ssize_t) -> cython.double:
-    """The drive cut's acceleration (m/s²): (m + m_wf + m_wr + r1)·a = −r0 − D, capped at the front lift."""
-    return nmin(((0.0 - el[e, E_R0]) - el[e, E_DRAG]) / ((F[k, F_M] + F[k, F_MWS]) + F[k, F_R1]), el[e, E_LIFT])
+    el[e, E_LIFT] = lift if has_lift else _lift_straight(F, k, v)
 
 
 @cython.cfunc
@@ -1480,7 +1481,7 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
     q: cython.Py_ssize_t
     with cython.nogil:
         for e in range(E):
-            _context_elem(F, I, k, R, v[e], gear[e], sh[e], el, e)
+            _context_elem(F, I, k, R, v[e], gear[e], sh[e], el, e, 0.0, False)
         if comb:
             for e in range(E):
                 el[e, E_NEED0] = need[e, 0]
@@ -1505,7 +1506,6 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
             for e in range(E):
                 el[e, E_AT] = tmp[e // rep]
         for e in range(E):
-            el[e, E_ASHIFT] = _shift_accel(F, k, el, e)
             kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, comb, el, e, kiter, ktol, kscan, xtol, rtol,
                                              fb_iter, P, e, W, fz, p, pts)
             lift[e] = el[e, E_LIFT]
@@ -1547,13 +1547,12 @@ def lon_slip_residual(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, 
     k: cython.Py_ssize_t = 0
     with cython.nogil:
         for e in range(v.shape[0]):
-            _context_elem(F, I, k, R, v[e], gear[e], False, el, 0)
+            _context_elem(F, I, k, R, v[e], gear[e], False, el, 0, 0.0, False)
             a_t = INF
             for c in range(I[k, I_NTC]):
                 a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
                                             cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
             el[0, E_AT] = a_t
-            el[0, E_ASHIFT] = _shift_accel(F, k, el, 0)
             _lon_pass(0.0, F, I, k, cx, cy, TB, False, el, 0, True, False, Pe, 0, fz, p)
             _lon_pass(kappa[e], F, I, k, cx, cy, TB, False, el, 0, False, False, Pe, 0, fz, p)
             out[e] = Pe[0, O_KNEW] - kappa[e]
@@ -1563,13 +1562,14 @@ def lon_slip_residual(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, 
 # DriveBatch: the cars of a batch stacked (one row of F, I per variant)
 # ==============================================================================================================
 def batch_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, ev: CIVec, v: CVec, gear: CIVec, sh: CBVec,
-                a_t: CVec, kiter: cython.Py_ssize_t, ktol: cython.double, kscan: cython.Py_ssize_t,
-                xtol: cython.double, rtol: cython.double, fb_iter: cython.Py_ssize_t, cols: CIVec, out: Mat,
-                kappa: Vec, conv: BVec, lift: Vec):
+                a_t: CVec, lift_in: CVec, has_lift: cython.bint, kiter: cython.Py_ssize_t, ktol: cython.double,
+                kscan: cython.Py_ssize_t, xtol: cython.double, rtol: cython.double, fb_iter: cython.Py_ssize_t,
+                cols: CIVec, out: Mat, kappa: Vec, conv: BVec, lift: Vec):
     """:meth:`DriveBatch.state`: the drive point (:func:`_drive_point`, as :func:`lon_state`'s) of the elements E
     of a batch (variant ev (E,) int64, speed v (E,) m/s, 0-based gear (E,) int64, drive cut sh (E,) bool, tire-only
-    acceleration a_t (E,) m/s²): the pass columns ``cols`` (C,) int64 (O_*) at the solution into out (E, C), the
-    slip into kappa (E,), the converged flags into conv (E,) bool, the front lift into lift (E,) (m/s²)."""
+    acceleration a_t (E,) m/s², and when ``has_lift`` the front lift lift_in (E,) m/s² as :func:`batch_lift` gives
+    it): the pass columns ``cols`` (C,) int64 (O_*) at the solution into out (E, C), the slip into kappa (E,), the
+    converged flags into conv (E,) bool, the front lift into lift (E,) (m/s²)."""
     el: Mat = np.zeros((1, NE))
     Pe: Mat = np.empty((1, NO))
     W: Mat = np.empty((3, NO))
@@ -1582,9 +1582,8 @@ def batch_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, ev: CI
     with cython.nogil:
         for e in range(v.shape[0]):
             k = ev[e]
-            _context_elem(F, I, k, R, v[e], gear[e], sh[e] != 0, el, 0)
+            _context_elem(F, I, k, R, v[e], gear[e], sh[e] != 0, el, 0, lift_in[e] if has_lift else 0.0, has_lift)
             el[0, E_AT] = a_t[e]
-            el[0, E_ASHIFT] = _shift_accel(F, k, el, 0)
             kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, False, el, 0, kiter, ktol, kscan, xtol, rtol,
                                              fb_iter, Pe, 0, W, fz, p, pts)
             for j in range(cols.shape[0]):

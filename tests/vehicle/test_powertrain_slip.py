@@ -104,8 +104,8 @@ def _flag(monkeypatch, where):
 
     orig = DriveBatch.state
 
-    def fake(self, v, gear, shifting, a_traction=None, full=True):
-        out = orig(self, v, gear, shifting, a_traction, full)
+    def fake(self, v, gear, shifting, a_traction=None, full=True, lift=None):
+        out = orig(self, v, gear, shifting, a_traction, full, lift)
         bad = where(np.asarray(v))
         if full:
             return dataclasses.replace(out, converged=out.converged & ~bad)
