@@ -727,11 +727,12 @@ def _shift_accel(F: CMat, k: cython.Py_ssize_t, el: Mat, e: cython.Py_ssize_t) -
 @cython.nogil
 def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat,
               comb: cython.bint, el: Mat, e: cython.Py_ssize_t, first: cython.bint, reuse: cython.bint, O: Mat,
-              oi: cython.Py_ssize_t, fz: Vec, p: Vec) -> cython.void:
+              oi: cython.Py_ssize_t, fz: Vec, B: Mat) -> cython.void:
     """One pass of the slip fixed point of element e at slip ``kap`` into row ``oi`` of O (NO columns): F_T at the
     motor speed v·(1 + κ)·N/r, F_P = P·η/(v·(1 + κ)), the motor-only roots (m + m_extra)·a = mcoef·M − R(a) − D,
     the mixed ones, ax, the loads and capacities at ax, F_drive, u = F_drive/P and Φ(κ) = κ_ref·slip_shape(u).
-    Sets el[e, E_KREF] (the mean κ_ref of the driven tires at these loads) when ``first``; fz, p (4,): scratch.
+    Sets el[e, E_KREF] (the mean κ_ref of the driven tires at these loads) when ``first``; fz (4,), B (NIL, 1):
+    scratch.
     ``reuse``: row oi holds this element's previous pass; where ax equals its ax the tire side (loads, capacities,
     u, Φ: functions of ax alone) is kept, the same numbers without the table lookups."""
     v = el[e, E_V]
@@ -771,7 +772,7 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
         o = F_TC + c * TC_N                                     # in a drive cut: a_tm is the tires' a_t there)
         mx = F[k, o + 9] * m_mot + F[k, o + 5]
         a_tm = nmin(a_tm, _mixed_root(F, I, k, TB, comb, el, e, c, F[k, o + 8] * M, m + mx,
-                                      cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                                      cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz, B))
     ax = _shift_accel(F, k, el, e) if sh else nmin(nmin(a_tm, a_m), lift)
     O[oi, O_FT] = f_t
     O[oi, O_FP] = f_p
@@ -959,7 +960,7 @@ def _sort_nan_last(a: Vec) -> cython.void:
 @cython.nogil
 def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat, comb: cython.bint, el: Mat,
                 e: cython.Py_ssize_t, kscan: cython.Py_ssize_t, xtol: cython.double, rtol: cython.double,
-                fb_iter: cython.Py_ssize_t, P: Mat, oi: cython.Py_ssize_t, W: Mat, fz: Vec, p: Vec, pts: Vec,
+                fb_iter: cython.Py_ssize_t, P: Mat, oi: cython.Py_ssize_t, W: Mat, fz: Vec, B: Mat, pts: Vec,
                 has0: cython.bint, k0: cython.double) -> tuple[cython.double, cython.bint]:
     """The bracketed slip solve of element e (its κ_ref in el[e, E_KREF]; docs/physics-longitudinal.md §1): the
     root of r(κ) = Φ(κ) − κ on
@@ -1035,7 +1036,7 @@ def _slip_solve(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB:
         if continue_pass:
             if row < 0:
                 row = 0 if (rl != 0 and rh != 0) else (1 if (rl != 1 and rh != 1) else 2)
-                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, False, W, row, fz, p)
+                _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, False, False, W, row, fz, B)
                 rlast = row
                 klast = kap
             r = W[row, O_KNEW] - kap
@@ -1173,80 +1174,6 @@ def _g_trac(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
-def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
-                c: cython.Py_ssize_t, const: cython.double, m_tot: cython.double, iters: cython.Py_ssize_t,
-                tol: cython.double, fz: Vec) -> cython.double:
-    """The root (m/s²) of :func:`_g_trac` of combination c for element e alone, capped at its front lift: the
-    straight line's secant from the cap (lapsim.numerics.secant_root_below_cap: slope m_tot, steps until one is
-    below tol·(1 + |a|), ``iters`` at most), or with ``comb`` the combined model's Illinois on [−20 g, cap]
-    (_CombinedLongitudinal's rule: bracket below 1e-11·(1 + |a|) or residual below 1e-9·m_tot, 80 steps).  The
-    one root of the combinations with traction terms (tire-only: const 0; mixed), every element on its own."""
-    lift = el[e, E_LIFT]
-    cap = lift if isfinite(lift) else CAP_DEFAULT
-    g0 = _g_trac(F, I, k, TB, comb, el, e, c, cap, const, m_tot, fz)
-    if not (g0 > 0.0):
-        return cap
-    a2: cython.double
-    an: cython.double
-    if not comb:
-        a0 = cap
-        a1 = cap - g0 / m_tot
-        g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
-        for _ in range(iters):
-            den = g1 - g0
-            a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
-            step = abs(a2 - a1)
-            a0 = a1
-            g0 = g1
-            a1 = a2
-            if not (step > tol * (1.0 + abs(a1))):
-                break
-            g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
-        return a1
-    hi = cap
-    g_hi = g0
-    lo = LO_DEFAULT
-    g_lo = _g_trac(F, I, k, TB, comb, el, e, c, lo, const, m_tot, fz)
-    side = 0.0
-    a = hi
-    for _ in range(80):
-        den = g_hi - g_lo
-        an = hi - g_hi * (hi - lo) / den if den > 0 else 0.5 * (lo + hi)
-        an = nmin(nmax(an, lo), hi)
-        gn = _g_trac(F, I, k, TB, comb, el, e, c, an, const, m_tot, fz)
-        if gn > 0.0:
-            hi = an
-            g_hi = gn
-            if side > 0:
-                g_lo = 0.5 * g_lo
-            side = 1.0
-        else:
-            lo = an
-            g_lo = gn
-            if side < 0:
-                g_hi = 0.5 * g_hi
-            side = -1.0
-        a = an
-        if (hi - lo <= 1e-11 * (1.0 + abs(an))) or (abs(gn) <= 1e-9 * m_tot):
-            break
-    return a
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _margin_lift(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: cython.Py_ssize_t, a: cython.double,
-                 need: cython.double, fz: Vec) -> cython.double:
-    """_CombinedLongitudinal.a_lift's margin (N): front lateral capacity at the loads of a minus m·|ay|·b/l."""
-    corner_loads(F, k, el[e, E_V], a, True, el, e, fz)
-    return _lat_front(F, I, k, TB, fz) - need
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
 def illinois_start(B: Mat, s: cython.Py_ssize_t, lo: cython.double, hi: cython.double, f_lo: cython.double,
                    f_hi: cython.double) -> cython.void:
     """Start element s of an Illinois root search (modified regula falsi; the shared state) on [lo, hi] with the values
@@ -1308,6 +1235,62 @@ def illinois_record(B: Mat, s: cython.Py_ssize_t, x: cython.double, fx: cython.d
 def illinois_result(B: Mat, s: cython.Py_ssize_t) -> cython.double:
     """Element s's root: the one found, else the bracket's low end (f ≥ 0 there)."""
     return B[IL_ROOT, s] if B[IL_FOUND, s] != 0.0 else B[IL_LO, s]
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
+                c: cython.Py_ssize_t, const: cython.double, m_tot: cython.double, iters: cython.Py_ssize_t,
+                tol: cython.double, fz: Vec, B: Mat) -> cython.double:
+    """The root (m/s²) of :func:`_g_trac` of combination c for element e alone, capped at its front lift: the
+    straight line's secant from the cap (lapsim.numerics.secant_root_below_cap: slope m_tot, steps until one is
+    below tol·(1 + |a|), ``iters`` at most), or with ``comb`` the combined model's bracketed root on [−20 g, cap]
+    (where g may have a kink: an axle carries nothing until it can hold its lateral share): the shared Illinois
+    (:func:`illinois_start` ...) of −g in column 0 of B (NIL, 1), bracket below 1e-11·(1 + |hi|) or residual below
+    1e-9·m_tot, 80 steps, the root or the bracket's feasible end (g ≤ 0).  The one root of the combinations with
+    traction terms (tire-only: const 0; mixed), every element on its own."""
+    lift = el[e, E_LIFT]
+    cap = lift if isfinite(lift) else CAP_DEFAULT
+    g0 = _g_trac(F, I, k, TB, comb, el, e, c, cap, const, m_tot, fz)
+    if not (g0 > 0.0):
+        return cap
+    a2: cython.double
+    x: cython.double
+    if not comb:
+        a0 = cap
+        a1 = cap - g0 / m_tot
+        g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
+        for _ in range(iters):
+            den = g1 - g0
+            a2 = a1 - g1 * (a1 - a0) / den if abs(den) > 0.0 else a1
+            step = abs(a2 - a1)
+            a0 = a1
+            g0 = g1
+            a1 = a2
+            if not (step > tol * (1.0 + abs(a1))):
+                break
+            g1 = _g_trac(F, I, k, TB, comb, el, e, c, a1, const, m_tot, fz)
+        return a1
+    illinois_start(B, 0, LO_DEFAULT, cap, -_g_trac(F, I, k, TB, comb, el, e, c, LO_DEFAULT, const, m_tot, fz), -g0)
+    ftol = 1e-9 * m_tot
+    for _ in range(80):
+        x = illinois_next(B, 0)
+        if illinois_record(B, 0, x, -_g_trac(F, I, k, TB, comb, el, e, c, x, const, m_tot, fz), 1e-11, ftol):
+            break
+    return illinois_result(B, 0)
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _margin_lift(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: cython.Py_ssize_t, a: cython.double,
+                 need: cython.double, fz: Vec) -> cython.double:
+    """_CombinedLongitudinal.a_lift's margin (N): front lateral capacity at the loads of a minus m·|ay|·b/l."""
+    corner_loads(F, k, el[e, E_V], a, True, el, e, fz)
+    return _lat_front(F, I, k, TB, fz) - need
 
 
 @cython.cfunc
@@ -1393,10 +1376,10 @@ def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.do
 def _drive_point(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB: CMat, comb: cython.bint, el: Mat,
                  e: cython.Py_ssize_t, kiter: cython.Py_ssize_t, ktol: cython.double, kscan: cython.Py_ssize_t,
                  xtol: cython.double, rtol: cython.double, fb_iter: cython.Py_ssize_t, P: Mat, oi: cython.Py_ssize_t,
-                 W: Mat, fz: Vec, p: Vec, pts: Vec) -> tuple[cython.double, cython.bint]:
+                 W: Mat, fz: Vec, B: Mat, pts: Vec) -> tuple[cython.double, cython.bint]:
     """The drive point of element e (its context in row e of el: E_AT, E_ASHIFT set): the slip fixed point
     κ = Φ(κ) and the pass at it into row oi of P (·, NO); returns (κ, converged).  W (3, NO), pts (kscan + 4,),
-    fz, p (4,): scratch.
+    fz (4,), B (NIL, 1): scratch.
 
     κ_0 = 0; a pass at κ gives f = Φ(κ) and d = |f − κ|; it stops at d < ``ktol`` (κ := f, the row of that pass).
     Else, after a plain step (κ = Φ(x), x the previous iterate) the next iterate is Aitken's (Steffensen's)
@@ -1413,7 +1396,7 @@ def _drive_point(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB
     fb: cython.bint = False
     it: cython.Py_ssize_t
     for it in range(kiter):
-        _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, it == 0, it > 0, P, oi, fz, p)
+        _lon_pass(kap, F, I, k, cx, cy, TB, comb, el, e, it == 0, it > 0, P, oi, fz, B)
         f = P[oi, O_KNEW]
         if it == 0:
             k0 = f  # Φ(0): the fallback's first value
@@ -1442,7 +1425,7 @@ def _drive_point(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, TB
             kap = f
             break
     if fb:
-        return _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, oi, W, fz, p, pts,
+        return _slip_solve(F, I, k, cx, cy, TB, comb, el, e, kscan, xtol, rtol, fb_iter, P, oi, W, fz, B, pts,
                            kiter > 0, k0)
     return kap, True
 
@@ -1466,7 +1449,7 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
     k: cython.Py_ssize_t = 0
     el: Mat = np.zeros((E, NE))
     fz: Vec = np.empty(4)
-    p: Vec = np.empty(4)
+    B: Mat = np.empty((NIL, 1))
     nn = E // rep
     nodes: IVec = np.arange(nn, dtype=np.int64) * rep
     tmp: Vec = np.empty(nn)
@@ -1501,13 +1484,13 @@ def lon_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, v: CVec,
                 a_t = INF
                 for c in range(I[k, I_NTC]):
                     a_t = nmin(a_t, _mixed_root(F, I, k, TB, comb, el, e, c, 0.0, F[k, F_TC + c * TC_N + 7],
-                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz, B))
                 tmp[q] = a_t
             for e in range(E):
                 el[e, E_AT] = tmp[e // rep]
         for e in range(E):
             kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, comb, el, e, kiter, ktol, kscan, xtol, rtol,
-                                             fb_iter, P, e, W, fz, p, pts)
+                                             fb_iter, P, e, W, fz, B, pts)
             lift[e] = el[e, E_LIFT]
     return lift_out
 
@@ -1518,6 +1501,7 @@ def lon_traction(F: CMat, I: CIMat, TB: CMat, v: CVec, out: Vec):
     the front lift)."""
     el: Mat = np.zeros((1, NE))
     fz: Vec = np.empty(4)
+    B: Mat = np.empty((NIL, 1))
     e: cython.Py_ssize_t
     c: cython.Py_ssize_t
     k: cython.Py_ssize_t = 0
@@ -1529,7 +1513,7 @@ def lon_traction(F: CMat, I: CIMat, TB: CMat, v: CVec, out: Vec):
             a_t = INF
             for c in range(I[k, I_NTC]):
                 a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
-                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz, B))
             out[e] = a_t
 
 
@@ -1541,7 +1525,7 @@ def lon_slip_residual(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, 
     el: Mat = np.zeros((1, NE))
     Pe: Mat = np.empty((1, NO))
     fz: Vec = np.empty(4)
-    p: Vec = np.empty(4)
+    B: Mat = np.empty((NIL, 1))
     e: cython.Py_ssize_t
     c: cython.Py_ssize_t
     k: cython.Py_ssize_t = 0
@@ -1551,10 +1535,10 @@ def lon_slip_residual(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, 
             a_t = INF
             for c in range(I[k, I_NTC]):
                 a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
-                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                                            cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz, B))
             el[0, E_AT] = a_t
-            _lon_pass(0.0, F, I, k, cx, cy, TB, False, el, 0, True, False, Pe, 0, fz, p)
-            _lon_pass(kappa[e], F, I, k, cx, cy, TB, False, el, 0, False, False, Pe, 0, fz, p)
+            _lon_pass(0.0, F, I, k, cx, cy, TB, False, el, 0, True, False, Pe, 0, fz, B)
+            _lon_pass(kappa[e], F, I, k, cx, cy, TB, False, el, 0, False, False, Pe, 0, fz, B)
             out[e] = Pe[0, O_KNEW] - kappa[e]
 
 
@@ -1574,7 +1558,7 @@ def batch_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, ev: CI
     Pe: Mat = np.empty((1, NO))
     W: Mat = np.empty((3, NO))
     fz: Vec = np.empty(4)
-    p: Vec = np.empty(4)
+    B: Mat = np.empty((NIL, 1))
     pts: Vec = np.empty(kscan + 4)
     e: cython.Py_ssize_t
     j: cython.Py_ssize_t
@@ -1585,7 +1569,7 @@ def batch_state(F: CMat, I: CIMat, R: CVec, cx: CVec, cy: CVec, TB: CMat, ev: CI
             _context_elem(F, I, k, R, v[e], gear[e], sh[e] != 0, el, 0, lift_in[e] if has_lift else 0.0, has_lift)
             el[0, E_AT] = a_t[e]
             kappa[e], conv[e] = _drive_point(F, I, k, cx, cy, TB, False, el, 0, kiter, ktol, kscan, xtol, rtol,
-                                             fb_iter, Pe, 0, W, fz, p, pts)
+                                             fb_iter, Pe, 0, W, fz, B, pts)
             for j in range(cols.shape[0]):
                 out[e, j] = Pe[0, cols[j]]
             lift[e] = el[0, E_LIFT]
@@ -1598,6 +1582,7 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
     K = V.shape[1]
     el: Mat = np.zeros((1, NE))
     fz: Vec = np.empty(4)
+    B: Mat = np.empty((NIL, 1))
     k: cython.Py_ssize_t
     j: cython.Py_ssize_t
     c: cython.Py_ssize_t
@@ -1611,7 +1596,7 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
                 a_t = INF
                 for c in range(I[k, I_NTC]):
                     a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
-                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz))
+                                                cython.cast(cython.Py_ssize_t, F[k, F_NITER]), F[k, F_NTOL], fz, B))
                 out[k, j] = a_t
 
 
