@@ -71,6 +71,8 @@ TARGETS = (
     ("line.min_curvature_943m_closed_0.5m", 1.0, 1, "issue 10: min-curvature line, ~1 km at 0.5 m ≤ 1 s"),
     ("transient.step_steer_10s_mf", 1.0, 1, "issue 9: a 10 s manoeuvre ≤ 1 s"),
     ("transient.step_steer_10s_mf_vertical", 1.0, 1, "issue 22: a 10 s manoeuvre with the vertical model ≤ 1 s"),
+    (("startup.skidpad_fst05e_no_write", "startup.baseline_import_numpy_click"), 2.5, "ratio",
+     "issue 16: a warm `lapsim run skidpad fst05e --no-write` ≤ 2.5× `python -c \"import numpy, click\"` (fresh processes)"),
 )
 
 
@@ -79,6 +81,13 @@ def targets_table(rows) -> list:
     med = {r["case"]: r["median_s"] for r in rows}
     out = ["## Targets", "", "| target | case | measured | met |", "|---|---|---|---|"]
     for case, target, per, what in TARGETS:
+        if isinstance(case, tuple) and per == "ratio":   # a ratio of two cases' medians
+            if not all(c in med for c in case):
+                continue
+            t = med[case[0]] / med[case[1]]
+            met = "yes" if t <= target else "**no**"
+            out.append(f"| {what} | `{case[0]}` / `{case[1]}` | {t:.2f}× | {met} |")
+            continue
         if isinstance(case, tuple):     # marginal: (big − small) / (n_big − n_small)
             if not all(c in med for c in case):
                 continue
