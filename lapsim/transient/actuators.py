@@ -7,8 +7,11 @@ first value below the first rpm, 0 above the rev limit).  Layouts:
 * ``per_wheel`` (seed 000: one motor per rear wheel): each driven wheel has motors/n_driven motors turning at
   N·ω of *its* wheel, all with the same throttle;
 * ``central`` / ``per_axle``: one unit (per axle) turning at N times the mean speed of the wheels it drives, its
-  torque shared equally between them (an open differential; all-wheel drive central: ``torque_split_front``,
-  absent = 50/50), split by the axle's differential (:meth:`Actuators.differential`): ``open`` equal torques;
+  torque shared equally between them (an open differential), split by the axle's differential
+  (:meth:`Actuators.differential`).  All-wheel drive ``central`` is one unit through an open centre differential
+  that splits its torque ``torque_split_front`` : 1 − ``torque_split_front`` (absent = 50/50); its power balance
+  T·ω_unit = T_f·ω_f + T_r·ω_r fixes the unit's speed at ω_unit = s_f·ω_f + (1 − s_f)·ω_r (ω_f, ω_r the axles'
+  mean wheel speeds; Gillespie ch. 2, the planetary centre differential).  On an axle: ``open`` equal torques;
   ``locked`` a stiff viscous coupling ΔT = 2·C_lock·(ω_L − ω_R) from the faster wheel to the slower one
   (C_lock = :data:`C_LOCK`: the two wheels turn together to ~1 % of their geometric speed difference in a
   corner); ``limited_slip`` the same coupling clipped at the bias limit of the steady-state model,
@@ -16,6 +19,11 @@ first value below the first rpm, 0 above the rev limit).  Layouts:
 * several gears: the gear giving the most torque at the current speed (ideal, instantaneous shifts;
   ``shift_time`` is not modelled in the transient run).
 
+The torque curve is :meth:`lapsim.vehicle.powertrain.Powertrain.motor_torque` (the quasi-steady model's), with
+one regularisation: above the rev limit the torque falls linearly to 0 over :data:`REV_BAND` of the rev limit
+instead of jumping to 0 (a jump makes the right-hand side discontinuous where a car runs on its limiter, and the
+implicit integrator's step collapses; the band plays the role of a real limiter's cut-in, like ω_ε for the
+brakes below).  Below the rev limit the torque is the quasi-steady curve's exactly.
 The power limit caps each motor at P_lim/motors / ω_M.  Motor inertia is reflected to its wheel(s) as
 motors·I_M·N₁²/n_driven (first gear), added to the wheel's spin inertia.
 
@@ -42,6 +50,10 @@ DEFAULT_PEDAL_GAIN = 2.0
 #: Wheel speed (rad/s) below which brake and rolling-resistance torques fade linearly to 0 (smooth sign).
 OMEGA_EPS = 0.5
 
+#: Width of the rev limiter's taper, as a share of the rev limit: the torque at the rev limit falls linearly to 0
+#: between rpm_max and rpm_max·(1 + REV_BAND) (module docstring).
+REV_BAND = 0.005
+
 #: N·m·s/rad: the locked (and the limited-slip, within its bias) differential's coupling per rad/s of speed
 #: difference between its wheels.  Stiff (the coupled mode's time constant I_w/(2 C_lock) ≈ 0.02 ms, which the
 #: implicit integrator absorbs like the wheel-slip modes) so that ΔT of a few hundred N·m leaves a speed difference
@@ -53,8 +65,6 @@ C_LOCK = 5000.0
 class Actuators:
     """Torque generators of one car; arrays (4, 1) per wheel."""
 
-    rpm: np.ndarray
-    torque: np.ndarray
     ratios: np.ndarray          #: total ratio per gear
     efficiency: float
     power_limit: float | None
@@ -62,9 +72,11 @@ class Actuators:
     layout: str
     driven: np.ndarray          #: (4, 1) 1.0 on driven wheels
     share: np.ndarray           #: (4, 1) share of one unit's torque per wheel (per_wheel: motors per wheel)
-    groups: tuple               #: wheel-index tuples turning one unit (central/per_axle), empty for per_wheel
+    groups: tuple               #: (wheel indices, torque share per wheel (4,), unit-speed weights (4,)) per unit
+                                #: turning at Σ weight·ω (central/per_axle), empty for per_wheel
     motor_inertia_wheel: np.ndarray  #: (4, 1) reflected motor inertia per wheel, kg·m²
     brake_per_N: np.ndarray     #: (4, 1) brake torque per N of pedal force, N·m/N
+    pt: object                  #: the :class:`lapsim.vehicle.powertrain.Powertrain` (torque curve, rev limit)
     pedal_max: float | None = None  #: brakes.pedal_force_max: the chain's torque stops rising above it
     diff_axles: tuple = ()      #: ((left, right) wheel indices, "locked" | "limited_slip") of the coupled axles
     lsd_bias_ratio: float = 1.0
@@ -89,8 +101,9 @@ class Actuators:
         """Torque per motor at the wheel side for wheel-speed-equivalent ``omega`` (rad/s), best gear."""
         w = np.abs(omega_motor_base)[None] * self.ratios.reshape((-1,) + (1,) * np.ndim(omega_motor_base))
         rpm = w * RPM_PER_RAD_S
-        t = np.interp(rpm, self.rpm, self.torque)
-        t = np.where(rpm > self.rpm[-1], 0.0, t)
+        lim = self.pt.rev_limit
+        taper = np.clip((lim * (1.0 + REV_BAND) - rpm) / (lim * REV_BAND), 0.0, 1.0)
+        t = self.pt.motor_torque(np.minimum(rpm, lim)) * taper
         if self.power_limit is not None:
             t = np.minimum(t, self.power_limit / self.motors / np.maximum(w, 1e-9))
         t_wheel = t * self.ratios.reshape((-1,) + (1,) * np.ndim(omega_motor_base)) * self.efficiency
@@ -101,11 +114,10 @@ class Actuators:
         if self.layout == "per_wheel":
             return self.driven * self.share * self._unit_torque(omega)
         out = np.zeros_like(omega)
-        for idx, share in self.groups:
-            w_mean = omega[list(idx)].mean(axis=0)
-            t = self._unit_torque(w_mean)
+        for idx, share, weight in self.groups:
+            t = self._unit_torque(np.tensordot(weight, omega, axes=(0, 0)))
             for i in idx:
-                out[i] = share * t
+                out[i] = share[i] * t
         return out
 
     def brake(self, pedal_N, omega):
@@ -115,21 +127,6 @@ class Actuators:
         if self.pedal_max is not None:
             pedal = np.minimum(pedal, self.pedal_max)
         return self.brake_per_N * pedal * sgn
-
-
-def _powertrain_data(car):
-    """Curve, ratios and limits: from :func:`lapsim.vehicle.powertrain.powertrain` when available."""
-    try:
-        from lapsim.vehicle.powertrain import powertrain
-
-        pt = powertrain(car)
-        return (np.asarray(pt.rpm, float), np.asarray(pt.torque, float), np.asarray(pt.ratios, float),
-                float(pt.efficiency), pt.power_limit, int(pt.motors), float(pt.motor_inertia))
-    except ImportError:  # pragma: no cover - powertrain module absent
-        p = car.powertrain
-        return (np.asarray(p.rpm, float), np.asarray(p.torque, float),
-                np.asarray(p.gear_ratios, float) * float(p.final_drive), float(p.efficiency),
-                p.power_limit, int(p.motors), float(p.motor_inertia))
 
 
 def brake_gains(car, pedal_gain: float = DEFAULT_PEDAL_GAIN):
@@ -148,31 +145,41 @@ def brake_gains(car, pedal_gain: float = DEFAULT_PEDAL_GAIN):
 
 def actuators(car, pedal_gain: float = DEFAULT_PEDAL_GAIN) -> Actuators:
     """The :class:`Actuators` of ``car`` (see the module docstring)."""
+    from lapsim.vehicle.powertrain import powertrain
+
     p = car.powertrain
-    rpm, torque, ratios, eff, plim, motors, i_mot = _powertrain_data(car)
+    pt = powertrain(car)
+    ratios = np.asarray(pt.ratios, float)
+    eff, plim, motors, i_mot = float(pt.efficiency), pt.power_limit, int(pt.motors), float(pt.motor_inertia)
     driven_idx = {"rear": (2, 3), "front": (0, 1), "all": (0, 1, 2, 3)}[p.drive]
     driven = np.zeros((4, 1))
     driven[list(driven_idx)] = 1.0
     n_driven = len(driven_idx)
     share = np.zeros((4, 1))
+
+    def unit(idx, per_wheel, weight):
+        return tuple(idx), np.asarray(per_wheel, dtype=float), np.asarray(weight, dtype=float)
+
     groups: tuple = ()
     if p.layout == "per_wheel":
         share[list(driven_idx)] = motors / n_driven
-    elif p.drive == "all" and p.layout == "central":
+    elif p.drive == "all" and p.layout == "central":  # one unit, open centre differential (module docstring)
         sf = 0.5 if p.torque_split_front is None else float(p.torque_split_front)
-        groups = (((0, 1), sf * motors), ((2, 3), (1.0 - sf) * motors))
-        # one unit: speed from all four wheels' mean is closer; the per-axle mean is used (open centre diff)
-        groups = tuple((idx, s / 2.0) for idx, s in groups)
+        groups = (unit((0, 1, 2, 3), [sf * motors / 2] * 2 + [(1 - sf) * motors / 2] * 2,
+                       [sf / 2] * 2 + [(1 - sf) / 2] * 2),)
     elif p.drive == "all":  # per_axle: motors shared between the two axles
-        groups = (((0, 1), motors / 4.0), ((2, 3), motors / 4.0))
+        groups = (unit((0, 1), [motors / 4.0] * 2 + [0.0] * 2, [0.5, 0.5, 0.0, 0.0]),
+                  unit((2, 3), [0.0] * 2 + [motors / 4.0] * 2, [0.0, 0.0, 0.5, 0.5]))
     else:
-        groups = ((driven_idx, motors / 2.0),)
+        w = np.zeros(4)
+        w[list(driven_idx)] = 0.5
+        groups = (unit(driven_idx, w * motors, w),)
     if p.layout == "per_wheel":
         share_m = share
     else:
         share_m = np.zeros((4, 1))
-        for idx, s in groups:
-            share_m[list(idx)] = s
+        for idx, s, _ in groups:
+            share_m[list(idx), 0] = s[list(idx)]
     i_wheel = share_m * i_mot * float(ratios[0]) ** 2
     brake, pedal_max = brake_gains(car, pedal_gain)
     diff_axles = ()
@@ -180,7 +187,7 @@ def actuators(car, pedal_gain: float = DEFAULT_PEDAL_GAIN) -> Actuators:
         pairs = [pair for pair in ((0, 1), (2, 3)) if driven[pair[0], 0] > 0]
         diff_axles = tuple((pair, p.differential) for pair in pairs)
     tbr = float(p.lsd_bias_ratio) if getattr(p, "lsd_bias_ratio", None) is not None else 1.0
-    return Actuators(rpm=rpm, torque=torque, ratios=ratios, efficiency=eff, power_limit=plim, motors=motors,
+    return Actuators(ratios=ratios, efficiency=eff, power_limit=plim, motors=motors,
                      layout=p.layout, driven=driven, share=share, groups=groups, motor_inertia_wheel=i_wheel,
-                     brake_per_N=brake, pedal_max=pedal_max, diff_axles=diff_axles, lsd_bias_ratio=tbr,
+                     brake_per_N=brake, pt=pt, pedal_max=pedal_max, diff_axles=diff_axles, lsd_bias_ratio=tbr,
                      lsd_preload=float(getattr(p, "lsd_preload", 0.0) or 0.0))
