@@ -20,7 +20,8 @@ def _case():
     from lapsim.config.loader import load_car
     from lapsim.vehicle.kinematics import MM, car_kinematics
 
-    base = (ROOT / "cars" / "fst05e.toml").read_text()
+    base = (ROOT / "cars" / "fst05e.toml").read_text()  # less the typed keys the hardpoints derive (refused)
+    base = "\n".join(ln for ln in base.splitlines() if not ln.startswith(("roll_center_", "motion_ratio_"))) + "\n"
     i = base.index("[tires]")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "car.toml"

@@ -14,7 +14,9 @@ from lapsim.cli.common import car_argument, set_option
 @set_option
 @click.option("--json", "as_json", is_flag=True, help="Print the resolved parameters as JSON.")
 def check(car, overrides, as_json):
-    """Validate CAR (file or bundled name) and print every resolved parameter with its default filled in.
+    """Validate CAR (file or bundled name) and print every resolved parameter with its default filled in; a value
+    derived from [suspension.<axle>.hardpoints] (roll centre, roll camber, motion ratios) is marked "from
+    hardpoints" (--json: the file's parameters, the hardpoints tables among them).
 
     \b
     Example:
@@ -28,19 +30,17 @@ def check(car, overrides, as_json):
         return
     click.echo(f"ok: {c.source or c.name} (sha256 {c.sha256()[:12]})")
 
+    from lapsim.vehicle.kinematics import derived_rows
+
+    derived = dict(derived_rows(c))  # the vehicle model uses these in place of the typed keys
+
     def show(table, prefix=""):
         for key, value in table.items():
             if isinstance(value, dict):
                 show(value, f"{prefix}{key}.")
+            elif f"{prefix}{key}" in derived:
+                click.echo(f"  {prefix}{key} = {derived[prefix + key]:.6g} from hardpoints")
             else:
                 click.echo(f"  {prefix}{key} = {json.dumps(value)}")
 
     show(c.params)
-    from lapsim.vehicle.kinematics import derived_vs_typed
-
-    rows = derived_vs_typed(c)
-    if rows:
-        click.echo("  from the hardpoints (lapsim kinematics; reported only, the solvers use the typed keys):")
-        for key, derived, typed in rows:
-            click.echo(f"  {key}: {derived:.4g} from the hardpoints, typed "
-                       f"{'absent' if typed is None else json.dumps(typed)}")

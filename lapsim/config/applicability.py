@@ -18,6 +18,9 @@ The rules, all on the resolved params (after defaults) and the raw tables (what 
 * ``powertrain.shift_time``: only with more than one gear.
 * ``suspension.motion_ratio_<axle>`` / ``arb_motion_ratio_<axle>``: not with ``roll_stiffness_<axle>`` (the axle's
   roll stiffness is then given directly; spring and bar rates with it are refused by the cross-checks).
+* ``suspension.roll_center_<axle>``, ``roll_camber_<axle>``, ``motion_ratio_<axle>``, ``arb_motion_ratio_<axle>``:
+  not with a ``[suspension.<axle>.hardpoints]`` table that derives them (:func:`~lapsim.vehicle.kinematics.
+  derived_suspension`); no override tolerates the pair.
 
 A key at its default value is never refused.  A key of the car file made unused by an override of the choice (a
 ``--set`` or sweep assignment of ``powertrain.differential``, ``tires.model`` ...) is tolerated and takes its
@@ -62,9 +65,10 @@ def _table(raw: dict, name: str) -> dict:
     return value if isinstance(value, dict) else {}
 
 
-def unused_keys(raw: dict, params: dict) -> Iterator[tuple[str, str, frozenset]]:
+def unused_keys(raw: dict, params: dict, derived: dict | None = None) -> Iterator[tuple[str, str, frozenset]]:
     """(dotted key path, reason, selectors) of every key given in ``raw`` (not at its default) that the car
-    described by ``params`` does not use; the selectors are the key paths whose choice makes it unused."""
+    described by ``params`` does not use; the selectors are the key paths whose choice makes it unused.
+    ``derived``: the suspension values the hardpoints derive, which replace the typed keys."""
     from lapsim.config.schema import SCHEMA
 
     tires = _table(raw, "tires")
@@ -138,9 +142,15 @@ def unused_keys(raw: dict, params: dict) -> Iterator[tuple[str, str, frozenset]]
                 yield (f"suspension.{key}", f"not used with roll_stiffness_{axle} (the axle's roll stiffness is "
                                             f"given directly); used with spring_rate_{axle}/arb_rate_{axle}",
                        frozenset({f"suspension.roll_stiffness_{axle}"}))
+    for key, value in (derived or {}).items():
+        if _given(s_raw, key, SCHEMA["suspension"]):
+            axle = key.rsplit("_", 1)[1]
+            yield (f"suspension.{key}", f"given with [suspension.{axle}.hardpoints], which derive it ({value:.4g}; "
+                                        "lapsim check shows it); give one or the other (remove the key or the "
+                                        "table)", frozenset())
 
 
-def check_unused(raw: dict, params: dict, file: str | None, changed=frozenset()) -> set:
+def check_unused(raw: dict, params: dict, file: str | None, changed=frozenset(), derived: dict | None = None) -> set:
     """Refuse (:class:`InputError`) the first key of :func:`unused_keys`, unless an override changed one of its
     selectors and not the key itself: ``changed`` holds the dotted keys set over the car file (``--set``, a sweep
     variant's assignments).  Such a tolerated key of the file takes its default in ``params`` (in place), so the
@@ -148,7 +158,7 @@ def check_unused(raw: dict, params: dict, file: str | None, changed=frozenset())
     from lapsim.config.schema import lookup
 
     defaulted = set()
-    for key, why, selectors in unused_keys(raw, params):
+    for key, why, selectors in unused_keys(raw, params, derived):
         if key in changed or not (selectors & changed):
             raise InputError(why, file=file, key=key)
         parts = key.split(".")

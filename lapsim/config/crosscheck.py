@@ -7,8 +7,10 @@ from pathlib import Path
 from lapsim.errors import InputError
 
 
-def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
-    """Raise :class:`InputError` for inconsistent combinations of keys in the resolved params ``p``."""
+def cross_check(p: dict, file: str | None, source: Path | None = None, derived: dict | None = None) -> None:
+    """Raise :class:`InputError` for inconsistent combinations of keys in the resolved params ``p``; ``derived``:
+    the suspension values the hardpoints derive (:func:`lapsim.vehicle.kinematics.derived_suspension`, already
+    checked), which the car uses in place of the typed keys."""
 
     def fail(key, msg):
         raise InputError(msg, file=file, key=key)
@@ -29,17 +31,18 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
         fail("accumulator.soc_min", f"{acc['soc_min']:g} leaves no usable energy; allowed: soc_min < "
              f"initial_soc ({acc['initial_soc']:g})")
 
+    derived = derived or {}
+    s = {**s, **derived}  # what the car uses
     for axle in ("front", "rear"):
         rc = s[f"roll_center_{axle}"]
         if rc > m["cg_height"]:
+            if f"roll_center_{axle}" in derived:
+                fail(f"suspension.{axle}.hardpoints", f"the hardpoints put the roll centre at {rc:.4g} m, above the "
+                     f"centre of gravity (mass.cg_height {m['cg_height']:g} m): the body would roll into the turn; "
+                     "allowed: a roll centre ≤ mass.cg_height")
             fail(f"suspension.roll_center_{axle}", f"{rc:g} m is above the centre of gravity (mass.cg_height "
                  f"{m['cg_height']:g} m): the body would roll into the turn; allowed: roll_center_{axle} ≤ "
                  "mass.cg_height")
-
-    if s.get("front") or s.get("rear"):  # [suspension.<axle>.hardpoints]: the corner must close, the track agree
-        from lapsim.vehicle.kinematics import check_hardpoints
-
-        check_hardpoints(p, file)
 
     for axle in ("front", "rear"):
         k_roll = s[f"roll_stiffness_{axle}"]
@@ -50,7 +53,7 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
         if k_roll is None:
             if spring is None or mr is None:
                 fail(f"suspension.roll_stiffness_{axle}", f"missing: give roll_stiffness_{axle} (N·m/rad) or "
-                     f"spring_rate_{axle} (N/m) with motion_ratio_{axle}")
+                     f"spring_rate_{axle} (N/m) with motion_ratio_{axle} (or [suspension.{axle}.hardpoints])")
         elif s[f"arb_rate_{axle}"]:
             fail(f"suspension.arb_rate_{axle}", f"the bar is part of roll_stiffness_{axle}; give "
                  "spring_rate/motion_ratio/arb_rate instead of roll_stiffness to specify it separately")

@@ -40,8 +40,11 @@ def reference() -> str:
         if table == "suspension.front.hardpoints":
             lines.append("")
             lines.append("Optional (both axles' tables are). `[suspension.rear.hardpoints]` takes the same keys for "
-                         "the rear axle. Given, `lapsim kinematics` solves the corner (docs/kinematics.md); every "
-                         "point is required except `arb_bellcrank`/`arb_arm`.")
+                         "the rear axle. Given, `lapsim kinematics` solves the corner (docs/kinematics.md), and the "
+                         "roll centre, roll camber and motion ratios it derives replace `roll_center_<axle>`, "
+                         "`roll_camber_<axle>`, `motion_ratio_<axle>` and (with the drop-link points) "
+                         "`arb_motion_ratio_<axle>` in every solver; typing one of those beside the table is refused "
+                         "(exit 2). Every point is required except `arb_bellcrank`/`arb_arm`.")
         if table == "tires":
             lines.append("")
             lines.append("`[tires.front]` and `[tires.rear]` take any of these keys and override `[tires]` "

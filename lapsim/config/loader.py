@@ -97,14 +97,17 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     from lapsim.config.crosscheck import cross_check
 
     pack = _pack_mass(params, file)
-    cross_check(params, file, source)
+    derived = _derived(params, file)
+    cross_check(params, file, source, derived)
     from lapsim.config.applicability import check_unused
 
-    defaulted = check_unused({**raw, "tires": tires_raw}, params, file, frozenset(changed))
+    defaulted = check_unused({**raw, "tires": tires_raw}, params, file, frozenset(changed), derived)
     specs, resolved = _reuse(memo, ("tire_specs", id(tires_raw), source), tires_raw,
                              lambda: _tire_specs(params["tires"], file, source))
     params["tires"] = fresh(resolved)
     sections = sections_of(params)
+    if derived:  # the values the hardpoints derive replace the typed ones (the params keep the file's, like mass)
+        sections["suspension"].__dict__.update(derived)
     if pack:  # the cells' mass joins the car's (the resolved params keep the file's mass.total: a car rebuilt
         sections["mass"].__dict__["total"] = params["mass"]["total"] + pack  # from them gets the same mass)
     car = Car(name=params["name"], description=params["description"], sections=sections,
@@ -112,6 +115,17 @@ def car_from_dict(raw: dict, source: Path | None = None, memo: dict | None = Non
     if defaulted:  # tables whose params differ from their validated raw table (variant_builder's JSON cache)
         car.memo()["defaulted_tables"] = frozenset(defaulted)
     return car
+
+
+def _derived(params: dict, file) -> dict:
+    """{suspension key: value} derived from the [suspension.<axle>.hardpoints] tables (checked;
+    :func:`lapsim.vehicle.kinematics.derived_suspension`), ``{}`` without them."""
+    s = params["suspension"]
+    if not (s.get("front") or s.get("rear")):
+        return {}
+    from lapsim.vehicle.kinematics import derived_suspension
+
+    return derived_suspension(params, file)
 
 
 def _pack_mass(params: dict, file) -> float:

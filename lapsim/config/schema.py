@@ -191,14 +191,19 @@ SCHEMA: dict[str, Any] = {
         "spring_rate_front": F(None, "N/m", "Front spring rate (at the spring); wheel rate = rate × motion "
                                "ratio² (seed 000 eq. 3.2–3.3).", lo=0.0, lo_open=True),
         "spring_rate_rear": F(None, "N/m", "Rear spring rate (at the spring).", lo=0.0, lo_open=True),
-        "motion_ratio_front": F(None, "-", "Front spring travel / wheel travel.", lo=0.0, lo_open=True, hi=5.0),
-        "motion_ratio_rear": F(None, "-", "Rear spring travel / wheel travel.", lo=0.0, lo_open=True, hi=5.0),
+        "motion_ratio_front": F(None, "-", "Front spring travel / wheel travel; derived from "
+                               "[suspension.front.hardpoints] when given (docs/kinematics.md; then not typed).", lo=0.0,
+                               lo_open=True, hi=5.0),
+        "motion_ratio_rear": F(None, "-", "Rear spring travel / wheel travel; derived from "
+                              "[suspension.rear.hardpoints] when given.", lo=0.0, lo_open=True, hi=5.0),
         "arb_rate_front": F(0.0, "N/m", "Front anti-roll bar linear rate at its arm ends (k_ARB = K_φARB / "
                             "L_arm², seed 000 eq. 3.4); 0 = no bar.", lo=0.0),
         "arb_rate_rear": F(0.0, "N/m", "Rear anti-roll bar linear rate at its arm ends.", lo=0.0),
         "arb_motion_ratio_front": F(None, "-", "Front bar-arm travel / wheel travel (seed 000 eq. 3.5); absent "
-                                    "= motion_ratio_front.", lo=0.0, lo_open=True, hi=5.0),
-        "arb_motion_ratio_rear": F(None, "-", "Rear bar-arm travel / wheel travel; absent = motion_ratio_rear.",
+                                    "= motion_ratio_front; derived from [suspension.front.hardpoints] when they give "
+                                    "arb_bellcrank/arb_arm.", lo=0.0, lo_open=True, hi=5.0),
+        "arb_motion_ratio_rear": F(None, "-", "Rear bar-arm travel / wheel travel; absent = motion_ratio_rear; derived "
+                                   "from [suspension.rear.hardpoints] when they give arb_bellcrank/arb_arm.",
                                    lo=0.0, lo_open=True, hi=5.0),
         "chassis_torsional_stiffness": F(None, "N·m/rad", "Chassis torsional stiffness between the axles, in "
                                          "series between front and rear suspension; absent = rigid.", lo=0.0,
@@ -209,8 +214,11 @@ SCHEMA: dict[str, Any] = {
                                "roll and the unsprung masses, docs/physics-transient.md); absent = quasi-static "
                                "loads.", lo=0.0),
         "damper_rate_rear": F(None, "N·s/m", "Rear damper rate at the wheel; see damper_rate_front.", lo=0.0),
-        "roll_center_front": F(0.0, "m", "Front roll-centre height above the ground.", lo=-0.5, hi=1.0),
-        "roll_center_rear": F(0.0, "m", "Rear roll-centre height above the ground.", lo=-0.5, hi=1.0),
+        "roll_center_front": F(0.0, "m", "Front roll-centre height above the ground; derived from "
+                              "[suspension.front.hardpoints] when given (at static ride; then not typed).",
+                              lo=-0.5, hi=1.0),
+        "roll_center_rear": F(0.0, "m", "Rear roll-centre height above the ground; derived from "
+                             "[suspension.rear.hardpoints] when given.", lo=-0.5, hi=1.0),
         "camber_front_deg": F(0.0, "deg", "Static front camber; negative = top of the wheel towards the car "
                               "(both sides).", lo=-10.0, hi=10.0),
         "camber_rear_deg": F(0.0, "deg", "Static rear camber; negative = top of the wheel towards the car.",
@@ -219,8 +227,10 @@ SCHEMA: dict[str, Any] = {
         "toe_rear_deg": F(0.0, "deg", "Static rear toe per wheel; negative = toe-out.", lo=-5.0, hi=5.0),
         "roll_camber_front": F(0.0, "deg/deg", "Change of the front wheels' inclination to the ground per degree "
                                "of body roll; positive = the wheel leans further out of the turn (1 = the wheel "
-                               "rolls with the body, 0 = stays at its static inclination).", lo=-2.0, hi=2.0),
-        "roll_camber_rear": F(0.0, "deg/deg", "As roll_camber_front, rear wheels.", lo=-2.0, hi=2.0),
+                               "rolls with the body, 0 = stays at its static inclination); derived from "
+                               "[suspension.front.hardpoints] when given (then not typed).", lo=-2.0, hi=2.0),
+        "roll_camber_rear": F(0.0, "deg/deg", "As roll_camber_front, rear wheels ([suspension.rear.hardpoints]).",
+                              lo=-2.0, hi=2.0),
         "front": OptionalTable(hardpoints=OptionalTable(_HARDPOINT_KEYS)),
         "rear": OptionalTable(hardpoints=OptionalTable(_HARDPOINT_KEYS)),
     },

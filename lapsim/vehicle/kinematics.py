@@ -37,6 +37,7 @@ Vehicle Dynamics*, 1992, ch. 7):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -350,47 +351,71 @@ def static_track(corner: Corner) -> float:
     return 2.0 * abs(float((corner.points["wheel_center"] + st.radius * _down(st.spin0))[1]))
 
 
-def check_hardpoints(params: dict, file: str | None) -> None:
-    """Load-time checks of the [suspension.<axle>.hardpoints] tables in the validated ``params``: a corner that
-    can be built (:func:`corner_from_table`), a spring compressed in bump (motion ratio > 0) and a track within 2 %
-    of geometry.track_<axle>."""
-    s = params["suspension"]
-    for axle in ("front", "rear"):
-        hp = s.get(axle, {}).get("hardpoints")
-        if hp is None:
-            continue
-        key = f"suspension.{axle}.hardpoints"
-        corner = corner_from_table(hp, s[f"camber_{axle}_deg"], s[f"toe_{axle}_deg"], key=key, file=file)
-        mr = float(solve_corner(corner, 0.0).motion_ratio)
-        if not mr > 0.0:
-            raise InputError(f"the spring extends in bump (motion ratio {mr:.3g} at static): the bellcrank works it "
-                             "the wrong way; check the rod, bellcrank and spring points", file=file,
-                             key=f"{key}.spring_bellcrank")
-        track, given = static_track(corner), params["geometry"][f"track_{axle}"]
-        if abs(track - given) > 0.02 * given:
-            raise InputError(f"the hardpoints put the contact point at a track of {track:.4g} m, but "
-                             f"geometry.track_{axle} is {given:g} m; allowed: within 2 %", file=file,
-                             key=f"{key}.wheel_center")
-
-
-#: typed car-file key (per axle) -> the :func:`car_kinematics` static value that the hardpoints derive for it
+#: typed car-file key (per axle, ``suspension.<key>_<axle>``) -> the :func:`car_kinematics` static value that the
+#: hardpoints derive for it; the derived value replaces the typed one in the vehicle model (docs/kinematics.md)
 DERIVED_KEYS = {"roll_center": "roll_center_m", "roll_camber": "roll_camber_deg_per_deg",
                 "motion_ratio": "motion_ratio", "arb_motion_ratio": "arb_motion_ratio"}
 
 
-def derived_vs_typed(car) -> list[tuple[str, float, object]]:
-    """(typed key, value from the hardpoints, the car's typed value) for every axle with hardpoints: what
-    ``lapsim check`` lists.  The solvers use the typed values (docs/kinematics.md)."""
-    if all(axle_corner(car, axle) is None for axle in ("front", "rear")):
-        return []
-    static = car_kinematics(car, np.zeros(0))
-    rows = []
+def static_derived(curves: CornerCurves) -> dict:
+    """The :data:`DERIVED_KEYS` values (their :func:`car_kinematics` names) of a corner's curves at static (travel
+    0 first): roll-centre height (m), roll camber (deg/deg), spring and (with the drop-link points) ARB motion
+    ratios."""
+    out = {"roll_center_m": float(roll_center_height(curves)[0]),
+           "roll_camber_deg_per_deg": float(roll_camber(curves)[0]), "motion_ratio": float(curves.motion_ratio[0])}
+    if curves.arb_motion_ratio is not None:
+        out["arb_motion_ratio"] = float(curves.arb_motion_ratio[0])
+    return out
+
+
+def derived_suspension(params: dict, file: str | None = None) -> dict:
+    """{suspension key: value} that the [suspension.<axle>.hardpoints] tables of the validated ``params`` derive
+    (``roll_center_front`` ...: :data:`DERIVED_KEYS`, at static ride; ``{}`` without hardpoints), after the
+    load-time checks: a corner that can be built (:func:`corner_from_table`), a spring compressed in bump (motion
+    ratio > 0) and a track within 2 % of geometry.track_<axle>.  No motion ratios for an axle whose roll stiffness
+    is typed (roll_stiffness_<axle>: no spring or bar rate to scale).  The loader puts these values into the car's
+    :class:`Suspension` in place of the typed ones; the params keep the file's."""
+    s = params["suspension"]
+    out = {}
     for axle in ("front", "rear"):
-        for key, name in DERIVED_KEYS.items():
-            if axle in static and name in static[axle]["static"]:
-                rows.append((f"suspension.{key}_{axle}", static[axle]["static"][name],
-                             car.params["suspension"][f"{key}_{axle}"]))
-    return rows
+        hp = s.get(axle, {}).get("hardpoints")
+        if hp is None:
+            continue
+        items = tuple((k, v if isinstance(v, str) or v is None else tuple(v)) for k, v in sorted(hp.items()))
+        values = _axle_derived(items, float(s[f"camber_{axle}_deg"]), float(s[f"toe_{axle}_deg"]),
+                               float(params["geometry"][f"track_{axle}"]), axle, file)
+        given_roll = s[f"roll_stiffness_{axle}"] is not None  # then no spring or bar rate for a motion ratio
+        out.update({f"{key}_{axle}": values[name] for key, name in DERIVED_KEYS.items()
+                    if name in values and not (given_roll and key.endswith("motion_ratio"))})
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _axle_derived(items: tuple, camber_deg: float, toe_deg: float, track: float, axle: str, file) -> dict:
+    """:func:`derived_suspension` of one axle (cached: a sweep builds the same corner once per variant; a failed
+    check raises again)."""
+    key = f"suspension.{axle}.hardpoints"
+    hp = {k: list(v) if isinstance(v, tuple) else v for k, v in items}
+    corner = corner_from_table(hp, camber_deg, toe_deg, key=key, file=file)
+    values = static_derived(solve_corner(corner, np.zeros(1)))
+    mr = values["motion_ratio"]
+    if not mr > 0.0:
+        raise InputError(f"the spring extends in bump (motion ratio {mr:.3g} at static): the bellcrank works it "
+                         "the wrong way; check the rod, bellcrank and spring points", file=file,
+                         key=f"{key}.spring_bellcrank")
+    got = static_track(corner)
+    if abs(got - track) > 0.02 * track:
+        raise InputError(f"the hardpoints put the contact point at a track of {got:.4g} m, but "
+                         f"geometry.track_{axle} is {track:g} m; allowed: within 2 %", file=file,
+                         key=f"{key}.wheel_center")
+    return values
+
+
+def derived_rows(car) -> list[tuple[str, float]]:
+    """(dotted key, value from the hardpoints) of every value the hardpoints derive for ``car``'s vehicle model, in
+    place of the typed key: what ``lapsim check`` marks "from hardpoints"."""
+    derived = derived_suspension(car.params, str(car.source) if car.source else None)
+    return [(f"suspension.{k}", v) for k, v in derived.items()]
 
 
 def _deg(x):
@@ -423,16 +448,17 @@ def car_kinematics(car, travel, rack=None) -> dict:
         def curve(x, scale=1.0):
             return [float(v) for v in np.asarray(x)[1:] * scale]
 
-        static = {"track_m": 2.0 * abs(at0(both.contact[:, 1])), "roll_center_m": at0(rc)}
+        derived = static_derived(both)  # what the vehicle model uses in place of the typed keys
+        static = {"track_m": 2.0 * abs(at0(both.contact[:, 1])), "roll_center_m": derived["roll_center_m"]}
         dh = solve_corner(corner, np.array([-1e-4, 1e-4]))  # central differences about the static pose
         rc_pm = roll_center_height(dh)
         static["roll_center_migration_mm_per_mm"] = float((rc_pm[1] - rc_pm[0]) / 2e-4)
         static["camber_gain_deg_per_mm"] = float(_deg(both.camber_gain[0]) * MM)
-        static["roll_camber_deg_per_deg"] = at0(roll_camber(both))
+        static["roll_camber_deg_per_deg"] = derived["roll_camber_deg_per_deg"]
         static["bump_steer_deg_per_mm"] = float(_deg(dh.toe[1] - dh.toe[0]) / 0.2)
-        static["motion_ratio"] = at0(both.motion_ratio)
-        if both.arb_motion_ratio is not None:
-            static["arb_motion_ratio"] = at0(both.arb_motion_ratio)
+        static["motion_ratio"] = derived["motion_ratio"]
+        if "arb_motion_ratio" in derived:
+            static["arb_motion_ratio"] = derived["arb_motion_ratio"]
         static.update(kingpin_inclination_deg=at0(_deg(both.kingpin_inclination)), caster_deg=at0(_deg(both.caster)),
                       scrub_radius_mm=at0(both.scrub_radius) / MM, trail_mm=at0(both.trail) / MM)
         if axle == "front":

@@ -135,7 +135,12 @@ def test_links_keep_their_lengths_and_mirror(jitter, rod_on):
 # ---- the car file and the command ---------------------------------------------------------------------------
 
 def _car_text(extra: str) -> str:
+    """fst05e with the ``extra`` text before [tires], less the typed keys that the hardpoints of ``extra`` derive
+    (the pair is refused)."""
     base = (REPO / "cars" / "fst05e.toml").read_text()
+    axles = [a for a in ("front", "rear") if f"[suspension.{a}.hardpoints]" in extra]
+    base = "\n".join(ln for ln in base.splitlines()
+                     if not any(ln.startswith((f"roll_center_{a}", f"motion_ratio_{a}")) for a in axles)) + "\n"
     i = base.index("[tires]")
     return base[:i] + extra + "\n" + base[i:]
 
@@ -221,15 +226,3 @@ def test_unreachable_travel_is_a_solver_error(capsys, tmp_path):
         solve_corner(corner_from_table(FS, 0.0, 0.0), np.array([0.0, 0.4]))
     code, out, err = _cli(capsys, "kinematics", str(_write(tmp_path, _hardpoints_toml(FS))), "--travel-mm", "400")
     assert code == 1 and err.count("\n") == 1
-
-
-def test_check_lists_the_derived_values_beside_the_typed_ones(capsys, tmp_path):
-    code, out, err = _cli(capsys, "check", str(_write(tmp_path, HARDPOINTS.read_text())))
-    assert code == 0, err
-    lines = [ln for ln in out.splitlines() if "from the hardpoints, typed" in ln]
-    # front: roll centre, roll camber, motion ratio, ARB motion ratio; rear: no ARB points
-    assert [ln.split(":")[0].strip() for ln in lines] == [
-        "suspension.roll_center_front", "suspension.roll_camber_front", "suspension.motion_ratio_front",
-        "suspension.arb_motion_ratio_front", "suspension.roll_center_rear", "suspension.roll_camber_rear",
-        "suspension.motion_ratio_rear"]
-    assert "typed 0.03" in lines[0]
