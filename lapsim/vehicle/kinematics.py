@@ -31,6 +31,8 @@ Vehicle Dynamics*, 1992, ch. 7):
 * motion ratio MR = −dL_spring/dz (spring travel per wheel travel), the bar's −dL_link/dz likewise;
 * kingpin inclination atan2(−s·k_y, k_z), caster atan2(−k_x, k_z) of the kingpin unit vector k (LBJ → UBJ); scrub
   radius s·(C_y − K_y) and mechanical trail K_x − C_x, with K the kingpin axis's ground point;
+* roll centre in body roll (:func:`roll_centre_in_roll`): equal and opposite travels putting the ground at the roll
+  angle, the two n-lines (through each contact point, perpendicular to its velocity) meeting at the roll centre;
 * roll camber (the car file's roll_camber_<axle>, the wheel's inclination to the ground per unit body roll, positive
   leaning out of the turn): k = 1 + (dγ/dz)·t/2, the outer wheel rising t·φ/2 while the body leans it out by φ.
 """
@@ -323,6 +325,55 @@ def roll_center_height(curves: CornerCurves) -> np.ndarray:
     return c[..., 1] * v[..., 1] / v[..., 2]
 
 
+@dataclass(frozen=True)
+class RollCentre:
+    """The kinematic roll centre of an axle in body roll (arrays of the roll's shape; SI)."""
+
+    roll: np.ndarray      #: body roll φ, rad (ISO: > 0 rolled to the right, as in a left turn)
+    travel: np.ndarray    #: the right wheel's travel (bump > 0; the left wheel's is its negative), m
+    height: np.ndarray    #: roll-centre height above the ground (perpendicular to it), m; NaN: parallel n-lines
+    lateral: np.ndarray   #: its offset along the ground from the contact points' midpoint, m, left > 0; NaN: ditto
+
+
+def roll_centre_in_roll(corner: Corner, roll) -> RollCentre:
+    """The kinematic roll centre of ``corner``'s axle (it and its mirror image) at body roll ``roll`` (rad), the
+    body rolled on the ground with equal and opposite wheel travels (no heave: the K&C rig's roll test).
+
+    The right wheel's travel z solves tan φ = (C_R,z − C_L,z)/(C_L,y − C_R,y) for the contact points C_L at −z and
+    C_R at +z (fixed-point iteration, slope ≈ 2/t).  Each wheel's n-line runs through its contact point
+    perpendicular to the contact point's front-view velocity v (through that side's instant centre); the roll
+    centre is where the two meet, P = C_L + a·d_L with d = (v_z, −v_y) and a = ((C_R − C_L) × d_R)/(d_L × d_R)
+    (Milliken ch. 17), its height the distance from P to the ground line C_L–C_R.  Parallel n-lines (parallel
+    equal wishbones in roll) have no roll centre: NaN."""
+    roll = np.asarray(roll, float)
+    track = static_track(corner)
+    tan_phi = np.tan(roll)
+    z = tan_phi * track / 2.0
+    flip = np.array([-1.0, 1.0])  # the mirror image in the front view: y → −y
+    for _ in range(60):
+        left, right = solve_corner(corner, -z), solve_corner(corner, z)
+        cl, cr = left.contact[..., 1:], right.contact[..., 1:] * flip
+        f = (cr[..., 1] - cl[..., 1]) / (cl[..., 0] - cr[..., 0]) - tan_phi
+        if np.all(np.abs(f) < 1e-13):
+            break
+        z = z - f * track / 2.0
+    else:
+        raise SolverError("the roll solve of the suspension did not converge (the wheel travels for the roll angle)")
+    vl, vr = left.v_contact[..., 1:], right.v_contact[..., 1:] * flip
+    dl, dr = np.stack([vl[..., 1], -vl[..., 0]], -1), np.stack([vr[..., 1], -vr[..., 0]], -1)
+
+    def cross(a, b):
+        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+    den = cross(dl, dr)
+    parallel = np.abs(den) < 1e-9 * np.linalg.norm(dl, axis=-1) * np.linalg.norm(dr, axis=-1)
+    a = np.where(parallel, np.nan, cross(cr - cl, dr) / np.where(parallel, 1.0, den))
+    p = cl + a[..., None] * dl
+    e = (cl - cr) / np.linalg.norm(cl - cr, axis=-1, keepdims=True)  # along the ground, to the left
+    n = np.stack([-e[..., 1], e[..., 0]], -1)                        # the ground's normal, up
+    return RollCentre(roll=roll, travel=z, height=_dot(p - cl, n), lateral=_dot(p - 0.5 * (cl + cr), e))
+
+
 def side_view_tan(curves: CornerCurves, point: str = "contact") -> np.ndarray:
     """tan θ of the side-view line from the contact point (or the wheel centre) to the side-view instant centre:
     dx/dz of that point's path (positive = the point moves forward in bump)."""
@@ -422,10 +473,11 @@ def _deg(x):
     return np.degrees(x)
 
 
-def car_kinematics(car, travel, rack=None) -> dict:
+def car_kinematics(car, travel, rack=None, roll=None) -> dict:
     """The ``lapsim kinematics`` summary of ``car``: per axle with hardpoints, the static values and the curves at
-    wheel travels ``travel`` (m, both wheels of the axle together), and with ``rack`` (m) the road-wheel steer
-    angles against rack travel at zero wheel travel (front).  No hardpoints at all is an InputError."""
+    wheel travels ``travel`` (m, both wheels of the axle together), with ``rack`` (m) the road-wheel steer angles
+    against rack travel at zero wheel travel (front), with ``roll`` (rad) the roll centre in body roll
+    (:func:`roll_centre_in_roll`).  No hardpoints at all is an InputError."""
     from lapsim.vehicle.brakes import balance_front
 
     corners = {axle: axle_corner(car, axle) for axle in ("front", "rear")}
@@ -480,4 +532,12 @@ def car_kinematics(car, travel, rack=None) -> dict:
             out[axle]["steer"] = {"rack_mm": [float(r) / MM for r in rack],
                                   "steer_left_deg": [float(v) for v in -_deg(left.toe - corner.toe_rad)],
                                   "steer_right_deg": [float(v) for v in _deg(right.toe - corner.toe_rad)]}
+        if roll is not None:
+            rc_roll = roll_centre_in_roll(corner, np.asarray(roll, float))
+
+            def mm(x):  # NaN (no roll centre: parallel n-lines) -> None (JSON null)
+                return [None if not math.isfinite(v) else float(v) / MM for v in x]
+
+            out[axle]["roll"] = {"roll_deg": [float(v) for v in _deg(rc_roll.roll)], "travel_mm": mm(rc_roll.travel),
+                                 "roll_center_mm": mm(rc_roll.height), "roll_center_lateral_mm": mm(rc_roll.lateral)}
     return out

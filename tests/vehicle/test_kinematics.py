@@ -15,7 +15,7 @@ from lapsim.config.loader import load_car
 from lapsim.config.toml import read_toml
 from lapsim.errors import InputError
 from lapsim.vehicle.kinematics import (MM, corner_from_table, poses, roll_camber, roll_center_height,
-                                       solve_corner)
+                                       roll_centre_in_roll, solve_corner)
 
 REPO = Path(__file__).resolve().parents[2]
 TRAVEL = np.arange(-30.0, 31.0, 5.0) * MM
@@ -82,6 +82,63 @@ def test_textbook_roll_centre_by_hand():
     cu = solve_corner(corner_from_table(hp, 0.0, 0.0), np.array([-1e-4, 0.0, 1e-4]))
     assert roll_center_height(cu)[1] / MM == pytest.approx(85 * 600 / 1325, abs=1e-6)
     assert abs(cu.toe[2] - cu.toe[0]) / 2e-4 < 1e-5  # rad/m: no bump steer
+
+
+def _textbook():
+    """The wishbones of test_textbook_roll_centre_by_hand (pivot axes along x), with a tie rod that is the lower arm's
+    radius moved 60 mm forward: the upright then only turns about x (no toe or caster change at any travel), so
+    the motion is planar and the front view exact."""
+    return _table(lower_front=[150, 200, 110], lower_rear=[-150, 200, 110], lower_outer=[0, 570, 120],
+                  upper_front=[150, 250, 280], upper_rear=[-150, 250, 280], upper_outer=[0, 550, 340],
+                  tie_rod_inner=[60, 200, 110], tie_rod_outer=[60, 570, 120], wheel_center=[0, 600, 230],
+                  rod_outer=[0, 530, 130], rod_inner=[0, 260, 420], bellcrank_pivot=[0, 220, 380],
+                  bellcrank_axis=[100, 220, 380], spring_bellcrank=[0, 180, 430], spring_chassis=[0, 20, 450])
+
+
+def _meet(p1, d1, p2, d2):
+    """Where the 2-D lines p1 + a·d1 and p2 + b·d2 meet."""
+    a = np.linalg.solve(np.array([d1, -d2]).T, p2 - p1)[0]
+    return p1 + a * d1
+
+
+def test_roll_centre_in_roll_by_the_instant_centres():
+    """In body roll φ the left wheel droops by z and the right one bumps by z, with the ground through both contact
+    points at angle φ.  Independently of the solver's velocities: each side's front-view instant centre is where
+    its wishbones' lines (inboard pivot → ball joint, in the rolled pose) meet, its n-line runs from the contact
+    point through it, and the roll centre is where the two n-lines meet; its height is measured square to the
+    ground.  At φ = 0 it is the heave roll centre (38.4906 mm); the height is even in φ, the offset odd."""
+    corner = corner_from_table(_textbook(), 0.0, 0.0)
+    phi = np.radians([-3.0, -1.0, 0.0, 1.0, 3.0])
+    rc = roll_centre_in_roll(corner, phi)
+    assert rc.height[2] / MM == pytest.approx(85 * 600 / 1325, abs=1e-6)
+    assert rc.lateral[2] == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(rc.height, rc.height[::-1], rtol=0, atol=1e-9)
+    assert np.allclose(rc.lateral, -rc.lateral[::-1], rtol=0, atol=1e-9)
+    p0 = corner.points
+    assert np.max(np.abs(solve_corner(corner, rc.travel).toe)) < 1e-12  # planar: the construction below is exact
+    for i in (0, 1, 3, 4):
+        z = rc.travel[i]
+        ends = []
+        for travel, s in ((-z, 1.0), (z, -1.0)):  # left corner; the right is the mirror image of the left at +z
+            pose = poses(corner, np.array([travel]))
+            yz = {k: pose[k][0, 1:] * [s, 1.0] for k in ("lower_outer", "upper_outer", "contact")}
+            low, up = p0["lower_front"][1:] * [s, 1.0], p0["upper_front"][1:] * [s, 1.0]
+            ic = _meet(low, yz["lower_outer"] - low, up, yz["upper_outer"] - up)
+            ends.append((yz["contact"], ic - yz["contact"]))
+        (cl, dl), (cr, dr) = ends
+        assert math.atan2(cr[1] - cl[1], cl[0] - cr[0]) == pytest.approx(phi[i], abs=1e-9)  # the ground's angle
+        p = _meet(cl, dl, cr, dr)
+        e = (cl - cr) / np.linalg.norm(cl - cr)
+        assert rc.height[i] == pytest.approx(np.dot(p - cl, [-e[1], e[0]]), abs=1e-9)
+        assert rc.lateral[i] == pytest.approx(np.dot(p - (cl + cr) / 2, e), abs=1e-9)
+    assert abs(rc.lateral[3]) > 0.01  # it migrates (by tens of mm per degree here): the check has teeth
+
+
+def test_parallel_equal_wishbones_have_no_roll_centre_in_roll():
+    """Parallel equal wishbones: in roll both n-lines keep the arms' common slope, so they never meet (NaN)."""
+    rc = roll_centre_in_roll(corner_from_table(_parallelogram(), 0.0, 0.0), np.radians([-2.0, 2.0]))
+    assert np.all(np.isnan(rc.height)) and np.all(np.isnan(rc.lateral))
+    assert rc.travel[1] == pytest.approx(-rc.travel[0], abs=1e-12) and rc.travel[1] > 0
 
 
 def _mirror_checks(hp, camber_deg, toe_deg):
@@ -201,7 +258,7 @@ def _cli(capsys, *args):
 def test_kinematics_command(tmp_path, capsys):
     path = _write(tmp_path, _hardpoints_toml(FS))
     code, out, err = _cli(capsys, "kinematics", str(path), "--travel-mm", "-20:20:10", "--rack-mm", "-10,10",
-                          "--json")
+                          "--roll-deg", "-2,0,2", "--json")
     assert code == 0, err
     res = json.loads(out)
     assert res["travel_mm"] == [-20.0, -10.0, 0.0, 10.0, 20.0] and "rear" not in res
@@ -209,6 +266,10 @@ def test_kinematics_command(tmp_path, capsys):
     assert front["curves"]["camber_deg"][2] == pytest.approx(-1.5, abs=1e-9)
     assert front["static"]["roll_center_m"] * 1000 == pytest.approx(front["curves"]["roll_center_mm"][2], abs=1e-9)
     # left and right road wheels at ±rack are each other's mirror image
+    roll = front["roll"]
+    assert roll["roll_deg"] == pytest.approx([-2.0, 0.0, 2.0])
+    assert roll["roll_center_mm"][1] == pytest.approx(front["static"]["roll_center_m"] * 1000, abs=1e-6)
+    assert roll["roll_center_lateral_mm"][0] == pytest.approx(-roll["roll_center_lateral_mm"][2], abs=1e-9)
     steer = front["steer"]
     assert steer["steer_left_deg"][0] == pytest.approx(-steer["steer_right_deg"][1], abs=1e-9)
     from lapsim.plots.kinematics import kinematics_figure
