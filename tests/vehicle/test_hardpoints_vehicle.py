@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lapsim.config.loader import load_car
 from lapsim.config.toml import read_toml
@@ -185,3 +187,44 @@ def test_bundled_hardpoint_sets_reproduce_the_typed_constants(name):
     la, lb = load_model(base), load_model(hp)
     assert np.allclose(la.c_ay, lb.c_ay, rtol=1e-5) and np.array_equal(la.c0, lb.c0)
     assert "ESTIMATED" in (REPO / "cars" / f"{name}-hardpoints.toml").read_text()
+
+
+def test_sweep_variants_of_a_hardpoint_car(tmp_path):
+    """A sweep's variant builder: a variant that leaves the hardpoints alone gets the same derived values (cached
+    solve); one that moves a hardpoint gets its own; one that assigns a derived key is refused."""
+    from lapsim.config.loader import variant_builder
+
+    path = _write(tmp_path, _fst05e_lines(), HARDPOINTS.read_text())
+    base = load_car(path)
+    build = variant_builder(read_toml(path), source=path)
+    a = build({"aero.cl_a": 3.0})
+    assert a.suspension.roll_center_front == base.suspension.roll_center_front
+    assert a.suspension.motion_ratio_rear == base.suspension.motion_ratio_rear
+    b = build({"suspension.front.hardpoints.upper_front": [150.0, 250.0, 300.0]})
+    assert b.suspension.roll_center_front != base.suspension.roll_center_front
+    assert b.suspension.roll_center_rear == base.suspension.roll_center_rear
+    assert b.sha256() != base.sha256()
+    with pytest.raises(InputError, match=r"suspension\.roll_center_front: given with"):
+        build({"suspension.roll_center_front": 0.04})
+
+
+@settings(max_examples=12, deadline=None)
+@given(dz=st.lists(st.floats(-15.0, 15.0), min_size=4, max_size=4))
+def test_perturbed_hardpoints_close_the_load_transfer(tmp_path_factory, dz):
+    """Any geometry near the FS-like one: the car's roll centres are the kinematic ones and the lateral transfer
+    closes, ΔF_f·t_f + ΔF_r·t_r = m·ay·h, with the geometric part m_s,axle·z_RC per axle."""
+    raw = read_toml(_write(tmp_path_factory.mktemp("p"), _fst05e_lines(), HARDPOINTS.read_text()))
+    hp = raw["suspension"]["front"]["hardpoints"]
+    for key, d in zip(("lower_front", "lower_rear", "upper_front", "upper_rear"), dz):
+        hp[key] = [hp[key][0], hp[key][1], hp[key][2] + d]
+    from lapsim.config.loader import car_from_dict
+
+    car = car_from_dict(raw)
+    static = car_kinematics(car, np.zeros(0))["front"]["static"]
+    assert car.suspension.roll_center_front == static["roll_center_m"]
+    lm, mp = load_model(car), mass_properties(car)
+    tf, tr = car.geometry.track_front, car.geometry.track_rear
+    assert lm.c_ay[1] * tf + lm.c_ay[3] * tr == pytest.approx(mp.m * mp.h, rel=1e-12)
+    kf = axle_rates(car, "front").roll_stiffness
+    geo_f = lm.c_ay[1] * tf - kf * lm.roll_front_per_ay - 2 * mp.m_uf * mp.h_uf
+    assert geo_f == pytest.approx(mp.m_sf * static["roll_center_m"], rel=1e-9, abs=1e-9)
