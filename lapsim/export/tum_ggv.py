@@ -76,14 +76,14 @@ def tum_texts(grid, k_drag: float, mass: float, source: str = "") -> tuple[str, 
 def write_tum_ggv(grid, car, path, metadata: dict) -> list[Path]:
     """Write ``path`` (ggv), its ``ax_max_machines`` file and ``path.json`` (metadata) together: all three or none
     (:func:`lapsim.results.io.atomic_write_many`).  Returns the paths written."""
-    from lapsim.results.io import _meta_json, atomic_write_many, sidecar_path
+    from lapsim.results.io import atomic_write_many, meta_json, sidecar_path
 
     path = Path(path)
     k_drag, mass = drag_terms(car)
     ggv, mach = tum_texts(grid, k_drag, mass, source=f"ggv of {metadata.get('car', '')}".strip())
     meta = dict(metadata, tum={"drag_coeff": k_drag, "m_veh": mass, "ax_max_machines_file": machines_path(path).name})
     paths = [sidecar_path(path), machines_path(path), path]
-    texts = [_meta_json(meta) + "\n", mach, ggv]
+    texts = [meta_json(meta) + "\n", mach, ggv]
     atomic_write_many([(p, lambda tmp, t=t: Path(tmp).write_text(t, encoding="utf-8", newline="\n"))
                        for p, t in zip(paths, texts)])
     return [path, paths[1], paths[0]]

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from lapsim.line import geometry
-from lapsim.track.types import Circuit, _frozen
+from lapsim.track.types import Circuit, frozen_array
 
 
 def full_offsets(circuit, offsets) -> np.ndarray:
@@ -62,11 +62,11 @@ def line_to_circuit(circuit: Circuit, offsets, *, kind: str = "offset") -> Circu
     heading = geometry.turning_heading(px, py, closed, float(circuit.heading[0]))
     sectors = tuple(float(v) for v in np.interp(circuit.sectors, circuit.s, s)) if circuit.sectors else ()
     extras = dict(circuit.extras)
-    extras.update(line_offset=_frozen(n_full), centreline_s=circuit.s, line_kind=kind)
-    return replace(circuit, name=f"{circuit.name} ({kind} line)", s=_frozen(s), x=_frozen(px), y=_frozen(py),
-                   heading=_frozen(heading), curvature_node=_frozen(k_node),
-                   curvature_interval=_frozen(k_int),
-                   width_left=_frozen(circuit.width_left - n_full), width_right=_frozen(circuit.width_right + n_full),
+    extras.update(line_offset=frozen_array(n_full), centreline_s=circuit.s, line_kind=kind)
+    return replace(circuit, name=f"{circuit.name} ({kind} line)", s=frozen_array(s), x=frozen_array(px), y=frozen_array(py),
+                   heading=frozen_array(heading), curvature_node=frozen_array(k_node),
+                   curvature_interval=frozen_array(k_int),
+                   width_left=frozen_array(circuit.width_left - n_full), width_right=frozen_array(circuit.width_right + n_full),
                    sectors=sectors, extras=extras)
 
 

@@ -162,7 +162,8 @@ def atomic_write(path: Path, write) -> None:
     atomic_write_many([(path, write)])
 
 
-def _meta_json(metadata: dict) -> str:
+def meta_json(metadata: dict) -> str:
+    """The metadata as one line of canonical JSON (sorted keys, no NaN): the Parquet key and the sidecar."""
     return json.dumps(metadata, sort_keys=True, separators=(",", ":"), default=str, allow_nan=False)
 
 
@@ -175,7 +176,7 @@ def write_table(df, metadata: dict, path, fmt: str = "parquet") -> Path:
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; allowed: {', '.join(FORMATS)}")
     path = Path(path)
-    meta = _meta_json(metadata)
+    meta = meta_json(metadata)
     if df is None:
         df = pd.DataFrame()
     if fmt == "parquet":

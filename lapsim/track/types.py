@@ -36,7 +36,8 @@ def _with_digest(meta: dict, arrays=()) -> dict:
     return {**meta, "sha256": h.hexdigest()}
 
 
-def _frozen(a) -> np.ndarray:
+def frozen_array(a) -> np.ndarray:
+    """A read-only float copy of ``a`` (the arrays of a frozen track)."""
     arr = np.array(a, dtype=float)
     arr.setflags(write=False)
     return arr
@@ -192,17 +193,17 @@ class Circuit:
             flip = lambda c: np.asarray(c, dtype=float) * np.array([1.0, -1.0])  # noqa: E731
             extras["cones_left"], extras["cones_right"] = (flip(extras.get("cones_right", np.empty((0, 2)))),
                                                           flip(extras.get("cones_left", np.empty((0, 2)))))
-        return replace(self, y=_frozen(-self.y), heading=_frozen(-self.heading),
-                       curvature_node=_frozen(-self.curvature_node),
-                       curvature_interval=_frozen(-self.curvature_interval),
+        return replace(self, y=frozen_array(-self.y), heading=frozen_array(-self.heading),
+                       curvature_node=frozen_array(-self.curvature_node),
+                       curvature_interval=frozen_array(-self.curvature_interval),
                        width_left=self.width_right, width_right=self.width_left,
-                       banking=_frozen(-self.banking), name=f"{self.name} (mirrored)", extras=extras)
+                       banking=frozen_array(-self.banking), name=f"{self.name} (mirrored)", extras=extras)
 
 
 def make_circuit(name: str, closed: bool, mesh: float, s, x, y, heading, curvature_node, curvature_interval,
                  width_left=None, width_right=None, elevation=None, banking=None, grip=None, **kwargs) -> Circuit:
     """Build a :class:`Circuit` from array-likes, filling absent channels (NaN widths, flat, unbanked, grip 1)."""
-    s = _frozen(s)
+    s = frozen_array(s)
     n = s.size
     if n < 2:
         raise ValueError("a circuit needs at least two nodes")
@@ -211,11 +212,11 @@ def make_circuit(name: str, closed: bool, mesh: float, s, x, y, heading, curvatu
         curvature_interval = 0.5 * (k[1:] + k[:-1])
 
     def node(a, fill):
-        return _frozen(np.full(n, fill) if a is None else np.broadcast_to(np.asarray(a, dtype=float), (n,)))
+        return frozen_array(np.full(n, fill) if a is None else np.broadcast_to(np.asarray(a, dtype=float), (n,)))
 
     return Circuit(name=name, closed=bool(closed), mesh=float(mesh), s=s, x=node(x, 0.0), y=node(y, 0.0),
                    heading=node(heading, 0.0), curvature_node=node(curvature_node, 0.0),
-                   curvature_interval=_frozen(np.broadcast_to(np.asarray(curvature_interval, float), (n - 1,))),
+                   curvature_interval=frozen_array(np.broadcast_to(np.asarray(curvature_interval, float), (n - 1,))),
                    width_left=node(width_left, np.nan), width_right=node(width_right, np.nan),
                    elevation=node(elevation, 0.0), banking=node(banking, 0.0), grip=node(grip, 1.0), **kwargs)
 
