@@ -61,7 +61,7 @@ compliant models ≈ 14 residual-only ones more), ≈ 2 + 4 for the check; the m
 Per element: every element's iterates depend only on its own inputs (a batch equals the single solves bit for
 bit).  :func:`fold_search` allocates its scratch once per call and runs its loop over elements without the GIL
 (``lapsim.solvers.fold`` splits large batches over :mod:`lapsim.threads`); the per-element functions are C
-functions that call the trim kernels (``trim_jit.pxd``) and ``mf52_jit.branch_bits``.  ``LAPSIM_JIT=0`` runs
+functions that call the trim kernels (``trim_jit.pxd``) and ``tire_jit.tire_bits``.  ``LAPSIM_JIT=0`` runs
 this source as Python (the same numbers).  Only imported when :func:`lapsim.jit.enabled`.
 """
 
@@ -78,12 +78,12 @@ if cython.compiled:
     from cython.cimports.lapsim.solvers.trim_jit import M as M_CAR
     from cython.cimports.lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed,
                                                          lm_trial, residuals, state, wheel_inputs)
-    from cython.cimports.lapsim.tires.mf52_jit import branch_bits
+    from cython.cimports.lapsim.tires.tire_jit import tire_bits
 else:
     from lapsim.solvers.trim_jit import M as M_CAR
     from lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed, lm_trial, residuals,
                                          state, wheel_inputs)
-    from lapsim.tires.mf52_jit import branch_bits
+    from lapsim.tires.tire_jit import tire_bits
 
 _NAN = math.nan
 _INF = math.inf
@@ -222,8 +222,9 @@ if cython.compiled:     # the status codes and configuration indices are C varia
 
 
 # ---- the smooth piece of the model a state lies on ------------------------------------------------------
-#: Bits of ``mf52_jit.branch_bits`` per wheel (shifted by N_TIRE_BITS × wheel): the Magic Formula's non-smooth
-#: operations (``mf52_jit.BRANCH_BITS``); then 2 bits per limited-slip axle (:func:`_branch`).
+#: Bits of ``tire_jit.tire_bits`` per wheel (shifted by N_TIRE_BITS × wheel): the tire equations' non-smooth
+#: operations (the Magic Formula's ``mf52_jit.BRANCH_BITS``, the analytic tires' at most as many); then 2 bits per
+#: limited-slip axle (:func:`_branch`).
 N_TIRE_BITS = _mf52.N_BRANCH_BITS
 
 
@@ -239,7 +240,7 @@ def lm_scratch(k):
 def _branch(x: cython.const[cython.double][::1], v: cython.double, c: cython.double, par: cython.const[cython.double][::1], kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t,
             TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1], side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
             dflt: cython.const[cython.double][::1], WB: cython.double[:, ::1], CS: cython.double[:, ::1], CNT: cython.longlong[:, ::1], f: cython.double[::1]) -> cython.longlong:
-    """The smooth piece of the trim residuals a state lies on, as bits: per wheel ``mf52_jit.branch_bits``, per
+    """The smooth piece of the trim residuals a state lies on, as bits: per wheel ``tire_jit.tire_bits``, per
     limited-slip axle its clip state (locked, or slipping either way: the residual ΔT − clip(ΔT − C·s, ±ΔT_max)),
     per axle F_z ≤ 0 through the rolling resistance's max(F_z, 0) (in the tire bits).  Two states with equal bits
     are on the same smooth piece of every non-smooth operation listed.  Evaluates the state once (its residuals
@@ -282,9 +283,9 @@ def _branch(x: cython.const[cython.double][::1], v: cython.double, c: cython.dou
     bits: cython.longlong = 0
     for i in range(4):
         if i < 2:
-            tb = branch_bits(TFP, fz[i], kap[i], alpha[i], gm[i], side[i])
+            tb = tire_bits(TFP, fz[i], kap[i], alpha[i], gm[i], side[i])
         else:
-            tb = branch_bits(TRP, fz[i], kap[i], alpha[i], gm[i], side[i])
+            tb = tire_bits(TRP, fz[i], kap[i], alpha[i], gm[i], side[i])
         bits |= cython.cast(cython.longlong, tb) << (N_TIRE_BITS * i)
     mgd = par[M_CAR] * dflt[3]
     for slot in range(2):

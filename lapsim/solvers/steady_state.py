@@ -110,11 +110,11 @@ class _JitTrim:
 
     def __init__(self, model):
         from lapsim.solvers import trim_jit
-        from lapsim.tires import mf52_jit
+        from lapsim.tires import mf52_jit, tire_jit
 
         models = model.models if model.ncar is not None else [model]
         self.PAR = np.ascontiguousarray(np.stack([trim_jit.pack_car(m) for m in models]))
-        self.TFP, self.TRP = mf52_jit.pack(model.tire_f), mf52_jit.pack(model.tire_r)
+        self.TFP, self.TRP = tire_jit.pack(model.tire_f), tire_jit.pack(model.tire_r)
         self.side = np.ascontiguousarray(model.side, dtype=float)
         self.kidx = np.array(model.drive.driven, dtype=np.int64)
         self.dint, self.dflt = trim_jit.pack_drive(model.drive, G)
@@ -133,9 +133,10 @@ class _JitTrim:
         return self._zeros[:n]
 
     def _merge(self, counts):
-        if counts.any():
-            self._add_counts(self.tires[0], counts[0])
-            self._add_counts(self.tires[1], counts[1])
+        if counts.any():    # (only a Magic Formula tire clips: the others' counts stay 0)
+            for tire, row in zip(self.tires, counts):
+                if row.any():
+                    self._add_counts(tire, row)
 
     def __call__(self, x, ps, want_jac=True):
         x = np.ascontiguousarray(x, dtype=float)
@@ -450,7 +451,7 @@ class CorneringModel:
     def jit_eval(self):
         """A function ``(x (n, k), [v, c(, ci)], want_jac) -> (F (n, k), J (n, k, k) or None)`` evaluating the
         trim residuals (and their forward-difference Jacobians) with the compiled kernel, or None where it does
-        not apply: :func:`lapsim.jit.enabled` is false, or a tire is not a Magic Formula tire."""
+        not apply: :func:`lapsim.jit.enabled` is false."""
         from lapsim import jit
 
         if not jit.enabled():
@@ -458,12 +459,7 @@ class CorneringModel:
         fn = self.__dict__.get("_jit_fn", False)
         if fn is not False:
             return fn
-        from lapsim.tires.mf52 import MagicFormula52
-
-        fn = None
-        if type(self.tire_f) is MagicFormula52 and type(self.tire_r) is MagicFormula52:
-            fn = _JitTrim(self)
-        self._jit_fn = fn
+        fn = self._jit_fn = _JitTrim(self)
         return fn
 
     # -- unknown vector <-> kappa ----------------------------------------------------------------------------

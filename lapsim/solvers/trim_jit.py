@@ -3,7 +3,8 @@
 
 The per-element arithmetic of :meth:`lapsim.solvers.steady_state.CorneringModel.trim_residuals` (and of the
 ``evaluate``/``_assemble``/:func:`lapsim.vehicle.drive.distribution_residuals` it calls) as one compiled kernel over
-a batch of rows, with Magic Formula tires (:func:`lapsim.tires.mf52_jit.mf52_point`).  The equations are those of
+a batch of rows, with any tire model (:func:`lapsim.tires.tire_jit.tire_point`: the packed tire row's model id picks
+the Magic Formula, friction, Fiala or linear tire).  The equations are those of
 ``docs/physics-cornering.md`` (seed 000 eq. 4.52–4.55 wheel kinematics, 4.63 force transformation, 4.70 yaw
 moment); the order of every floating-point operation follows the numpy implementation, so the two agree to
 rounding (the tire kernel's transcendental functions are libm's, numpy's are its own SIMD ones).
@@ -16,7 +17,7 @@ c) through the chain, per wheel i:
 * front road-wheel angles δ_i = δ + A(δ_i,full − δ) + toe, δ_i,full = atan2(L tan δ, L ∓ ½t tan δ), so
   ∂δ_i,full/∂δ = (1 + tan²δ)·L² / ((L ∓ ½t tan δ)² + (L tan δ)²);
 * α_i = δ_i − θ_i, κ_i the driven wheel's unknown; (F_x, F_y, M_z)_i and their 3 × 4 partial derivatives from
-  one tire call per wheel (:func:`lapsim.tires.mf52_d_jit.mf52_point_d`, ≈ 1.3 × a plain call);
+  one tire call per wheel (:func:`lapsim.tires.tire_jit.tire_point_d`; the Magic Formula's ≈ 1.3 × a plain call);
 * the assembly of :func:`_residuals` differentiated term by term (rolling resistance through max(F_z, 0), the
   force rotation by δ_i, the drag, the differential and axle-split residuals on the branch their max/min/clip
   take).
@@ -43,11 +44,9 @@ import numpy as np
 from cython.cimports.libc.math import atan2, cos, fabs, isfinite, sin, sqrt, tan
 
 if cython.compiled:
-    from cython.cimports.lapsim.tires.mf52_d_jit import mf52_point_d
-    from cython.cimports.lapsim.tires.mf52_jit import mf52_point
+    from cython.cimports.lapsim.tires.tire_jit import tire_point, tire_point_d
 else:
-    from lapsim.tires.mf52_d_jit import mf52_point_d
-    from lapsim.tires.mf52_jit import mf52_point
+    from lapsim.tires.tire_jit import tire_point, tire_point_d
 
 _NAN = math.nan
 #: The largest number of unknowns (δ, β and a slip ratio per driven wheel) the kernels' fixed scratch holds.
@@ -171,8 +170,8 @@ def _tire(tf: cython.const[cython.double][::1], tr: cython.const[cython.double][
           alpha: cython.double, gamma: cython.double,
           counts: cython.longlong[:, ::1]) -> tuple[cython.double, cython.double, cython.double]:
     if w < 2:
-        return mf52_point(tf, fz, kappa, alpha, gamma, side[w], True, counts[0])
-    return mf52_point(tr, fz, kappa, alpha, gamma, side[w], True, counts[1])
+        return tire_point(tf, fz, kappa, alpha, gamma, side[w], counts[0])
+    return tire_point(tr, fz, kappa, alpha, gamma, side[w], counts[1])
 
 
 def state(x: cython.const[cython.double][::1], v: cython.double, c: cython.double,
@@ -410,7 +409,7 @@ def eval_jac(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
 
     Forward mode along the directions d = (δ, β, κ_driven..., v, c) (module docstring, **Analytic Jacobian**):
     the tire inputs' sensitivities, each wheel's tire once with its partial derivatives
-    (:func:`lapsim.tires.mf52_d_jit.mf52_point_d`), then :func:`residuals` differentiated term by term."""
+    (:func:`lapsim.tires.tire_jit.tire_point_d`), then :func:`residuals` differentiated term by term."""
     fz: cython.double[::1] = W[0]
     kap: cython.double[::1] = W[1]
     th: cython.double[::1] = W[2]
@@ -535,9 +534,9 @@ def eval_jac(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
         alpha[i] = dw[i] - th[i]
         gm[i] = gam[i] + 0.0
         if i < 2:
-            fx[i], fy[i], mz[i] = mf52_point_d(TFP, fz[i], kap[i], alpha[i], gm[i], side[i], counts[0], D)
+            fx[i], fy[i], mz[i] = tire_point_d(TFP, fz[i], kap[i], alpha[i], gm[i], side[i], counts[0], D)
         else:
-            fx[i], fy[i], mz[i] = mf52_point_d(TRP, fz[i], kap[i], alpha[i], gm[i], side[i], counts[1], D)
+            fx[i], fy[i], mz[i] = tire_point_d(TRP, fz[i], kap[i], alpha[i], gm[i], side[i], counts[1], D)
         for d in range(nd):
             a_fz = dfz[i, d]
             a_k = dkap[i, d]
@@ -682,7 +681,7 @@ def trim_eval(X: cython.const[cython.double][:, ::1], V: cython.const[cython.dou
     """Trim residuals F (n, k) of the unknowns X (n, k) [δ (rad), β (rad), κ_driven...] at speeds V (n,) (m/s) and
     curvatures C (n,) (1/m) of cars CI (n,) int64 (rows of PAR (ncar, N_PAR)), and with ``want_jac`` the
     Jacobians J (n, k, k) = ∂F_i/∂x_j (analytic; compliant: forward differences with step h; J may be (0, k, k)
-    without).  TFP, TRP: ``mf52_jit.pack`` of the front/rear tire; side (4,); kappa_idx (n_driven,) int64 the
+    without).  TFP, TRP: ``tire_jit.pack`` of the front/rear tire (any model); side (4,); kappa_idx (n_driven,) int64 the
     driven wheels; dint, dflt: :func:`pack_drive`; counts (2, 5) int64 receives the front/rear clip events.
     Runs without the GIL."""
     n = X.shape[0]

@@ -25,6 +25,9 @@ opposite sign because of its slip-angle sign; in lapsim positive alpha gives pos
 The peaks ``mu_x``, ``mu_y`` and the slips at the peaks are max over a fixed grid of 401 slips
 (|kappa| <= 1, |alpha| <= 60 deg) refined by a fixed parabola step: vectorised, no root finding.  With
 ``mu_s == mu_k`` they are exact: ``mu_y = mu``, peak at ``alpha_c``, and ``mu_x`` is the value at kappa = 1.
+
+The force equations are evaluated by the compiled kernel :mod:`lapsim.tires.tire_jit`, the one implementation the
+trim kernels use too; this class holds the parameters and the peaks.
 """
 
 from __future__ import annotations
@@ -63,53 +66,24 @@ class FialaTire(Tire):
         return (f"FialaTire(cornering_stiffness={self.c_alpha}, longitudinal_stiffness={self.c_kappa}, "
                 f"mu_static={self.mu_s}, mu_sliding={self.mu_k})")
 
-    def _mu(self, s):
-        return self.mu_s - (self.mu_s - self.mu_k) * np.minimum(s, 1.0)
-
-    def _fx(self, fz, kappa, mu):
-        muf = mu * fz
-        ak = np.abs(kappa)
-        elastic = ak <= muf / (2.0 * self.c_kappa)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            sliding = np.sign(kappa) * (muf - muf * muf / (4.0 * np.maximum(ak, 1e-300) * self.c_kappa))
-        return np.where(elastic, self.c_kappa * kappa, sliding)
-
-    def _fy_mz(self, fz, alpha, mu):
-        muf = mu * fz
-        ta = np.abs(np.tan(alpha))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            h = np.where(muf > 0, 1.0 - self.c_alpha * ta / (3.0 * np.where(muf > 0, muf, 1.0)), 0.0)
-        elastic = h > 0.0
-        h = np.maximum(h, 0.0)
-        sgn = np.sign(alpha)
-        fy = sgn * muf * np.where(elastic, 1.0 - h ** 3, 1.0)
-        if self.width is None:
-            mz = np.zeros_like(fy)
-        else:
-            mz = np.where(elastic, -sgn * 2.0 * muf * self.width * (1.0 - h) * h ** 3, 0.0)
-        return fy, mz
-
     def forces(self, fz, kappa, alpha, gamma=0.0, side=1):
-        fz, kappa, alpha, _, _ = np.broadcast_arrays(
-            np.asarray(fz, dtype=float), np.asarray(kappa, dtype=float), np.asarray(alpha, dtype=float),
-            np.asarray(gamma, dtype=float), np.asarray(side))
-        fz = np.maximum(fz, 0.0)
-        alpha = np.clip(alpha, -0.5 * np.pi + 1e-9, 0.5 * np.pi - 1e-9)
-        mu = self._mu(np.sqrt(kappa * kappa + np.tan(alpha) ** 2))
-        fx = self._fx(fz, kappa, mu)
-        fy, mz = self._fy_mz(fz, alpha, mu)
-        return fx, fy, mz
+        """Evaluated by the compiled kernel :func:`lapsim.tires.tire_jit.forces` (the one implementation of the
+        equations of the module docstring, shared with the steady-state trim)."""
+        from lapsim.tires import tire_jit
+
+        return tire_jit.forces(self, fz, kappa, alpha, gamma, side)
 
     # -- peaks on a fixed grid ---------------------------------------------------------------------
     def _peak(self, fz, gamma, lateral):
         fz, _ = np.broadcast_arrays(np.asarray(fz, dtype=float), np.asarray(gamma, dtype=float))
         fzp = np.maximum(fz, 1e-9)[..., None]
+        # pure slip: the forces at kappa = 0 (lateral) or alpha = 0 (mu then follows the one slip)
         if lateral:
             grid = np.linspace(0.0, math.radians(60.0), _GRID_N)
-            f = self._fy_mz(fzp, grid, self._mu(np.tan(grid)))[0] / fzp
+            f = self.forces(fzp, 0.0, grid)[1] / fzp
         else:
             grid = np.linspace(0.0, 1.0, _GRID_N)
-            f = self._fx(fzp, grid, self._mu(grid)) / fzp
+            f = self.forces(fzp, grid, 0.0)[0] / fzp
         i = np.clip(np.argmax(f, axis=-1), 1, _GRID_N - 2)
         y0, y1, y2 = (np.take_along_axis(f, (i + d)[..., None], axis=-1)[..., 0] for d in (-1, 0, 1))
         den = y0 - 2.0 * y1 + y2
@@ -125,7 +99,7 @@ class FialaTire(Tire):
             peak = np.full(fz.shape, self.mu_s)
         elif exact:
             x = np.ones(fz.shape)
-            peak = self._fx(fz, 1.0, self.mu_s) / np.maximum(fz, 1e-9)
+            peak = self.forces(fz, 1.0, 0.0)[0] / np.maximum(fz, 1e-9)
         return peak, x
 
     def mu_x(self, fz, gamma=0.0):

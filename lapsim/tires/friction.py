@@ -1,7 +1,9 @@
 """Load-sensitive friction tire: a friction ellipse with a smooth slip curve.
 
 The simplest tire that still behaves like one, and the one whose peaks are known in closed form, so
-solvers can be checked against hand calculations.  Sign convention: :mod:`lapsim.tires.base`.
+solvers can be checked against hand calculations.  Sign convention: :mod:`lapsim.tires.base`.  The equations
+below are evaluated by the compiled kernel :mod:`lapsim.tires.tire_jit` (forces and mu(Fz)), the one
+implementation the trim kernels use too; this class holds the parameters.
 
 **Friction coefficient** (separately for x and y, each with its own ``mu0``)::
 
@@ -60,26 +62,6 @@ def _positive(name: str, value) -> float:
     return value
 
 
-def _peak_mu(mu0: float, k: float, fz0: float, fz) -> np.ndarray:
-    """mu(Fz) for one direction with the peak-force limit (see the module docstring)."""
-    fz = np.asarray(fz, dtype=float)
-    if k == 0.0:
-        return np.full(fz.shape, mu0)
-    mu = mu0 + k * (fz - fz0)
-    if k < 0.0:
-        fz_star = (k * fz0 - mu0) / (2.0 * k)
-        p_star = (mu0 + k * (fz_star - fz0)) * fz_star
-        with np.errstate(divide="ignore", invalid="ignore"):
-            held = p_star / fz
-        mu = np.where(fz > fz_star, held, mu)
-    return np.maximum(mu, 0.0)
-
-
-def _curve_times(s: np.ndarray, rho: np.ndarray) -> np.ndarray:
-    """g(rho) * s, written so that the saturated pure-slip value is exactly +-1 (s / |s|)."""
-    return np.where(rho <= 1.0, (SLOPE_AT_ZERO - 0.5 * rho * rho) * s, s / np.maximum(rho, 1.0))
-
-
 class FrictionTire(Tire):
     """Friction-ellipse tire with load-sensitive mu and a C1 cubic slip curve (equations: module docstring).
 
@@ -122,12 +104,16 @@ class FrictionTire(Tire):
 
     # -- peaks -------------------------------------------------------------------------------------
     def mu_x(self, fz, gamma=0.0):
+        from lapsim.tires import tire_jit
+
         fz, _ = np.broadcast_arrays(np.asarray(fz, dtype=float), np.asarray(gamma, dtype=float))
-        return _peak_mu(self.mu_x0, self.load_sensitivity, self.reference_load, fz)
+        return tire_jit.friction_mu(self, fz, lateral=False)
 
     def mu_y(self, fz, gamma=0.0):
+        from lapsim.tires import tire_jit
+
         fz, _ = np.broadcast_arrays(np.asarray(fz, dtype=float), np.asarray(gamma, dtype=float))
-        return _peak_mu(self.mu_y0, self.load_sensitivity, self.reference_load, fz)
+        return tire_jit.friction_mu(self, fz, lateral=True)
 
     def peak_slip_ratio(self, fz, gamma=0.0):
         shape = np.broadcast_shapes(np.shape(fz), np.shape(gamma))
@@ -145,15 +131,10 @@ class FrictionTire(Tire):
         fz = np.maximum(np.asarray(fz, dtype=float), 0.0)
         return SLOPE_AT_ZERO * self.mu_x(fz, gamma) * fz / self.peak_slip_ratio_value
 
-    # -- forces ------------------------------------------------------------------------------------
+    # -- forces ----------------------------------------------------------------------------------------
     def forces(self, fz, kappa, alpha, gamma=0.0, side=1):
-        fz, kappa, alpha, _, _ = np.broadcast_arrays(
-            np.asarray(fz, dtype=float), np.asarray(kappa, dtype=float), np.asarray(alpha, dtype=float),
-            np.asarray(gamma, dtype=float), np.asarray(side))
-        fz = np.maximum(fz, 0.0)  # fz <= 0 carries no force: mu*fz = 0 below
-        sx = kappa / self.peak_slip_ratio_value
-        sy = alpha / self.alpha_peak
-        rho = np.hypot(sx, sy)
-        fx = self.mu_x(fz) * fz * _curve_times(sx, rho)
-        fy = self.mu_y(fz) * fz * _curve_times(sy, rho)
-        return fx, fy, np.zeros_like(fx)
+        """Evaluated by the compiled kernel :func:`lapsim.tires.tire_jit.forces` (the one implementation of the
+        equations of the module docstring, shared with the steady-state trim)."""
+        from lapsim.tires import tire_jit
+
+        return tire_jit.forces(self, fz, kappa, alpha, gamma, side)

@@ -33,12 +33,10 @@ class LinearTire(Tire):
         return f"LinearTire(cornering_stiffness={self.c_alpha:g}, longitudinal_stiffness={self.c_kappa:g})"
 
     def forces(self, fz, kappa, alpha, gamma=0.0, side=1):
-        fz, kappa, alpha, _, _ = np.broadcast_arrays(*(np.asarray(x, dtype=float)
-                                                       for x in (fz, kappa, alpha, gamma, side)))
-        on = self._loaded(fz)
-        fx = np.where(on, self.c_kappa * kappa, 0.0)
-        fy = np.where(on, self.c_alpha * alpha, 0.0)
-        return fx, fy, np.zeros_like(fx)
+        """Evaluated by the compiled kernel :func:`lapsim.tires.tire_jit.forces` (shared with the trim)."""
+        from lapsim.tires import tire_jit
+
+        return tire_jit.forces(self, fz, kappa, alpha, gamma, side)
 
     def _full(self, fz, gamma, value):
         fz, _ = np.broadcast_arrays(np.asarray(fz, dtype=float), np.asarray(gamma, dtype=float))

@@ -2,7 +2,7 @@
 # (Cython pure-Python mode: this file augments the .py; the .py is the one source of every value).
 
 # the parameter layout's indices (assigned in the .py from LAYOUT's order)
-cdef Py_ssize_t MF61, MEASURED, SYMMETRIC, FZ_LO, FZ_HI, FZMIN, FZMAX, FNOMIN, KPUMIN, KPUMAX, ALPMIN, ALPMAX
+cdef Py_ssize_t MODEL, MF61, MEASURED, SYMMETRIC, FZ_LO, FZ_HI, FZMIN, FZMAX, FNOMIN, KPUMIN, KPUMAX, ALPMIN, ALPMAX
 cdef Py_ssize_t CAMMIN, CAMMAX, FZ0, INV_FZ0, LGAX, LGAY, LGAZ, LKYC, LKZC, SHX_0, SHX_1, SVX_0, SVX_1, MUX_0
 cdef Py_ssize_t MUX_1, MPDX3, EX_0, EX_1, EX_2, PEX4, KX_0, KX_1, PKX3, CX, CY, MUY_0, MUY_1, MPDY3, KYDEN_0
 cdef Py_ssize_t KYDEN_1, KY_C, PKY4, MPKY3, SVYG_0, SVYG_1, SVY_0, SVY_1, KYG0_0, KYG0_1, SHY_0, SHY_1, PHY3, PEY5

@@ -72,6 +72,9 @@ COUNT_KINDS = ("fz_low", "fz_high", "kappa", "alpha", "gamma")
 #: the linear polynomials ``c0 + c1 x`` of the equations (``c1 = 0``: the term is skipped, the value is c0);
 #: ``*_0, *_1, *_2`` the quadratic ones (each zero coefficient's term skipped).
 LAYOUT = (
+    # the tire model of the row (``lapsim.tires.tire_jit``: every packed tire row has its model id in slot 0;
+    # the Magic Formula's is 0.0)
+    "MODEL",
     # form and sides
     "MF61",          # 1.0: FITTYP 61/62 (MF 6.1 camber forms), 0.0: PAC2002
     "MEASURED",      # +1.0 TYRESIDE LEFT (or SYMMETRIC), -1.0 RIGHT
@@ -163,7 +166,7 @@ LAYOUT = (
     "SFY_0", "SFY_1",             # SSZ1 + SSZ2/F'z0 Fy
     "SG_0", "SG_1",               # SSZ3 + SSZ4 dfz
 )
-(MF61, MEASURED, SYMMETRIC,
+(MODEL, MF61, MEASURED, SYMMETRIC,
  FZ_LO, FZ_HI, FZMIN, FZMAX, FNOMIN, KPUMIN, KPUMAX, ALPMIN, ALPMAX, CAMMIN, CAMMAX,
  FZ0, INV_FZ0, LGAX, LGAY, LGAZ, LKYC, LKZC,
  SHX_0, SHX_1, SVX_0, SVX_1, MUX_0, MUX_1, MPDX3, EX_0, EX_1, EX_2, PEX4, KX_0, KX_1, PKX3, CX,
@@ -204,6 +207,7 @@ def _pack(tire) -> np.ndarray:
     the equations spell out (the order of the factors is part of the number), zero tests as 0/1 flags."""
     p = tire.p
     P = np.zeros(N_PARAMS)
+    P[MODEL] = 0.0      # the Magic Formula's model id (lapsim.tires.tire_jit.TIRE_MF)
 
     def lin(i, c0, c1):
         """``c0 + c1 dfz``: c1 = 0 is stored as +0.0 (the term is then skipped)."""

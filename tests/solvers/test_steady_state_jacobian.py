@@ -75,12 +75,16 @@ def _same_jacobian(model, x, params, fast, full):
         assert np.array_equal(fast, full)
         return
     k = x.shape[1]
-    cen = np.empty_like(fast)
-    for j in range(k):
-        xp, xm = x.copy(), x.copy()
-        xp[:, j] += 1e-6
-        xm[:, j] -= 1e-6
-        cen[:, :, j] = (model.trim_residuals(xp, *params) - model.trim_residuals(xm, *params)) / 2e-6
+    cen, cen2 = np.empty_like(fast), np.empty_like(fast)
+    for out, h in ((cen, 1e-6), (cen2, 2e-6)):
+        for j in range(k):
+            xp, xm = x.copy(), x.copy()
+            xp[:, j] += h
+            xm[:, j] -= h
+            out[:, :, j] = (model.trim_residuals(xp, *params) - model.trim_residuals(xm, *params)) / (2 * h)
+    # Richardson's extrapolation of the central differences (error O(h^4): the friction tire's small peak slips
+    # give the residuals third derivatives whose O(h^2) error alone reaches 1e-6)
+    cen = (4.0 * cen - cen2) / 3.0
     # (rows with a clipped or switching branch between x − h and x + h are not smooth there: skipped)
     fd_err = np.abs(full - cen).max(axis=(1, 2))
     err = np.abs(fast - cen).max(axis=(1, 2))

@@ -156,11 +156,11 @@ def test_kernel_results_do_not_depend_on_the_batch():
         assert np.array_equal(model.trim_residuals(x[i:i + 1], v[i:i + 1], c[i:i + 1])[0], f_all[i])
 
 
-def test_non_mf_tires_use_numpy():
+def test_every_tire_model_runs_on_the_kernels():
     from cornering_cars import closed_form_dict
 
     model = ss.CorneringModel(build_car(closed_form_dict()))
-    assert model.jit_eval() is None
+    assert model.jit_eval() is not None
 
 
 def test_compiled_newton_follows_the_numpy_rules_with_groups_and_stall():
