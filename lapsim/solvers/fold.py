@@ -93,14 +93,11 @@ def _vc(p, mv, vfix, cfix):
 
 
 def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True, trace=0,
-                config=None) -> FoldResult | None:
-    """:func:`fold_limits` with its diagnostics (a :class:`FoldResult`), or None where the compiled kernels do not
-    apply (``model.jit_eval()`` is None: numba missing or disabled, or not Magic Formula tires).  ``trace`` > 0
+                config=None) -> FoldResult:
+    """:func:`fold_limits` with its diagnostics (a :class:`FoldResult`).  ``trace`` > 0
     records the first ``trace`` trial points per element in ``result.trace`` (n, trace, 8); ``config``: a
     ``fold_jit.default_config()`` vector with changed tunables."""
     jt = model.jit_eval()
-    if jt is None:
-        return None
     from lapsim.solvers import fold_jit
 
     x0 = np.ascontiguousarray(np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns))
@@ -163,12 +160,7 @@ def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
     ``p_hi``; ``ci`` the car of each element of a stacked model.  Returns the limit p, the trim x there and ``ok``:
     False where the answer is not certified (module docstring) — there p, x are the highest trim the search met on
     the branch (at least the start), a lower bound of the limit; the caller solves those elements by the
-    multisection (:func:`lapsim.solvers.steady_state.limit_search`).  Where the compiled kernels do not apply
-    every element is returned not ok, with the start.  ``verify``: run certification step 3 (≈ 2 evaluations
+    multisection (:func:`lapsim.solvers.steady_state.limit_search`).  ``verify``: run certification step 3 (≈ 2 evaluations
     with Jacobian and 4 residual-only ones per element)."""
     r = fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=ci, verify=verify)
-    if r is None:
-        x0 = np.asarray(x_start, dtype=float).reshape(-1, model.n_unknowns).copy()
-        p0 = np.broadcast_to(np.asarray(p_start, dtype=float), (x0.shape[0],)).copy()
-        return p0, x0, np.zeros(x0.shape[0], dtype=bool)
     return r.p, r.x, r.ok

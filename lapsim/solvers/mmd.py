@@ -38,7 +38,6 @@ import numpy as np
 from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError, SolverError
 from lapsim.solvers.steady_state import CorneringModel, _as_model, lateral_limit, limit_on_radius, solve_batch
-from lapsim.vehicle.drive import distribution_residuals
 
 #: |curvature| (1/m) at or below which a point drives straight ahead (no radius; 1e9 m is rounding, not a path).
 STRAIGHT_CURVATURE = 1e-9
@@ -112,12 +111,10 @@ def _residuals(model: CorneringModel, mode: str, fixed, free_rolling=False):
             v, c = np.abs(y[..., 0]), fixed_value
         else:
             v, c = fixed_value, y[..., 0]
-        e = model.evaluate(v, c, beta, delta, kappa)
-        res = [(e["f_n"] - model.m * v * v * c) / model.mg]
-        if not free_rolling:
-            res.append(e["f_t"] / model.mg)
-            res += distribution_residuals(model.drive, e["fx"], kappa, e["u"], e["fz"], v, model.m)
-        return np.stack(res, axis=-1)
+        r = model.evaluate(v, c, beta, delta, kappa)["residuals"]   # [normal, tangential, yaw, drive...]
+        if free_rolling:
+            return r[..., :1]
+        return np.concatenate([r[..., :2], r[..., 3:]], axis=-1)
 
     return fun
 
@@ -153,7 +150,7 @@ def _solve_points(model, mode, fixed, beta, delta, free_rolling=False, return_y=
     else:
         v, c = fixed_arr, y[:, 0]
     kappa = _kappa(model, y, free_rolling)
-    e = model.evaluate(v, c, beta, delta, kappa, detail=True)
+    e = model.evaluate(v, c, beta, delta, kappa)
     e["kappa"] = kappa
     if return_y:
         return v, c, e, conv, y
@@ -229,12 +226,10 @@ def _branch_residuals(model, mode, fixed, free_rolling, sgn):
             v, c = np.abs(z[..., 0]), fixed_value
         else:
             v, c = fixed_value, z[..., 0]
-        e = model.evaluate(v, c, z[..., 1], delta, kappa)
-        res = [(e["f_n"] - model.m * v * v * c) / model.mg, e["m_z"] / (model.mg * model.l)]
-        if not free_rolling:
-            res.append(e["f_t"] / model.mg)
-            res += distribution_residuals(model.drive, e["fx"], kappa, e["u"], e["fz"], v, model.m)
-        return np.stack(res, axis=-1)
+        r = model.evaluate(v, c, z[..., 1], delta, kappa)["residuals"]   # [normal, tangential, yaw, drive...]
+        if free_rolling:
+            return r[..., [0, 2]]
+        return np.concatenate([r[..., [0, 2, 1]], r[..., 3:]], axis=-1)
 
     return fun
 

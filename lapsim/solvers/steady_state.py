@@ -16,9 +16,11 @@ y left, z up; wheel order FL, FR, RL, RR; path curvature ``c`` = 1/R signed, lef
 * Trim residuals: Σ F·n = m·v²·c (n the left normal of the velocity), Σ F·t = 0, Σ M_z = 0, plus the drive
   distribution (:mod:`lapsim.vehicle.drive`).  Unknowns δ, β and the driven wheels' slip ratios.
 
-The solver is a batched Levenberg–Marquardt/Newton iteration on stacked states (any number of speeds, radii and
-directions at once) with forward-difference Jacobians evaluated in the same vectorised call, per-element damping
-and convergence: every element's iterates depend only on its own inputs, never on the rest of the batch.
+The equations are evaluated by one compiled kernel, :mod:`lapsim.solvers.trim_jit` (residuals, analytic
+Jacobians, every output channel; any tire model through :mod:`lapsim.tires.tire_jit`); ``LAPSIM_JIT=0`` runs the
+same source interpreted.  The solver is its batched Levenberg–Marquardt/Newton iteration on stacked states (any
+number of speeds, radii and directions at once) with per-element damping and convergence: every element's
+iterates depend only on its own inputs, never on the rest of the batch.
 
 The limit on a radius (or at a speed) is searched on v (or on the curvature) by vectorised multisection: each
 round solves K candidate values per element in one batch, warm-started from the highest value known to trim, and
@@ -30,7 +32,7 @@ peak forces), never from a tire-peak estimate of the answer.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -40,7 +42,7 @@ from lapsim.errors import SolverError
 from lapsim.solvers.trim_settings import FD_STEP as _FD_STEP
 from lapsim.solvers.trim_settings import RETRY_ITER as _RETRY_ITER
 from lapsim.solvers.trim_settings import TOL
-from lapsim.vehicle.drive import AXLES, DriveConfig, distribution_residuals, drive_config
+from lapsim.vehicle.drive import AXLES, DriveConfig, drive_config
 from lapsim.vehicle.loads import load_model
 from lapsim.vehicle.mass import mass_properties
 
@@ -66,12 +68,6 @@ ALPHA_VALID = math.radians(25.0)
 #: Slip ratio of every loaded wheel: |κ| ≤ KAPPA_VALID (the wheel spinning at twice its ground speed, or locked),
 #: and within the tire's fitted range (KPUMIN/KPUMAX).
 KAPPA_VALID = 1.0
-
-#: Smallest number of forward-difference blocks worth the sparse tire evaluation (:meth:`CorneringModel._fd_plan`):
-#: below it the gather/take bookkeeping costs more than the skipped tire work (both give the same values).
-_FD_SPARSE_MIN = 40
-_ZERO = np.array(0.0)
-
 
 # --------------------------------------------------------------------------------------------------------------
 # The vehicle model
@@ -106,7 +102,8 @@ class _Gathered:
 
 class _JitTrim:
     """The compiled trim kernels (:mod:`lapsim.solvers.trim_jit`) bound to one (possibly stacked) model's packed
-    parameters.  Calling it evaluates residuals (and Jacobians); :meth:`newton` is :func:`_newton` compiled."""
+    parameters: calling it evaluates residuals (and Jacobians), :meth:`detail` every channel of states,
+    :meth:`newton` the damped Newton iteration of :func:`_newton`."""
 
     def __init__(self, model):
         from lapsim.solvers import trim_jit
@@ -122,6 +119,7 @@ class _JitTrim:
         self.k = model.n_unknowns
         self.tires = (model.tire_f, model.tire_r)
         self._zeros = np.zeros(0, dtype=np.int64)
+        self._all4 = np.arange(4, dtype=np.int64)
         self._mod = trim_jit
         self._add_counts = mf52_jit.add_counts
 
@@ -150,6 +148,24 @@ class _JitTrim:
                             self.dint, self.dflt, self.compliant, _FD_STEP, want_jac, F, J, counts)
         self._merge(counts)
         return F, (J if want_jac else None)
+
+    def detail(self, x4, v, c, ci=None):
+        """:func:`lapsim.solvers.trim_jit.trim_detail` of the states x4 (n, 6) [δ, β, κ per wheel FL..RR] at
+        speeds v (n,), curvatures c (n,) (cars ci): (residuals (n, k), per-wheel channels (n, N_DETAIL_W, 4),
+        scalar channels (n, N_DETAIL_S))."""
+        x4 = np.ascontiguousarray(x4, dtype=float)
+        n = x4.shape[0]
+        mod = self._mod
+        R = np.empty((n, self.k))
+        DW = np.empty((n, len(mod.DETAIL_W), 4))
+        DS = np.empty((n, len(mod.DETAIL_S)))
+        counts = np.zeros((2, 5), dtype=np.int64)
+        ps = [v, c] if ci is None else [v, c, ci]
+        mod.trim_detail(x4, np.ascontiguousarray(v, dtype=float), np.ascontiguousarray(c, dtype=float),
+                        self._cars(ps, n), self.PAR, self.TFP, self.TRP, self.side, self._all4, self.dint,
+                        self.dflt, self.compliant, R, DW, DS, counts)
+        self._merge(counts)
+        return R, DW, DS
 
     def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups, chain=False):
         x0 = np.ascontiguousarray(x0, dtype=float)
@@ -270,29 +286,6 @@ class CorneringModel:
         self._last = (ci, g)
         return g
 
-    # -- geometry ---------------------------------------------------------------------------------------------
-    def steer_angles(self, delta, ci=None):
-        """Road-wheel angles (..., 4) for the reference steer δ (rad): Ackermann blend, toe; rears 0 + toe."""
-        return self._steer_angles(delta, self.params(ci))
-
-    @staticmethod
-    def _steer_angles(delta, P):
-        delta = np.asarray(delta, dtype=float)
-        t = np.tan(delta)
-        l, h = P.l, P.tf / 2
-        lt, ht = l * t, h * t
-        left_full = np.arctan2(lt, l - ht)
-        right_full = np.arctan2(lt, l + ht)
-        A = P.ackermann
-        out = np.empty(delta.shape + (4,))
-        np.add(delta, A * (left_full - delta), out=out[..., 0])
-        np.add(delta, A * (right_full - delta), out=out[..., 1])
-        out[..., 2:] = 0.0
-        if np.ndim(P.toe) == 1:
-            out += P.toe
-            return out
-        return out + P.toe     # stacked: (N, 4) per-element toe (broadcast like the reference)
-
     # -- tires ------------------------------------------------------------------------------------------------
     def tire_forces(self, fz, kappa, alpha, gamma):
         if self.same_tire:
@@ -300,53 +293,6 @@ class CorneringModel:
         f = self.tire_f.forces(fz[..., :2], kappa[..., :2], alpha[..., :2], gamma[..., :2], self.side[:2])
         r = self.tire_r.forces(fz[..., 2:], kappa[..., 2:], alpha[..., 2:], gamma[..., 2:], self.side[2:])
         return tuple(np.concatenate([a, b], axis=-1) for a, b in zip(f, r))
-
-    def _fd_plan(self):
-        """Which wheels' tire inputs each row of a forward-difference block changes (rigid models only).
-
-        The rows of a block are the state and its perturbations of the unknowns [δ, β, κ_driven...] in order.
-        The loads and inclinations follow from the state (v, c, β), never from the forces, so δ moves only the
-        front wheels' slip angles, β every wheel's inputs, a driven slip only its own wheel's κ; every other
-        wheel's tire inputs equal the block's first row bit for bit, and so do its forces.  Returns (k + 1, per
-        tire object (tire, the flat row·4 + wheel positions in a block it evaluates, their sides), for every
-        block position the index of its value among the evaluated ones)."""
-        plan = self.__dict__.get("_fd_plan_cache")
-        if plan is not None:
-            return plan
-        k1 = self.n_unknowns + 1
-        need = np.zeros((k1, 4), bool)
-        need[0] = True          # the state itself
-        need[1, :2] = True      # δ: the front wheels' steer angles
-        need[2] = True          # β: every wheel's slip angle, the loads (ax, ay), the roll and inclinations
-        for j, w in enumerate(self.drive.driven):
-            need[3 + j, w] = True
-        pos = np.flatnonzero(need)
-        wheel = pos % 4
-        if self.same_tire:
-            tires = [(self.tire_f, pos, self.side[wheel])]
-        else:
-            pos = np.concatenate([pos[wheel < 2], pos[wheel >= 2]])
-            nf = int(np.count_nonzero(wheel < 2))
-            tires = [(self.tire_f, pos[:nf], self.side[pos[:nf] % 4]),
-                     (self.tire_r, pos[nf:], self.side[pos[nf:] % 4])]
-        # every block position -> its entry among the evaluated ones (its own, else its wheel's in row 0)
-        where = np.full(k1 * 4, -1)
-        where[pos] = np.arange(pos.size)
-        src = np.where(need.ravel(), np.arange(k1 * 4), np.arange(k1 * 4) % 4)
-        plan = self._fd_plan_cache = (k1, tires, where[src])
-        return plan
-
-    def _tire_forces_fd(self, fz, kappa, alpha, gamma):
-        """:meth:`tire_forces` of rows (M, 4) that are consecutive forward-difference blocks (:meth:`_fd_plan`):
-        the tires are evaluated only where a row's inputs differ from its block's first row; the other entries
-        are that row's forces (identical inputs, so bit for bit the full evaluation)."""
-        k1, tires, take = self._fd_plan()
-        n = fz.shape[0] // k1
-        flat = [np.reshape(a, (n, k1 * 4)) for a in (fz, kappa, alpha, gamma)]
-        res = [tire.forces(*(a[:, pos] for a in flat), side) for tire, pos, side in tires]
-        if len(res) > 1:
-            res = [tuple(np.concatenate(parts, axis=-1) for parts in zip(*res))]
-        return tuple(np.take(r, take, axis=-1).reshape(n * k1, 4) for r in res[0])
 
     def peak_slips(self, fz, gamma):
         """(alpha_peak, kappa_peak) per wheel (..., 4)."""
@@ -358,108 +304,44 @@ class CorneringModel:
         return np.abs(ap), np.abs(kp)
 
     # -- the state --------------------------------------------------------------------------------------------
-    def evaluate(self, v, c, beta, delta, kappa, detail=False, ci=None, fd_blocks=False, _need_u=True):
-        """Forces of the state (v, c, β, δ, κ(4)); arrays broadcast over leading axes.
+    def evaluate(self, v, c, beta, delta, kappa, ci=None):
+        """Every channel of the states (v, c, β, δ, κ (..., 4)); arrays broadcast over leading axes (``ci``: the
+        car of each element, stacked models).  Evaluated by the trim kernel (:func:`lapsim.solvers.trim_jit.
+        trim_detail`, the one implementation of the equations, docs/physics-cornering.md).
 
-        Returns a dict with ``f_n``, ``f_t`` (N, path normal/tangent, drag included), ``m_z`` (N·m) and, with
-        ``detail``, every per-wheel channel.  ``fd_blocks``: the inputs are 1-D, consecutive forward-difference
-        blocks of :meth:`trim_residuals` (:meth:`_fd_plan`); a rigid model then evaluates only the tires whose
-        inputs a perturbation changes (the same values bit for bit; from :data:`_FD_SPARSE_MIN` blocks on).
-        """
-        P = self.params(ci)
-        v = np.asarray(v, dtype=float)
-        c = np.asarray(c, dtype=float)
-        beta = np.asarray(beta, dtype=float)
-        cb, sb = np.cos(beta), np.sin(beta)
-        ce = c[..., None]
-        ux = cb[..., None] - ce * P.yw          # wheel-centre velocity / v
-        uy = sb[..., None] + ce * P.xw
-        theta = np.arctan2(uy, ux)
-        v2 = v * v
-        v2c = v2 * c
-        ay = v2c * cb
-        ax = -v2c * sb              # (−v²)·c = −(v²·c) exactly
-        vb = v[..., None]  # the load model's formula (LoadModel.loads) with per-element coefficients
-        fz = P.lm_c0 + P.lm_c_v2 * vb * vb + P.lm_c_ax * ax[..., None] + P.lm_c_ay * ay[..., None]
-        roll_f = P.lm_roll_f * ay
-        roll_r = P.lm_roll_r * ay
-        roll = np.empty(roll_f.shape + (4,))
-        roll[..., :2] = roll_f[..., None]
-        roll[..., 2:] = roll_r[..., None]
-        gamma = P.gamma0 + P.roll_camber * roll
-        dw0 = self._steer_angles(delta, P)
-        if not self.compliant:
-            # rigid: the compliance terms are zeros; ``+ 0.0`` keeps the reference's arithmetic bit for bit
-            # (−0.0 + 0.0 = +0.0)
-            dw = dw0 + _ZERO
-            alpha = dw - theta
-            gam = gamma + _ZERO
-            if fd_blocks and fz.shape[0] >= _FD_SPARSE_MIN * (self.n_unknowns + 1):
-                fx, fy, mz = self._tire_forces_fd(fz, kappa, alpha, gam)
-            else:
-                fx, fy, mz = self.tire_forces(fz, kappa, alpha, gam)
-            return self._assemble(P, v, v2, cb, sb, ux, uy, fz, fx, fy, mz, dw, detail, alpha, gam, ay, ax,
-                                  roll_f, roll_r, dw0, need_u=_need_u)
-        d_steer = np.zeros_like(dw0)
-        d_gamma = np.zeros_like(dw0)
-        n_iter = 8
-        active = np.ones(dw0.shape[:-1], bool)  # per element: the fixed point stops where it has converged
-        for _ in range(n_iter):
-            dw = dw0 + d_steer
-            alpha = dw - theta
-            # compliant: every force feeds every wheel's steer and camber, so every tire is evaluated
-            fx, fy, mz = self.tire_forces(fz, kappa, alpha, gamma + d_gamma)
-            new_steer = -P.k_toe_fy * fy + P.k_toe_mz * mz + self.side * P.k_toe_fx * fx
-            new_gamma = P.k_cam_fy * fy
-            change = np.max(np.abs(new_steer - d_steer), axis=-1) + np.max(np.abs(new_gamma - d_gamma), axis=-1)
-            upd = active[..., None]
-            d_steer = np.where(upd, new_steer, d_steer)
-            d_gamma = np.where(upd, new_gamma, d_gamma)
-            active = active & ~(change < 1e-13)
-            if not np.any(active):
-                break
-        dw = dw0 + d_steer
-        alpha = dw - theta
-        gam = gamma + d_gamma
-        fx, fy, mz = self.tire_forces(fz, kappa, alpha, gam)
-        return self._assemble(P, v, v2, cb, sb, ux, uy, fz, fx, fy, mz, dw, detail, alpha, gam, ay, ax,
-                              roll_f, roll_r, dw0, d_steer, d_gamma)
+        Returns a dict of arrays: per wheel (..., 4) ``fz``, ``kappa``, ``fx``, ``fy`` (N), ``mz`` (N·m), ``alpha``,
+        ``gamma``, ``steer`` (the road-wheel angle), ``d_steer``, ``d_gamma`` (the compliance steer and camber,
+        rad), ``u`` (the wheel's ground speed along its heading, m/s); per state ``f_t``, ``f_n`` (N along and
+        normal to the path, drag included), ``m_z`` (N·m), ``drag`` (N), ``ay``, ``ax`` (m/s²), ``roll_f``,
+        ``roll_r`` (rad) and ``residuals`` (..., k): the trim residuals of the drive's equations with these slip
+        ratios (:meth:`trim_residuals` where the undriven wheels' κ are 0)."""
+        from lapsim.solvers import trim_jit
 
-    @staticmethod
-    def _assemble(P, v, v2, cb, sb, ux, uy, fz, fx, fy, mz, dw, detail, alpha, gamma, ay, ax, roll_f, roll_r,
-                  dw0, d_steer=None, d_gamma=None, need_u=True):
-        """The vehicle-axis sums of :meth:`evaluate` from the tire forces."""
-        cd, sd = np.cos(dw), np.sin(dw)
-        fxt = fx - P.crr * np.maximum(fz, _ZERO)
-        FX = fxt * cd - fy * sd
-        FY = fxt * sd + fy * cd
-        sfx, sfy = FX.sum(axis=-1), FY.sum(axis=-1)
-        mzt = (P.xw * FY - P.yw * FX + mz).sum(axis=-1)
-        drag = P.q_cd * v2
-        out = {"f_t": sfx * cb + sfy * sb - drag, "f_n": -sfx * sb + sfy * cb, "m_z": mzt, "fx": fx, "fz": fz}
-        if need_u or detail:
-            out["u"] = v[..., None] * (ux * cd + uy * sd)
-        if detail:
-            if d_steer is None:
-                d_steer, d_gamma = np.zeros_like(dw0), np.zeros_like(dw0)
-            out.update(fy=fy, mz=mz, alpha=alpha, gamma=gamma, steer=dw, ay=ay, ax=ax,
-                       roll_f=roll_f, roll_r=roll_r, FX=FX, FY=FY, speed_w=v[..., None] * np.hypot(ux, uy),
-                       d_steer=d_steer, d_gamma=d_gamma, drag=drag)
+        v, c, beta, delta, kappa = (np.asarray(a, dtype=float) for a in (v, c, beta, delta, kappa))
+        shape = np.broadcast_shapes(v.shape, c.shape, beta.shape, delta.shape, kappa.shape[:-1],
+                                    () if ci is None else np.shape(ci))
+        x4 = np.empty(shape + (6,))
+        x4[..., 0] = delta
+        x4[..., 1] = beta
+        x4[..., 2:] = kappa
+
+        def flat(a):
+            return np.ascontiguousarray(np.broadcast_to(a, shape)).ravel()
+
+        R, DW, DS = self.jit_eval().detail(x4.reshape(-1, 6), flat(v), flat(c),
+                                           None if ci is None else flat(np.asarray(ci)).astype(np.int64))
+        out = {name: DS[:, j].reshape(shape) for j, name in enumerate(trim_jit.DETAIL_S)}
+        out.update({name: DW[:, j].reshape(shape + (4,)) for j, name in enumerate(trim_jit.DETAIL_W)})
+        out["residuals"] = R.reshape(shape + (self.n_unknowns,))
         return out
 
     # -- the compiled trim kernel (lapsim.solvers.trim_jit) --------------------------------------------------
     def jit_eval(self):
-        """A function ``(x (n, k), [v, c(, ci)], want_jac) -> (F (n, k), J (n, k, k) or None)`` evaluating the
-        trim residuals (and their forward-difference Jacobians) with the compiled kernel, or None where it does
-        not apply: :func:`lapsim.jit.enabled` is false."""
-        from lapsim import jit
-
-        if not jit.enabled():
-            return None
-        fn = self.__dict__.get("_jit_fn", False)
-        if fn is not False:
-            return fn
-        fn = self._jit_fn = _JitTrim(self)
+        """The compiled trim kernels bound to this model (a :class:`_JitTrim`, built once): ``(x (n, k), [v, c(,
+        ci)], want_jac) -> (F (n, k), J (n, k, k) or None)`` evaluates the trim residuals and their Jacobians."""
+        fn = self.__dict__.get("_jit_fn")
+        if fn is None:
+            fn = self._jit_fn = _JitTrim(self)
         return fn
 
     # -- unknown vector <-> kappa ----------------------------------------------------------------------------
@@ -478,66 +360,20 @@ class CorneringModel:
         kappa[..., idx] = x[..., 2:]
         return kappa
 
-    def _dist_plan(self):
-        """Single rigid-axle drive of "equal" axles only: [(i, j, radius, m·g·radius)] for the fast residuals
-        (the formulas of :func:`distribution_residuals`), else None (that function is used)."""
-        plan = self.__dict__.get("_dist_plan_cache", False)
-        if plan is not False:
-            return plan
-        d = self.drive
-        plan = None
-        if self.ncar is None and len(d.driven_axles) == 1 and d.axle_mode[d.driven_axles[0]] == "equal":
-            mg = self.m * G
-            plan = []
-            for axle in d.driven_axles:
-                i, j = AXLES[axle]
-                rad = d.radius[i]
-                plan.append((i, j, rad, mg * rad))
-        self._dist_plan_cache = plan
-        return plan
-
-    def drive_of(self, ci=None):
-        """The :class:`DriveConfig` with per-element rolling radii (stacked models)."""
-        if self.ncar is None:
-            return self.drive
-        wr = self.params(ci).wr
-        return replace(self.drive, radius=tuple(wr[..., i] for i in range(4)))
-
-    def trim_residuals(self, x, v, c, ci=None, fd_blocks=False):
+    def trim_residuals(self, x, v, c, ci=None):
         """Trim residuals (..., k) of unknowns x = [δ, β, κ_driven...] at speed v and curvature c (``ci``: the
-        car of each element, stacked models only).  ``fd_blocks``: x (M, k) are consecutive blocks of a state and
-        its k forward-difference perturbations in order (:func:`_newton`), see :meth:`evaluate`."""
-        jf = self.jit_eval()
-        if jf is not None:
-            x = np.asarray(x, dtype=float)
-            shape = np.broadcast_shapes(x.shape[:-1], np.shape(v), np.shape(c), np.shape(ci) if ci is not None
-                                        else ())
-            ps = [np.broadcast_to(np.asarray(v, float), shape).ravel(),
-                  np.broadcast_to(np.asarray(c, float), shape).ravel()]
-            if ci is not None:
-                ps.append(np.broadcast_to(np.asarray(ci), shape).ravel())
-            xf = np.broadcast_to(x, shape + x.shape[-1:]).reshape(-1, x.shape[-1])
-            return jf(xf, ps, False)[0].reshape(shape + (self.n_unknowns,))
-        P = self.params(ci)
-        kappa = self.kappa_of(x)
-        plan = self._dist_plan() if ci is None else None
-        # the "equal" residuals use neither the wheel speeds u nor the loads: u is not computed for them
-        e = self.evaluate(v, c, x[..., 1], x[..., 0], kappa, ci=ci, fd_blocks=fd_blocks, _need_u=plan is None)
-        f_n = e["f_n"]
-        if plan is not None:
-            out = np.empty(f_n.shape + (3 + len(plan),))
-            out[..., 0] = (f_n - P.m * v * v * c) / P.mg
-            out[..., 1] = e["f_t"] / P.mg
-            out[..., 2] = e["m_z"] / (P.mg * P.l)
-            fx = e["fx"]
-            for n, (i, j, rad, scale) in enumerate(plan):   # distribution_residuals, "equal" axle
-                out[..., 3 + n] = (fx[..., i] - fx[..., j]) * rad / scale
-            return out
-        res = [(f_n - P.m * v * v * c) / P.mg, e["f_t"] / P.mg, e["m_z"] / (P.mg * P.l)]
-        # torque vectoring: the batched search uses the equal-torque rule; _tv_refine frees the allocation
-        res += distribution_residuals(self.drive_of(ci), e["fx"], kappa, e["u"], e["fz"], v, P.m,
-                                      fd_block=self.n_unknowns + 1 if fd_blocks else 0)
-        return np.stack(res, axis=-1)
+        car of each element, stacked models only), by the compiled kernel (:func:`lapsim.solvers.trim_jit.
+        trim_eval`): the normal and tangential force balance, the yaw moment and the drive distribution
+        (docs/physics-cornering.md), each normalised (by m·g, m·g·l)."""
+        x = np.asarray(x, dtype=float)
+        shape = np.broadcast_shapes(x.shape[:-1], np.shape(v), np.shape(c), np.shape(ci) if ci is not None
+                                    else ())
+        ps = [np.broadcast_to(np.asarray(v, float), shape).ravel(),
+              np.broadcast_to(np.asarray(c, float), shape).ravel()]
+        if ci is not None:
+            ps.append(np.broadcast_to(np.asarray(ci), shape).ravel())
+        xf = np.broadcast_to(x, shape + x.shape[-1:]).reshape(-1, x.shape[-1])
+        return self.jit_eval()(xf, ps, False)[0].reshape(shape + (self.n_unknowns,))
 
     # -- guesses ----------------------------------------------------------------------------------------------
     def linear_guess(self, v, c, ci=None):
@@ -577,45 +413,43 @@ def solve_batch(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1
     return x, ok, norm, iters
 
 
-#: per number of unknowns: default step caps, forward-difference steps, identity, perturbation offsets
+#: per number of unknowns: forward-difference steps, identity, perturbation offsets (the generic iteration)
 _NEWTON_CONST: dict = {}
 
 
 def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, stall=None, groups=None,
             chain=False):
-    """:func:`solve_batch`, also returning the last residuals and forward-difference Jacobians.
+    """:func:`solve_batch`, also returning the last residuals and Jacobians.
 
-    ``groups`` = K: the rows are consecutive blocks of K candidates of one search element in increasing order of
-    the searched parameter; once a candidate of a block has failed, the block's later candidates are dropped
-    (reported as failed: only the first failure of a block is used by the limit search).  ``chain``: the
-    compiled kernel solves a block's candidates in order, each warm-started from its predecessor's trim
-    (:func:`lapsim.solvers.trim_jit.trim_newton`); the numpy path, which solves them side by side, ignores it."""
+    On a model's :meth:`CorneringModel.trim_residuals` this is the compiled iteration
+    (:func:`lapsim.solvers.trim_jit.trim_newton`, analytic Jacobians), with its options ``groups`` = K (the rows
+    are consecutive blocks of K candidates of one search element in increasing order of the searched parameter;
+    after a block's first failure its later candidates are dropped) and ``chain`` (a block's candidates solved in
+    order, each warm-started from its predecessor's trim).  Any other residual function (the MMD's reduced
+    systems, :mod:`lapsim.solvers.mmd`) is iterated here with the same rules and forward-difference Jacobians
+    (step ``trim_settings.FD_STEP``)."""
     x = np.array(x0, dtype=float)
     N, k = x.shape
     params = [np.broadcast_to(np.asarray(p, dtype=float), (N,)).copy() for p in params]
+    step_max = np.full(k, 0.15) if step_max is None else np.asarray(step_max, dtype=float)
+    if getattr(fun, "__func__", None) is CorneringModel.trim_residuals:
+        return fun.__self__.jit_eval().newton(x, params, tol, max_iter, step_max, lam_fail, stall, groups, chain)
+    if groups is not None:
+        raise ValueError("_newton: groups are an option of the trim residuals' compiled iteration")
     const = _NEWTON_CONST.get(k)
     if const is None:
         h = np.full(k, _FD_STEP)
         eye = np.eye(k)
         offsets = np.concatenate([np.zeros((1, k)), eye * h], axis=0)[None]
-        const = _NEWTON_CONST[k] = (np.full(k, 0.15), h[None, :, None], eye, offsets)
-    step_default, h3, eye, offsets = const
-    step_max = step_default if step_max is None else np.asarray(step_max, dtype=float)
+        const = _NEWTON_CONST[k] = (h[None, :, None], eye, offsets)
+    h3, eye, offsets = const
     k1 = k + 1
-
-    # the trim residuals of a model know which tires each perturbation moves (CorneringModel._fd_plan)
-    fd_kw = {"fd_blocks": True} if getattr(fun, "__func__", None) is CorneringModel.trim_residuals else {}
-    # ... and may have a compiled kernel: the whole iteration, element by element (the same rules)
-    jit_fun = fun.__self__.jit_eval() if fd_kw else None
-    if jit_fun is not None:
-        return jit_fun.newton(x, params, tol, max_iter, step_default if step_max is None else step_max, lam_fail,
-                              stall, groups, chain)
 
     def eval_with_jac(xs, ps):
         n = xs.shape[0]
         pert = xs[:, None, :] + offsets  # (n, k+1, k)
         pp = [p.repeat(k1) for p in ps]
-        f = fun(pert.reshape(n * k1, k), *pp, **fd_kw).reshape(n, k1, k)
+        f = fun(pert.reshape(n * k1, k), *pp).reshape(n, k1, k)
         f0 = f[:, 0, :]
         jac = ((f[:, 1:, :] - f0[:, None, :]) / h3).transpose(0, 2, 1)  # (n, k_res, k_var)
         return f0, jac
@@ -670,10 +504,6 @@ def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, 
         fail = fail | (lam > lam_fail) | ~np.isfinite(norm)
         if stall is not None and it + 1 >= stall[0]:  # fail fast: no real progress after stall[0] iterations
             fail = fail | (~conv & (norm > stall[1] * norm0))
-        if groups is not None and fail.any():   # (no failure: nothing to drop)
-            fb = fail.reshape(-1, groups)
-            after = np.cumsum(fb, axis=1) - fb > 0   # a failure earlier in the block
-            fail = fail | (after.ravel() & ~conv)
     return x, conv & ~fail, norm, iters, f, jac
 
 
@@ -711,7 +541,7 @@ class TrimResult:
 
 def _channels(model: CorneringModel, v, c, x, ci=None) -> dict:
     P = model.params(ci)
-    e = model.evaluate(v, c, x[..., 1], x[..., 0], model.kappa_of(x), detail=True, ci=ci)
+    e = model.evaluate(v, c, x[..., 1], x[..., 0], model.kappa_of(x), ci=ci)
     e["kappa"] = model.kappa_of(x)
     ap, kp = model.peak_slips(e["fz"], e["gamma"])
     e["rho"] = np.hypot(e["alpha"] / ap, e["kappa"] / kp)
@@ -734,7 +564,7 @@ def validity_errors(model: CorneringModel, v, c, x, ci=None, ch=None, allow_lift
     c = np.atleast_1d(np.asarray(c, dtype=float))
     x = np.asarray(x, dtype=float).reshape(v.size, -1)
     if ch is None:
-        ch = model.evaluate(v, c, x[:, 1], x[:, 0], model.kappa_of(x), detail=True, ci=ci)
+        ch = model.evaluate(v, c, x[:, 1], x[:, 0], model.kappa_of(x), ci=ci)
     alpha = np.asarray(ch["alpha"]).reshape(v.size, 4)
     fz = np.asarray(ch["fz"]).reshape(v.size, 4)
     kappa = model.kappa_of(x)
@@ -1140,8 +970,7 @@ def _start(model, v, c, mode="v", tries=6, ci=None):
                 break
             tb = todo[b]
             g = guess[b].copy()
-            al = model.evaluate(v[tb], c[tb], g[:, 1], g[:, 0], model.kappa_of(g), detail=True,
-                                ci=_sub(ci, tb))["alpha"]
+            al = model.evaluate(v[tb], c[tb], g[:, 1], g[:, 0], model.kappa_of(g), ci=_sub(ci, tb))["alpha"]
             g[:, 0] += 0.5 * (al[:, 0] + al[:, 1]) - al[:, j]
             xs2, c2, _, _ = solve_batch(model.trim_residuals, g, _pp(v[tb], c[tb], _sub(ci, tb)))
             x[tb[c2]] = xs2[c2]
@@ -1160,8 +989,7 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, war
     """The limit p per element: v (``mv``, at curvature ``cfix``) or |c| (at speed ``vfix``, curvature
     ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``: ``(p, x)``.
 
-    Where the compiled kernels apply (Magic Formula tires, not torque vectoring) the fold search
-    (:func:`lapsim.solvers.fold.fold_search`) runs first and the multisection solves only the elements whose
+    Except for torque-vectoring cars the fold search (:func:`lapsim.solvers.fold.fold_search`) runs first and the multisection solves only the elements whose
     fold it could not certify.  ``warm``: the multisection of an uncertified element starts from the highest trim
     the fold search met instead of the start trim; ``verify``: the fold's certification step 3; ``stats`` (a dict,
     optional) receives the :class:`~lapsim.solvers.fold.FoldResult` (``"fold"``) and the fallback's elements
@@ -1174,11 +1002,11 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, war
     p_lo = np.where(mv, v_s, np.abs(c_s))
     tv = model.drive.torque_vectoring
     r = None
-    if not tv and model.jit_eval() is not None:
+    if not tv:
         from lapsim.solvers import fold
 
         r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=ci, verify=verify)
-    if r is None:
+    if r is None:   # torque vectoring: the plain multisection from the start
         p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
     else:
         p, x, ok = r.p.copy(), r.x.copy(), r.ok

@@ -1,13 +1,13 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True, infer_types=True
 """Compiled trim residuals and Jacobians of the steady-state cornering model (Cython pure-Python mode).
 
-The per-element arithmetic of :meth:`lapsim.solvers.steady_state.CorneringModel.trim_residuals` (and of the
-``evaluate``/``_assemble``/:func:`lapsim.vehicle.drive.distribution_residuals` it calls) as one compiled kernel over
+The one implementation of the steady-state cornering model's equations (the trim residuals of
+:meth:`lapsim.solvers.steady_state.CorneringModel.trim_residuals` and every channel of
+:meth:`~lapsim.solvers.steady_state.CorneringModel.evaluate`, :func:`trim_detail`) as one compiled kernel over
 a batch of rows, with any tire model (:func:`lapsim.tires.tire_jit.tire_point`: the packed tire row's model id picks
 the Magic Formula, friction, Fiala or linear tire).  The equations are those of
 ``docs/physics-cornering.md`` (seed 000 eq. 4.52–4.55 wheel kinematics, 4.63 force transformation, 4.70 yaw
-moment); the order of every floating-point operation follows the numpy implementation, so the two agree to
-rounding (the tire kernel's transcendental functions are libm's, numpy's are its own SIMD ones).
+moment).
 
 **Analytic Jacobian** (rigid models, :func:`eval_jac`): forward mode along the directions (δ, β, κ_driven..., v,
 c) through the chain, per wheel i:
@@ -33,8 +33,6 @@ The per-state functions (:func:`state`, :func:`residuals`, :func:`eval_one`, :fu
 functions without the GIL declared in ``trim_jit.pxd`` for the fold search (``lapsim.solvers.fold_jit``);
 :func:`trim_eval` and :func:`trim_newton` are the Python entry points (their loops release the GIL), and
 :func:`eval_jac` is callable from Python too.  ``LAPSIM_JIT=0`` runs this source as Python (the same numbers).
-
-Only imported when :func:`lapsim.jit.enabled` (see :meth:`CorneringModel.jit_plan` for when it applies).
 """
 
 import math
@@ -101,13 +99,14 @@ def pack_drive(drive, g):
 
 def new_bufs(k):
     """Work arrays of the kernels that evaluate states (:func:`eval_one`, :func:`eval_jac`), allocated once per
-    batch: W (14, 4) the per-wheel values (rows fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u), CS
+    batch: W (17, 4) the per-wheel values (rows fz, kap, th, gam, dw0, ux, uy, dw, alpha, gm, fx, fy, mz, u, the
+    compliance steer ds and camber dg, then the scalars f_t, f_n, m_z, drag of :func:`residuals`), CS
     (2, 4) cos/sin of the road-wheel angles, XK (4, k) a perturbed state, its residuals and ∂R/∂v, ∂R/∂c where the
     caller does not want them, JB (11, 4, k + 2) per wheel and direction (the k unknowns, v, c) the sensitivities
     of :func:`eval_jac`, D (3, 4) a tire's partial derivatives.  Passed to the kernels as ``*bufs``."""
     if not 0 < k <= K_MAX:
         raise ValueError(f"trim kernels: {k} unknowns, at most {K_MAX} supported")
-    return (np.empty((14, 4)), np.empty((2, 4)), np.empty((4, k)), np.zeros((11, 4, k + 2)), np.empty((3, 4)))
+    return (np.empty((17, 4)), np.empty((2, 4)), np.empty((4, k)), np.zeros((11, 4, k + 2)), np.empty((3, 4)))
 
 
 # ---- the kernels (C functions without the GIL when compiled) -------------------------------------------------
@@ -128,6 +127,19 @@ def _steer(delta: cython.double, par: cython.const[cython.double][::1], dw0: cyt
     dw0[1] = delta + ack * (right_full - delta) + par[TOE + 1]
 
 
+@cython.cfunc
+@cython.inline
+@cython.nogil
+@cython.exceptval(check=False)
+def _accel(v2: cython.double, c: cython.double, cb: cython.double, sb: cython.double,
+           par: cython.const[cython.double][::1]) -> tuple[cython.double, cython.double, cython.double, cython.double]:
+    """(a_y, a_x, roll_front, roll_rear) of a state: a_y = v²c cos β, a_x = −v²c sin β (m/s²), the roll angles
+    (rad) of the load model per unit a_y."""
+    v2c = v2 * c
+    ay = v2c * cb
+    return ay, -v2c * sb, par[ROLL_F] * ay, par[ROLL_R] * ay
+
+
 def wheel_inputs(x: cython.const[cython.double][::1], v: cython.double, c: cython.double,
                  par: cython.const[cython.double][::1], fz: cython.double[::1], kap: cython.double[::1],
                  th: cython.double[::1], gam: cython.double[::1], dw0: cython.double[::1], ux: cython.double[::1],
@@ -146,11 +158,7 @@ def wheel_inputs(x: cython.const[cython.double][::1], v: cython.double, c: cytho
         uy[i] = sb + c * par[XW + i]
         th[i] = atan2(uy[i], ux[i])
     v2 = v * v
-    v2c = v2 * c
-    ay = v2c * cb
-    ax = -v2c * sb
-    roll_f = par[ROLL_F] * ay
-    roll_r = par[ROLL_R] * ay
+    ay, ax, roll_f, roll_r = _accel(v2, c, cb, sb, par)
     for i in range(4):
         fz[i] = par[LM_C0 + i] + par[LM_C_V2 + i] * v * v + par[LM_C_AX + i] * ax + par[LM_C_AY + i] * ay
         roll = roll_f if i < 2 else roll_r
@@ -181,7 +189,7 @@ def state(x: cython.const[cython.double][::1], v: cython.double, c: cython.doubl
           W: cython.double[:, ::1]) -> tuple[cython.double, cython.double, cython.double]:
     """Tire forces of one state into W's rows fx, fy, mz (N, N, N m; and dw, alpha, gm the wheel angles, rad),
     from the unknowns x (k,) at speed v (m/s) and curvature c (1/m); tf, tr the packed front/rear tires, side
-    (4,) +1 left / −1 right, counts (2, 5) int64 the front/rear clip events, W (14, 4) of :func:`new_bufs`.
+    (4,) +1 left / −1 right, counts (2, 5) int64 the front/rear clip events, W (17, 4) of :func:`new_bufs`.
     Returns (cos β, sin β, v²)."""
     fz: cython.double[::1] = W[0]
     kap: cython.double[::1] = W[1]
@@ -208,6 +216,8 @@ def state(x: cython.const[cython.double][::1], v: cython.double, c: cython.doubl
             dw[i] = dw0[i] + 0.0
             alpha[i] = dw[i] - th[i]
             gm[i] = gam[i] + 0.0
+            W[14, i] = 0.0
+            W[15, i] = 0.0
             fx[i], fy[i], mz[i] = _tire(tf, tr, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
         return cb, sb, v2
     # compliance: forces -> steer and camber changes -> forces, a fixed point (at most 8 passes, per element)
@@ -242,6 +252,8 @@ def state(x: cython.const[cython.double][::1], v: cython.double, c: cython.doubl
         dw[i] = dw0[i] + ds[i]
         alpha[i] = dw[i] - th[i]
         gm[i] = gam[i] + dg[i]
+        W[14, i] = ds[i]
+        W[15, i] = dg[i]
         fx[i], fy[i], mz[i] = _tire(tf, tr, side, i, fz[i], kap[i], alpha[i], gm[i], counts)
     return cb, sb, v2
 
@@ -258,8 +270,8 @@ def residuals(v: cython.double, c: cython.double, par: cython.const[cython.doubl
               dint: cython.const[cython.longlong][::1], dflt: cython.const[cython.double][::1], cb: cython.double,
               sb: cython.double, v2: cython.double, W: cython.double[:, ::1], cs: cython.double[:, ::1],
               out: cython.double[::1]) -> cython.void:
-    """The trim residuals ``out`` (k,) of one state from its tire forces (CorneringModel._assemble +
-    trim_residuals + distribution_residuals): W (14, 4) as :func:`state` left it (row u receives the wheel
+    """The trim residuals ``out`` (k,) of one state from its tire forces (the force sums in vehicle axes with
+    rolling resistance and drag, the yaw moment, the drive distribution): W (17, 4) as :func:`state` left it (row u receives the wheel
     speeds, m/s), ``cs`` the cos/sin of the road-wheel angles (:func:`cos_sin`), dint (8,) int64 and dflt (4,)
     of :func:`pack_drive`."""
     piece = cython.declare(cython.double[2])
@@ -278,8 +290,7 @@ def _residuals_p(v: cython.double, c: cython.double, par: cython.const[cython.do
     """:func:`residuals` with the limited-slip clip's piece per driven-axle slot: ``record`` writes the piece
     the state is on into ``piece`` (+1 clipped at +cap, −1 at −cap, 0 locked); else a piece of −1, 0 or +1 is
     taken whatever the state (a value ≥ 2: free).  The forward-difference Jacobian of compliant models evaluates
-    its perturbations on the piece of the state (``distribution_residuals(fd_block=...)``'s rule on the numpy
-    path): on the same piece the values are those of the free clip bit for bit."""
+    its perturbations on the piece of the state (a generalized Jacobian, as the analytic one): on the same piece the values are those of the free clip bit for bit."""
     sfx = 0.0
     sfy = 0.0
     mzt = 0.0
@@ -298,6 +309,10 @@ def _residuals_p(v: cython.double, c: cython.double, par: cython.const[cython.do
     drag = par[Q_CD] * v2
     f_t = sfx * cb + sfy * sb - drag
     f_n = -sfx * sb + sfy * cb
+    W[16, 0] = f_t
+    W[16, 1] = f_n
+    W[16, 2] = mzt
+    W[16, 3] = drag
     m = par[M]
     mg_ = par[MG]
     out[0] = (f_n - m * v * v * c) / mg_
@@ -468,7 +483,7 @@ def eval_jac(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
     cython.declare(rad=cython.double)
     cython.declare(s=cython.double, sb=cython.double, scale=cython.double, sd=cython.double, sec2=cython.double)
     cython.declare(sfx=cython.double, sfxa=cython.double, sfy=cython.double, share=cython.double, t=cython.double)
-    cython.declare(tbr=cython.double, tot=cython.double, v2=cython.double, v2c=cython.double, vv=cython.double)
+    cython.declare(tbr=cython.double, tot=cython.double, v2=cython.double, vv=cython.double)
     k = x.shape[0]
     nd = k + 2
     iv = k          # direction of v
@@ -479,9 +494,7 @@ def eval_jac(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
     for j in range(n_drv):
         kap[kappa_idx[j]] = x[2 + j]
     # ---- the sensitivities of the tire inputs
-    v2c = v2 * c
-    ay = v2c * cb
-    ax = -v2c * sb
+    ay, ax, roll_f_, roll_r_ = _accel(v2, c, cb, sb, par)
     # (d ay, d ax) per direction: β, v, c (zero for δ and κ)
     day_b, dax_b = ax, -ay
     day_v, dax_v = 2.0 * v * c * cb, -2.0 * v * c * sb
@@ -702,11 +715,66 @@ def trim_eval(X: cython.const[cython.double][:, ::1], V: cython.const[cython.dou
                      counts, F[e], J[e] if want_jac else jac, want_jac, Wv, CSv, XKv, JBv, Dv)
 
 
+#: Per-wheel rows of :func:`trim_detail`'s output DW (n, N_DETAIL_W, 4) and its scalars DS (n, N_DETAIL_S).
+DETAIL_W = ("fz", "kappa", "fx", "fy", "mz", "alpha", "gamma", "steer", "u", "d_steer", "d_gamma")
+DETAIL_S = ("f_t", "f_n", "m_z", "drag", "ay", "ax", "roll_f", "roll_r")
+#: the W row (:func:`new_bufs`) of each DETAIL_W entry
+_DETAIL_ROWS = (0, 1, 10, 11, 12, 8, 9, 7, 13, 14, 15)
+
+
+def trim_detail(X: cython.const[cython.double][:, ::1], V: cython.const[cython.double][::1],
+                C: cython.const[cython.double][::1], CI: cython.const[cython.longlong][::1],
+                PAR: cython.const[cython.double][:, ::1], TFP: cython.const[cython.double][::1],
+                TRP: cython.const[cython.double][::1], side: cython.const[cython.double][::1],
+                kappa_idx: cython.const[cython.longlong][::1], dint: cython.const[cython.longlong][::1],
+                dflt: cython.const[cython.double][::1], compliant: cython.bint, R: cython.double[:, ::1],
+                DW: cython.double[:, :, ::1], DS: cython.double[:, ::1], counts: cython.longlong[:, ::1]):
+    """Every channel of the states X (n, 2 + len(kappa_idx)) [δ (rad), β (rad), the slip ratios of the wheels
+    kappa_idx (int64)] at speeds V (n,) (m/s), curvatures C (n,) (1/m) of cars CI (n,): the residuals R (n, k)
+    (k of the drive dint: 3 + its distribution equations) and, from the same evaluation (:func:`state`,
+    :func:`residuals`), per wheel DW (n, N_DETAIL_W, 4) rows :data:`DETAIL_W` -- F_z, κ, F_x, F_y (N), M_z (N m),
+    α, γ, the road-wheel angle δ_i, the wheel's ground speed along its heading u (m/s), the compliance steer and
+    camber (rad) -- and the scalars DS (n, N_DETAIL_S) :data:`DETAIL_S` -- the force along and normal to the path
+    (drag included) f_t, f_n (N), the yaw moment m_z (N m), the drag (N), a_y, a_x (m/s²) and the roll angles
+    (rad).  Other arguments as :func:`trim_eval`.  Runs without the GIL."""
+    n = X.shape[0]
+    k = R.shape[1]
+    n_drv: cython.Py_ssize_t = kappa_idx.shape[0]
+    W, CS, XK, JB, D = new_bufs(k)
+    Wv: cython.double[:, ::1] = W
+    CSv: cython.double[:, ::1] = CS
+    rows_a = np.array(_DETAIL_ROWS, dtype=np.int64)
+    rows: cython.longlong[::1] = rows_a
+    nrow: cython.Py_ssize_t = rows_a.shape[0]
+    out_a = np.empty(K_MAX)
+    out: cython.double[::1] = out_a
+    e: cython.Py_ssize_t
+    i: cython.Py_ssize_t
+    q: cython.Py_ssize_t
+    with cython.nogil:
+        for e in range(n):
+            par: cython.const[cython.double][::1] = PAR[CI[e]]
+            cb, sb, v2 = state(X[e], V[e], C[e], par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, Wv)
+            cos_sin(Wv[7], CSv)
+            residuals(V[e], C[e], par, dint, dflt, cb, sb, v2, Wv, CSv, out)
+            for q in range(k):
+                R[e, q] = out[q]
+            for q in range(nrow):
+                for i in range(4):
+                    DW[e, q, i] = Wv[rows[q], i]
+            for i in range(4):
+                DS[e, i] = Wv[16, i]
+            ay, ax, roll_f, roll_r = _accel(v2, C[e], cb, sb, par)
+            DS[e, 4] = ay
+            DS[e, 5] = ax
+            DS[e, 6] = roll_f
+            DS[e, 7] = roll_r
+
+
 def lm_step(J: cython.double[:, ::1], F: cython.double[::1], lam: cython.double,
             dx: cython.double[::1]) -> cython.void:
     """dx = −(JᵀJ + λ·(diag(JᵀJ) + 1e-12)·I)⁻¹ Jᵀ F (Gaussian elimination with partial pivoting; the
-    pseudo-inverse (numpy's, with the GIL) where a pivot is exactly zero, as the numpy path falls back on a
-    singular matrix).  k ≤ K_MAX (C scratch)."""
+    pseudo-inverse (numpy's, with the GIL) where a pivot is exactly zero).  k ≤ K_MAX (C scratch)."""
     k = F.shape[0]
     A = cython.declare(cython.double[64])       # (K_MAX, K_MAX), row-major, leading dimension K_MAX
     g = cython.declare(cython.double[8])
@@ -852,7 +920,7 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
 
     ``stall_n`` < 0: no stall test; ``groups`` > 0: rows are blocks of that many candidates of one search element
     in increasing order of the searched parameter, and a candidate not converged by the end of the iteration in
-    which an earlier candidate of its block has failed is dropped (failed), exactly the numpy path's rule.
+    which an earlier candidate of its block has failed is dropped (failed).
     ``chain`` (with ``groups``): the candidates of a block are solved in order, each from its predecessor's
     converged trim shifted by the difference of their warm starts (X[j−1] + X0[j] − X0[j−1], a much closer
     start than X0[j] alone), and the candidates after a block's first failure are not solved (reported failed

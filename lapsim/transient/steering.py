@@ -1,7 +1,7 @@
 """Steering: steering-wheel angle -> the four road-wheel angles (rad), wheel order FL, FR, RL, RR.
 
 δ_ref = δ_SW / ``steering.ratio`` is the mean front road-wheel angle; the front wheels follow the Ackermann blend of
-the steady-state model (``lapsim.solvers.steady_state.CorneringModel.steer_angles``, docs/physics-cornering.md)::
+the steady-state model (its trim kernel, ``lapsim.solvers.trim_jit``; docs/physics-cornering.md)::
 
     δ_L,full = atan2(l·tan δ, l − (t_f/2)·tan δ),  δ_R,full = atan2(l·tan δ, l + (t_f/2)·tan δ)
     δ_i = δ + A·(δ_i,full − δ)         A = steering.ackermann (0 parallel, 1 full Ackermann)

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lapsim.constants import G
 
 #: wheel indices of each axle
 AXLES = {"front": (0, 1), "rear": (2, 3)}
@@ -75,60 +74,6 @@ def drive_config(car) -> DriveConfig:
                        lsd_bias_ratio=pt.lsd_bias_ratio, lsd_preload=float(pt.lsd_preload or 0.0),
                        split_front=pt.torque_split_front, torque_vectoring=bool(pt.torque_vectoring),
                        radius=(rf, rf, rr, rr))
-
-
-def distribution_residuals(cfg: DriveConfig, fx, kappa, u, fz, v, mass, fd_block=0):
-    """The n_driven − 1 residuals that fix how the drive force is shared (dimensionless, ÷ m·g).
-
-    fx: tire longitudinal forces (..., 4), N; kappa: slip ratios (..., 4); u: wheel-centre speeds along the wheel
-    headings (..., 4), m/s; fz: loads (..., 4), N; v: CG speed (...), m/s.  Returns a list of arrays (...).
-    Not used with torque vectoring (the allocation is free).
-
-    ``fd_block`` = k + 1 > 0: the rows (1-D) are consecutive forward-difference blocks, a state and its k
-    perturbations; the limited-slip clip then takes the piece of each block's first row for the whole block,
-    so the difference quotients are the derivatives of the piece the state is on (a generalized Jacobian, as the
-    compiled kernel's analytic one) and never mix the locked and the slipping rule across the clip's kink (near
-    it a mixed quotient stalled Newton: issue 17, the limited-slip limit collapse).  Rows on the same piece as
-    their block's first row get exactly the values of ``fd_block`` = 0.
-    """
-    mg = mass * G
-    v = np.asarray(v, dtype=float)
-    out = []
-    for axle in cfg.driven_axles:
-        i, j = AXLES[axle]
-        rad = cfg.radius[i]
-        dT = (fx[..., i] - fx[..., j]) * rad
-        s = ((1.0 + kappa[..., i]) * u[..., i] - (1.0 + kappa[..., j]) * u[..., j]) / np.maximum(v, 1e-6)
-        mode = cfg.axle_mode[axle]
-        scale = mg * rad
-        if mode == "equal":
-            r = dT / scale
-        elif mode == "locked":
-            r = s
-        else:
-            tbr = cfg.lsd_bias_ratio
-            cap = cfg.lsd_preload + (tbr - 1.0) / (tbr + 1.0) * np.abs((fx[..., i] + fx[..., j]) * rad)
-            z = dT - scale * s
-            if fd_block:
-                zb, cb = z.reshape(-1, fd_block), cap.reshape(-1, fd_block)
-                hi = np.broadcast_to((zb[:, :1] > cb[:, :1]), zb.shape).reshape(z.shape)
-                lo = np.broadcast_to((zb[:, :1] < -cb[:, :1]), zb.shape).reshape(z.shape)
-                clipped = np.where(hi, cap, np.where(lo, -cap, z))
-            else:
-                clipped = np.clip(z, -cap, cap)
-            r = (dT - clipped) / scale
-        out.append(r)
-    if len(cfg.driven_axles) == 2:
-        tf = (fx[..., 0] + fx[..., 1]) * cfg.radius[0]
-        tr = (fx[..., 2] + fx[..., 3]) * cfg.radius[2]
-        if cfg.split_front is None:
-            fz = np.maximum(fz, 0.0)
-            share = (fz[..., 0] + fz[..., 1]) / np.maximum(fz.sum(axis=-1), 1e-9)
-            ff = fx[..., 0] + fx[..., 1]
-            out.append((ff - share * fx.sum(axis=-1)) / mg)
-        else:
-            out.append((tf - cfg.split_front * (tf + tr)) / (mg * cfg.radius[0]))
-    return out
 
 
 def wheel_torques(cfg: DriveConfig, fx):

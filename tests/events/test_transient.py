@@ -302,7 +302,8 @@ def test_compliant_ackermann_steady_state_equals_trim():
     veh = build_vehicle(car)
     assert veh.layout.compliance
     d = np.linspace(-0.3, 0.3, 7)
-    np.testing.assert_allclose(veh.steer.road_wheel(d).T, CorneringModel(car).steer_angles(d), atol=1e-12)
+    e = CorneringModel(car).evaluate(10.0, 0.0, 0.0, d, np.zeros((d.size, 4)))   # the trim kernel's road wheels
+    np.testing.assert_allclose(veh.steer.road_wheel(d).T, e["steer"] - e["d_steer"], atol=1e-12)
     man = step_steer(veh, 12.5, road_wheel_deg=4.0, hold=3.0)
     run = simulate(veh, man.driver, man.y0, man.t_end, man.events)
     r, v, ay = run.ch["r"][-1], run.ch["v"][-1], run.ch["ay"][-1]

@@ -14,7 +14,6 @@ import pytest
 
 from cornering_cars import car as build_car
 from cornering_cars import mf_dict
-from lapsim import jit
 from lapsim.config.loader import load_car
 from lapsim.constants import G
 from lapsim.solvers import steady_state as ss
@@ -251,15 +250,6 @@ def test_lm_trims_is_the_trim_newton_iteration():
             assert ok == OK[e] and iters == ITERS[e]
             assert np.array_equal(x, X[e])
             assert ne <= iters + 1 and nr == iters
-
-
-def test_without_the_kernels_nothing_is_certified(solved):
-    model, runs = solved["fst05e"]
-    (vfix, cfix, mv, p_start, p_hi), (x_s, p_lo), _, _ = runs["skid"]
-    with jit.disabled():
-        m = ss.CorneringModel(model.car)
-        p, x, ok = fold.fold_limits(m, vfix, cfix, mv, x_s, p_lo, p_hi)
-    assert not ok.any() and np.array_equal(p, p_lo) and np.array_equal(x, x_s)
 
 
 def test_evaluations_per_element(solved):

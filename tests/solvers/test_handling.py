@@ -64,7 +64,7 @@ def test_compliance_off_is_exactly_rigid_and_on_changes_the_trim():
     assert lc < la  # camber compliance out of the turn costs grip
     # the fixed point is solved: the compliance angles match the forces of the state
     m = CorneringModel(comp)
-    ch = m.evaluate(c.v, c.c, c.beta, c.delta, m.kappa_of(c.x), detail=True)
+    ch = m.evaluate(c.v, c.c, c.beta, c.delta, m.kappa_of(c.x))
     expect = -m.k_toe_fy * ch["fy"] + m.k_toe_mz * ch["mz"] + m.side * m.k_toe_fx * ch["fx"]
     np.testing.assert_allclose(ch["d_steer"], expect, atol=1e-12)
 
