@@ -75,9 +75,7 @@ KAPPA_VALID = 1.0
 class _Single:
     """Parameters of a single-car model (the attributes themselves)."""
 
-    __slots__ = ("m", "l", "a", "b", "mg", "tf", "ackermann", "steer_ratio", "q_cd", "q_cl", "k_column", "xw",
-                 "yw", "toe", "gamma0", "roll_camber", "crr", "k_toe_fy", "k_toe_fx", "k_toe_mz", "k_cam_fy", "wr",
-                 "lm_c0", "lm_c_v2", "lm_c_ax", "lm_c_ay", "lm_roll_f", "lm_roll_r")
+    __slots__ = ("m", "l", "a", "b", "mg", "steer_ratio", "q_cl", "k_column", "gamma0", "wr", "lm_c0", "lm_c_v2")
 
     def __init__(self, model):
         # scalars as 0-d float arrays: the same float64 arithmetic, without a Python-float conversion per
@@ -234,10 +232,9 @@ class CorneringModel:
         self.ncar = None  # a single car; see :meth:`stacked`
 
     # -- several cars sharing the tires and the drivetrain structure, one batch -------------------------------
-    #: per-car parameters :meth:`stacked` gathers per element (everything :meth:`evaluate` and the searches use)
-    _PER_CAR = ("m", "l", "a", "b", "mg", "tf", "ackermann", "steer_ratio", "q_cd", "q_cl", "k_column",
-                "xw", "yw", "toe", "gamma0", "roll_camber", "crr", "k_toe_fy", "k_toe_fx", "k_toe_mz", "k_cam_fy",
-                "wr", "lm_c0", "lm_c_v2", "lm_c_ax", "lm_c_ay", "lm_roll_f", "lm_roll_r")
+    #: per-car parameters :meth:`stacked` gathers per element for the Python side (the guesses, the bounds and
+    #: the channels; the kernels take each car's packed row, ``trim_jit.pack_car``)
+    _PER_CAR = _Single.__slots__
 
     def group_key(self):
         """Cars with equal keys can be solved in one stacked batch (same tire objects and drive structure)."""

@@ -136,8 +136,7 @@ def test_detail_channels_are_the_residuals_state(name):
     x, v, c = _states(model, n=30, seed=2)
     e = model.evaluate(v, c, x[:, 1], x[:, 0], model.kappa_of(x))
     assert np.array_equal(e["residuals"], model.trim_residuals(x, v, c))
-    P = model.params()
-    fxt = e["fx"] - P.crr * np.maximum(e["fz"], 0.0)
+    fxt = e["fx"] - model.crr * np.maximum(e["fz"], 0.0)
     cd, sd = np.cos(e["steer"]), np.sin(e["steer"])
     FX, FY = fxt * cd - e["fy"] * sd, fxt * sd + e["fy"] * cd
     beta = x[:, 1]
