@@ -15,6 +15,10 @@
   unconstrained energy: the ``optimal`` strategy's search (issue 18 target: <= 3x the unconstrained run).
 * ``endurance_fst05e_lift_and_coast_80pct``, ``endurance_fst05e_power_cap_80pct`` -- the other strategies there
   (power-cap builds the capped car's GGV per step: the GGV cache is warm after the first run).
+* ``ggv_build_fst05e_friction_default_grid``, ``autocross_fst05e_friction_with_ggv_build`` -- the same car on
+  friction tires (the golden ``config-friction`` tires: mu 1.45/1.55, load sensitivity -1.5e-4/N, peaks at 7 deg
+  and kappa 0.1); the trim and fold search on the kernels for every tire model (issue 16 target: the friction-tire
+  autocross within 1.25x of the MF car's).
 * ``autocross_sweep_chunk_distinct_x8`` -- a sweep chunk (``run_chunk``, ``solve_batch``) of 8 *distinct*
   variants (``aero.cl_a`` x ``mass.front_fraction``) with the GGV cache cleared before every run, so every variant
   builds its GGV: divide by 8 for the real per-variant cost.  (``bench_sweep``'s ``autocross_x16`` repeats the same
@@ -22,6 +26,8 @@
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
@@ -42,8 +48,21 @@ def _no_trim(car):
     return env.ax_max(vv, ay), env.ax_min(vv, ay)
 
 
+def _fst05e_friction():
+    from lapsim.config.loader import car_from_dict
+    from lapsim.config.toml import read_toml
+
+    path = Path(__file__).resolve().parents[1] / "cars" / "fst05e.toml"
+    raw = read_toml(path)
+    raw["tires"] = {"model": "friction", "mu_x": 1.45, "mu_y": 1.55, "load_sensitivity": -1.5e-4,
+                    "reference_load": 700.0, "peak_slip_angle_deg": 7.0, "peak_slip_ratio": 0.1, "radius": 0.229,
+                    "rolling_resistance": 0.015, "wheel_inertia": 0.2}
+    return car_from_dict(raw, source=path)
+
+
 def cases():
     car = load_car("fst05e")
+    fric = _fst05e_friction()
     auto = load_track("autocross", mesh=0.5)
     grid = ggv_mod.car_ggv(car)
     run_event("autocross", car, auto)  # warm the caches
@@ -67,6 +86,10 @@ def cases():
         assert len(rows) == 8 and all(r["status"] == "ok" for r in rows)
         return rows
 
+    def fric_with_build():
+        ggv_mod.clear_cache()
+        return run_event("autocross", fric, auto)
+
     endu = load_track("endurance", mesh=0.5)
     e0 = run_event("endurance", car, endu).summary["energy_kWh"]
     limited = load_car("fst05e", [f"accumulator.capacity_kWh={0.8 * e0!r}"])
@@ -86,4 +109,6 @@ def cases():
         ("autocross_fst05e_cached_ggv", lambda: run_event("autocross", car, auto)),
         ("autocross_fst05e_with_ggv_build", with_build),
         ("autocross_sweep_chunk_distinct_x8", distinct_chunk),
+        ("ggv_build_fst05e_friction_default_grid", lambda: ggv_mod.build_ggv(fric)),
+        ("autocross_fst05e_friction_with_ggv_build", fric_with_build),
     ]

@@ -83,3 +83,37 @@ def test_friction_tire_peaks_in_closed_form():
 def test_unknown_tire_has_no_kernel():
     with pytest.raises(TypeError, match="no tire kernel"):
         T.pack(object())
+
+
+from hypothesis import assume, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_finite = dict(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(fz=st.floats(-100.0, 2e4, **_finite), kappa=st.floats(-2.0, 2.0, **_finite),
+       alpha=st.floats(-1.5, 1.5, **_finite), k=st.sampled_from([-3e-4, -1.5e-4, 0.0, 1e-4]))
+def test_friction_forces_stay_inside_the_ellipse(fz, kappa, alpha, k):
+    """(Fx/(mu_x Fz))² + (Fy/(mu_y Fz))² <= 1 for any slips; odd in each slip; zero without load."""
+    assume(fz <= 0.0 or fz >= 1e-6)        # (subnormal loads: the test's own quotients underflow)
+    tire = FrictionTire(1.45, 1.55, k, 700.0, 7.0, 0.1)
+    fx, fy, mz = (float(a) for a in tire.forces(fz, kappa, alpha))
+    if fz <= 0.0:
+        assert fx == fy == mz == 0.0
+        return
+    mux, muy = float(tire.mu_x(fz)), float(tire.mu_y(fz))
+    assert (fx / (mux * fz)) ** 2 + (fy / (muy * fz)) ** 2 <= 1.0 + 1e-12
+    fx2, fy2, _ = (float(a) for a in tire.forces(fz, -kappa, -alpha))
+    assert fx2 == -fx and fy2 == -fy
+
+
+@settings(max_examples=300, deadline=None)
+@given(fz=st.floats(1.0, 2e4, **_finite), kappa=st.floats(-2.0, 2.0, **_finite),
+       alpha=st.floats(-1.6, 1.6, **_finite))
+def test_fiala_forces_bounded_by_the_friction(fz, kappa, alpha):
+    """|Fx|, |Fy| <= mu_s Fz (the friction of the blend at its highest), Fy has the sign of alpha, Mz restoring."""
+    tire = FialaTire(45000.0, 60000.0, 1.6, 1.4, 0.2)
+    fx, fy, mz = (float(a) for a in tire.forces(fz, kappa, alpha))
+    assert abs(fx) <= 1.6 * fz * (1 + 1e-12) and abs(fy) <= 1.6 * fz * (1 + 1e-12)
+    assert fy * alpha >= 0.0 and mz * alpha <= 0.0
