@@ -36,7 +36,7 @@ EVENT_OPTIONS = {
 SWEEP_AXES = {
     "fst05e": ("aero.cl_a=linspace(2.5,4.0,8)", "mass.front_fraction=linspace(0.40,0.50,8)"),
     "fsae-combustion": ("aero.cl_a=linspace(1.5,3.5,8)", "mass.front_fraction=linspace(0.42,0.52,8)"),
-    # 16 variants: the Fiala car runs the numpy paths (~0.5 s a variant); 64 would cost the suite half a minute
+    # 16 variants: chosen when the Fiala car ran the numpy paths (~0.5 s a variant; now on the kernels)
     "losi-5t": ("mass.cg_height=linspace(0.07,0.12,4)", "mass.front_fraction=linspace(0.44,0.56,4)"),
 }
 SWEEP_EVENTS = ("skidpad", "acceleration", "autocross")
