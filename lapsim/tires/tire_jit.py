@@ -17,7 +17,7 @@ Equations (lapsim convention, ``lapsim.tires.base``; each model's module docstri
 
 * friction (``lapsim.tires.friction``): ``mu(Fz) = mu0 + k (Fz - Fz0)``, held at the peak force ``P* = mu(Fz*)
   Fz*`` above ``Fz* = (k Fz0 - mu0)/(2k)`` (k < 0: ``mu = P*/Fz``), clipped at 0; ``s_x = kappa/kappa_p``,
-  ``s_y = alpha/alpha_p``, ``rho = hypot(s_x, s_y)``, ``g = 1.5 - 0.5 rho^2`` (rho <= 1) else ``1/rho``;
+  ``s_y = alpha/alpha_p``, ``rho = sqrt(s_x^2 + s_y^2)``, ``g = 1.5 - 0.5 rho^2`` (rho <= 1) else ``1/rho``;
   ``Fx = mu_x Fz g s_x``, ``Fy = mu_y Fz g s_y``, ``Mz = 0``; Fz clamped at 0.
 * Fiala (ADAMS/Chrono, ``lapsim.tires.fiala``): alpha clipped to ``|alpha| <= pi/2 - 1e-9``, ``S = min(1,
   sqrt(kappa^2 + tan^2 alpha))``, ``mu = mu_s - (mu_s - mu_k) S``; ``Fx = C_k kappa`` for ``|kappa| <= mu Fz /
@@ -35,7 +35,7 @@ import math
 
 import cython
 import numpy as np
-from cython.cimports.libc.math import fabs, hypot, sqrt, tan
+from cython.cimports.libc.math import fabs, sqrt, tan
 
 if cython.compiled:
     from cython.cimports.lapsim.tires.mf52_d_jit import mf52_point_d
@@ -169,7 +169,7 @@ def _friction(P: cython.const[cython.double][::1], fz: cython.double, kappa: cyt
     ap: cython.double = P[FR_AP]
     sx: cython.double = kappa / kp
     sy: cython.double = alpha / ap
-    rho: cython.double = hypot(sx, sy)
+    rho: cython.double = sqrt(sx * sx + sy * sy)     # (not hypot: Python's math.hypot is not libm's)
     q: cython.double = 0.0
     gx: cython.double
     gy: cython.double
@@ -377,7 +377,9 @@ def tire_bits(P: cython.const[cython.double][::1], fz: cython.double, kappa: cyt
         return UNLOADED_BIT
     bits: cython.int = 0
     if model == TIRE_FRICTION:
-        if not (hypot(kappa / P[FR_KP], alpha / P[FR_AP]) <= 1.0):
+        sx = kappa / P[FR_KP]
+        sy = alpha / P[FR_AP]
+        if not (sqrt(sx * sx + sy * sy) <= 1.0):
             bits |= 1
         if P[FR_K] < 0.0 and fz > P[FR_FZSX]:
             bits |= 2

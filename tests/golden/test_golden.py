@@ -38,9 +38,12 @@ def test_differences_sees_a_last_bit_change():
 
 
 #: issue 16's check that the kernel source is the model: the same cases run with ``LAPSIM_JIT=0`` (every kernel's
-#: source interpreted as plain Python) give the stored, compiled summaries to 1e-9 relative
-INTERPRETED = [c for c in CASES if c.kind == "event" and c.car in ("fst05e", "fsae-combustion", "losi-5t")
-               and c.event in ("skidpad", "acceleration", "braking", "autocross")]
+#: source interpreted as plain Python) give the stored, compiled summaries to 1e-9 relative (and the friction
+#: tire's trim kernels, tires/tire_jit.py: its skid pad)
+INTERPRETED = [c for c in CASES if c.kind == "event" and (
+    (c.car in ("fst05e", "fsae-combustion", "losi-5t") and c.event in ("skidpad", "acceleration", "braking",
+                                                                     "autocross"))
+    or (c.car == "friction" and c.event == "skidpad"))]
 
 
 def test_interpreted_kernels_give_the_compiled_numbers():
