@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, make_frame, on_line, profile_summary,
-                               require_circuit, require_line_solver, soc_note, trace_columns, track_notes)
+from lapsim.events.lap import (J_PER_KWH, EnergyModel, lap_wheels, line_summary, make_frame, on_line,
+                               profile_summary, require_circuit, require_line_solver, soc_note, trace_columns,
+                               track_notes)
 
 DEFAULT_TRACK = "endurance"
 OPTIONS = ("line", "ggv", "energy_strategy")
@@ -75,25 +76,37 @@ def solve(car, track, options, ggv=None):
     excluded = list(circuit.excluded_laps)
     e_lap_s = float(ch_s["energy_J"][-1])
     e_lap_f = float(ch_f["energy_J"][-1])
-    cols: dict = {}
     e0, t0 = 0.0, 0.0
     notes = []
     soc_all = []
+    per_lap = []
     for k, kind in enumerate(kinds, start=1):
         res, ch = (standing, ch_s) if kind == "standing" else (flying, ch_f)
         ch = dict(ch, energy_J=ch["energy_J"] + e0)
         soc = em.soc(ch["energy_J"])
         if soc is not None:
             soc_all.append(soc)
-        lap_cols = {"lap": np.full(res.s.size, k, dtype=np.int64), "s_lap_m": res.s, **line_cols,
-                    **trace_columns(circuit, res, ch, soc, s_offset=(k - 1) * circuit.length, t_offset=t0)}
-        for name, col in lap_cols.items():
-            cols.setdefault(name, []).append(col)
+        per_lap.append((k, kind, res, ch, soc, t0))
         if soc is not None and not notes:
             notes.extend(soc_note(em, soc, res.s, label=f" during lap {k}"))
         e0 = float(ch["energy_J"][-1])
         t0 += res.time
-    trace = make_frame({name: np.concatenate(parts) for name, parts in cols.items()})  # one frame, all laps
+    # the per-wheel channels of the two distinct laps, solved when the trace or the notes are first read
+    wheels = {"flying": lap_wheels(car, circuit, flying, ggv, " (flying laps)"),
+              "standing": lap_wheels(car, circuit, standing, ggv, " (standing-start laps)")}
+
+    def trace():
+        cols: dict = {}
+        for k, kind, res, ch, soc, t_start in per_lap:
+            lap_cols = {"lap": np.full(res.s.size, k, dtype=np.int64), "s_lap_m": res.s, **line_cols,
+                        **trace_columns(circuit, res, ch, soc, s_offset=(k - 1) * circuit.length, t_offset=t_start,
+                                        wheels=wheels[kind]()[0])}
+            for name, col in lap_cols.items():
+                cols.setdefault(name, []).append(col)
+        return make_frame({name: np.concatenate(parts) for name, parts in cols.items()})  # one frame, all laps
+
+    def wheel_notes():
+        return [n for kind in ("flying", "standing") if kind in kinds for n in wheels[kind]()[1]]
     summary = {"time_s": scored_time(lap_times, excluded), "time_total_s": float(np.sum(lap_times)),
                "laps": laps, "stints": stints, "excluded_laps": ",".join(str(x) for x in excluded),
                "lap_time_s": flying.time, "lap_time_standing_s": standing.time}
@@ -126,8 +139,9 @@ def solve(car, track, options, ggv=None):
     if plan is not None:
         notes.append(plan_note(plan, em))
     meta = dict(centreline.as_metadata(), line=line_info)
+    notes = track_notes(centreline) + notes
     return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta,
-                  notes=track_notes(centreline) + notes)
+                  notes=lambda: notes + wheel_notes())
 
 
 def energy_summary(plan, strategy: str) -> dict:

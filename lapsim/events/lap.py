@@ -17,7 +17,8 @@ Trace (one row per mesh node): ``s_m``, ``x_m``, ``y_m``, ``curvature_1pm``, ``v
 ``t_s``, ``gear`` (1-based), ``rpm``, ``limit`` ("accel", "brake", "corner"; an energy-limited endurance also
 "coast" and "cruise"), ``throttle`` and ``brake`` (0..1),
 ``power_W`` (accumulator/crank power, negative when regenerating), ``energy_kWh`` (cumulative), ``soc`` (with a
-capacity), ``v_max_mps`` (cornering limit); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
+capacity), ``v_max_mps`` (cornering limit), the per-wheel channels ``fz_fl_N`` ... ``fz_rr_N``, ``steering_wheel_deg``,
+``beta_deg``, ``alpha_fl_deg`` ... ``alpha_rr_deg`` and ``trim_valid`` (:mod:`lapsim.events.wheels`); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
 ``x_centre_m``, ``y_centre_m``, ``x_left_m``, ``y_left_m``, ``x_right_m``, ``y_right_m`` (docs/racing-line.md); the
 corridor also on the centreline of a cone map, so its track map draws the edges.
 """
@@ -194,9 +195,10 @@ class EnergyModel:
         return self.soc0 - np.asarray(energy_J) / (self.capacity_kWh * J_PER_KWH)
 
 
-def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0) -> dict:
+def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0, wheels=None) -> dict:
     """The trace columns of one lap as numpy arrays, in the trace's order; ``limit`` as its int8 codes
-    (:data:`lapsim.solvers.qss.LIMIT_NAMES`; :func:`make_frame` turns them into the names)."""
+    (:data:`lapsim.solvers.qss.LIMIT_NAMES`; :func:`make_frame` turns them into the names); ``wheels``: the
+    per-wheel columns of :func:`lapsim.events.wheels.wheel_columns`, last."""
     cols = {"s_m": res.s + s_offset, "x_m": circuit.x, "y_m": circuit.y,
             "curvature_1pm": circuit.curvature_node, "v_mps": res.v, "ax_mps2": res.ax, "ay_mps2": res.ay,
             "t_s": res.t + t_offset, "gear": ch["gear"].astype(np.int64), "rpm": ch["rpm"],
@@ -205,12 +207,15 @@ def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0) -> dic
     if soc is not None:
         cols["soc"] = soc
     cols["v_max_mps"] = res.v_max
+    if wheels:
+        cols.update(wheels)
     return cols
 
 
-def trace_frame(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0, extra=None):
-    """The trace table of one lap (pandas DataFrame); ``extra`` columns first."""
-    cols = trace_columns(circuit, res, ch, soc, s_offset, t_offset)
+def trace_frame(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0, extra=None, wheels=None):
+    """The trace table of one lap (pandas DataFrame); ``extra`` columns first, ``wheels`` (the per-wheel
+    columns) last."""
+    cols = trace_columns(circuit, res, ch, soc, s_offset, t_offset, wheels)
     if extra:
         cols = {**extra, **cols}
     return make_frame(cols)
@@ -376,8 +381,10 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     if not res.converged:
         notes.append(res.convergence_note())
     notes += em.energy_note()
+    wheels = lap_wheels(car, circuit, res, ggv)
+
     def trace():
-        frame = trace_frame(circuit, res, ch, soc)
+        frame = trace_frame(circuit, res, ch, soc, wheels=wheels()[0])
         for name, col in line_cols.items():
             frame[name] = col
         return frame
@@ -386,7 +393,24 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     cones = cone_positions(centreline)
     if cones:
         meta["cones"] = cones
-    return Result(event=event, car=car, summary=summary, trace=trace, track=meta, notes=notes)
+    return Result(event=event, car=car, summary=summary, trace=trace, track=meta,
+                  notes=lambda: notes + wheels()[1])
+
+
+def lap_wheels(car, circuit, res, ggv=None, label=""):
+    """A function giving ``(columns, notes)`` of :func:`lapsim.events.wheels.wheel_columns` for the lap ``res``,
+    computed when first called (the trace and the notes share them; a sweep reading only the summary never
+    solves the trims)."""
+    memo: list = []
+
+    def get():
+        if not memo:
+            from lapsim.events.wheels import wheel_columns
+
+            memo.append(wheel_columns(car, circuit, res, ggv, label))
+        return memo[0]
+
+    return get
 
 
 def cone_positions(circuit) -> dict:

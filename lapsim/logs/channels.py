@@ -42,13 +42,16 @@ _CH = [
     Channel("x", "x_m", "length", "position x in a local ground frame"),
     Channel("y", "y_m", "length", "position y in a local ground frame (left of x)"),
     Channel("steer", "steer_deg", "angle", "steering-wheel angle (left > 0)"),
+    Channel("body_slip", "beta_deg", "angle", "body slip angle β, the CG velocity's angle from the x axis (left > 0)"),
     Channel("throttle", "throttle", "ratio", "throttle / accelerator pedal position, 0..1"),
     Channel("brake_pressure", "brake_pressure_Pa", "pressure", "brake line pressure (front)"),
     Channel("rpm", "rpm", "rotational speed", "engine / motor speed"),
     Channel("gear", "gear", "count", "engaged gear"),
     Channel("lap", "lap", "count", "lap number (a lap starts where it changes)"),
 ] + [Channel(f"wheel_speed_{c}", f"wheel_speed_{c}_mps", "speed", f"wheel speed {c.upper()} (as a road speed)")
-     for c in CORNERS]
+     for c in CORNERS] + [Channel(f"wheel_load_{c}", f"fz_{c}_N", "force",
+                                  f"vertical tire load {c.upper()} (load cell, or from damper travel)")
+                          for c in CORNERS]
 
 CHANNELS: dict[str, Channel] = {c.key: c for c in _CH}
 BY_COLUMN: dict[str, Channel] = {c.column: c for c in _CH}
@@ -69,6 +72,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "%": ("ratio", 0.01), "ratio": ("ratio", 1.0), "": ("count", 1.0),
     "pa": ("pressure", 1.0), "kpa": ("pressure", 1e3), "mpa": ("pressure", 1e6), "bar": ("pressure", 1e5),
     "psi": ("pressure", 6894.757293168),
+    "n": ("force", 1.0), "kn": ("force", 1e3), "lbf": ("force", 4.4482216152605), "kgf": ("force", G),
     "rpm": ("rotational speed", 1.0), "rev/min": ("rotational speed", 1.0), "1/min": ("rotational speed", 1.0),
 }
 #: quantities a unit string may also stand for: "deg" is a geodetic angle for GPS channels; a count is unitless
@@ -89,7 +93,8 @@ STANDARD_NAMES: dict[str, tuple[str, ...]] = {
     "x": ("x_m", "x", "Pos X"),
     "y": ("y_m", "y", "Pos Y"),
     "steer": ("Steered Angle", "Steering Angle", "Steering Wheel Angle", "Steering", "steer_deg",
-              "steering_wheel_deg"),
+              "steering_wheel_deg", "steering_wheel"),
+    "body_slip": ("Body Slip Angle", "Body Slip", "Vehicle Slip Angle", "Chassis Slip Angle", "beta_deg", "beta"),
     "throttle": ("Throttle Pos", "Throttle Position", "Throttle", "PPS", "TPS", "throttle", "throttle_pct"),
     "brake_pressure": ("Brake Pressure Front", "Brake Pres Front", "Brake Pressure", "Front Brake p",
                        "brake_pressure_Pa", "brake_pressure_bar"),
@@ -98,6 +103,8 @@ STANDARD_NAMES: dict[str, tuple[str, ...]] = {
     "lap": ("Lap Number", "Lap", "lap"),
     **{f"wheel_speed_{c}": (f"Wheel Speed {c.upper()}", f"WheelSpeed {c.upper()}", f"Speed {c.upper()}",
                             f"wheel_speed_{c}_mps") for c in CORNERS},
+    **{f"wheel_load_{c}": (f"Wheel Load {c.upper()}", f"Tyre Load {c.upper()}", f"Tire Load {c.upper()}",
+                           f"fz_{c}_N", f"fz_{c}") for c in CORNERS},
 }
 
 

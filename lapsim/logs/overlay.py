@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lapsim.constants import CORNERS
 from lapsim.errors import InputError
 from lapsim.logs.laps import lap_distance
 
@@ -84,13 +85,20 @@ def corners(s, curvature, radius: float = CORNER_RADIUS_M, merge_m: float = 5.0,
     return out
 
 
+#: The four-wheel channels of a lap trace (:mod:`lapsim.events.wheels`) laid over the log's channel of the same
+#: quantity when both have it: (trace column, log channel key).
+WHEEL_CHANNELS = (("steering_wheel_deg", "steer"), ("beta_deg", "body_slip")) + tuple(
+    (f"fz_{c}_N", f"wheel_load_{c}") for c in CORNERS)
+
+
 def _sim_columns(trace):
     need = ("s_m", "t_s", "v_mps", "ax_mps2", "ay_mps2")
     missing = [c for c in need if c not in trace.columns]
     if missing:
         raise InputError(f"the result has no {', '.join(missing)}: overlay needs a lap or autocross result "
                          "(lapsim run lap|autocross)")
-    cols = {c: trace[c].to_numpy(dtype=float) for c in need}
+    cols = {c: trace[c].to_numpy(dtype=float) for c in need + tuple(w for w, _ in WHEEL_CHANNELS)
+            if c in trace.columns}
     if "curvature_1pm" in trace.columns:
         cols["curvature_1pm"] = trace["curvature_1pm"].to_numpy(dtype=float)
     else:
@@ -125,6 +133,16 @@ def overlay(trace, metadata, log, lap, ggv) -> dict:
         series[f"sim_{name}"] = np.interp(grid, ss[keep_sim], sim[name][keep_sim])
         if log.has(col):
             series[f"log_{name}"] = np.interp(grid, s_log[keep], at(log.get(col))[keep])
+    extra = {}   # the four-wheel channels both have: RMS of log − sim where the simulation has a value
+    for name, col in WHEEL_CHANNELS:
+        if name in sim and log.has(col):
+            series[f"sim_{name}"] = np.interp(grid, ss[keep_sim], sim[name][keep_sim])  # NaN: no trim there
+            series[f"log_{name}"] = np.interp(grid, s_log[keep], at(log.get(col))[keep])
+            d = series[f"log_{name}"] - series[f"sim_{name}"]
+            d = d[np.isfinite(d)]
+            if d.size:
+                base, unit = name.rsplit("_", 1)
+                extra[f"{base}_rms_diff_{unit}"] = float(np.sqrt(np.mean(d * d)))
     t_sim = np.interp(grid, ss[keep_sim], sim["t_s"][keep_sim] - sim["t_s"][0])
     t_lg = np.interp(grid, s_log[keep], t_log[keep])
     series["sim_t_s"], series["log_t_s"], series["dt_s"] = t_sim, t_lg, t_lg - t_sim
@@ -173,7 +191,7 @@ def overlay(trace, metadata, log, lap, ggv) -> dict:
                "time_log_s": float(t_lg[-1]), "delta_s": float(t_lg[-1] - t_sim[-1]), "distance_sim_m": L_sim,
                "distance_log_m": L_log, "distance_scale": scale,
                "speed_rms_diff_mps": float(np.sqrt(np.mean((series["log_v_mps"] - series["sim_v_mps"]) ** 2))),
-               "sectors_from": sector_source, "sectors": sectors, "corners": corner_list}
+               **extra, "sectors_from": sector_source, "sectors": sectors, "corners": corner_list}
     if use is not None and np.isfinite(use).any():
         summary["envelope_use_mean"] = float(np.nanmean(use))
         summary["envelope_use_p90"] = float(np.nanpercentile(use, 90))
@@ -186,7 +204,8 @@ def plot_overlay(result: dict, ggv, path, title: str = ""):
     from lapsim.plots import style
 
     se, su = result["series"], result["summary"]
-    fig, axes = style.figure(2, 3, figsize=(15.0, 8.0))
+    wheel = [name for name, _ in WHEEL_CHANNELS if f"log_{name}" in se]
+    fig, axes = style.figure(3 if wheel else 2, 3, figsize=(15.0, 11.5 if wheel else 8.0))
     s = se["s_m"]
     panels = [(axes[0, 0], "v_mps", 3.6, "speed [km/h]"), (axes[0, 1], "ax_mps2", 1 / G, "ax [g]"),
               (axes[1, 0], "ay_mps2", 1 / G, "ay [g]")]
@@ -228,7 +247,30 @@ def plot_overlay(result: dict, ggv, path, title: str = ""):
         bar.tick_params(axis="x", labelrotation=90, labelsize=7)
     else:
         style.note(bar, "no corners (|κ| ≥ 1/60 m) on this track")
+    if wheel:
+        _wheel_panels(axes[2], se, wheel, style)
     if title:
         fig.suptitle(title)
     style.save(fig, path)
     return fig
+
+
+def _wheel_panels(row, se, wheel, style):
+    """The third row of :func:`plot_overlay`: steering-wheel angle, body slip and the wheel loads the log has,
+    simulation (solid; gaps where the trim does not exist) and log (thin)."""
+    s = se["s_m"]
+    panels = [(row[0], ["steering_wheel_deg"], "steering-wheel angle [deg]"), (row[1], ["beta_deg"], "body slip β [deg]"),
+              (row[2], [f"fz_{c}_N" for c in CORNERS], "wheel load [N]")]
+    for ax, names, ylabel in panels:
+        names = [n for n in names if n in wheel]
+        if not names:
+            style.note(ax, f"{ylabel.split(' [')[0]}: not in the log")
+            continue
+        for k, name in enumerate(names):
+            tag = name.split("_")[1].upper() + " " if name.startswith("fz_") else ""
+            color = style.CYCLE[k] if len(names) > 1 else style.COLORS["a"]
+            ax.plot(s, se[f"sim_{name}"], color=color, label=f"{tag}simulation", gid=f"sim:{name}")
+            ax.plot(s, se[f"log_{name}"], color=color if len(names) > 1 else style.COLORS["b"], lw=0.8,
+                    ls="--" if len(names) > 1 else "-", label=f"{tag}log", gid=f"log:{name}")
+        style.label(ax, "distance [m]", ylabel)
+        ax.legend(loc="best", ncol=2 if len(names) > 1 else 1)
