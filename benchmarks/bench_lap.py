@@ -10,6 +10,10 @@
 * ``qss_autocross_fst05e_cached_ggv`` -- the QSS alone with the car's cached GGV.
 * ``autocross_fst05e_with_ggv_build`` -- the event including the GGV build (cache cleared each time;
   target <= 100 ms).
+* ``autocross_fst05e_cached_ggv_trace`` -- the event with its trace table and notes built (what ``lapsim run``
+  writes): the QSS channels plus the per-wheel channels (:mod:`lapsim.events.wheels`: the loads and the
+  steady-state trim at every distinct node).  ``..._trace_no_wheels`` -- the same trace without the per-wheel
+  channels (the table as before them), for the comparison.
 * ``endurance_fst05e_cached_ggv`` -- ``run_event("endurance")`` (25 laps) with the GGV cached, unconstrained.
 * ``endurance_fst05e_energy_limited_80pct`` -- the same car with ``accumulator.capacity_kWh`` at 80 % of the
   unconstrained energy: the ``optimal`` strategy's search (issue 18 target: <= 3x the unconstrained run).
@@ -40,6 +44,20 @@ def _no_trim(car):
     ay = env.ay_pm(sp)[:, None] * lv[None, :]
     vv = np.broadcast_to(sp[:, None], ay.shape)
     return env.ax_max(vv, ay), env.ax_min(vv, ay)
+
+
+def _with_trace(result):
+    return result.trace, result.notes
+
+
+def _trace_no_wheels(car, circuit, grid):
+    """The autocross's trace table without the per-wheel columns (QSS, channels, frame): the cost before them."""
+    from lapsim.events.lap import EnergyModel, trace_frame
+
+    res = solve_qss(circuit, grid, standing_start=True, v_end=float("inf"))
+    em = EnergyModel.of(car)
+    ch = em.channels(circuit, res, grid)
+    return trace_frame(circuit, res, ch, em.soc(ch["energy_J"]))
 
 
 def cases():
@@ -85,5 +103,7 @@ def cases():
         ("qss_autocross_fst05e_cached_ggv", lambda: solve_qss(auto, grid)),
         ("autocross_fst05e_cached_ggv", lambda: run_event("autocross", car, auto)),
         ("autocross_fst05e_with_ggv_build", with_build),
+        ("autocross_fst05e_cached_ggv_trace", lambda: _with_trace(run_event("autocross", car, auto))),
+        ("autocross_fst05e_cached_ggv_trace_no_wheels", lambda: _trace_no_wheels(car, auto, grid)),
         ("autocross_sweep_chunk_distinct_x8", distinct_chunk),
     ]

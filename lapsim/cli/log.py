@@ -179,7 +179,8 @@ def track(log, out, lap, source, cutoff, kind, mesh, name, channel_map, laps, st
 @click.option("--no-write", is_flag=True, help="Do not draw the figure.")
 def overlay(result, log, out, lap, car, overrides, channel_map, laps, start_line, max_gap, as_json, no_write):
     """Lay the simulation RESULT (lapsim run lap|autocross) over LOG: speed, ax, ay and Δt over distance, the
-    logged g-g over the car's GGV (envelope use), and the time differences per sector and per corner.
+    logged g-g over the car's GGV (envelope use), and the time differences per sector and per corner; steering,
+    body slip and wheel loads too when the log has them.
 
     \b
     Examples:
@@ -228,6 +229,10 @@ def overlay(result, log, out, lap, car, overrides, channel_map, laps, start_line
                f"{su['speed_rms_diff_mps']:.3f} m/s")
     if "envelope_use_mean" in su:
         click.echo(f"  envelope use: mean {su['envelope_use_mean']:.3f}, p90 {su['envelope_use_p90']:.3f}")
+    wheel = [(k, v) for k, v in su.items() if "_rms_diff_" in k and k != "speed_rms_diff_mps"]
+    if wheel:
+        click.echo("  RMS difference (log − sim): " + ", ".join(
+            f"{k.replace('_rms_diff', '')} {v:.3g}" for k, v in wheel))
     click.echo(f"  sectors ({su['sectors_from']}):")
     for sec in su["sectors"]:
         click.echo(f"    S{sec['sector']}  {sec['start_m']:7.1f}-{sec['end_m']:7.1f} m  "

@@ -47,18 +47,21 @@ LINEAR_START_BELOW = 0.5
 LIMIT_AY_RTOL = 3e-3
 
 
-def trim_along(car, v, curvature, ay_max=None, usable=None):
+def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
     """The constant-speed steady-state trim at each (v, κ): ``(steering_wheel, beta, alpha, ok, why)``.
 
     ``v`` (n,) m/s ≥ 0, ``curvature`` (n,) 1/m (left +); ``ay_max`` (n,) m/s²: the envelope's lateral limit at
-    each v (None: every node by continuation); ``usable`` (n,) bool: nodes to solve (default all).  Returns the
+    each v (None: every node by continuation); ``usable`` (n,) bool: nodes to solve (default all); ``peak`` (n,)
+    ≥ 1: |κ| over the larger |κ| of the node's two mesh intervals, where it is above them (the QSS limits the speed
+    on the intervals' curvature, so a node at a curvature peak may sit above the limit by that ratio; default 1).
+    Returns the
     steering-wheel angle and body slip (n,) rad, slip angles (n, 4) rad -- NaN where ``ok`` is False -- and
     ``why`` (n,): the reason per node without a trim (None where ``ok``).
 
     The distinct (v, κ) are solved in batches by :func:`lapsim.solvers.steady_state.trim` (see
     :data:`LINEAR_START_BELOW`); a node whose trim does not converge is at the cornering limit: within
-    :data:`LIMIT_AY_RTOL` of :func:`lapsim.solvers.steady_state.limit_on_radius` on its radius it gets that limit
-    trim, else none.  Every state is checked by :func:`lapsim.solvers.steady_state.validity_errors`."""
+    :data:`LIMIT_AY_RTOL` (times ``peak``) of :func:`lapsim.solvers.steady_state.limit_on_radius` on its radius it
+    gets that limit trim, else none.  Every state is checked by :func:`lapsim.solvers.steady_state.validity_errors`."""
     from lapsim.errors import SolverError
     from lapsim.solvers.ggv import cornering_model
     from lapsim.solvers.steady_state import limit_on_radius, trim, validity_errors
@@ -77,11 +80,13 @@ def trim_along(car, v, curvature, ay_max=None, usable=None):
     model = cornering_model(car)
     idx = np.flatnonzero(todo)
     # the distinct states only (an arc at its limit speed, a lap repeated: one solve each)
-    uniq, first, inv = np.unique(np.stack([v[idx], c[idx]], axis=1), axis=0, return_index=True,
-                                 return_inverse=True)
+    # (as one complex key: np.unique's 1-D sort, lexicographic in (v, κ), exact)
+    uniq, first, inv = np.unique(v[idx] + 1j * c[idx], return_index=True, return_inverse=True)
     inv = inv.ravel()
-    uv, uc = uniq[:, 0], uniq[:, 1]
+    uv, uc = uniq.real.copy(), uniq.imag.copy()
     m = uv.size
+    allow = (1.0 + LIMIT_AY_RTOL) * (np.ones(m) if peak is None else np.maximum(np.asarray(peak, float)[idx][first],
+                                                                                 1.0))
     radius = np.divide(1.0, np.abs(uc), out=np.full(m, np.inf), where=uc != 0.0)
     sgn = np.sign(uc)
     k = model.n_unknowns
@@ -118,11 +123,13 @@ def trim_along(car, v, curvature, ay_max=None, usable=None):
             if isinstance(lim, str):
                 bad[j] = lim
                 continue
-            excess = (uv[j] / lim[0]) ** 2 - 1.0
-            if excess > LIMIT_AY_RTOL:
+            excess = (uv[j] / lim[0]) ** 2
+            if excess > allow[j]:
                 bad[j] = (f"no steady-state trim: v = {uv[j]:.4g} m/s on R = {radius[j]:.4g} m is "
-                          f"{100 * excess:.2g} % above the four-wheel limit there in ay (more than the GGV's "
-                          f"{100 * LIMIT_AY_RTOL:g} % tolerance)")
+                          f"{100 * (excess - 1):.2g} % above the four-wheel limit there in ay (more than the GGV's "
+                          f"{100 * LIMIT_AY_RTOL:g} % tolerance"
+                          + (f" and the node's curvature peak {100 * (allow[j] / (1 + LIMIT_AY_RTOL) - 1):.2g} %)"
+                             if allow[j] > 1.0 + LIMIT_AY_RTOL else ")"))
                 continue
             x[j], u_sw[j], u_alpha[j], u_fz[j] = lim[1], lim[2], lim[3], lim[4]
             conv[j] = True
@@ -178,7 +185,7 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
     fz = wheel_loads_along(car, v, ax, ay)
     flat = (np.asarray(circuit.banking, dtype=float) == 0.0) & (np.asarray(circuit.grip, dtype=float) == 1.0)
     aym = None if ggv is None else np.asarray(ggv.ay_max(np.minimum(v, ggv.v_top)), dtype=float)
-    sw, beta, alpha, ok, why = trim_along(car, v, kappa, ay_max=aym, usable=flat)
+    sw, beta, alpha, ok, why = trim_along(car, v, kappa, ay_max=aym, usable=flat, peak=curvature_peak(circuit))
     deg = 180.0 / math.pi
     cols = {f"fz_{c}_N": fz[:, w] for w, c in enumerate(CORNERS)}
     cols["steering_wheel_deg"] = sw * deg
@@ -187,6 +194,20 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
         cols[f"alpha_{c}_deg"] = alpha[:, w] * deg
     cols["trim_valid"] = ok
     return cols, notes_of(np.asarray(res.s, dtype=float), fz, ok, why, label)
+
+
+def curvature_peak(circuit):
+    """Per node, |κ_node| / max(|κ| of its mesh intervals) where that is above 1, else 1: how far a node at a
+    curvature peak may sit above the cornering limit the QSS applies on the intervals (a closed track's node 0
+    and n−1 are one point: both intervals)."""
+    kn = np.abs(np.asarray(circuit.curvature_node, dtype=float))
+    ki = np.abs(np.asarray(circuit.curvature_interval, dtype=float))
+    if ki.size == 0:
+        return np.ones(kn.size)
+    left = np.concatenate(([ki[-1] if circuit.closed else ki[0]], ki))
+    right = np.concatenate((ki, [ki[0] if circuit.closed else ki[-1]]))
+    near = np.maximum(left, right)
+    return np.where(kn > near, kn / np.where(near > 0, near, np.inf), 1.0)
 
 
 def notes_of(s, fz, ok, why, label="") -> list:

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lapsim.constants import CORNERS
 from lapsim.errors import InputError, did_you_mean
 from lapsim.logs.channels import (CHANNELS, STANDARD_INDEX, allowed_units, normalise_name, suffix_unit,
                                   unit_factor)
@@ -365,6 +366,10 @@ def read_log(path, channel_map: dict | None = None, *, max_gap: float = DEFAULT_
     chosen = _match(names, channel_map, path_s)
     used = {j for j, _ in chosen.values()}
     repairs: list = []
+    dropped = meta.pop("_dropped", ())
+    if dropped:
+        repairs.append(f"{', '.join(dropped)}: NaN where the run has no steady-state trim (trim_valid false): "
+                       "not read")
     raw: dict = {}
     sources: dict = {}
     for key, (j, entry) in chosen.items():
@@ -425,6 +430,10 @@ def read_log(path, channel_map: dict | None = None, *, max_gap: float = DEFAULT_
                unused=unused, beacons=_beacons(meta, float(t[0]), float(t[-1])), repairs=repairs)
 
 
+#: The trace columns of :mod:`lapsim.events.wheels` that are NaN where ``trim_valid`` is false.
+_TRIM_COLUMNS = ("steering_wheel_deg", "beta_deg") + tuple(f"alpha_{c}_deg" for c in CORNERS)
+
+
 def _from_result(p: Path):
     from lapsim.results.io import read_result
 
@@ -437,12 +446,19 @@ def _from_result(p: Path):
     import pandas as pd
 
     names, units, columns = [], [], []
+    # a lap's trim channels are NaN where the run had no steady-state trim (trim_valid false, lapsim.events.wheels):
+    # not dropouts of a sensor -- those columns are left out (said in the repairs), the rest of the result is read
+    untrimmed = "trim_valid" in trace.columns and not bool(trace["trim_valid"].all())
+    dropped = []
     for c in trace.columns:
+        if untrimmed and c in _TRIM_COLUMNS and trace[c].isna().any():
+            dropped.append(c)
+            continue
         if pd.api.types.is_numeric_dtype(trace[c]) and not pd.api.types.is_bool_dtype(trace[c]):
             names.append(c)
             units.append(None)
             columns.append(trace[c].to_numpy(dtype=float))
-    meta = {"Beacon Markers": [], "Device": "lapsim"}
+    meta = {"Beacon Markers": [], "Device": "lapsim", "_dropped": dropped}
     from lapsim.export import beacon_markers
 
     meta["Beacon Markers"] = [repr(b) for b in beacon_markers(trace, metadata)]

@@ -193,3 +193,15 @@ def test_endurance_trace_has_the_channels_per_lap(fst05e):
     assert second["fz_fl_N"].to_numpy() == pytest.approx(lap["fz_fl_N"].to_numpy(), rel=1e-12)
     assert second["beta_deg"].to_numpy() == pytest.approx(lap["beta_deg"].to_numpy(), abs=1e-9)
     assert first["v_mps"].iloc[0] == 0.0 and first["trim_valid"].all()
+
+
+def test_curvature_peaks_of_a_measured_track_trim(fst05e):
+    """On the measured endurance centreline some nodes sit at a curvature peak above both of their intervals' κ
+    (the QSS limits the speed on the intervals): the limit trim there is accepted within that peak, so every node
+    trims."""
+    from lapsim.events.wheels import curvature_peak
+
+    track = load_track("endurance-centreline")
+    assert curvature_peak(track).max() > 1.0 + LIMIT_AY_RTOL
+    res = run_event("lap", fst05e, track, {})
+    assert res.trace["trim_valid"].all() and not any("per-wheel" in n for n in res.notes)
