@@ -208,6 +208,14 @@ def _sweep_record(case: Case) -> dict:
             "rows": [[_value(v) for v in row] for row in table.itertuples(index=False, name=None)]}
 
 
+def compute_summary(case: Case) -> dict:
+    """The summary of an event ``case`` alone (its trace and notes are not built: the per-wheel trims of a lap's
+    trace are not in it), as :func:`compute` stores it."""
+    from lapsim.events import run_event
+
+    return _value(run_event(case.event, load_case_car(case.car), case.track, dict(case.options)).summary)
+
+
 def compute(case: Case) -> dict:
     """The record of ``case`` (computed now)."""
     from lapsim.errors import LapsimError

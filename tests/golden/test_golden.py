@@ -55,7 +55,7 @@ def test_interpreted_kernels_give_the_compiled_numbers():
             "from lapsim import jit; assert jit.interpreted() and jit.enabled(); "
             "import lapsim.tires.mf52_jit as k; assert k.__file__.endswith('.py'), k.__file__; "
             "cases = {c.id: c for c in g.all_cases()}; "
-            "print(json.dumps({i: g.compute(cases[i]).get('summary') for i in %r}))"
+            "print(json.dumps({i: g.compute_summary(cases[i]) for i in %r}))"
             % (str(here), [c.id for c in INTERPRETED]))
     env = {**os.environ, "LAPSIM_JIT": "0"}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
