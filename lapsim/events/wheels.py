@@ -87,7 +87,8 @@ def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
     m = uv.size
     allow = (1.0 + LIMIT_AY_RTOL) * (np.ones(m) if peak is None else np.maximum(np.asarray(peak, float)[idx][first],
                                                                                  1.0))
-    radius = np.divide(1.0, np.abs(uc), out=np.full(m, np.inf), where=uc != 0.0)
+    with np.errstate(over="ignore"):   # |κ| below 1/DBL_MAX: a straight (R = inf)
+        radius = np.divide(1.0, np.abs(uc), out=np.full(m, np.inf), where=uc != 0.0)
     sgn = np.sign(uc)
     k = model.n_unknowns
     x = np.zeros((m, k))

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lapsim.config.loader import load_car
 from lapsim.constants import CORNERS, G
@@ -205,3 +207,17 @@ def test_curvature_peaks_of_a_measured_track_trim(fst05e):
     assert curvature_peak(track).max() > 1.0 + LIMIT_AY_RTOL
     res = run_event("lap", fst05e, track, {})
     assert res.trace["trim_valid"].all() and not any("per-wheel" in n for n in res.notes)
+
+
+@settings(max_examples=25, deadline=None)
+@given(v=st.floats(1.0, 28.0), r=st.floats(0.0, 0.95))
+def test_trims_exist_below_the_limit_and_mirror(fst05e, v, r):
+    """Any state below 95 % of the envelope's ay_max(v) (on radii ≥ 3.5 m) trims, and the opposite turn is its
+    mirror image (the symmetric car): δ_sw and β change sign, slip angles swap sides with the sign."""
+    ggv = car_ggv(fst05e)
+    k = min(r * float(ggv.ay_max(v)) / (v * v), 1 / 3.5)
+    sw, beta, alpha, ok, why = trim_along(fst05e, np.array([v, v]), np.array([k, -k]),
+                                          ay_max=np.full(2, float(ggv.ay_max(v))))
+    assert ok.all(), why
+    assert sw[1] == pytest.approx(-sw[0], abs=1e-7) and beta[1] == pytest.approx(-beta[0], abs=1e-7)
+    assert alpha[1] == pytest.approx(-alpha[0][[1, 0, 3, 2]], abs=1e-7)
