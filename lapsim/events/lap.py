@@ -17,8 +17,9 @@ Trace (one row per mesh node): ``s_m``, ``x_m``, ``y_m``, ``curvature_1pm``, ``v
 ``t_s``, ``gear`` (1-based), ``rpm``, ``limit`` ("accel", "brake", "corner"; an energy-limited endurance also
 "coast" and "cruise"), ``throttle`` and ``brake`` (0..1),
 ``power_W`` (accumulator/crank power, negative when regenerating), ``energy_kWh`` (cumulative), ``soc`` (with a
-capacity), ``v_max_mps`` (cornering limit), the per-wheel channels ``fz_fl_N`` ... ``fz_rr_N``, ``steering_wheel_deg``,
-``beta_deg``, ``alpha_fl_deg`` ... ``alpha_rr_deg`` and ``trim_valid`` (:mod:`lapsim.events.wheels`); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
+capacity), ``v_max_mps`` (cornering limit), the per-wheel channels ``fz_fl_N`` ... ``fz_rr_N``,
+``steering_wheel_deg``, ``beta_deg``, ``alpha_fl_deg`` ... ``alpha_rr_deg`` and ``trim_valid``
+(:mod:`lapsim.events.wheels`); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
 ``x_centre_m``, ``y_centre_m``, ``x_left_m``, ``y_left_m``, ``x_right_m``, ``y_right_m`` (docs/racing-line.md); the
 corridor also on the centreline of a cone map, so its track map draws the edges.
 """

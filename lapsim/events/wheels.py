@@ -1,7 +1,7 @@
 """Per-wheel channels of a lap trace: wheel loads, steering-wheel angle, body slip and slip angles at every node.
 
-For logged data (``lapsim log overlay``: damper-pot, load-cell, steering and slip sensors) the point-mass lap
-(:mod:`lapsim.events.lap`) gets the four-wheel model's channels at each mesh node, all nodes in one batch
+For logged data (``lapsim log overlay``: load-cell, steering and body-slip sensors) the point-mass lap
+(:mod:`lapsim.events.lap`) gets the four-wheel model's channels at each mesh node, the nodes in batches
 (docs/physics-lap.md, "Per-wheel channels"):
 
 * ``fz_fl_N`` ... ``fz_rr_N`` -- :func:`lapsim.vehicle.loads.load_model` at the node's (v, ax, ay): the linear
@@ -12,7 +12,9 @@ For logged data (``lapsim log overlay``: damper-pot, load-cell, steering and sli
   node's ax is not in it (no drive/brake force beyond the resistances, no longitudinal load transfer).
 * ``trim_valid`` -- False where that trim does not exist or is not a state of the model (not converged, outside
   :func:`lapsim.solvers.steady_state.validity_errors`, or a banked or grip-scaled node the trim does not model);
-  the three trim channels are NaN there and the run's notes say how many nodes and where.
+  the three trim channels are NaN there and the run's notes say how many nodes and where.  A node at the cornering
+  limit whose trim at exactly its v does not exist (the GGV's tolerance) gets the limit trim on its radius
+  (:func:`trim_along`).
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ COLUMNS = (tuple(f"fz_{c}_N" for c in CORNERS) + ("steering_wheel_deg", "beta_de
 
 def wheel_loads_along(car, v, ax, ay):
     """Vertical tire loads (N), shape (n, 4) FL, FR, RL, RR, at speeds ``v`` (n,) m/s and path accelerations
-    ``ax``, ``ay`` (n,) m/s² (ISO): Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay (:func:`lapsim.vehicle.loads.load_model`)."""
+    ``ax``, ``ay`` (n,) m/s² (ISO): Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay
+    (:func:`lapsim.vehicle.loads.load_model`)."""
     from lapsim.vehicle.loads import load_model
 
     return load_model(car).loads(v, ax, ay)

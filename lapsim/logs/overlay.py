@@ -259,7 +259,8 @@ def _wheel_panels(row, se, wheel, style):
     """The third row of :func:`plot_overlay`: steering-wheel angle, body slip and the wheel loads the log has,
     simulation (solid; gaps where the trim does not exist) and log (thin)."""
     s = se["s_m"]
-    panels = [(row[0], ["steering_wheel_deg"], "steering-wheel angle [deg]"), (row[1], ["beta_deg"], "body slip β [deg]"),
+    panels = [(row[0], ["steering_wheel_deg"], "steering-wheel angle [deg]"),
+              (row[1], ["beta_deg"], "body slip β [deg]"),
               (row[2], [f"fz_{c}_N" for c in CORNERS], "wheel load [N]")]
     for ax, names, ylabel in panels:
         names = [n for n in names if n in wheel]

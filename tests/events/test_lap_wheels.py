@@ -128,8 +128,8 @@ def test_straights_and_mirror(fst05e, autocross):
 
 def test_low_speed_steer_is_the_kinematic_one(fst05e):
     """At walking pace the trim is the kinematic (Ackermann) state (Gillespie eq. 6.15 with ay → 0): the rear axle
-    rolls along its circle of radius √(R² − b²), so β = asin(b/R) and the road-wheel angle atan(l/√(R² − b²)),
-    the steering wheel the ratio times it (the rest, ≤ 0.4 % here: the fronts' partial Ackermann scrub)."""
+    rolls along its circle of radius √(R² − b²), so β = asin(b/R) and the road-wheel angle
+    atan(l/√(R² − b²)), the steering wheel the ratio times it (the rest, ≤ 0.4 % here: the fronts' partial Ackermann scrub)."""
     l, b = mass_properties(fst05e).l, mass_properties(fst05e).b
     R = np.array([20.0, 50.0, 200.0])
     sw, beta, alpha, ok, why = trim_along(fst05e, np.full(3, 0.5), 1 / R)
