@@ -240,6 +240,8 @@ def overlay(result, log, out, lap, car, overrides, channel_map, laps, start_line
     click.echo("  corners:")
     for c in su["corners"]:
         use = f"  use p90 {c['envelope_use_p90']:.2f}" if "envelope_use_p90" in c else ""
+        if "steering_wheel_excess_deg" in c:
+            use += f"  steer {c['steering_wheel_excess_deg']:+.1f}°"
         click.echo(f"    C{c['corner']:<3} {c['start_m']:7.1f}-{c['end_m']:7.1f} m {c['direction']:<5} "
                    f"R {c['radius_min_m']:5.1f} m  v_min log {c['v_min_log_mps'] * 3.6:5.1f} sim {c['v_min_sim_mps'] * 3.6:5.1f} km/h  "
                    f"Δ {c['delta_s']:+.3f} s{use}")

@@ -185,8 +185,14 @@ def overlay(trace, metadata, log, lap, ggv) -> dict:
     corner_list = []
     for i, (a, b, direction) in enumerate(corners(grid, k_grid)):
         m = (grid >= a) & (grid <= b)
-        corner_list.append({"corner": i + 1, "start_m": a, "end_m": b, "direction": direction,
-                            "radius_min_m": float(1.0 / np.max(np.abs(k_grid[m]))), **stats(a, b)})
+        entry = {"corner": i + 1, "start_m": a, "end_m": b, "direction": direction,
+                 "radius_min_m": float(1.0 / np.max(np.abs(k_grid[m]))), **stats(a, b)}
+        if "log_steering_wheel_deg" in series:   # steering beyond the model's, towards the turn
+            d = series["log_steering_wheel_deg"][m] - series["sim_steering_wheel_deg"][m]
+            d = d[np.isfinite(d)]
+            if d.size:
+                entry["steering_wheel_excess_deg"] = float((1.0 if direction == "left" else -1.0) * np.mean(d))
+        corner_list.append(entry)
     summary = {"lap": None if lap is None else lap.number, "time_sim_s": float(t_sim[-1]),
                "time_log_s": float(t_lg[-1]), "delta_s": float(t_lg[-1] - t_sim[-1]), "distance_sim_m": L_sim,
                "distance_log_m": L_log, "distance_scale": scale,

@@ -73,6 +73,10 @@ def test_overlay_of_the_wheel_channels(lap, tmp_path, offset):
     su, se = res["summary"], res["series"]
     assert su["steering_wheel_rms_diff_deg"] == pytest.approx(np.hypot(offset, NOISE["sw"]), rel=0.1, abs=0.1)
     assert su["beta_rms_diff_deg"] == pytest.approx(NOISE["beta"], rel=0.5)
+    # a constant offset to the left is more lock in the left corners, less in the right ones
+    for corner in su["corners"]:
+        sign = 1.0 if corner["direction"] == "left" else -1.0
+        assert corner["steering_wheel_excess_deg"] == pytest.approx(sign * offset, abs=0.3)
     for c in CORNERS:
         assert su[f"fz_{c}_rms_diff_N"] == pytest.approx(NOISE["fz"], rel=0.5)
         assert se[f"sim_fz_{c}_N"].shape == se["s_m"].shape
