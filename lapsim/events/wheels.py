@@ -13,8 +13,8 @@ For logged data (``lapsim log overlay``: load-cell, steering and body-slip senso
 * ``trim_valid`` -- False where that trim does not exist or is not a state of the model (not converged, outside
   :func:`lapsim.solvers.steady_state.validity_errors`, or a banked or grip-scaled node the trim does not model);
   the three trim channels are NaN there and the run's notes say how many nodes and where.  A node at the cornering
-  limit whose trim at exactly its v does not exist (the GGV's tolerance) gets the limit trim on its radius
-  (:func:`trim_along`).
+  limit whose trim at exactly its (v, κ) does not exist (the GGV's tolerance) gets the lateral-limit trim at its
+  speed (:func:`trim_along`).
 """
 
 from __future__ import annotations
@@ -44,9 +44,9 @@ def wheel_loads_along(car, v, ax, ay):
 #: by the continuation from rest of :func:`lapsim.solvers.steady_state.trim`, which keeps the low-slip branch
 #: where a second, high-slip solution exists near the limit.
 LINEAR_START_BELOW = 0.5
-#: A node at the cornering limit whose v²·|κ| exceeds the four-wheel limit on its radius by at most this share
+#: A node at the cornering limit whose v²·|κ| exceeds the four-wheel lateral limit at its speed by at most this share
 #: (the tolerance of the GGV's tabulated ay_max(v): ≤ 0.3 % of the direct trim, docs/physics-lap.md) gets the limit
-#: trim on that radius; beyond it the node has no trim.
+#: trim at that speed; beyond it the node has no trim.
 LIMIT_AY_RTOL = 3e-3
 
 
@@ -63,11 +63,11 @@ def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
 
     The distinct (v, κ) are solved in batches by :func:`lapsim.solvers.steady_state.trim` (see
     :data:`LINEAR_START_BELOW`); a node whose trim does not converge is at the cornering limit: within
-    :data:`LIMIT_AY_RTOL` (times ``peak``) of :func:`lapsim.solvers.steady_state.limit_on_radius` on its radius it
-    gets that limit trim, else none.  Every state is checked by :func:`lapsim.solvers.steady_state.validity_errors`."""
+    :data:`LIMIT_AY_RTOL` (times ``peak``) of the four-wheel lateral limit at its speed
+    (:func:`lapsim.solvers.steady_state.lateral_limit`, the GGV's ay_max(v)) it gets that limit trim, else none.  Every state is checked by :func:`lapsim.solvers.steady_state.validity_errors`."""
     from lapsim.errors import SolverError
     from lapsim.solvers.ggv import cornering_model
-    from lapsim.solvers.steady_state import limit_on_radius, trim, validity_errors
+    from lapsim.solvers.steady_state import lateral_limit, trim, validity_errors
 
     v = np.asarray(v, dtype=float)
     c = np.asarray(curvature, dtype=float)
@@ -118,20 +118,21 @@ def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
         for j in fail:   # (the limit search would optimise the allocation per node: seconds each)
             bad[j] = ("no steady-state trim with equal drive torques (torque vectoring: the envelope's limit "
                       "optimises the allocation, the trim does not)")
-    elif fail.size:   # at the cornering limit: the limit trim on the radius, when the node is within the tolerance
-        radii, back = np.unique(np.stack([radius[fail], sgn[fail]], axis=1), axis=0, return_inverse=True)
+    elif fail.size:   # at the cornering limit: the limit trim at the node's speed, when within the tolerance
+        speeds, back = np.unique(np.stack([uv[fail], np.where(sgn[fail] < 0, -1.0, 1.0)], axis=1), axis=0,
+                                 return_inverse=True)
         back = back.ravel()
-        lims = _limits(model, radii, limit_on_radius, SolverError)
+        lims = _limits(model, speeds, lateral_limit, SolverError)
         for j, r in zip(fail, back):
             lim = lims[r]
             if isinstance(lim, str):
                 bad[j] = lim
                 continue
-            excess = (uv[j] / lim[0]) ** 2
+            excess = abs(uc[j]) / abs(lim[0])     # = v²|κ| / ay_lim(v)
             if excess > allow[j]:
                 bad[j] = (f"no steady-state trim: v = {uv[j]:.4g} m/s on R = {radius[j]:.4g} m is "
-                          f"{100 * (excess - 1):.2g} % above the four-wheel limit there in ay (more than the GGV's "
-                          f"{100 * LIMIT_AY_RTOL:g} % tolerance"
+                          f"{100 * (excess - 1):.2g} % above the four-wheel lateral limit at that speed (more than "
+                          f"the GGV's {100 * LIMIT_AY_RTOL:g} % tolerance"
                           + (f" and the node's curvature peak {100 * (allow[j] / (1 + LIMIT_AY_RTOL) - 1):.2g} %)"
                              if allow[j] > 1.0 + LIMIT_AY_RTOL else ")"))
                 continue
@@ -158,25 +159,32 @@ def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
     return sw, beta, alpha, ok, why
 
 
-def _limits(model, radii, limit_on_radius, error) -> list:
-    """Per (radius, sign) row of ``radii``: ``(v_lim, x, steering_wheel, alpha, fz)`` of the limit trim, or the
-    reason (text) there is none.  One batched search; when it raises, each radius alone."""
+def _limits(model, speeds, lateral_limit, error) -> list:
+    """Per (speed, sign) row of ``speeds``: ``(c_lim, x, steering_wheel, alpha, fz)`` of the four-wheel lateral
+    limit trim at that speed (:func:`lapsim.solvers.steady_state.lateral_limit`, the source of the GGV's
+    ay_max(v)), or the reason (text) there is none.  One batched search per direction; when it raises, each
+    speed alone."""
     def unpack(res, i):
         ch = res.channels
-        return (float(res.v[i]), np.asarray(res.x[i]), float(ch["steering_wheel"][i]), np.asarray(ch["alpha"][i]),
+        return (float(res.c[i]), np.asarray(res.x[i]), float(ch["steering_wheel"][i]), np.asarray(ch["alpha"][i]),
                 np.asarray(ch["fz"][i]))
 
-    try:
-        res = limit_on_radius(model, radii[:, 0], radii[:, 1])
-        return [unpack(res, i) for i in range(radii.shape[0])]
-    except error:
-        out: list = []
-        for R, sg in radii:
-            try:
-                out.append(unpack(limit_on_radius(model, np.array([R]), np.array([sg])), 0))
-            except error as err:
-                out.append(f"no steady-state trim at the cornering limit on R = {R:.4g} m ({err})")
-        return out
+    out: list = [None] * speeds.shape[0]
+    for sg in (-1.0, 1.0):
+        rows = np.flatnonzero(speeds[:, 1] == sg)
+        if not rows.size:
+            continue
+        try:
+            res = lateral_limit(model, speeds[rows, 0], direction=sg, detail=True)
+            for k, i in enumerate(rows):
+                out[i] = unpack(res, k)
+        except error:
+            for i in rows:
+                try:
+                    out[i] = unpack(lateral_limit(model, speeds[i:i + 1, 0], direction=sg, detail=True), 0)
+                except error as err:
+                    out[i] = f"no steady-state trim at the cornering limit at v = {speeds[i, 0]:.4g} m/s ({err})"
+    return out
 
 
 def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:

@@ -20,7 +20,7 @@ from lapsim.constants import CORNERS, G
 from lapsim.events import run_event
 from lapsim.events.wheels import COLUMNS, LIMIT_AY_RTOL, trim_along
 from lapsim.solvers.ggv import car_ggv, cornering_model
-from lapsim.solvers.steady_state import limit_on_radius, trim
+from lapsim.solvers.steady_state import lateral_limit, trim
 from lapsim.track import load_track
 from lapsim.vehicle.aero import drag_height
 from lapsim.vehicle.mass import mass_properties
@@ -86,28 +86,31 @@ def test_load_transfers_are_the_closed_forms(fst05e, autocross):
     assert rear_gain == pytest.approx((mp.m * ax * mp.h + drag * drag_height(fst05e)) / mp.l, rel=1e-9, abs=1e-6)
 
 
-def test_trim_channels_are_the_trim_at_each_node(fst05e, cone_lap):
+def test_trim_channels_are_the_trim_at_each_node(fst05e, autocross):
     """Every 7th node: the trace's steering, β and α equal a direct steady-state trim at the node's v and κ; a node
-    whose trim there does not converge (the cornering limit) equals the limit trim on its radius, which is within
-    the GGV's tolerance of the node's lateral acceleration."""
-    tr = cone_lap.trace.iloc[::7]
+    whose trim there does not converge (the cornering limit: the constant-radius arcs, run at the GGV's v_max)
+    equals the lateral-limit trim at its speed, within the GGV's tolerance of the node's lateral acceleration."""
+    tr = autocross.trace.iloc[::7]
     v, k = tr["v_mps"].to_numpy(), tr["curvature_1pm"].to_numpy()
     model = cornering_model(fst05e)
     R = np.divide(1.0, np.abs(k), out=np.full(k.shape, np.inf), where=k != 0)
     res = trim(model, v, R, np.sign(k))
     conv = res.converged
-    assert conv.sum() > 0.8 * conv.size
+    assert 0.5 * conv.size < conv.sum() < conv.size      # both kinds of node are checked
     deg = np.degrees
     assert tr["steering_wheel_deg"].to_numpy()[conv] == pytest.approx(deg(res.channels["steering_wheel"][conv]),
                                                                       abs=1e-6)
     assert tr["beta_deg"].to_numpy()[conv] == pytest.approx(deg(res.beta[conv]), abs=1e-6)
     for w, c in enumerate(CORNERS):
         assert tr[f"alpha_{c}_deg"].to_numpy()[conv] == pytest.approx(deg(res.channels["alpha"][conv, w]), abs=1e-6)
-    if (~conv).any():
-        lim = limit_on_radius(model, R[~conv], np.sign(k[~conv]))
-        assert (v[~conv] / lim.v) ** 2 - 1 <= LIMIT_AY_RTOL
-        assert tr["beta_deg"].to_numpy()[~conv] == pytest.approx(deg(lim.beta), abs=1e-6)
-        assert tr["limit"].to_numpy()[~conv].tolist() == ["corner"] * int((~conv).sum())
+    for sg in (-1.0, 1.0):
+        sel = ~conv & (np.sign(k) == sg)
+        lim = lateral_limit(model, v[sel], direction=sg, detail=True)
+        assert np.all(np.abs(k[sel]) / np.abs(lim.c) - 1 <= LIMIT_AY_RTOL)
+        assert tr["beta_deg"].to_numpy()[sel] == pytest.approx(deg(lim.beta), abs=1e-6)
+        assert tr["steering_wheel_deg"].to_numpy()[sel] == pytest.approx(deg(lim.channels["steering_wheel"]),
+                                                                         abs=1e-6)
+        assert set(tr["limit"].to_numpy()[sel]) == {"corner"}
 
 
 def test_straights_and_mirror(fst05e, autocross):
@@ -140,16 +143,17 @@ def test_low_speed_steer_is_the_kinematic_one(fst05e):
 
 
 def test_beyond_the_limit_is_flagged_not_invented(fst05e):
-    """A state 5 % above the four-wheel limit on its radius gets NaN channels, ok False and the reason; the limit
-    state itself (within the GGV's tolerance) is a trim."""
-    R = 15.0
-    lim = limit_on_radius(cornering_model(fst05e), np.array([R]), np.array([1.0]))
-    v = np.array([float(lim.v[0]) * math.sqrt(1.05), float(lim.v[0]) * math.sqrt(1 + LIMIT_AY_RTOL / 3), 10.0])
-    k = np.full(3, 1 / R)
+    """A state 5 % above the four-wheel lateral limit at its speed gets NaN channels, ok False and the reason; a
+    state within the GGV's tolerance above it gets the limit trim at its speed."""
+    v0 = 17.0
+    lim = lateral_limit(cornering_model(fst05e), np.array([v0]), direction=1.0, detail=True)
+    c_lim = float(lim.c[0])
+    v = np.array([v0, v0, 10.0])
+    k = np.array([1.05 * c_lim, (1 + LIMIT_AY_RTOL / 3) * c_lim, 1 / 15.0])
     sw, beta, alpha, ok, why = trim_along(fst05e, v, k, ay_max=car_ggv(fst05e).ay_max(v))
     assert ok.tolist() == [False, True, True]
     assert np.isnan(sw[0]) and np.isnan(beta[0]) and np.isnan(alpha[0]).all()
-    assert "above the four-wheel limit" in why[0] and why[1:] == [None, None]
+    assert "above the four-wheel lateral limit" in why[0] and why[1:] == [None, None]
     assert beta[1] == pytest.approx(float(lim.beta[0]), abs=1e-9)
 
 
