@@ -36,7 +36,7 @@ EVENT_OPTIONS = {
 SWEEP_AXES = {
     "fst05e": ("aero.cl_a=linspace(2.5,4.0,8)", "mass.front_fraction=linspace(0.40,0.50,8)"),
     "fsae-combustion": ("aero.cl_a=linspace(1.5,3.5,8)", "mass.front_fraction=linspace(0.42,0.52,8)"),
-    # 16 variants: the Fiala car runs the numpy paths (~0.5 s a variant); 64 would cost the suite half a minute
+    # 16 variants: chosen when the Fiala car ran the numpy paths (~0.5 s a variant; now on the kernels)
     "losi-5t": ("mass.cg_height=linspace(0.07,0.12,4)", "mass.front_fraction=linspace(0.44,0.56,4)"),
 }
 SWEEP_EVENTS = ("skidpad", "acceleration", "autocross")
@@ -206,6 +206,14 @@ def _sweep_record(case: Case) -> dict:
     table = res.table
     return {"columns": [str(c) for c in table.columns],
             "rows": [[_value(v) for v in row] for row in table.itertuples(index=False, name=None)]}
+
+
+def compute_summary(case: Case) -> dict:
+    """The summary of an event ``case`` alone (its trace and notes are not built: the per-wheel trims of a lap's
+    trace are not in it), as :func:`compute` stores it."""
+    from lapsim.events import run_event
+
+    return _value(run_event(case.event, load_case_car(case.car), case.track, dict(case.options)).summary)
 
 
 def compute(case: Case) -> dict:

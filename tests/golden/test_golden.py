@@ -38,9 +38,12 @@ def test_differences_sees_a_last_bit_change():
 
 
 #: issue 16's check that the kernel source is the model: the same cases run with ``LAPSIM_JIT=0`` (every kernel's
-#: source interpreted as plain Python) give the stored, compiled summaries to 1e-9 relative
-INTERPRETED = [c for c in CASES if c.kind == "event" and c.car in ("fst05e", "fsae-combustion", "losi-5t")
-               and c.event in ("skidpad", "acceleration", "braking", "autocross")]
+#: source interpreted as plain Python) give the stored, compiled summaries to 1e-9 relative (and the friction
+#: tire's trim kernels, tires/tire_jit.py: its skid pad)
+INTERPRETED = [c for c in CASES if c.kind == "event" and (
+    (c.car in ("fst05e", "fsae-combustion", "losi-5t") and c.event in ("skidpad", "acceleration", "braking",
+                                                                     "autocross"))
+    or (c.car == "friction" and c.event == "skidpad"))]
 
 
 def test_interpreted_kernels_give_the_compiled_numbers():
@@ -55,7 +58,7 @@ def test_interpreted_kernels_give_the_compiled_numbers():
             "from lapsim import jit; assert jit.interpreted() and jit.enabled(); "
             "import lapsim.tires.mf52_jit as k; assert k.__file__.endswith('.py'), k.__file__; "
             "cases = {c.id: c for c in g.all_cases()}; "
-            "print(json.dumps({i: g.compute(cases[i]).get('summary') for i in %r}))"
+            "print(json.dumps({i: g.compute_summary(cases[i]) for i in %r}))"
             % (str(here), [c.id for c in INTERPRETED]))
     env = {**os.environ, "LAPSIM_JIT": "0"}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
