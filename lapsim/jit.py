@@ -15,20 +15,18 @@ model: :class:`_KernelFinder` (installed by ``import lapsim``) imports the ``.py
   says so, once, on standard error (:data:`STALE_NOTICE`; ``LAPSIM_QUIET_COMPILE=1`` silences it).
 
 * :func:`interpreted` -- ``LAPSIM_JIT=0``: the kernels run as plain Python.
-* :func:`enabled` -- use the kernels: True unless a :func:`disabled` block is active.
-* :func:`disabled` -- a context manager that forces the numpy twins that remain of some kernels (tests that still
-  compare the two; issue 16 removes the twins).
+
+(``enabled()``/``disabled()``, the switch to the numpy twins, went with the last twin, issue 16.)
 """
 
 from __future__ import annotations
 
-import contextlib
 import importlib.machinery
 import importlib.util
 import os
 import sys
 
-_STATE = {"forced_off": 0, "stale_noticed": False, "from_source": None}
+_STATE = {"stale_noticed": False, "from_source": None}
 
 #: the first line of a Cython kernel module starts with this (setup.py compiles exactly these modules)
 KERNEL_MARKER = "# cython:"
@@ -48,21 +46,6 @@ def interpreted() -> bool:
 def available() -> bool:
     """The kernels can run: always (compiled, or their source as Python).  Kept for callers of the numba era."""
     return True
-
-
-def enabled() -> bool:
-    """Use the kernels: True unless a :func:`disabled` block is active."""
-    return not _STATE["forced_off"]
-
-
-@contextlib.contextmanager
-def disabled():
-    """Force the remaining numpy implementations inside the block (for tests and comparisons)."""
-    _STATE["forced_off"] += 1
-    try:
-        yield
-    finally:
-        _STATE["forced_off"] -= 1
 
 
 def is_kernel_source(path: str) -> bool:

@@ -55,7 +55,7 @@ def test_interpreted_kernels_give_the_compiled_numbers():
 
     here = Path(__file__).resolve().parent
     code = ("import json, sys; sys.path.insert(0, %r); import golden_cases as g; "
-            "from lapsim import jit; assert jit.interpreted() and jit.enabled(); "
+            "from lapsim import jit; assert jit.interpreted(); "
             "import lapsim.tires.mf52_jit as k; assert k.__file__.endswith('.py'), k.__file__; "
             "cases = {c.id: c for c in g.all_cases()}; "
             "print(json.dumps({i: g.compute_summary(cases[i]) for i in %r}))"
