@@ -7,8 +7,9 @@ needed for the deceleration d (quasi-steady loads of −d),
     front      β·B − P_f(d) − m_wf·d = 0        rear       (1 − β)·B − P_r(d) − m_wr·d = 0
     hydraulic  B − B_max = 0                    both       B − P_f − P_r − (m_wf + m_wr)·d = 0 (ideal balance)
 
-each solved by :func:`lapsim.numerics.secant_root_below_cap` from the cap (the rear-lift deceleration), all speeds
-stopping together when every step is below tol·(1 + |d|).  The car is its straight-line model as packed by
+each solved by a secant from the cap (the rear-lift deceleration; the cap where the residual there is ≤ 0, else
+a first step residual/m_tot; residuals convex and increasing, so the iterates stay above the smallest root), all
+speeds stopping together when every step is below tol·(1 + |d|).  The car is its straight-line model as packed by
 :func:`lapsim.vehicle.powertrain_jit.pack_lon`, whose element helpers this module calls at C level
 (``powertrain_jit.pxd``).  Cython pure-Python mode: compiled ahead of time; ``LAPSIM_JIT=0`` runs this source as
 Python (the same numbers).
@@ -71,7 +72,7 @@ def _resid(F: CMat, I: CIMat, TB: CMat, el: Mat, kind: cython.Py_ssize_t, v: cyt
 def root(F: CMat, I: CIMat, TB: CMat, kind: cython.Py_ssize_t, v: CVec, cap_in: CVec, beta: cython.double,
          m_tot: cython.double, m_wf: cython.double, m_wr: cython.double, b_max: cython.double, iters: cython.Py_ssize_t,
          tol: cython.double, out: Vec):
-    """secant_root_below_cap of limit ``kind`` at speeds v (E,) (m/s) (cap_in (E,): the rear-lift deceleration,
+    """The secant root from the cap (module docstring) of limit ``kind`` at speeds v (E,) (m/s) (cap_in (E,): the rear-lift deceleration,
     m/s², 100 g where infinite; slope m_tot kg; brake balance beta, wheel masses m_wf, m_wr kg, hydraulic limit
     b_max N), all speeds together, into out (E,) (m/s²).  F (1, NFP), I (1, NIP), TB: ``pack_lon``'s rows."""
     E = v.shape[0]

@@ -1245,7 +1245,7 @@ def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.
                 c: cython.Py_ssize_t, const: cython.double, m_tot: cython.double, iters: cython.Py_ssize_t,
                 tol: cython.double, fz: Vec, B: Mat) -> cython.double:
     """The root (m/s²) of :func:`_g_trac` of combination c for element e alone, capped at its front lift: the
-    straight line's secant from the cap (lapsim.numerics.secant_root_below_cap: slope m_tot, steps until one is
+    straight line's secant from the cap (g convex increasing: first step g/m_tot, steps until one is
     below tol·(1 + |a|), ``iters`` at most), or with ``comb`` the combined model's bracketed root on [−20 g, cap]
     (where g may have a kink: an axle carries nothing until it can hold its lateral share): the shared Illinois
     (:func:`illinois_start` ...) of −g in column 0 of B (NIL, 1), bracket below 1e-11·(1 + |hi|) or residual below
