@@ -41,6 +41,11 @@ Public API for the GGV / map tracker (all vectorised over ``v``)::
     lon.ax_max(v)                          -> (...) m/s²  best gear, traction + power + inertia + lift, ay = 0
     lon.state(v, gear)                     -> LongState (every channel, see its fields)
     ax_max(car, v)                         -> shortcut for longitudinal(car).ax_max(v)
+    DriveBatch(longitudinal_many(cars)).state(v, gear, shifting)  -> LongState (n, K): many cars at once
+
+The drive state (the traction roots, the driven-wheel slip fixed point and its fallback) is the compiled kernel
+:mod:`lapsim.vehicle.powertrain_jit`, its one implementation; :class:`Longitudinal` and :class:`DriveBatch` pack
+the cars' parameters for it and assemble its channels.
 
 The braking counterpart (``ax_min``) is :func:`lapsim.vehicle.brakes.ax_min`.
 """
