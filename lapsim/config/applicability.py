@@ -13,7 +13,8 @@ The rules, all on the resolved params (after defaults) and the raw tables (what 
   (``layout`` not ``"per_wheel"``); ``powertrain.differential``: not with ``layout = "per_wheel"`` (one motor per
   wheel, no differential).
 * ``powertrain.torque_split_front``: only with ``drive = "all"``.
-* ``powertrain.regen`` and the ``[accumulator]`` keys: only with ``kind = "electric"``;
+* ``powertrain.regen``, the ``[accumulator]`` keys and the motor map/thermal keys (``powertrain.motor_*``): only
+  with ``kind = "electric"``;
   ``powertrain.regen_efficiency`` only with ``regen = true`` too; the ``[fuel]`` keys only with ``kind = "combustion"``.
 * ``powertrain.shift_time``: only with more than one gear.
 * ``suspension.motion_ratio_<axle>`` / ``arb_motion_ratio_<axle>``: not with ``roll_stiffness_<axle>`` (the axle's
@@ -111,6 +112,12 @@ def unused_keys(raw: dict, params: dict) -> Iterator[tuple[str, str, frozenset]]
         if _given(pt_raw, "regen", pt_schema):
             yield ("powertrain.regen", f'not used with kind = "{pt["kind"]}" (no motor to recover energy); used '
                                        'only with kind = "electric"', kind)
+        for key in ("motor_efficiency_rpm", "motor_efficiency_torque", "motor_efficiency",
+                    "motor_heat_capacity_J_per_K", "motor_cooling_W_per_K", "motor_temp_ambient_C",
+                    "motor_temp_initial_C", "motor_temp_max_C"):
+            if _given(pt_raw, key, pt_schema):
+                yield (f"powertrain.{key}", f'not used with kind = "{pt["kind"]}" (no electric motor); used only '
+                                            'with kind = "electric"', kind)
         acc = _table(raw, "accumulator")
         for key in acc:
             if _given(acc, key, SCHEMA["accumulator"]):

@@ -29,6 +29,9 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
         fail("accumulator.soc_min", f"{acc['soc_min']:g} leaves no usable energy; allowed: soc_min < "
              f"initial_soc ({acc['initial_soc']:g})")
 
+    _check_cells(acc, fail)
+    _check_motor_map(pt, fail)
+
     for axle in ("front", "rear"):
         rc = s[f"roll_center_{axle}"]
         if rc > m["cg_height"]:
@@ -96,3 +99,84 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
 
     for check in extra_checks.CHECKS:
         check(p, fail)
+
+
+#: the cell model's keys that need accumulator.cells_series, and the thermal keys that need heat_capacity_J_per_K
+_CELL_KEYS = ("cells_parallel", "cell_soc", "cell_ocv_V", "cell_resistance_ohm", "cell_current_max_A",
+              "cell_voltage_min_V", "heat_capacity_J_per_K")
+_PACK_THERMAL_KEYS = ("cooling_W_per_K", "temp_ambient_C", "temp_initial_C", "temp_max_C")
+_MOTOR_THERMAL_KEYS = ("motor_cooling_W_per_K", "motor_temp_ambient_C", "motor_temp_initial_C", "motor_temp_max_C")
+
+
+def _increasing(values, key, fail, what="strictly increasing") -> None:
+    for i in range(1, len(values)):
+        if values[i] <= values[i - 1]:
+            fail(f"{key}[{i}]", f"must be {what} ({values[i - 1]:g} then {values[i]:g})")
+
+
+def _check_cells(acc: dict, fail) -> None:
+    """The cell model (accumulator.cells_series ...) complete and consistent; the pack thermal keys with it."""
+    if acc["cells_series"] is None:
+        for key in _CELL_KEYS:
+            if acc[key] is not None:
+                fail(f"accumulator.{key}", "needs accumulator.cells_series (the cell model: cells_series, cell_soc, "
+                     "cell_ocv_V, cell_resistance_ohm)")
+    else:
+        for key in ("cell_soc", "cell_ocv_V", "cell_resistance_ohm", "capacity_kWh"):
+            if acc[key] is None:
+                fail(f"accumulator.{key}", "required with accumulator.cells_series (the cell model: cells_series, "
+                     "cell_soc, cell_ocv_V, cell_resistance_ohm and the usable capacity_kWh)")
+        soc, ocv = acc["cell_soc"], acc["cell_ocv_V"]
+        if len(soc) != len(ocv):
+            fail("accumulator.cell_ocv_V", f"has {len(ocv)} values but accumulator.cell_soc has {len(soc)}; they "
+                 "must pair up")
+        if len(soc) < 2:
+            fail("accumulator.cell_soc", "needs at least two points")
+        for i, x in enumerate(soc):
+            if not 0.0 <= x <= 1.0:
+                fail(f"accumulator.cell_soc[{i}]", f"{x:g} is out of range; allowed: 0 ≤ x ≤ 1")
+        _increasing(soc, "accumulator.cell_soc", fail)
+        for i, v in enumerate(ocv):
+            if v <= 0.0:
+                fail(f"accumulator.cell_ocv_V[{i}]", f"{v:g} V: the open-circuit voltage must be > 0")
+            if i and v < ocv[i - 1]:
+                fail(f"accumulator.cell_ocv_V[{i}]", f"{v:g} V after {ocv[i - 1]:g} V: the open-circuit voltage must "
+                     "not fall as the state of charge rises")
+        vmin = acc["cell_voltage_min_V"]
+        if vmin is not None and vmin >= max(ocv):
+            fail("accumulator.cell_voltage_min_V", f"{vmin:g} V leaves no power: allowed below the highest "
+                 f"cell_ocv_V ({max(ocv):g} V)")
+    if acc["heat_capacity_J_per_K"] is None:
+        for key in _PACK_THERMAL_KEYS:
+            if acc[key] is not None:
+                fail(f"accumulator.{key}", "needs accumulator.heat_capacity_J_per_K (the pack thermal model)")
+
+
+def _check_motor_map(pt: dict, fail) -> None:
+    """powertrain.motor_efficiency with its two axes, shaped to them; the motor thermal keys with it."""
+    keys = ("motor_efficiency_rpm", "motor_efficiency_torque", "motor_efficiency")
+    given = [k for k in keys if pt[k] is not None]
+    if given and len(given) < 3:
+        missing = next(k for k in keys if pt[k] is None)
+        fail(f"powertrain.{missing}", "required with powertrain." + given[0] + " (the motor map: "
+             "motor_efficiency_rpm, motor_efficiency_torque and motor_efficiency)")
+    if given:
+        rpm, torque, eta = pt["motor_efficiency_rpm"], pt["motor_efficiency_torque"], pt["motor_efficiency"]
+        _increasing(rpm, "powertrain.motor_efficiency_rpm", fail)
+        _increasing(torque, "powertrain.motor_efficiency_torque", fail)
+        if torque[0] < 0.0:
+            fail("powertrain.motor_efficiency_torque[0]", f"{torque[0]:g} N·m: the map is over |torque| ≥ 0")
+        if len(eta) != len(rpm) or len(eta[0]) != len(torque):
+            fail("powertrain.motor_efficiency", f"is {len(eta)} × {len(eta[0])}; it must be one row per "
+                 f"motor_efficiency_rpm ({len(rpm)}) and one column per motor_efficiency_torque ({len(torque)})")
+        for i, row in enumerate(eta):
+            for j, e in enumerate(row):
+                if not 0.0 < e <= 1.0:
+                    fail(f"powertrain.motor_efficiency[{i}][{j}]", f"{e:g} is out of range; allowed: 0 < x ≤ 1")
+    if pt["motor_heat_capacity_J_per_K"] is not None and not given:
+        fail("powertrain.motor_heat_capacity_J_per_K", "needs powertrain.motor_efficiency (the motor losses that "
+             "heat it)")
+    if pt["motor_heat_capacity_J_per_K"] is None:
+        for key in _MOTOR_THERMAL_KEYS:
+            if pt[key] is not None:
+                fail(f"powertrain.{key}", "needs powertrain.motor_heat_capacity_J_per_K (the motor thermal model)")

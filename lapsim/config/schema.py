@@ -22,7 +22,8 @@ REQUIRED = object()
 class Key:
     """One car-file key.
 
-    kind: "float", "int", "bool", "str", "path", "float_list", "choice" or "point" (three finite numbers).
+    kind: "float", "int", "bool", "str", "path", "float_list", "float_table" (an array of equal-length arrays of
+    numbers), "choice" or "point" (three finite numbers).
     lo/hi: inclusive bounds; lo_open/hi_open make them exclusive.
     """
 
@@ -43,7 +44,8 @@ class Key:
         if self.kind == "bool":
             return "true | false"
         if self.lo is None and self.hi is None:
-            return {"float_list": "array of numbers", "str": "text", "path": "file path",
+            return {"float_list": "array of numbers", "float_table": "array of arrays of numbers", "str": "text",
+                    "path": "file path",
                     "point": "[x, y, z]"}.get(self.kind, "any number")
         lo = "" if self.lo is None else f"{self.lo:g} {'<' if self.lo_open else '≤'} "
         hi = "" if self.hi is None else f" {'<' if self.hi_open else '≤'} {self.hi:g}"
@@ -262,6 +264,31 @@ SCHEMA: dict[str, Any] = {
                              "energy (accumulator.capacity_kWh, fuel.capacity_L): how the car finishes on it "
                              "(docs/physics-energy.md); absent = the track file's energy_strategy, else "
                              "\"optimal\". lapsim run --energy-strategy overrides both."),
+        "motor_efficiency_rpm": Key("float_list", None, "rpm", "Electric: motor speeds of the motor_efficiency map, "
+                                    "strictly increasing (docs/physics-energy.md, \"Drive losses\"). Absent = no "
+                                    "motor map: efficiency alone turns wheel power into accumulator power."),
+        "motor_efficiency_torque": Key("float_list", None, "N·m", "Electric: shaft torques per motor of the "
+                                       "motor_efficiency map (≥ 0, strictly increasing; regeneration reads it at "
+                                       "|torque|)."),
+        "motor_efficiency": Key("float_table", None, "-", "Electric: motor + inverter efficiency, one row per "
+                                "motor_efficiency_rpm and one column per motor_efficiency_torque (0 < η ≤ 1; "
+                                "bilinear, held at the edges). Given, efficiency is the shaft-to-wheel path only: "
+                                "accumulator power = wheel power / (efficiency · η_motor) when driving, × "
+                                "regen_efficiency · η_motor when regenerating, and power_limit (the power drawn) "
+                                "caps the drive through the map (docs/physics-energy.md)."),
+        "motor_heat_capacity_J_per_K": F(None, "J/K", "Electric with motor_efficiency: heat capacity m·c of one "
+                                         "motor (lumped), heated by its share of the motor losses; with "
+                                         "motor_cooling_W_per_K. Absent = no motor thermal model.", lo=0.0,
+                                         lo_open=True),
+        "motor_cooling_W_per_K": F(None, "W/K", "Heat transfer h·A of one motor to its coolant/ambient at "
+                                   "motor_temp_ambient_C (0 = adiabatic).", lo=0.0),
+        "motor_temp_ambient_C": F(None, "°C", "Coolant/ambient temperature of the motor model; absent = 25.",
+                                  lo=-40.0, hi=150.0),
+        "motor_temp_initial_C": F(None, "°C", "Motor temperature at the start of a run; absent = "
+                                  "motor_temp_ambient_C.", lo=-40.0, hi=250.0),
+        "motor_temp_max_C": F(None, "°C", "Motor temperature limit: a run whose peak would exceed it is derated "
+                              "(the highest uniform power limit that keeps it there, docs/physics-energy.md). "
+                              "Absent = no motor limit (the peak is reported).", lo=0.0, hi=250.0),
         "launch_slip_ratio": F(None, "-", "Launch/traction-control target slip ratio of the driven wheels when "
                                "traction-limited; the drive force is the tire's Fx at this slip. Absent = the "
                                "tire's optimum (peak) slip, i.e. the peak μx (docs/physics-longitudinal.md).",
@@ -311,6 +338,33 @@ SCHEMA: dict[str, Any] = {
                           "mass_per_kWh × capacity_kWh (mass.total without the cells; at the centre of gravity), so a "
                           "sweep over capacity_kWh trades energy against mass (docs/physics-energy.md). Needs "
                           "capacity_kWh. Absent = mass.total is the whole car.", lo=0.0, lo_open=True, hi=100.0),
+        "cells_series": Key("int", None, "-", "Cells in series (the cell model, docs/physics-energy.md: pack "
+                            "open-circuit voltage = cells_series × cell_ocv_V, resistance = cells_series × "
+                            "cell_resistance_ohm / cells_parallel). Given with cell_soc, cell_ocv_V and "
+                            "cell_resistance_ohm (and capacity_kWh), the accumulator energy counts the I²R losses "
+                            "and the pack limits the drive power. Absent = no cell model.", lo=1, hi=2000),
+        "cells_parallel": Key("int", None, "-", "Cells in parallel; absent = 1.", lo=1, hi=1000),
+        "cell_soc": Key("float_list", None, "-", "States of charge of the cell_ocv_V table (share of capacity_kWh "
+                        "left, 0 ≤ x ≤ 1, strictly increasing; the voltage is held beyond its ends)."),
+        "cell_ocv_V": Key("float_list", None, "V", "Cell open-circuit voltage at each cell_soc (> 0, not "
+                          "decreasing)."),
+        "cell_resistance_ohm": F(None, "Ω", "Cell internal (DC) resistance: terminal voltage = OCV − I·R.", lo=0.0,
+                                 lo_open=True, hi=10.0),
+        "cell_current_max_A": F(None, "A", "Cell discharge current limit (the pack's is cells_parallel × this); "
+                                "absent = none.", lo=0.0, lo_open=True),
+        "cell_voltage_min_V": F(None, "V", "Lowest cell terminal voltage under load (the pack's power limit "
+                                "holds it); absent = none.", lo=0.0, lo_open=True),
+        "heat_capacity_J_per_K": F(None, "J/K", "With the cell model: heat capacity m·c of the pack (lumped), "
+                                   "heated by the I²R losses; with cooling_W_per_K. Absent = no pack thermal "
+                                   "model.", lo=0.0, lo_open=True),
+        "cooling_W_per_K": F(None, "W/K", "Heat transfer h·A of the pack to the ambient at temp_ambient_C (0 = "
+                             "adiabatic).", lo=0.0),
+        "temp_ambient_C": F(None, "°C", "Ambient temperature of the pack model; absent = 25.", lo=-40.0, hi=80.0),
+        "temp_initial_C": F(None, "°C", "Pack temperature at the start of a run; absent = temp_ambient_C.",
+                            lo=-40.0, hi=100.0),
+        "temp_max_C": F(None, "°C", "Cell temperature limit: a run whose peak would exceed it is derated (the "
+                        "highest uniform power limit that keeps it there); absent = 60, the Formula Student "
+                        "rules' maximum cell temperature.", lo=0.0, hi=100.0),
         "soc_min": F(0.0, "-", "Lowest state of charge the car may use (the usable window is initial_soc − "
                      "soc_min); an endurance that would go below it is energy-limited (docs/physics-energy.md).",
                      lo=0.0, hi=1.0, hi_open=True),

@@ -13,7 +13,8 @@ from lapsim.config.schema import REQUIRED, Key, OptionalTable
 from lapsim.errors import InputError, did_you_mean
 
 _TYPE_NAMES = {"float": "a number", "int": "an integer", "bool": "true or false", "str": "text",
-               "path": "a file path (text)", "float_list": "an array of numbers", "choice": "text",
+               "path": "a file path (text)", "float_list": "an array of numbers",
+               "float_table": "an array of arrays of numbers", "choice": "text",
                "point": "[x, y, z]"}
 
 
@@ -57,6 +58,21 @@ def check_value(key: Key, value: Any, path: str, file: str | None) -> Any:
                 raise InputError(f"expected a finite number, got {_describe(item)}", file=file,
                                  key=f"{path}[{i}]")
             out.append(float(item))
+        value = out
+    elif kind == "float_table":
+        if not isinstance(value, list) or not value or not all(isinstance(row, list) and row for row in value):
+            fail(f"expected a non-empty array of non-empty arrays of numbers, got {_describe(value)}")
+        if len({len(row) for row in value}) != 1:
+            fail(f"rows of different lengths ({', '.join(str(len(row)) for row in value)}); every row must have "
+                 "as many numbers")
+        out = []
+        for i, row in enumerate(value):
+            out.append([])
+            for j, item in enumerate(row):
+                if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(item):
+                    raise InputError(f"expected a finite number, got {_describe(item)}", file=file,
+                                     key=f"{path}[{i}][{j}]")
+                out[-1].append(float(item))
         value = out
     elif kind == "point":
         if (not isinstance(value, list) or len(value) != 3

@@ -14,7 +14,10 @@ Summary: ``time_s``, ``time_total_s``, ``laps``, ``stints``, ``excluded_laps`` (
 (flying), ``lap_time_standing_s``, ``distance_m`` (all laps), speed and limit shares of the flying lap,
 ``energy_kWh`` (total), ``energy_lap_kWh`` (flying lap), ``energy_lap_standing_kWh``, ``soc_end`` /
 ``soc_min``, sector times of the flying lap; with a budget ``energy_limited``, ``energy_strategy``,
-``dtime_denergy_s_per_kWh`` and, when limited, the strategy's parameter; ``fuel_kg``/``fuel_L`` with a BSFC.  Trace: every lap in order (``lap`` column, 1-based; ``s_m`` and
+``dtime_denergy_s_per_kWh`` and, when limited, the strategy's parameter; ``fuel_kg``/``fuel_L`` with a BSFC; the
+drive-loss keys of :func:`lapsim.events.lap.loss_summary` and ``power_limited_by``/``power_limit_W`` with those
+models (the cells' state of charge and the temperatures carried from lap to lap; ``energy_lap_kWh`` /
+``energy_lap_standing_kWh`` then the first lap of each kind).  Trace: every lap in order (``lap`` column, 1-based; ``s_m`` and
 ``t_s`` cumulative over the run, ``s_lap_m`` within the lap), the channels of :mod:`lapsim.events.lap`.
 """
 
@@ -22,8 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, make_frame, on_line, profile_summary,
-                               require_circuit, require_line_solver, soc_note, trace_columns, track_notes)
+from lapsim.events.lap import (J_PER_KWH, EnergyModel, line_summary, loss_summary, make_frame, on_line,
+                               profile_summary, require_circuit, require_line_solver, soc_note, trace_columns,
+                               track_notes)
 
 DEFAULT_TRACK = "endurance"
 OPTIONS = ("line", "ggv", "energy_strategy")
@@ -41,18 +45,29 @@ def scored_time(lap_times, excluded) -> float:
 
 
 def solve(car, track, options, ggv=None):
-    """Endurance event (see the module docstring); ``ggv``: the car's GGV if already built."""
+    """Endurance event (see the module docstring); ``ggv``: the car's GGV if already built.  With a drive-loss
+    model the pack's power and temperature limits feed back into the profile
+    (:func:`lapsim.events.drive_limits.solve`)."""
     from lapsim.events import reject_options
-    from lapsim.results import Result
-    from lapsim.solvers.ggv import car_ggv
-    from lapsim.solvers.qss import sector_times, solve_qss_laps
-
-    from lapsim.events.energy import evaluate, limit_energy, strategy_of
+    from lapsim.events.drive_limits import solve as with_drive_limits
+    from lapsim.events.energy import strategy_of
 
     reject_options("endurance", options, OPTIONS)
     centreline = require_circuit("endurance", track, closed=True)
     strategy = strategy_of(car, centreline, options)
     require_line_solver(centreline, options.get("line"))
+    return with_drive_limits(car, lambda c, g: _solve(c, centreline, options, strategy, g), ggv)
+
+
+def _solve(car, centreline, options, strategy, ggv):
+    """:func:`solve` once: ``(result, energy model, every lap at the accumulator)`` (empty without a drive-loss
+    model)."""
+    from lapsim.results import Result
+    from lapsim.solvers.ggv import car_ggv
+    from lapsim.solvers.qss import sector_times, solve_qss_laps
+
+    from lapsim.events.energy import Schedule, evaluate, limit_energy
+
     ggv = car_ggv(car, **(options.get("ggv") or {})) if ggv is None else ggv
     # the line of the flying laps, which are all but the first of each stint
     circuit, line_info, line_cols = on_line(car, centreline, ggv, options.get("line"), standing_start=False)
@@ -63,25 +78,32 @@ def solve(car, track, options, ggv=None):
     laps, stints = circuit.laps, circuit.stints
     starts = set(stint_starts(laps, stints))
     kinds = ["standing" if k in starts else "flying" for k in range(1, laps + 1)]
-    counts = (kinds.count("standing"), kinds.count("flying"))
+    counts = Schedule(kinds)
     plan = None
-    if em.budget_J is not None:
+    at_pack = None
+    if em.budget_J is not None or em.losses:
         base = evaluate(flying, standing, ch_f, ch_s, em, ggv, counts)
+        at_pack = base.at_pack
+    if em.budget_J is not None:
         plan = limit_energy(car, circuit, ggv, em, base, counts, strategy, options.get("ggv"))
         if plan is not None:  # the energy-limited laps (power-cap: the capped car's envelope and channels)
             flying, standing, ch_f, ch_s = plan.laps.flying, plan.laps.standing, plan.laps.ch_f, plan.laps.ch_s
-            em, ggv = plan.laps.em, plan.laps.ggv
+            em, ggv, at_pack = plan.laps.em, plan.laps.ggv, plan.laps.at_pack
     lap_times = [standing.time if k == "standing" else flying.time for k in kinds]
     excluded = list(circuit.excluded_laps)
     e_lap_s = float(ch_s["energy_J"][-1])
     e_lap_f = float(ch_f["energy_J"][-1])
+    if at_pack is not None:   # the cells' energy of the run's first lap of each kind (each lap's own state)
+        e_lap_s, e_lap_f = (next(float(ch["energy_J"][-1] - ch["energy_J"][0]) for ch, k in zip(at_pack, kinds)
+                                 if k == kind) if kind in kinds else e for kind, e in
+                            (("standing", e_lap_s), ("flying", e_lap_f)))
     cols: dict = {}
     e0, t0 = 0.0, 0.0
     notes = []
     soc_all = []
     for k, kind in enumerate(kinds, start=1):
         res, ch = (standing, ch_s) if kind == "standing" else (flying, ch_f)
-        ch = dict(ch, energy_J=ch["energy_J"] + e0)
+        ch = at_pack[k - 1] if at_pack is not None else dict(ch, energy_J=ch["energy_J"] + e0)
         soc = em.soc(ch["energy_J"])
         if soc is not None:
             soc_all.append(soc)
@@ -111,6 +133,7 @@ def solve(car, track, options, ggv=None):
     if em.regen:
         n_s = kinds.count("standing")
         summary["energy_regen_kWh"] = (n_s * ch_s["e_regen_J"] + (laps - n_s) * ch_f["e_regen_J"]) / J_PER_KWH
+    summary.update(loss_summary(em, at_pack or []))
     if soc_all:
         allsoc = np.concatenate(soc_all)
         summary["soc_end"] = float(allsoc[-1])
@@ -127,7 +150,7 @@ def solve(car, track, options, ggv=None):
         notes.append(plan_note(plan, em))
     meta = dict(centreline.as_metadata(), line=line_info)
     return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta,
-                  notes=track_notes(centreline) + notes)
+                  notes=track_notes(centreline) + notes), em, at_pack or []
 
 
 def energy_summary(plan, strategy: str) -> dict:

@@ -51,9 +51,21 @@ def strategy_of(car, circuit, options) -> str:
     return name
 
 
+class Schedule(tuple):
+    """``(standing laps, flying laps)`` of an endurance, with ``kinds`` the order of its laps ("standing" /
+    "flying"), which the accumulator's losses need (the state of charge and the temperatures carry over)."""
+
+    def __new__(cls, kinds):
+        self = super().__new__(cls, (list(kinds).count("standing"), list(kinds).count("flying")))
+        self.kinds = tuple(kinds)
+        return self
+
+
 @dataclasses.dataclass
 class Laps:
-    """One evaluation: the flying and standing laps, their channels, and the run's totals over ``counts``."""
+    """One evaluation: the flying and standing laps, their channels, and the run's totals over ``counts``;
+    ``at_pack`` every lap's channels at the accumulator in order (:meth:`~lapsim.events.lap.EnergyModel.lap_losses`;
+    None without a drive-loss model)."""
 
     flying: object
     standing: object
@@ -64,13 +76,24 @@ class Laps:
     energy_J: float
     time_s: float
     parameter: float = math.nan
+    at_pack: list | None = None
 
 
 def evaluate(flying, standing, ch_f, ch_s, em, ggv, counts, parameter=math.nan) -> Laps:
-    """:class:`Laps` of the two lap results with their channels; ``counts`` = (standing laps, flying laps)."""
+    """:class:`Laps` of the two lap results with their channels; ``counts`` = (standing laps, flying laps), a
+    :class:`Schedule` with a drive-loss model (the energy is then the cells', lap after lap)."""
     n_s, n_f = counts
-    e = n_s * float(ch_s["energy_J"][-1]) + n_f * float(ch_f["energy_J"][-1])
-    return Laps(flying, standing, ch_f, ch_s, em, ggv, e, n_s * standing.time + n_f * flying.time, parameter)
+    at_pack = None
+    if em.losses:
+        at_pack, state = [], em.initial_state()
+        for kind in counts.kinds:
+            ch, state = em.lap_losses(ch_s if kind == "standing" else ch_f, state)
+            at_pack.append(ch)
+        e = state.energy_J
+    else:
+        e = n_s * float(ch_s["energy_J"][-1]) + n_f * float(ch_f["energy_J"][-1])
+    return Laps(flying, standing, ch_f, ch_s, em, ggv, e, n_s * standing.time + n_f * flying.time, parameter,
+                at_pack)
 
 
 @dataclasses.dataclass

@@ -10,19 +10,26 @@ Summary: ``time_s`` (lap time), ``distance_m``, ``speed_mean_mps`` (distance/tim
 forward pass, the backward pass or the cornering limit binds), ``energy_kWh`` (electric: drawn from the
 accumulator net of regeneration; combustion: delivered at the crank), ``energy_regen_kWh`` (electric with
 ``powertrain.regen``), with ``[accumulator] capacity_kWh`` also ``soc_end`` and ``soc_min``; ``fuel_kg`` and
-``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh``); ``sector_1_s`` ... when
-the track has sectors; ``v_top_mps`` (the envelope's top speed).
+``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh``); with the drive-loss models (docs/physics-energy.md, "Drive
+losses"; ``energy_kWh`` then drawn from the cells) ``pack_loss_kWh``, ``pack_current_max_A``,
+``pack_voltage_min_V``, ``motor_loss_kWh``, ``pack_temp_max_C``, ``motor_temp_max_C``, ``power_limited_by`` and
+``power_limit_W``; ``sector_1_s`` ... when the track has sectors; ``v_top_mps`` (the envelope's top speed).
 
 Trace (one row per mesh node): ``s_m``, ``x_m``, ``y_m``, ``curvature_1pm``, ``v_mps``, ``ax_mps2``, ``ay_mps2``,
 ``t_s``, ``gear`` (1-based), ``rpm``, ``limit`` ("accel", "brake", "corner"; an energy-limited endurance also
 "coast" and "cruise"), ``throttle`` and ``brake`` (0..1),
-``power_W`` (accumulator/crank power, negative when regenerating), ``energy_kWh`` (cumulative), ``soc`` (with a
-capacity), ``v_max_mps`` (cornering limit); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
+``power_W`` (accumulator/crank power, negative when regenerating; with the cell model the cells' power OCV·I),
+``energy_kWh`` (cumulative), ``soc`` (with a capacity), ``pack_voltage_V`` and ``pack_current_A`` (terminal voltage
+and current, with the cell model), ``pack_temp_C`` and ``motor_temp_C`` (with the thermal models), ``v_max_mps``
+(cornering limit); on a racing line (``line`` option) also ``line_offset_m`` and the corridor
 ``x_centre_m``, ``y_centre_m``, ``x_left_m``, ``y_left_m``, ``x_right_m``, ``y_right_m`` (docs/racing-line.md); the
 corridor also on the centreline of a cone map, so its track map draws the edges.
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -91,6 +98,16 @@ class EnergyModel:
         self.fuel_density = float(FUEL_DENSITY[fuel.type] if fuel.density_kg_per_L is None else
                                   fuel.density_kg_per_L)
         self.fuel_capacity_L = None if self.bsfc is None else fuel.capacity_L
+        from lapsim.vehicle.accumulator import motor_map_of, motor_thermal_of, pack_of, pack_thermal_of
+
+        #: the drive-loss models (docs/physics-energy.md, "Drive losses"), each None unless its keys are given
+        self.pack = pack_of(car) if self.electric else None
+        self.pack_thermal = pack_thermal_of(car) if self.pack is not None else None
+        self.motor_map = motor_map_of(car) if self.electric else None
+        self.motor_thermal = motor_thermal_of(car) if self.motor_map is not None else None
+        self.losses = self.pack is not None or self.motor_map is not None
+        #: the car's own limit of the power drawn [W] (inf: none)
+        self.power_limit = math.inf if car.powertrain.power_limit is None else float(car.powertrain.power_limit)
 
     @property
     def budget_J(self) -> float | None:
@@ -173,9 +190,91 @@ class EnergyModel:
                          float(e0_J), self.electric,
                          self.regen, f_int, b_int, e_int, er_int, power, throttle, brake, energy)
         rpm = np.maximum(self.pt.motor_rpm(v, gear), self.pt.clutch_rpm)
-        return {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
-                "energy_J": energy, "e_int": e_int, "e_regen_J": float(np.sum(er_int)), "f_int": f_int,
-                "b_int": b_int}
+        out = {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
+               "energy_J": energy, "e_int": e_int, "e_regen_J": float(np.sum(er_int)), "f_int": f_int,
+               "b_int": b_int}
+        if self.losses:
+            out["dt_int"] = np.diff(res.t)
+            out["q_motor_int"] = np.zeros(n - 1)
+            out["eta_motor"] = np.ones(n)
+        if self.motor_map is not None:
+            self._through_motor(out, v_all, g_all, ds, er_int, e0_J)
+        return out
+
+    def _through_motor(self, ch, v_all, g_all, ds, er_int, e0_J) -> None:
+        """``ch`` at the accumulator's terminals through the motor map (docs/physics-energy.md, "Drive losses"): per
+        interval and node the shaft torque per motor T = P_shaft / (ω · motors) (ω = v N / r, P_shaft the
+        channels' power at the shaft, F v / efficiency driving, regen_efficiency F_regen v regenerating), η_m =
+        map(rpm, |T|), terminal power P_shaft / η_m (driving) or P_shaft · η_m (regenerating); the motor loss
+        |P_terminal − P_shaft| per interval (``q_motor_int``, J)."""
+        pt, n = self.pt, ch["power_W"].size
+        omega = v_all * pt.ratios[g_all] / pt.radius                       # intervals, then nodes [rad/s]
+        e_int = ch["e_int"]
+        v_int = v_all[:n - 1]
+        p_shaft = np.concatenate((e_int / ds * v_int, ch["power_W"]))      # the interval's at its mean speed
+        with np.errstate(divide="ignore", invalid="ignore"):
+            torque = np.where(omega > 0.0, p_shaft / (omega * pt.motors), 0.0)
+        rpm = omega * 60.0 / (2.0 * math.pi)
+        eta = self.motor_map.efficiency(rpm, torque)
+        eta_int, eta_node = eta[:n - 1], eta[n - 1:]
+        e_el = np.where(e_int > 0.0, e_int / eta_int, e_int * eta_int)
+        ch["q_motor_int"] = np.abs(e_el - e_int)
+        ch["e_int"] = e_el
+        ch["power_W"] = np.where(ch["power_W"] > 0.0, ch["power_W"] / eta_node, ch["power_W"] * eta_node)
+        ch["energy_J"] = e0_J + np.concatenate(([0.0], np.cumsum(e_el)))
+        ch["e_regen_J"] = float(np.sum(er_int * eta_int))
+        ch["eta_motor"] = eta_node
+
+    def initial_state(self) -> "PackState":
+        """The state at the start of a run: nothing drawn, the bodies at their initial temperatures."""
+        tp = self.pack_thermal.t_initial if self.pack_thermal is not None else math.nan
+        tm = self.motor_thermal.t_initial if self.motor_thermal is not None else math.nan
+        return PackState(0.0, tp, tm)
+
+    def lap_losses(self, ch: dict, state: "PackState") -> tuple[dict, "PackState"]:
+        """One lap's channels (of :meth:`channels`, at the terminals) at the accumulator, from ``state``: the
+        energy drawn from the cells with the I²R losses (``energy_J`` cumulative from ``state.energy_J``,
+        ``power_W`` the cells' power), the trace columns of the pack and the temperatures
+        (:func:`lapsim.events.lap_jit.pack_run`), and the state at the lap's end; ``undeliverable`` True when the
+        pack cannot deliver a power of the profile (no root of P = (OCV − I R) I: such a lap is not a result,
+        :mod:`lapsim.events.drive_limits` lowers the power limit until there is none)."""
+        from lapsim.events import lap_jit
+
+        n = ch["power_W"].size
+        pack, tp, tm = self.pack, self.pack_thermal, self.motor_thermal
+        if pack is not None:
+            soc_tab, ocv_tab, r, cap = pack.soc, pack.ocv, pack.resistance, pack.capacity_J
+        else:   # motor map only: no cells (R = 0 adds nothing; the current and voltage are not reported)
+            soc_tab, ocv_tab, r, cap = np.array([0.0, 1.0]), np.array([1.0, 1.0]), 0.0, math.inf
+        energy, current, volt, p_chem, temp_p, temp_m = (np.empty(n) for _ in range(6))
+        loss = np.empty(n - 1)
+        bad = lap_jit.pack_run(ch["e_int"], ch["dt_int"], ch["power_W"], ch["q_motor_int"], soc_tab, ocv_tab,
+                               float(r), float(cap), self.soc0, float(state.energy_J),
+                               tp.heat_capacity if tp else 0.0, tp.conductance if tp else 0.0,
+                               tp.t_ambient if tp else 0.0, float(state.temp_pack_C),
+                               tm.heat_capacity if tm else 0.0, tm.conductance if tm else 0.0,
+                               tm.t_ambient if tm else 0.0, float(state.temp_motor_C),
+                               energy, current, volt, p_chem, temp_p, temp_m, loss)
+        out = dict(ch, energy_J=energy, p_terminal_W=ch["power_W"], e_pack_loss_J=float(np.sum(loss)),
+                   e_motor_loss_J=float(np.sum(ch["q_motor_int"])), undeliverable=bool(bad >= 0))
+        if pack is not None:
+            out.update(power_W=p_chem, pack_current_A=current, pack_voltage_V=volt)
+        if tp is not None:
+            out["pack_temp_C"] = temp_p
+        if tm is not None:
+            out["motor_temp_C"] = temp_m
+        return out, PackState(float(energy[-1]), float(temp_p[-1]), float(temp_m[-1]))
+
+    def available_power(self, ch: dict, power_limit: float):
+        """Per node of a lap at the accumulator (:meth:`lap_losses`): the power the pack may give at its
+        terminals, min(``power_limit`` [W], :func:`lapsim.vehicle.accumulator.power_max` at the node's state of
+        charge, held at soc_min) [W]."""
+        if self.pack is None:
+            return np.full(ch["power_W"].size, float(power_limit))
+        from lapsim.vehicle.accumulator import power_max
+
+        soc = np.maximum(self.soc0 - ch["energy_J"] / self.pack.capacity_J, self.soc_min)
+        return np.minimum(power_max(self.pack, soc), float(power_limit))
 
     @classmethod
     def of(cls, car) -> "EnergyModel":
@@ -194,6 +293,20 @@ class EnergyModel:
         return self.soc0 - np.asarray(energy_J) / (self.capacity_kWh * J_PER_KWH)
 
 
+@dataclass(frozen=True)
+class PackState:
+    """The accumulator between two laps: energy drawn from the cells so far [J], pack and motor temperatures
+    [°C] (NaN without their model)."""
+
+    energy_J: float
+    temp_pack_C: float
+    temp_motor_C: float
+
+
+#: the drive-loss trace columns (:meth:`EnergyModel.lap_losses`), in the trace's order, when the model gives them
+LOSS_COLUMNS = ("pack_voltage_V", "pack_current_A", "pack_temp_C", "motor_temp_C")
+
+
 def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0) -> dict:
     """The trace columns of one lap as numpy arrays, in the trace's order; ``limit`` as its int8 codes
     (:data:`lapsim.solvers.qss.LIMIT_NAMES`; :func:`make_frame` turns them into the names)."""
@@ -204,6 +317,9 @@ def trace_columns(circuit, res, ch, soc=None, s_offset=0.0, t_offset=0.0) -> dic
             "brake": ch["brake"], "power_W": ch["power_W"], "energy_kWh": ch["energy_J"] / J_PER_KWH}
     if soc is not None:
         cols["soc"] = soc
+    for name in LOSS_COLUMNS:
+        if name in ch:
+            cols[name] = ch[name]
     cols["v_max_mps"] = res.v_max
     return cols
 
@@ -345,24 +461,39 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     """Solve one lap/run and build the Result (shared by ``lap`` and ``autocross``); ``ggv``: the car's
     :func:`lapsim.solvers.ggv.car_ggv` if already built, else built on ``grid`` (the ``ggv`` option:
     :func:`lapsim.solvers.ggv.grid_options`, default grid when None); ``standing_start`` and ``v_end`` as in
-    :func:`lapsim.solvers.qss.solve_qss`."""
+    :func:`lapsim.solvers.qss.solve_qss`.  With a drive-loss model the pack's power and temperature limits feed
+    back into the profile (:func:`lapsim.events.drive_limits.solve`)."""
+    from lapsim.events.drive_limits import solve as with_drive_limits
+
+    require_line_solver(circuit, line)
+    return with_drive_limits(car, lambda c, g: _solve_circuit(c, circuit, event, standing_start, line, g, v_end,
+                                                              grid), ggv)
+
+
+def _solve_circuit(car, circuit, event, standing_start, line, ggv, v_end, grid):
+    """:func:`solve_circuit` once: ``(result, energy model, [the lap at the accumulator])`` (the list empty without
+    a drive-loss model; :func:`lapsim.events.drive_limits.solve`)."""
     from lapsim.results import Result
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import sector_times, solve_qss
 
-    require_line_solver(circuit, line)
     ggv = car_ggv(car, **(grid or {})) if ggv is None else ggv
     centreline = circuit
     circuit, line_info, line_cols = on_line(car, centreline, ggv, line, standing_start=standing_start)
     res = solve_qss(circuit, ggv, standing_start=standing_start, v_end=v_end)
     em = EnergyModel.of(car)
     ch = em.channels(circuit, res, ggv)
+    laps = []
+    if em.losses:
+        ch, _ = em.lap_losses(ch, em.initial_state())
+        laps.append(ch)
     soc = em.soc(ch["energy_J"])
     summary = profile_summary(circuit, res)
     summary["energy_kWh"] = float(ch["energy_J"][-1] / J_PER_KWH)
     summary.update(em.fuel_summary(ch["energy_J"][-1]))
     if em.regen:
         summary["energy_regen_kWh"] = ch["e_regen_J"] / J_PER_KWH
+    summary.update(loss_summary(em, laps))
     if soc is not None:
         summary["soc_end"] = float(soc[-1])
         summary["soc_min"] = float(np.min(soc))
@@ -386,7 +517,27 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     cones = cone_positions(centreline)
     if cones:
         meta["cones"] = cones
-    return Result(event=event, car=car, summary=summary, trace=trace, track=meta, notes=notes)
+    return Result(event=event, car=car, summary=summary, trace=trace, track=meta, notes=notes), em, laps
+
+
+def loss_summary(em: EnergyModel, laps) -> dict:
+    """The drive-loss summary keys of a run's laps at the accumulator (:meth:`EnergyModel.lap_losses`, in order):
+    ``pack_loss_kWh``, ``pack_current_max_A``, ``pack_voltage_min_V`` (cell model), ``motor_loss_kWh`` (motor
+    map), ``pack_temp_max_C``, ``motor_temp_max_C`` (thermal models); empty without them."""
+    if not laps:
+        return {}
+    out = {}
+    if em.pack is not None:
+        out["pack_loss_kWh"] = sum(ch["e_pack_loss_J"] for ch in laps) / J_PER_KWH
+        out["pack_current_max_A"] = max(float(np.max(ch["pack_current_A"])) for ch in laps)
+        out["pack_voltage_min_V"] = min(float(np.min(ch["pack_voltage_V"])) for ch in laps)
+    if em.motor_map is not None:
+        out["motor_loss_kWh"] = sum(ch["e_motor_loss_J"] for ch in laps) / J_PER_KWH
+    if em.pack_thermal is not None:
+        out["pack_temp_max_C"] = max(float(np.max(ch["pack_temp_C"])) for ch in laps)
+    if em.motor_thermal is not None:
+        out["motor_temp_max_C"] = max(float(np.max(ch["motor_temp_C"])) for ch in laps)
+    return out
 
 
 def cone_positions(circuit) -> dict:

@@ -23,7 +23,7 @@ n = number of nodes, the interval arrays have n - 1 elements.
 """
 
 import cython
-from cython.cimports.libc.math import isnan
+from cython.cimports.libc.math import exp, isnan, sqrt
 
 ro = cython.typedef(cython.const[cython.double])  #: a read-only float64 element (inputs may be read-only arrays)
 
@@ -178,3 +178,111 @@ def channels(u_mid: ro[:], a_int: ro[:], grade: ro[:], ds: ro[:], m_mot: ro[:], 
             resist_b = k_drag * uu + r0 + r_v2 * uu + r_ax * am + m * gn
             b_max = mb * (-am) - resist_b
             brake[i] = _clip01(b / (b_max if b_max > 0 else 1.0) if b_max > 0.0 else 0.0)
+
+
+@cython.cfunc
+@cython.inline
+@cython.nogil
+@cython.exceptval(check=False)
+def _table(x: cython.double, xs: ro[:], ys: ro[:]) -> cython.double:
+    """``np.interp(x, xs, ys)``: linear in the table, held at its ends (xs strictly increasing)."""
+    k: cython.Py_ssize_t = xs.shape[0]
+    lo: cython.Py_ssize_t = 0
+    hi: cython.Py_ssize_t = k - 1
+    mid: cython.Py_ssize_t
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[k - 1]:
+        return ys[k - 1]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return ys[lo] + (ys[hi] - ys[lo]) * (x - xs[lo]) / (xs[hi] - xs[lo])
+
+
+@cython.cfunc
+@cython.inline
+@cython.nogil
+@cython.exceptval(check=False)
+def _heat(t: cython.double, q: cython.double, dt: cython.double, c: cython.double, g: cython.double,
+          t_amb: cython.double) -> cython.double:
+    """The lumped body's temperature after dt at the constant loss power q: the exact solution of
+    c dT/dt = q − g (T − T_amb), T(dt) = T_amb + q/g + (T − T_amb − q/g) exp(−dt g/c) (g = 0: T + q dt/c)."""
+    if g <= 0.0:
+        return t + q * dt / c
+    return t_amb + q / g + (t - t_amb - q / g) * exp(-dt * g / c)
+
+
+def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:], ocv_tab: ro[:],
+             r: cython.double, cap_J: cython.double, soc0: cython.double, e0: cython.double,
+             c_p: cython.double, g_p: cython.double, ta_p: cython.double, tp0: cython.double,
+             c_m: cython.double, g_m: cython.double, ta_m: cython.double, tm0: cython.double,
+             energy: cython.double[:], current: cython.double[:], volt: cython.double[:],
+             p_chem: cython.double[:], temp_p: cython.double[:], temp_m: cython.double[:],
+             loss: cython.double[:]) -> cython.Py_ssize_t:
+    """The accumulator along one lap: per interval j the terminal power P = e_el_j / dt_j at the open-circuit
+    voltage V = OCV(soc_j) of the state of charge at its start, soc_j = soc0 − E_j / cap_J; the current from
+    P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)) (the root that goes to P/V as R → 0; none when
+    V² < 4 R P: the pack cannot deliver P); the I²R loss I² R dt; E_j+1 = E_j + e_el_j + I² R dt (the energy drawn
+    from the cells, OCV·I dt); the pack's and the motor's temperatures after each interval (:func:`_heat`, the
+    pack heated by I² R, the motor by q_mot_j / dt_j; c = 0 skips a body).  Per node i the same at node i's state:
+    current, terminal voltage V − I R and the cells' power p_node + I² R.
+
+    Inputs per interval (n-1,): e_el J (terminal energy, negative when charging), dt s, q_mot J (motor losses);
+    per node (n,): p_node W (terminal power); the OCV table soc_tab (-) / ocv_tab V (pack); r Ω (pack), cap_J J,
+    soc0 (-), e0 J (energy drawn before the lap); thermal: c J/K, g W/K, ambient and start °C of pack (_p) and
+    motor (_m).  Outputs per node (n,): energy J (cumulative from e0), current A, volt V, p_chem W, temp_p and
+    temp_m °C; loss (n-1,) J per interval.  Returns −1, or the first interval (j) or node (n − 1 + i) whose power
+    the pack cannot deliver (there the current is the one of the largest power, V/(2R): the caller must not report
+    such a lap, only lower its power limit)."""
+    n: cython.Py_ssize_t = p_node.shape[0]
+    j: cython.Py_ssize_t
+    i: cython.Py_ssize_t
+    bad: cython.Py_ssize_t = -1
+    e: cython.double = e0
+    tp: cython.double = tp0
+    tm: cython.double = tm0
+    v: cython.double
+    p: cython.double
+    d: cython.double
+    cur: cython.double
+    q: cython.double
+    with cython.nogil:
+        energy[0] = e0
+        temp_p[0] = tp0
+        temp_m[0] = tm0
+        for j in range(n - 1):
+            v = _table(soc0 - e / cap_J, soc_tab, ocv_tab)
+            p = e_el[j] / dt[j] if dt[j] > 0.0 else 0.0
+            d = v * v - 4.0 * r * p
+            if d < 0.0:
+                if bad < 0:
+                    bad = j
+                d = 0.0
+            cur = 2.0 * p / (v + sqrt(d))
+            q = cur * cur * r * dt[j]
+            loss[j] = q
+            e = e + e_el[j] + q
+            energy[j + 1] = e
+            if c_p > 0.0:
+                tp = _heat(tp, cur * cur * r, dt[j], c_p, g_p, ta_p)
+            temp_p[j + 1] = tp
+            if c_m > 0.0 and dt[j] > 0.0:
+                tm = _heat(tm, q_mot[j] / dt[j], dt[j], c_m, g_m, ta_m)
+            temp_m[j + 1] = tm
+        for i in range(n):
+            v = _table(soc0 - energy[i] / cap_J, soc_tab, ocv_tab)
+            p = p_node[i]
+            d = v * v - 4.0 * r * p
+            if d < 0.0:
+                if bad < 0:
+                    bad = n - 1 + i
+                d = 0.0
+            cur = 2.0 * p / (v + sqrt(d))
+            current[i] = cur
+            volt[i] = v - cur * r
+            p_chem[i] = p + cur * cur * r
+    return bad

@@ -1,0 +1,177 @@
+"""The accumulator's power limit and the temperature limits fed back into the speed profile (docs/physics-energy.md,
+"Drive losses").
+
+The lap solver's envelope knows one drive-power limit, ``powertrain.power_limit`` (the GGV: F ≤ P·efficiency/v).  With
+the cell model, the motor map or a thermal model (:class:`lapsim.events.lap.EnergyModel` ``losses``), an event is
+solved, the power its profile draws at every node is compared with what the pack may give there
+(:meth:`~lapsim.events.lap.EnergyModel.available_power`: min(power_limit, P_max(soc))), and while it exceeds it by
+more than :data:`P_RTOL` anywhere (or a power has no current at all) the run is solved again with a lower uniform
+limit — from an unlimited car P_avail·η_motor at the worst node (the limit at which it, power-limited, draws
+exactly P_avail), then the secant step P·min(P_avail/P_drawn) — until the worst node draws between 1/(1 + P_RTOL)
+and 1 + P_RTOL of what it may (or the car's own limit fits), so the profile itself slows where the pack cannot
+follow; a car whose limits never bind keeps its profile bit for bit.  Then, when a
+body's peak temperature exceeds its limit, the run is derated: the highest uniform power limit whose peak stays at
+or below the limit (within :data:`T_TOL` K), found by the Illinois method on log P.  The limit is uniform over the
+run (the lowest state of charge and the hottest lap set it), not a per-lap schedule.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lapsim.errors import SolverError
+
+#: the pack's power limit holds at every node to this relative tolerance (the channels' node force vs the envelope)
+P_RTOL = 1e-3
+#: a derated run's peak temperature lies within this of its limit, below it [K]
+T_TOL = 0.05
+#: rounds of the power-limit fixed point
+MAX_ROUNDS = 12
+#: steps of the derating search
+MAX_STEPS = 40
+#: lowest power limit the derating tries [W]
+P_MIN = 1000.0
+
+
+def solve(car, solve_once, ggv=None):
+    """The event's result with the pack's power limit and the temperature limits in its profile.
+
+    ``solve_once(car, ggv)`` solves the event once and returns ``(result, em, laps)``: its
+    :class:`lapsim.results.Result`, the car's energy model and the run's laps at the accumulator (the
+    :meth:`~lapsim.events.lap.EnergyModel.lap_losses` channels, in order).  Without a drive-loss model this is
+    ``solve_once(car, ggv)``'s result.  The summary gets ``power_limit_W`` (when finite) and ``power_limited_by``."""
+    from lapsim.events.lap import EnergyModel
+
+    em = EnergyModel.of(car)
+    if not em.losses:
+        return solve_once(car, ggv)[0]
+    run, p, by = _fit_power(car, solve_once, ggv, em.power_limit, "none", em.power_limit)
+    over = _overheat(run[1], run[2])
+    if over > 0.0:
+        run, p, by = _derate(car, solve_once, run, p)
+    result = run[0]
+    if math.isfinite(p):
+        result.summary["power_limit_W"] = float(p)
+    result.summary["power_limited_by"] = by
+    return result
+
+
+def _capped(car, p: float):
+    from lapsim.events.energy import with_power_limit
+
+    return with_power_limit(car, p)
+
+
+def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
+    """The run at the largest uniform power limit ≤ ``p`` whose profile the pack delivers within the car's own
+    ``own_limit`` of the power drawn (module docstring): ``((result, em, laps), limit, by)``."""
+    top = p
+    own = p == own_limit
+    variant, g = (car, ggv) if own else (_capped(car, p), None)
+    best = None
+    for _ in range(MAX_ROUNDS):
+        run = solve_once(variant, g)
+        ratio, cand, bad = _headroom(run[1], run[2], own_limit)
+        feasible = not bad and ratio * (1.0 + P_RTOL) >= 1.0
+        if feasible:
+            if best is None or p > best[1]:
+                best = (run, p)
+            if p >= top or ratio <= 1.0 + P_RTOL:
+                return run, p, by if p >= top else "pack"
+        if math.isfinite(p):
+            q = min(top, p * ratio * (1.0 - 0.25 * P_RTOL)) if not bad else 0.99 * p
+        else:   # unlimited: the limit at which the worst node, power-limited, draws what the pack gives
+            q = cand
+        if best is not None and q <= best[1]:
+            break
+        p = q
+        if p < P_MIN:
+            raise SolverError(f"the accumulator cannot deliver the profile even at a power limit of {P_MIN:g} W "
+                              "(its voltage and current limits): give more cells or a higher state of charge")
+        variant, g = _capped(car, p), None
+    if best is None:
+        raise SolverError(f"the accumulator's power limit did not settle in {MAX_ROUNDS} rounds (last {p:.6g} W)")
+    return best[0], best[1], by if best[1] >= top else "pack"
+
+
+def _headroom(em, laps, own_limit: float):
+    """``(min over the driving nodes of available/drawn power, the limit at which the worst node would draw what is
+    available when power-limited (P_avail·η_motor), whether a power had no current)`` of a run's ``laps``."""
+    ratio, cand, bad = math.inf, math.inf, False
+    for ch in laps:
+        avail = em.available_power(ch, own_limit)
+        drawn = ch["p_terminal_W"]
+        bad = bad or ch["undeliverable"]
+        on = drawn > 0.0
+        if np.any(on):
+            r = avail[on] / drawn[on]
+            k = int(np.argmin(r))
+            if r[k] < ratio:
+                ratio, cand = float(r[k]), float(avail[on][k] * ch["eta_motor"][on][k])
+    if bad and not ratio < 1.0:   # an interval's power without a current, no node over its limit: step down
+        cand = 0.99 * max(float(np.max(ch["p_terminal_W"] * ch["eta_motor"])) for ch in laps)
+    return ratio, cand, bad
+
+
+def _overheat(em, laps) -> float:
+    """max over the thermal bodies of (peak temperature − limit) over the run [K]; −inf without a limit."""
+    worst = -math.inf
+    for name, th in (("pack_temp_C", em.pack_thermal), ("motor_temp_C", em.motor_thermal)):
+        if th is None or not math.isfinite(th.t_max):
+            continue
+        worst = max(worst, max(float(np.max(ch[name])) for ch in laps) - th.t_max)
+    return worst
+
+
+def _hot_body(em, laps) -> str:
+    over = {}
+    for name, th, tag in (("pack_temp_C", em.pack_thermal, "pack_temp"), ("motor_temp_C", em.motor_thermal,
+                                                                          "motor_temp")):
+        if th is not None and math.isfinite(th.t_max):
+            over[tag] = max(float(np.max(ch[name])) for ch in laps) - th.t_max
+    return max(over, key=over.get)
+
+
+def _derate(car, solve_once, hot, p_hot: float):
+    """The highest uniform power limit whose run keeps every body at or below its temperature limit: Illinois on
+    log P between :data:`P_MIN` (must be cool enough) and the hot run's limit (or its peak drawn power)."""
+    by = _hot_body(hot[1], hot[2])
+    if not math.isfinite(p_hot):
+        p_hot = max(float(np.max(ch["p_terminal_W"] * ch["eta_motor"])) for ch in hot[2])
+
+    from lapsim.events.lap import EnergyModel
+
+    own_limit = EnergyModel.of(car).power_limit
+
+    def at(p):
+        run, q, _ = _fit_power(car, solve_once, None, p, by, own_limit)
+        return run, q, _overheat(run[1], run[2])
+
+    cool, q_cool, f_cool = at(P_MIN)
+    if f_cool > 0.0:
+        raise SolverError(f"the run overheats even at a power limit of {P_MIN:g} W ({by.replace('_', ' ')} "
+                          f"{f_cool:.3g} K above its limit): give more cooling or heat capacity, or a higher limit")
+    y_c, y_h = math.log(q_cool), math.log(p_hot)
+    f_h = _overheat(hot[1], hot[2])
+    w_c, w_h = f_cool, f_h        # the Illinois weights (halved on a repeated side)
+    side = 0
+    for _ in range(MAX_STEPS):
+        if -f_cool <= T_TOL or y_h - y_c <= 1e-7:
+            break
+        y = y_c - w_c * (y_h - y_c) / (w_h - w_c)
+        if not y_c < y < y_h:
+            y = 0.5 * (y_c + y_h)
+        run, q, f = at(math.exp(y))
+        if f <= 0.0:
+            cool, q_cool, f_cool, w_c, y_c = run, q, f, f, math.log(q)
+            if side == -1:
+                w_h *= 0.5
+            side = -1
+        else:
+            y_h, f_h, w_h = y, f, f
+            if side == 1:
+                w_c *= 0.5
+            side = 1
+    return cool, q_cool, by

@@ -1,0 +1,140 @@
+"""Accumulator cells, motor/inverter efficiency and the lumped thermal bodies (docs/physics-energy.md, "Drive losses").
+
+Plain parameter dataclasses built from the car file (:func:`pack_of`, :func:`motor_map_of`, :func:`pack_thermal_of`,
+:func:`motor_thermal_of`; each None when its keys are absent, so a car without them keeps today's numbers) and the
+pure numeric functions of the equations that are not in the per-interval kernel
+(:func:`lapsim.events.lap_jit.pack_run`, the one implementation of the current, the I²R loss and the heating along
+a lap):
+
+* the pack of ``cells_series`` × ``cells_parallel`` cells: OCV_pack(soc) = cells_series · OCV_cell(soc), R_pack =
+  cells_series · R_cell / cells_parallel, I_max = cells_parallel · I_cell,max, V_min = cells_series · V_cell,min;
+* the largest terminal power (:func:`power_max`): P(I) = (OCV − I R) I rises to OCV²/(4R) at I = OCV/(2R); with the
+  current and voltage limits I* = min(OCV/(2R), I_max, (OCV − V_min)/R) and P_max = (OCV − I* R) I*;
+* the motor + inverter efficiency map η_m(rpm, torque), bilinear and held at its edges (:meth:`MotorMap.efficiency`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: ambient temperature when the car file gives none [°C]
+T_AMBIENT_DEFAULT = 25.0
+#: the Formula Student rules' maximum cell temperature, the pack's limit when temp_max_C is absent [°C]
+T_CELL_MAX_DEFAULT = 60.0
+
+
+@dataclass(frozen=True)
+class Pack:
+    """The accumulator's cells in series × parallel, seen at its terminals."""
+
+    soc: np.ndarray          #: (k,) states of charge of the OCV table, strictly increasing
+    ocv: np.ndarray          #: (k,) pack open-circuit voltage at ``soc`` [V]
+    resistance: float        #: pack internal resistance [Ω]
+    current_max: float       #: pack discharge current limit [A] (inf: none)
+    voltage_min: float       #: pack minimum terminal voltage [V] (0: none)
+    capacity_J: float        #: usable energy of SoC 1 → 0 (accumulator.capacity_kWh) [J]
+
+
+@dataclass(frozen=True)
+class Thermal:
+    """A lumped thermal body: c dT/dt = P_loss − g (T − T_ambient)."""
+
+    heat_capacity: float     #: c = m·c_p [J/K]
+    conductance: float       #: g = h·A [W/K] (0: adiabatic)
+    t_ambient: float         #: [°C]
+    t_initial: float         #: [°C]
+    t_max: float             #: limit [°C] (inf: none)
+
+    @property
+    def time_constant(self) -> float:
+        """τ = c / g [s] (inf when adiabatic)."""
+        return self.heat_capacity / self.conductance if self.conductance > 0.0 else math.inf
+
+
+@dataclass(frozen=True)
+class MotorMap:
+    """Motor + inverter efficiency over shaft speed and torque per motor."""
+
+    rpm: np.ndarray          #: (a,) strictly increasing
+    torque: np.ndarray       #: (b,) N·m per motor, strictly increasing, ≥ 0
+    eta: np.ndarray          #: (a, b) efficiency in (0, 1]
+
+    def efficiency(self, rpm, torque):
+        """η_m at ``rpm`` and |``torque``| (arrays broadcast; bilinear in the table, held at its edges) [-]."""
+        rpm, torque = np.broadcast_arrays(np.asarray(rpm, dtype=float), np.abs(np.asarray(torque, dtype=float)))
+        x = np.clip(rpm, self.rpm[0], self.rpm[-1])
+        y = np.clip(torque, self.torque[0], self.torque[-1])
+        i = np.clip(np.searchsorted(self.rpm, x, side="right") - 1, 0, max(self.rpm.size - 2, 0))
+        j = np.clip(np.searchsorted(self.torque, y, side="right") - 1, 0, max(self.torque.size - 2, 0))
+        if self.rpm.size == 1:
+            fx, i1 = np.zeros_like(x), i
+        else:
+            fx, i1 = (x - self.rpm[i]) / (self.rpm[i + 1] - self.rpm[i]), i + 1
+        if self.torque.size == 1:
+            fy, j1 = np.zeros_like(y), j
+        else:
+            fy, j1 = (y - self.torque[j]) / (self.torque[j + 1] - self.torque[j]), j + 1
+        e = self.eta
+        return ((1 - fx) * (1 - fy) * e[i, j] + fx * (1 - fy) * e[i1, j] + (1 - fx) * fy * e[i, j1]
+                + fx * fy * e[i1, j1])
+
+
+def pack_of(car) -> Pack | None:
+    """The car's :class:`Pack` (``accumulator.cells_series`` ... given), else None."""
+    acc = car.accumulator
+    if acc.cells_series is None:
+        return None
+    ns, npar = int(acc.cells_series), int(acc.cells_parallel or 1)
+    return Pack(soc=np.asarray(acc.cell_soc, dtype=float), ocv=ns * np.asarray(acc.cell_ocv_V, dtype=float),
+                resistance=ns * float(acc.cell_resistance_ohm) / npar,
+                current_max=math.inf if acc.cell_current_max_A is None else npar * float(acc.cell_current_max_A),
+                voltage_min=0.0 if acc.cell_voltage_min_V is None else ns * float(acc.cell_voltage_min_V),
+                capacity_J=float(acc.capacity_kWh) * 3.6e6)
+
+
+def pack_thermal_of(car) -> Thermal | None:
+    """The pack's :class:`Thermal` (``accumulator.heat_capacity_J_per_K`` given), else None."""
+    acc = car.accumulator
+    if acc.heat_capacity_J_per_K is None:
+        return None
+    t_amb = T_AMBIENT_DEFAULT if acc.temp_ambient_C is None else float(acc.temp_ambient_C)
+    return Thermal(float(acc.heat_capacity_J_per_K), float(acc.cooling_W_per_K or 0.0), t_amb,
+                   t_amb if acc.temp_initial_C is None else float(acc.temp_initial_C),
+                   T_CELL_MAX_DEFAULT if acc.temp_max_C is None else float(acc.temp_max_C))
+
+
+def motor_map_of(car) -> MotorMap | None:
+    """The car's :class:`MotorMap` (``powertrain.motor_efficiency`` given), else None."""
+    pt = car.powertrain
+    if pt.motor_efficiency is None:
+        return None
+    return MotorMap(np.asarray(pt.motor_efficiency_rpm, dtype=float), np.asarray(pt.motor_efficiency_torque, dtype=float),
+                    np.asarray(pt.motor_efficiency, dtype=float))
+
+
+def motor_thermal_of(car) -> Thermal | None:
+    """One motor's :class:`Thermal` (``powertrain.motor_heat_capacity_J_per_K`` given), else None."""
+    pt = car.powertrain
+    if pt.motor_heat_capacity_J_per_K is None:
+        return None
+    t_amb = T_AMBIENT_DEFAULT if pt.motor_temp_ambient_C is None else float(pt.motor_temp_ambient_C)
+    return Thermal(float(pt.motor_heat_capacity_J_per_K), float(pt.motor_cooling_W_per_K or 0.0), t_amb,
+                   t_amb if pt.motor_temp_initial_C is None else float(pt.motor_temp_initial_C),
+                   math.inf if pt.motor_temp_max_C is None else float(pt.motor_temp_max_C))
+
+
+def open_circuit_voltage(pack: Pack, soc):
+    """Pack OCV at ``soc`` (array, -): linear in the table, held beyond its ends [V]."""
+    return np.interp(np.asarray(soc, dtype=float), pack.soc, pack.ocv)
+
+
+def power_max(pack: Pack, soc):
+    """Largest terminal power the pack delivers at ``soc`` (array, -) [W]: P = (OCV − I* R) I* with
+    I* = min(OCV/(2R), I_max, (OCV − V_min)/R) (0 when OCV ≤ V_min)."""
+    v = open_circuit_voltage(pack, soc)
+    r = pack.resistance
+    i = np.minimum(np.minimum(v / (2.0 * r), pack.current_max), np.maximum(v - pack.voltage_min, 0.0) / r)
+    return (v - i * r) * i

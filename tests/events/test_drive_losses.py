@@ -1,0 +1,230 @@
+"""Accumulator and drive losses (issue 18 item 4): the cell model's I²R losses and power limit, the motor map, the
+lumped thermal models and their derating, the car-file keys; every model off unless its keys are given."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lapsim.config.loader import load_car
+from lapsim.constants import J_PER_KWH
+from lapsim.errors import InputError
+from lapsim.events import run_event
+from lapsim.events.drive_limits import P_RTOL, T_TOL
+from lapsim.events.lap import EnergyModel
+from lapsim.vehicle.accumulator import Pack, open_circuit_voltage, power_max
+
+#: the commented example of docs/physics-energy.md: 140 s 4 p cylindrical NMC cells on fst05e
+CELLS = ["accumulator.capacity_kWh=8.4", "accumulator.cells_series=140", "accumulator.cells_parallel=4",
+         "accumulator.cell_soc=[0.0, 0.1, 0.2, 0.5, 0.8, 0.9, 1.0]",
+         "accumulator.cell_ocv_V=[3.0, 3.45, 3.55, 3.7, 3.95, 4.05, 4.2]",
+         "accumulator.cell_resistance_ohm=0.012"]
+MAP = ["powertrain.motor_efficiency_rpm=[0.0, 5000.0, 15000.0, 25000.0, 40000.0]",
+       "powertrain.motor_efficiency_torque=[0.0, 6.0, 12.0, 24.0]",
+       "powertrain.motor_efficiency=[[0.70, 0.80, 0.82, 0.80], [0.80, 0.90, 0.91, 0.89], [0.85, 0.94, 0.95, 0.93], "
+       "[0.84, 0.94, 0.95, 0.93], [0.80, 0.91, 0.92, 0.90]]"]
+GRID = {"ggv": {"n_speeds": 24, "n_levels": 15}}
+
+
+def _flat_pack_model(ocv_cell=3.7, r_cell=0.01, ns=100, npar=2, extra=()):
+    """An energy model of fst05e with a flat-OCV pack (the closed forms)."""
+    car = load_car("fst05e", ["accumulator.capacity_kWh=10.0", f"accumulator.cells_series={ns}",
+                              f"accumulator.cells_parallel={npar}", "accumulator.cell_soc=[0.0, 1.0]",
+                              f"accumulator.cell_ocv_V=[{ocv_cell!r}, {ocv_cell!r}]",
+                              f"accumulator.cell_resistance_ohm={r_cell!r}", *extra])
+    return EnergyModel(car)
+
+
+def _constant_power_lap(power_W, n=201, duration_s=100.0):
+    """The channels of a lap drawing ``power_W`` at the terminals for ``duration_s`` (n nodes)."""
+    dt = np.full(n - 1, duration_s / (n - 1))
+    return {"power_W": np.full(n, float(power_W)), "e_int": power_W * dt, "dt_int": dt,
+            "q_motor_int": np.zeros(n - 1), "eta_motor": np.ones(n)}
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# closed forms
+# ---------------------------------------------------------------------------------------------------------------
+def test_i2r_closed_form_on_a_constant_power_straight():
+    em = _flat_pack_model()
+    v, r = 100 * 3.7, 100 * 0.01 / 2
+    p = 40e3
+    ch, state = em.lap_losses(_constant_power_lap(p), em.initial_state())
+    i = (v - math.sqrt(v * v - 4 * r * p)) / (2 * r)      # P = (V − I R) I, the smaller root
+    assert np.allclose(ch["pack_current_A"], i, rtol=1e-12)
+    assert np.allclose(ch["pack_voltage_V"], v - i * r, rtol=1e-12)
+    assert ch["e_pack_loss_J"] == pytest.approx(i * i * r * 100.0, rel=1e-12)
+    assert state.energy_J == pytest.approx(p * 100.0 + i * i * r * 100.0, rel=1e-12)
+    assert np.allclose(ch["power_W"], v * i, rtol=1e-12)        # the cells' power OCV·I = P + I²R
+
+
+def test_the_power_above_ocv2_over_4r_has_no_current():
+    em = _flat_pack_model()
+    v, r = 100 * 3.7, 100 * 0.01 / 2
+    ch, _ = em.lap_losses(_constant_power_lap(1.01 * v * v / (4 * r)), em.initial_state())
+    assert ch["undeliverable"] is True
+    ch, _ = em.lap_losses(_constant_power_lap(0.99 * v * v / (4 * r)), em.initial_state())
+    assert ch["undeliverable"] is False
+
+
+def test_ocv_table_endpoints_and_series_parallel():
+    car = load_car("fst05e", CELLS)
+    pack = EnergyModel(car).pack
+    assert pack.resistance == pytest.approx(140 * 0.012 / 4)
+    assert open_circuit_voltage(pack, 1.0) == pytest.approx(140 * 4.2)
+    assert open_circuit_voltage(pack, 0.0) == pytest.approx(140 * 3.0)
+    assert open_circuit_voltage(pack, 1.5) == pytest.approx(140 * 4.2)      # held beyond the ends
+    assert open_circuit_voltage(pack, -0.2) == pytest.approx(140 * 3.0)
+    assert open_circuit_voltage(pack, 0.35) == pytest.approx(140 * (3.55 + 0.5 * (3.7 - 3.55)))
+
+
+def test_power_max_closed_forms():
+    pack = Pack(np.array([0.0, 1.0]), np.array([400.0, 400.0]), 0.5, math.inf, 0.0, 1e7)
+    assert power_max(pack, 0.5) == pytest.approx(400.0 ** 2 / (4 * 0.5))     # at I = OCV/(2R)
+    limited = Pack(pack.soc, pack.ocv, 0.5, 100.0, 0.0, 1e7)
+    assert power_max(limited, 0.5) == pytest.approx((400.0 - 100.0 * 0.5) * 100.0)
+    v_min = Pack(pack.soc, pack.ocv, 0.5, math.inf, 350.0, 1e7)
+    assert power_max(v_min, 0.5) == pytest.approx(350.0 * (400.0 - 350.0) / 0.5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(2.5, 4.4), min_size=2, max_size=8), st.floats(1e-3, 2.0), st.floats(1.0, 1e3),
+       st.floats(0.0, 2.5))
+def test_power_limit_falls_with_soc(volts, r, i_max, v_min):
+    ocv = np.sort(np.asarray(volts))
+    pack = Pack(np.linspace(0.0, 1.0, ocv.size), 100 * ocv, r, i_max, 100 * v_min, 1e7)
+    soc = np.linspace(-0.1, 1.1, 97)
+    p = power_max(pack, soc)
+    assert np.all(p >= 0.0)
+    assert np.all(np.diff(p) >= -1e-9 * np.max(p))          # lower state of charge, no more power
+
+
+def test_thermal_steady_state_and_time_constant():
+    c, g, t_amb = 20000.0, 40.0, 25.0
+    em = _flat_pack_model(extra=[f"accumulator.heat_capacity_J_per_K={c!r}", f"accumulator.cooling_W_per_K={g!r}",
+                                 f"accumulator.temp_ambient_C={t_amb!r}"])
+    tau = c / g
+    ch, state = em.lap_losses(_constant_power_lap(30e3, n=2001, duration_s=8 * tau), em.initial_state())
+    q = ch["e_pack_loss_J"] / (8 * tau)                      # constant loss power
+    t = np.concatenate(([0.0], np.cumsum(ch["dt_int"])))
+    exact = t_amb + q / g * (1.0 - np.exp(-t / tau))         # m c dT/dt = q − hA (T − T_amb), T(0) = T_amb
+    assert np.allclose(ch["pack_temp_C"], exact, rtol=0, atol=1e-9)
+    k = int(np.argmin(np.abs(t - tau)))
+    assert (ch["pack_temp_C"][k] - t_amb) / (q / g) == pytest.approx(1.0 - math.exp(-t[k] / tau), rel=1e-12)
+    assert state.temp_pack_C == pytest.approx(t_amb + q / g, rel=1e-3)   # 8 τ: within e⁻⁸ of the steady state
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the models in the events
+# ---------------------------------------------------------------------------------------------------------------
+def test_keys_off_the_bundled_cars_have_no_loss_model():
+    for name in ("fst05e", "fsae-combustion", "losi-5t"):
+        em = EnergyModel(load_car(name))
+        assert em.losses is False and em.pack is None and em.motor_map is None
+    r = run_event("lap", load_car("fst05e"), "endurance", {"standing_start": False, **GRID})
+    assert not {"pack_loss_kWh", "power_limited_by", "pack_temp_max_C"} & set(r.summary)
+    assert "pack_current_A" not in r.trace.columns
+
+
+def test_pack_energy_is_wheel_energy_over_efficiencies_plus_losses():
+    """E_cells = Σ F⁺ ds / η − η_r Σ F_regen ds (the wheel side through the drivetrain, today's accounting) + the
+    motor losses (the map) + the cells' I²R: the same profile with and without the loss models."""
+    drive = ["powertrain.efficiency=0.95", "powertrain.regen=true", "powertrain.regen_efficiency=0.9"]
+    plain = run_event("lap", load_car("fst05e", ["accumulator.capacity_kWh=8.4", *drive]), "endurance",
+                      {"standing_start": False, **GRID})
+    r = run_event("lap", load_car("fst05e", [*CELLS, *MAP, *drive]), "endurance", {"standing_start": False, **GRID})
+    s = r.summary
+    assert s["power_limited_by"] == "none"
+    assert np.array_equal(r.trace["v_mps"].to_numpy(), plain.trace["v_mps"].to_numpy())   # no limit bound
+    assert s["energy_kWh"] == pytest.approx(plain.summary["energy_kWh"] + s["motor_loss_kWh"] + s["pack_loss_kWh"],
+                                            rel=1e-12)
+    assert s["motor_loss_kWh"] > 0.0 and s["pack_loss_kWh"] > 0.0
+    assert s["energy_regen_kWh"] < plain.summary["energy_regen_kWh"]                        # η_m < 1 on the way back
+    # the trace's energy is the integral of the cells' power (trapezoid, to the mesh's accuracy)
+    t, p = r.trace["t_s"].to_numpy(), r.trace["power_W"].to_numpy()
+    assert np.trapezoid(p, t) / J_PER_KWH == pytest.approx(s["energy_kWh"], rel=2e-2)
+
+
+def test_motor_map_is_bilinear_and_held_at_its_edges():
+    from lapsim.vehicle.accumulator import MotorMap
+
+    m = MotorMap(np.array([0.0, 1000.0]), np.array([0.0, 10.0]), np.array([[0.5, 0.7], [0.8, 0.9]]))
+    assert m.efficiency(0.0, 0.0) == pytest.approx(0.5)
+    assert m.efficiency(1000.0, -10.0) == pytest.approx(0.9)                 # |torque|
+    assert m.efficiency(500.0, 5.0) == pytest.approx(0.25 * (0.5 + 0.7 + 0.8 + 0.9))
+    assert m.efficiency(5000.0, 50.0) == pytest.approx(0.9)                  # held beyond the table
+
+
+def test_the_pack_power_limit_slows_the_profile_and_holds():
+    free = run_event("lap", load_car("fst05e"), "endurance", {"standing_start": False, **GRID})
+    car = load_car("fst05e", [*CELLS, "accumulator.cell_current_max_A=20.0", "accumulator.initial_soc=0.5"])
+    r = run_event("lap", car, "endurance", {"standing_start": False, **GRID})
+    s = r.summary
+    assert s["power_limited_by"] == "pack"
+    assert s["time_s"] > free.summary["time_s"]
+    assert s["pack_current_max_A"] <= 4 * 20.0 * (1.0 + 2 * P_RTOL)
+    # the profile's power is within the pack's limit at every node, at its state of charge
+    pack = EnergyModel(car).pack
+    avail = power_max(pack, r.trace["soc"].to_numpy())
+    drawn = r.trace["pack_voltage_V"].to_numpy() * r.trace["pack_current_A"].to_numpy()
+    assert np.all(drawn <= avail * (1.0 + P_RTOL))
+    assert np.max(drawn / avail) > 0.99                        # and it binds
+
+
+def test_derating_keeps_the_pack_at_its_temperature_limit():
+    hot = [*CELLS, "accumulator.heat_capacity_J_per_K=1500.0", "accumulator.cooling_W_per_K=5.0",
+           "accumulator.temp_initial_C=45.0"]
+    r = run_event("lap", load_car("fst05e", hot), "endurance", {"standing_start": False, **GRID})
+    s = r.summary
+    assert s["power_limited_by"] == "pack_temp"
+    assert 60.0 - T_TOL - 1e-9 <= s["pack_temp_max_C"] <= 60.0
+    assert float(r.trace["pack_temp_C"].max()) <= 60.0
+    cool = run_event("lap", load_car("fst05e", CELLS), "endurance", {"standing_start": False, **GRID})
+    assert s["time_s"] > cool.summary["time_s"]
+
+
+def test_endurance_budget_counts_the_cells_energy():
+    free = run_event("endurance", load_car("fst05e", CELLS[1:] + ["accumulator.capacity_kWh=20.0"]), None, GRID)
+    need = free.summary["energy_kWh"]
+    terminal = run_event("endurance", load_car("fst05e", ["accumulator.capacity_kWh=20.0"]), None, GRID)
+    assert need > terminal.summary["energy_kWh"]                # the I²R losses
+    assert free.summary["pack_loss_kWh"] == pytest.approx(need - terminal.summary["energy_kWh"], rel=1e-9)
+    soc = free.trace["soc"].to_numpy()
+    assert np.all(np.diff(soc) <= 1e-15)                        # falling along the run (no regeneration)
+    cap = 0.9 * need
+    r = run_event("endurance", load_car("fst05e", CELLS[1:] + [f"accumulator.capacity_kWh={cap!r}"]), None, GRID)
+    assert r.summary["energy_limited"] is True
+    assert r.summary["energy_kWh"] <= cap * (1 + 1e-9)
+    assert r.summary["energy_kWh"] >= cap * (1 - 1e-3)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# car-file keys
+# ---------------------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("overrides, key, text", [
+    (CELLS[:2], "accumulator.cell_soc", "required with accumulator.cells_series"),
+    ([*CELLS[:4], "accumulator.cell_ocv_V=[3.0, 4.2]", CELLS[5]], "accumulator.cell_ocv_V", "must pair up"),
+    ([*CELLS[:3], "accumulator.cell_soc=[0.0, 0.6, 0.5, 0.7, 0.8, 0.9, 1.0]", *CELLS[4:]], "accumulator.cell_soc[2]",
+     "strictly increasing"),
+    (["accumulator.cell_resistance_ohm=0.01"], "accumulator.cell_resistance_ohm", "needs accumulator.cells_series"),
+    ([*CELLS, "accumulator.cooling_W_per_K=3.0"], "accumulator.cooling_W_per_K", "needs accumulator.heat_capacity"),
+    (MAP[:2], "powertrain.motor_efficiency", "required with powertrain.motor_efficiency_rpm"),
+    ([*MAP[:2], "powertrain.motor_efficiency=[[0.9, 0.9], [0.9, 0.9]]"], "powertrain.motor_efficiency",
+     "one row per motor_efficiency_rpm"),
+    ([*MAP[:2], "powertrain.motor_efficiency=[[0.9], [0.9, 0.9]]"], "powertrain.motor_efficiency",
+     "rows of different lengths"),
+    (["powertrain.motor_heat_capacity_J_per_K=3000.0"], "powertrain.motor_heat_capacity_J_per_K",
+     "needs powertrain.motor_efficiency"),
+])
+def test_bad_loss_keys_are_one_line_errors(overrides, key, text):
+    with pytest.raises(InputError) as err:
+        load_car("fst05e", overrides)
+    msg = str(err.value)
+    assert "\n" not in msg and key in msg and text in msg, msg
+
+
+def test_a_misspelt_loss_key_gets_did_you_mean():
+    with pytest.raises(InputError, match='did you mean "cell_resistance_ohm"'):
+        load_car("fst05e", [*CELLS[:5], "accumulator.cell_resistance=0.01"])
