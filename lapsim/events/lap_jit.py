@@ -184,29 +184,6 @@ def channels(u_mid: ro[:], a_int: ro[:], grade: ro[:], ds: ro[:], m_mot: ro[:], 
 @cython.inline
 @cython.nogil
 @cython.exceptval(check=False)
-def _table(x: cython.double, xs: ro[:], ys: ro[:]) -> cython.double:
-    """``np.interp(x, xs, ys)``: linear in the table, held at its ends (xs strictly increasing)."""
-    k: cython.Py_ssize_t = xs.shape[0]
-    lo: cython.Py_ssize_t = 0
-    hi: cython.Py_ssize_t = k - 1
-    mid: cython.Py_ssize_t
-    if x <= xs[0]:
-        return ys[0]
-    if x >= xs[k - 1]:
-        return ys[k - 1]
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if xs[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return ys[lo] + (ys[hi] - ys[lo]) * (x - xs[lo]) / (xs[hi] - xs[lo])
-
-
-@cython.cfunc
-@cython.inline
-@cython.nogil
-@cython.exceptval(check=False)
 def _heat(t: cython.double, q: cython.double, dt: cython.double, c: cython.double, g: cython.double,
           t_amb: cython.double) -> cython.double:
     """The lumped body's temperature after dt at the constant loss power q: the exact solution of
@@ -224,7 +201,7 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
              p_chem: cython.double[:], temp_p: cython.double[:], temp_m: cython.double[:],
              loss: cython.double[:]) -> cython.Py_ssize_t:
     """The accumulator along one lap: per interval j the terminal power P = e_el_j / dt_j at the open-circuit
-    voltage V = OCV(soc_j) of the state of charge at its start, soc_j = soc0 − E_j / cap_J; the current from
+    voltage V = OCV(soc_j) (linear in the table, held at its ends) of the state of charge at its start, soc_j = soc0 − E_j / cap_J; the current from
     P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)) (the root that goes to P/V as R → 0; none when
     V² < 4 R P: the pack cannot deliver P); the I²R loss I² R dt; E_j+1 = E_j + e_el_j + I² R dt (the energy drawn
     from the cells, OCV·I dt); the pack's and the motor's temperatures after each interval (:func:`_heat`, the
@@ -239,8 +216,11 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
     the pack cannot deliver (there the current is the one of the largest power, V/(2R): the caller must not report
     such a lap, only lower its power limit)."""
     n: cython.Py_ssize_t = p_node.shape[0]
+    m: cython.Py_ssize_t = soc_tab.shape[0]
     j: cython.Py_ssize_t
     i: cython.Py_ssize_t
+    k: cython.Py_ssize_t = m - 2
+    x: cython.double
     bad: cython.Py_ssize_t = -1
     e: cython.double = e0
     tp: cython.double = tp0
@@ -255,7 +235,19 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
         temp_p[0] = tp0
         temp_m[0] = tm0
         for j in range(n - 1):
-            v = _table(soc0 - e / cap_J, soc_tab, ocv_tab)
+            # v = OCV(soc) = np.interp(soc, soc_tab, ocv_tab): the table's segment k walked to the soc (it moves
+            # little from one interval to the next), linear in it, held beyond the ends
+            x = soc0 - e / cap_J
+            while k > 0 and x < soc_tab[k]:
+                k -= 1
+            while k < m - 2 and x >= soc_tab[k + 1]:
+                k += 1
+            if x <= soc_tab[0]:
+                v = ocv_tab[0]
+            elif x >= soc_tab[m - 1]:
+                v = ocv_tab[m - 1]
+            else:
+                v = ocv_tab[k] + (ocv_tab[k + 1] - ocv_tab[k]) * (x - soc_tab[k]) / (soc_tab[k + 1] - soc_tab[k])
             p = e_el[j] / dt[j] if dt[j] > 0.0 else 0.0
             d = v * v - 4.0 * r * p
             if d < 0.0:
@@ -274,7 +266,17 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
                 tm = _heat(tm, q_mot[j] / dt[j], dt[j], c_m, g_m, ta_m)
             temp_m[j + 1] = tm
         for i in range(n):
-            v = _table(soc0 - energy[i] / cap_J, soc_tab, ocv_tab)
+            x = soc0 - energy[i] / cap_J
+            while k > 0 and x < soc_tab[k]:
+                k -= 1
+            while k < m - 2 and x >= soc_tab[k + 1]:
+                k += 1
+            if x <= soc_tab[0]:
+                v = ocv_tab[0]
+            elif x >= soc_tab[m - 1]:
+                v = ocv_tab[m - 1]
+            else:
+                v = ocv_tab[k] + (ocv_tab[k + 1] - ocv_tab[k]) * (x - soc_tab[k]) / (soc_tab[k + 1] - soc_tab[k])
             p = p_node[i]
             d = v * v - 4.0 * r * p
             if d < 0.0:
