@@ -15,6 +15,12 @@
   unconstrained energy: the ``optimal`` strategy's search (issue 18 target: <= 3x the unconstrained run).
 * ``endurance_fst05e_lift_and_coast_80pct``, ``endurance_fst05e_power_cap_80pct`` -- the other strategies there
   (power-cap builds the capped car's GGV per step: the GGV cache is warm after the first run).
+* ``endurance_fst05e_cells_cached_ggv`` -- the unconstrained endurance with the cell model of docs/physics-energy.md
+  (10 kWh, no limit binds): the cost of the loss run (kernel ``lap_jit.pack_run``, every lap in order).
+* ``endurance_fst05e_cells_pack_limited_cold`` -- with its 45 A cell current limit the pack's power limit binds: the
+  rounds of the fixed point (each a capped car's GGV build, the GGV cache cleared before each run).
+* ``endurance_fst05e_cells_derated_cold`` -- with the pack thermal model too (40 kJ/K, 30 W/K): the derating search
+  to 60 °C (GGV cache cleared before each run).
 * ``autocross_sweep_chunk_distinct_x8`` -- a sweep chunk (``run_chunk``, ``solve_batch``) of 8 *distinct*
   variants (``aero.cl_a`` x ``mass.front_fraction``) with the GGV cache cleared before every run, so every variant
   builds its GGV: divide by 8 for the real per-variant cost.  (``bench_sweep``'s ``autocross_x16`` repeats the same
@@ -75,12 +81,30 @@ def cases():
     def strategy(name):
         return lambda: run_event("endurance", limited, endu, {"energy_strategy": name})
 
+    cells = ["accumulator.capacity_kWh=10.0", "accumulator.cells_series=140", "accumulator.cells_parallel=4",
+             "accumulator.cell_soc=[0.0, 0.1, 0.2, 0.5, 0.8, 0.9, 1.0]",
+             "accumulator.cell_ocv_V=[3.0, 3.45, 3.55, 3.7, 3.95, 4.05, 4.2]", "accumulator.cell_resistance_ohm=0.012"]
+    with_cells = load_car("fst05e", cells)
+    pack_limited = load_car("fst05e", [*cells, "accumulator.cell_current_max_A=45.0"])
+    derated = load_car("fst05e", [*cells, "accumulator.cell_current_max_A=45.0",
+                                  "accumulator.heat_capacity_J_per_K=40000.0", "accumulator.cooling_W_per_K=30.0"])
+    run_event("endurance", with_cells, endu)
+
+    def cold(car):
+        def run():
+            ggv_mod.clear_cache()
+            return run_event("endurance", car, endu)
+        return run
+
     return [
         ("ggv_build_fst05e_default_grid", lambda: ggv_mod.build_ggv(car)),
         ("endurance_fst05e_cached_ggv", lambda: run_event("endurance", car, endu)),
         ("endurance_fst05e_energy_limited_80pct", strategy("optimal")),
         ("endurance_fst05e_lift_and_coast_80pct", strategy("lift-and-coast")),
         ("endurance_fst05e_power_cap_80pct", strategy("power-cap")),
+        ("endurance_fst05e_cells_cached_ggv", lambda: run_event("endurance", with_cells, endu)),
+        ("endurance_fst05e_cells_pack_limited_cold", cold(pack_limited)),
+        ("endurance_fst05e_cells_derated_cold", cold(derated)),
         ("ggv_build_fst05e_no_trim_part", lambda: _no_trim(car)),
         ("qss_autocross_fst05e_cached_ggv", lambda: solve_qss(auto, grid)),
         ("autocross_fst05e_cached_ggv", lambda: run_event("autocross", car, auto)),

@@ -32,7 +32,7 @@ HELD = ("gear", "shifting", "lap", "stint", "limit", "mode", "direction", "secto
 _SUFFIX_UNITS = (
     ("_mps2", "m/s/s"), ("_radps", "rad/s"), ("_degps", "deg/s"), ("_mps", "m/s"), ("_kph", "km/h"),
     ("_kWh", "kWh"), ("_Nm", "N.m"), ("_pct", "%"), ("_deg", "deg"), ("_rad", "rad"), ("_kg", "kg"),
-    ("_W", "W"), ("_N", "N"), ("_s", "s"), ("_m", "m"), ("_g", "G"),
+    ("_W", "W"), ("_N", "N"), ("_V", "V"), ("_A", "A"), ("_C", "C"), ("_s", "s"), ("_m", "m"), ("_g", "G"),
 )
 #: Bare columns with a known unit.
 _BARE_UNITS = {"rpm": "rpm", "throttle": "ratio", "kappa": "ratio"}
