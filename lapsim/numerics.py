@@ -75,3 +75,24 @@ def secant_root_below_cap(resid, cap, slope, iters: int, tol: float):
             break
         g1 = resid(a1)
     return np.where(below, a1, cap)
+
+
+def bilinear(xs: np.ndarray, ys: np.ndarray, table: np.ndarray, x, y):
+    """The table z(x, y) at ``x``, ``y`` (arrays broadcast): bilinear between its points, held beyond its edges.
+
+    xs (a,) and ys (b,) strictly increasing (one point: constant along that axis), table (a, b)."""
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    x = np.clip(x, xs[0], xs[-1])
+    y = np.clip(y, ys[0], ys[-1])
+    i = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, max(xs.size - 2, 0))
+    j = np.clip(np.searchsorted(ys, y, side="right") - 1, 0, max(ys.size - 2, 0))
+    if xs.size == 1:
+        fx, i1 = np.zeros_like(x), i
+    else:
+        fx, i1 = (x - xs[i]) / (xs[i + 1] - xs[i]), i + 1
+    if ys.size == 1:
+        fy, j1 = np.zeros_like(y), j
+    else:
+        fy, j1 = (y - ys[j]) / (ys[j + 1] - ys[j]), j + 1
+    return ((1 - fx) * (1 - fy) * table[i, j] + fx * (1 - fy) * table[i1, j] + (1 - fx) * fy * table[i, j1]
+            + fx * fy * table[i1, j1])

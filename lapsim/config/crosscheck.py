@@ -23,8 +23,10 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
              "(mm/m mix-up?)")
 
     fu, acc = p["fuel"], p["accumulator"]
+    _check_bsfc_map(fu, fail)
     if fu["capacity_L"] is not None and fu["bsfc_g_per_kWh"] is None:
-        fail("fuel.capacity_L", "needs fuel.bsfc_g_per_kWh (the fuel used is computed from the crank energy)")
+        fail("fuel.capacity_L", "needs fuel.bsfc_g_per_kWh (the fuel-limited endurance budgets the crank energy at a "
+             "constant BSFC; a bsfc_map reports the fuel used only)")
     if acc["soc_min"] > 0.0 and acc["soc_min"] >= acc["initial_soc"]:
         fail("accumulator.soc_min", f"{acc['soc_min']:g} leaves no usable energy; allowed: soc_min < "
              f"initial_soc ({acc['initial_soc']:g})")
@@ -180,3 +182,29 @@ def _check_motor_map(pt: dict, fail) -> None:
         for key in _MOTOR_THERMAL_KEYS:
             if pt[key] is not None:
                 fail(f"powertrain.{key}", "needs powertrain.motor_heat_capacity_J_per_K (the motor thermal model)")
+
+
+def _check_bsfc_map(fu: dict, fail) -> None:
+    """fuel.bsfc_map with its two axes, shaped to them, its values in range; not with the constant BSFC."""
+    keys = ("bsfc_rpm", "bsfc_load", "bsfc_map")
+    given = [k for k in keys if fu[k] is not None]
+    if not given:
+        return
+    if len(given) < 3:
+        missing = next(k for k in keys if fu[k] is None)
+        fail(f"fuel.{missing}", f"required with fuel.{given[0]} (the BSFC map: bsfc_rpm, bsfc_load and bsfc_map)")
+    if fu["bsfc_g_per_kWh"] is not None:
+        fail("fuel.bsfc_g_per_kWh", "give either the constant bsfc_g_per_kWh or the bsfc_map, not both")
+    rpm, load, table = fu["bsfc_rpm"], fu["bsfc_load"], fu["bsfc_map"]
+    _increasing(rpm, "fuel.bsfc_rpm", fail)
+    _increasing(load, "fuel.bsfc_load", fail)
+    for i, x in enumerate(load):
+        if not 0.0 <= x <= 1.0:
+            fail(f"fuel.bsfc_load[{i}]", f"{x:g} is out of range; allowed: 0 ≤ x ≤ 1")
+    if len(table) != len(rpm) or len(table[0]) != len(load):
+        fail("fuel.bsfc_map", f"is {len(table)} × {len(table[0])}; it must be one row per bsfc_rpm ({len(rpm)}) and "
+             f"one column per bsfc_load ({len(load)})")
+    for i, row in enumerate(table):
+        for j, b in enumerate(row):
+            if not 100.0 <= b <= 2000.0:
+                fail(f"fuel.bsfc_map[{i}][{j}]", f"{b:g} g/kWh is out of range; allowed: 100 ≤ x ≤ 2000")

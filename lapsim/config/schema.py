@@ -373,6 +373,14 @@ SCHEMA: dict[str, Any] = {
         "bsfc_g_per_kWh": F(None, "g/kWh", "Combustion: brake-specific fuel consumption (constant), fuel mass per "
                             "crank energy; the lap events report fuel_kg and fuel_L. Absent = no fuel model.",
                             lo=100.0, hi=2000.0),
+        "bsfc_rpm": Key("float_list", None, "rpm", "Combustion: engine speeds of the bsfc_map, strictly increasing "
+                        "(instead of the constant bsfc_g_per_kWh; docs/physics-energy.md, \"Fuel\")."),
+        "bsfc_load": Key("float_list", None, "-", "Combustion: engine loads of the bsfc_map, crank torque / the "
+                         "torque curve's full-load torque at that rpm (0 ≤ x ≤ 1, strictly increasing)."),
+        "bsfc_map": Key("float_table", None, "g/kWh", "Combustion: brake-specific fuel consumption, one row per "
+                        "bsfc_rpm and one column per bsfc_load (100 ≤ x ≤ 2000; bilinear, held at the edges): the "
+                        "fuel of each mesh interval is the map at its rpm and load × its crank energy. Not with "
+                        "bsfc_g_per_kWh, nor with capacity_L (a fuel-limited endurance needs the constant BSFC)."),
         "type": C("gasoline", ("gasoline", "e85"), "Fuel, for its density default and the efficiency score's "
                   "CO₂ factor (lapsim/scoring)."),
         "density_kg_per_L": F(None, "kg/L", "Fuel density; absent = 0.745 (gasoline) or 0.781 (e85).", lo=0.5,

@@ -127,7 +127,9 @@ def _solve(car, centreline, options, strategy, ggv):
     summary["energy_kWh"] = e0 / J_PER_KWH
     summary["energy_lap_kWh"] = e_lap_f / J_PER_KWH
     summary["energy_lap_standing_kWh"] = e_lap_s / J_PER_KWH
-    summary.update(em.fuel_summary(e0))
+    n_s = kinds.count("standing")
+    summary.update(em.fuel_summary(e0, None if em.bsfc_map is None else
+                                   n_s * ch_s["fuel_kg"] + (laps - n_s) * ch_f["fuel_kg"]))
     if em.budget_J is not None:
         summary.update(energy_summary(plan, strategy))
     if em.regen:

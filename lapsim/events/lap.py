@@ -10,7 +10,7 @@ Summary: ``time_s`` (lap time), ``distance_m``, ``speed_mean_mps`` (distance/tim
 forward pass, the backward pass or the cornering limit binds), ``energy_kWh`` (electric: drawn from the
 accumulator net of regeneration; combustion: delivered at the crank), ``energy_regen_kWh`` (electric with
 ``powertrain.regen``), with ``[accumulator] capacity_kWh`` also ``soc_end`` and ``soc_min``; ``fuel_kg`` and
-``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh``); with the drive-loss models (docs/physics-energy.md, "Drive
+``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh`` or ``fuel.bsfc_map``); with the drive-loss models (docs/physics-energy.md, "Drive
 losses"; ``energy_kWh`` then drawn from the cells) ``pack_loss_kWh``, ``pack_current_max_A``,
 ``pack_voltage_min_V``, ``motor_loss_kWh``, ``pack_temp_max_C``, ``motor_temp_max_C``, ``power_limited_by`` and
 ``power_limit_W``; ``sector_1_s`` ... when the track has sectors; ``v_top_mps`` (the envelope's top speed).
@@ -98,6 +98,10 @@ class EnergyModel:
         self.fuel_density = float(FUEL_DENSITY[fuel.type] if fuel.density_kg_per_L is None else
                                   fuel.density_kg_per_L)
         self.fuel_capacity_L = None if self.bsfc is None else fuel.capacity_L
+        #: combustion with fuel.bsfc_map: (rpm (a,), load (b,), fuel mass per crank joule (a, b) [kg/J]), else None
+        self.bsfc_map = None if self.electric or fuel.bsfc_map is None else \
+            (np.asarray(fuel.bsfc_rpm, dtype=float), np.asarray(fuel.bsfc_load, dtype=float),
+             np.asarray(fuel.bsfc_map, dtype=float) / 1000.0 / J_PER_KWH)
         from lapsim.vehicle.accumulator import motor_map_of, motor_thermal_of, pack_of, pack_thermal_of
 
         #: the drive-loss models (docs/physics-energy.md, "Drive losses"), each None unless its keys are given
@@ -122,16 +126,37 @@ class EnergyModel:
             return None
         return float(self.fuel_capacity_L) * self.fuel_density / self.bsfc
 
-    def fuel_summary(self, energy_J: float) -> dict:
-        """``fuel_kg`` and ``fuel_L`` of a crank energy (combustion with a BSFC), else nothing."""
-        if self.bsfc is None:
+    def fuel_summary(self, energy_J: float, fuel_kg: float | None = None) -> dict:
+        """``fuel_kg`` and ``fuel_L`` of a crank energy (combustion with a constant BSFC) or, with the BSFC map, of
+        the channels' fuel ``fuel_kg`` (their ``fuel_kg``, summed over the laps); else nothing."""
+        if self.bsfc_map is not None:
+            kg = float(fuel_kg)
+        elif self.bsfc is None:
             return {}
-        kg = float(energy_J) * self.bsfc
+        else:
+            kg = float(energy_J) * self.bsfc
         return {"fuel_kg": kg, "fuel_L": kg / self.fuel_density}
+
+    def fuel_of(self, ch: dict, dt_int, v_mid, g_int):
+        """Fuel mass per interval [kg] by the BSFC map (docs/physics-energy.md, "Fuel"): the map at the engine's
+        rpm (held at the clutch rpm at launch) and load T/T_full(rpm), T = P_crank/(ω · engines) with the
+        interval's crank power P_crank = E_crank/Δt, times its crank energy E_crank = max(F, 0) Δs/η."""
+        from lapsim.numerics import bilinear
+
+        pt = self.pt
+        e_crank = np.where(ch["f_int"] > 0.0, ch["e_int"], 0.0)
+        rpm = np.maximum(pt.motor_rpm(v_mid, g_int), pt.clutch_rpm)
+        omega = rpm * 2.0 * math.pi / 60.0
+        full = pt.motor_torque(rpm)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            torque = np.where((dt_int > 0.0) & (omega > 0.0), e_crank / dt_int / (omega * pt.motors), 0.0)
+            load = np.where(full > 0.0, torque / full, 1.0)
+        rpm_tab, load_tab, bsfc = self.bsfc_map
+        return bilinear(rpm_tab, load_tab, bsfc, rpm, load) * e_crank
 
     def energy_note(self) -> list:
         """The note of a combustion car without a fuel model."""
-        if self.electric or self.bsfc is not None:
+        if self.electric or self.bsfc is not None or self.bsfc_map is not None:
             return []
         return ["combustion car: energy_kWh is the energy delivered at the crank (no fuel model)"]
 
@@ -193,6 +218,8 @@ class EnergyModel:
         out = {"gear": gear + 1, "rpm": rpm, "throttle": throttle, "brake": brake, "power_W": power,
                "energy_J": energy, "e_int": e_int, "e_regen_J": float(np.sum(er_int)), "f_int": f_int,
                "b_int": b_int}
+        if self.bsfc_map is not None:
+            out["fuel_kg"] = float(np.sum(self.fuel_of(out, np.diff(res.t), v_mid, g_all[:n - 1])))
         if self.losses:
             out["dt_int"] = np.diff(res.t)
             out["q_motor_int"] = np.zeros(n - 1)
@@ -490,7 +517,7 @@ def _solve_circuit(car, circuit, event, standing_start, line, ggv, v_end, grid):
     soc = em.soc(ch["energy_J"])
     summary = profile_summary(circuit, res)
     summary["energy_kWh"] = float(ch["energy_J"][-1] / J_PER_KWH)
-    summary.update(em.fuel_summary(ch["energy_J"][-1]))
+    summary.update(em.fuel_summary(ch["energy_J"][-1], ch.get("fuel_kg")))
     if em.regen:
         summary["energy_regen_kWh"] = ch["e_regen_J"] / J_PER_KWH
     summary.update(loss_summary(em, laps))

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lapsim.numerics import bilinear
+
 #: ambient temperature when the car file gives none [°C]
 T_AMBIENT_DEFAULT = 25.0
 #: the Formula Student rules' maximum cell temperature, the pack's limit when temp_max_C is absent [°C]
@@ -64,22 +66,7 @@ class MotorMap:
 
     def efficiency(self, rpm, torque):
         """η_m at ``rpm`` and |``torque``| (arrays broadcast; bilinear in the table, held at its edges) [-]."""
-        rpm, torque = np.broadcast_arrays(np.asarray(rpm, dtype=float), np.abs(np.asarray(torque, dtype=float)))
-        x = np.clip(rpm, self.rpm[0], self.rpm[-1])
-        y = np.clip(torque, self.torque[0], self.torque[-1])
-        i = np.clip(np.searchsorted(self.rpm, x, side="right") - 1, 0, max(self.rpm.size - 2, 0))
-        j = np.clip(np.searchsorted(self.torque, y, side="right") - 1, 0, max(self.torque.size - 2, 0))
-        if self.rpm.size == 1:
-            fx, i1 = np.zeros_like(x), i
-        else:
-            fx, i1 = (x - self.rpm[i]) / (self.rpm[i + 1] - self.rpm[i]), i + 1
-        if self.torque.size == 1:
-            fy, j1 = np.zeros_like(y), j
-        else:
-            fy, j1 = (y - self.torque[j]) / (self.torque[j + 1] - self.torque[j]), j + 1
-        e = self.eta
-        return ((1 - fx) * (1 - fy) * e[i, j] + fx * (1 - fy) * e[i1, j] + (1 - fx) * fy * e[i, j1]
-                + fx * fy * e[i1, j1])
+        return bilinear(self.rpm, self.torque, self.eta, rpm, np.abs(np.asarray(torque, dtype=float)))
 
 
 def pack_of(car) -> Pack | None:

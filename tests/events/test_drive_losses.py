@@ -228,3 +228,58 @@ def test_bad_loss_keys_are_one_line_errors(overrides, key, text):
 def test_a_misspelt_loss_key_gets_did_you_mean():
     with pytest.raises(InputError, match='did you mean "cell_resistance_ohm"'):
         load_car("fst05e", [*CELLS[:5], "accumulator.cell_resistance=0.01"])
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the BSFC map (item 5)
+# ---------------------------------------------------------------------------------------------------------------
+BSFC = ["fuel.bsfc_rpm=[3000.0, 8000.0, 13000.0]", "fuel.bsfc_load=[0.1, 0.5, 1.0]",
+        "fuel.bsfc_map=[[520.0, 330.0, 300.0], [480.0, 290.0, 270.0], [560.0, 340.0, 310.0]]"]
+
+
+def test_a_constant_bsfc_map_is_the_constant_bsfc():
+    const = run_event("lap", load_car("fsae-combustion", ["fuel.bsfc_g_per_kWh=300.0"]), "endurance",
+                      {"standing_start": False})
+    flat = ["fuel.bsfc_rpm=[3000.0, 13000.0]", "fuel.bsfc_load=[0.0, 1.0]", "fuel.bsfc_map=[[300.0, 300.0], "
+            "[300.0, 300.0]]"]
+    mapped = run_event("lap", load_car("fsae-combustion", flat), "endurance", {"standing_start": False})
+    assert mapped.summary["fuel_kg"] == pytest.approx(const.summary["fuel_kg"], rel=1e-12)
+    assert mapped.summary["energy_kWh"] == const.summary["energy_kWh"]
+
+
+def test_bsfc_map_fuel_is_the_integral_of_power_times_bsfc():
+    """fuel = ∫ BSFC(rpm, load) P dt, load = P / (ω T_full(rpm) · engines): the trace's nodes, trapezoid (the
+    model's per-interval sum agrees to the mesh's accuracy)."""
+    from lapsim.numerics import bilinear
+
+    car = load_car("fsae-combustion", BSFC)
+    r = run_event("lap", car, "endurance", {"standing_start": False})
+    pt = EnergyModel(car).pt
+    tr = r.trace
+    p, rpm, t = tr["power_W"].to_numpy(), tr["rpm"].to_numpy(), tr["t_s"].to_numpy()
+    omega = rpm * 2 * math.pi / 60
+    load = p / (omega * pt.motors * pt.motor_torque(rpm))
+    bsfc = bilinear(np.array([3000.0, 8000.0, 13000.0]), np.array([0.1, 0.5, 1.0]),
+                    np.array([[520.0, 330.0, 300.0], [480.0, 290.0, 270.0], [560.0, 340.0, 310.0]]), rpm, load)
+    fuel = np.trapezoid(bsfc / 1000.0 / J_PER_KWH * p, t)
+    assert r.summary["fuel_kg"] == pytest.approx(fuel, rel=2e-2)
+    # between the map's extremes times the crank energy
+    e = r.summary["energy_kWh"]
+    assert 270.0 / 1000.0 * e < r.summary["fuel_kg"] < 560.0 / 1000.0 * e
+    endu = run_event("endurance", car, None)
+    assert endu.summary["fuel_kg"] > 20 * r.summary["fuel_kg"]
+    assert endu.summary["fuel_L"] == pytest.approx(endu.summary["fuel_kg"] / 0.745)
+
+
+@pytest.mark.parametrize("overrides, key, text", [
+    (BSFC[:2], "fuel.bsfc_map", "required with fuel.bsfc_rpm"),
+    ([*BSFC, "fuel.bsfc_g_per_kWh=300.0"], "fuel.bsfc_g_per_kWh", "not both"),
+    ([*BSFC, "fuel.capacity_L=5.0"], "fuel.capacity_L", "constant BSFC"),
+    ([BSFC[0], "fuel.bsfc_load=[0.1, 0.5, 1.2]", BSFC[2]], "fuel.bsfc_load[2]", "out of range"),
+    ([*BSFC[:2], "fuel.bsfc_map=[[300.0, 300.0, 300.0]]"], "fuel.bsfc_map", "one row per bsfc_rpm"),
+])
+def test_bad_bsfc_map_keys_are_one_line_errors(overrides, key, text):
+    with pytest.raises(InputError) as err:
+        load_car("fsae-combustion", overrides)
+    msg = str(err.value)
+    assert "\n" not in msg and key in msg and text in msg, msg
