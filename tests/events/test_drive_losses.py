@@ -185,6 +185,21 @@ def test_derating_keeps_the_pack_at_its_temperature_limit():
     assert s["time_s"] > cool.summary["time_s"]
 
 
+def test_derating_keeps_the_motor_at_its_temperature_limit():
+    hot = [*MAP, "powertrain.motor_heat_capacity_J_per_K=800.0", "powertrain.motor_cooling_W_per_K=10.0",
+           "powertrain.motor_temp_max_C=90.0"]
+    free = run_event("lap", load_car("fst05e", [*MAP, "powertrain.motor_heat_capacity_J_per_K=800.0",
+                                                "powertrain.motor_cooling_W_per_K=10.0"]), "endurance",
+                     {"standing_start": False, **GRID})
+    assert free.summary["motor_temp_max_C"] > 90.0 and free.summary["power_limited_by"] == "none"
+    r = run_event("lap", load_car("fst05e", hot), "endurance", {"standing_start": False, **GRID})
+    s = r.summary
+    assert s["power_limited_by"] == "motor_temp"
+    assert 90.0 - T_TOL - 1e-9 <= s["motor_temp_max_C"] <= 90.0
+    assert s["time_s"] > free.summary["time_s"]
+    assert "pack_temp_max_C" not in s and "pack_loss_kWh" not in s      # no cell model: the map alone
+
+
 def test_endurance_budget_counts_the_cells_energy():
     free = run_event("endurance", load_car("fst05e", CELLS[1:] + ["accumulator.capacity_kWh=20.0"]), None, GRID)
     need = free.summary["energy_kWh"]
@@ -283,3 +298,61 @@ def test_bad_bsfc_map_keys_are_one_line_errors(overrides, key, text):
         load_car("fsae-combustion", overrides)
     msg = str(err.value)
     assert "\n" not in msg and key in msg and text in msg, msg
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the kernel
+# ---------------------------------------------------------------------------------------------------------------
+def _kernel_case():
+    """pack_run on a lap of varying power (both signs), a 4-point OCV table and both thermal bodies: the outputs."""
+    from lapsim.events import lap_jit
+
+    n = 500
+    t = np.linspace(0.0, 60.0, n)
+    p = 40e3 * np.sin(t / 3.0) + 15e3
+    dt = np.diff(t)
+    e_el = 0.5 * (p[1:] + p[:-1]) * dt
+    q_mot = 0.08 * np.abs(e_el)
+    out = [np.empty(n) for _ in range(6)] + [np.empty(n - 1)]
+    bad = lap_jit.pack_run(e_el, dt, p, q_mot, np.array([0.0, 0.2, 0.8, 1.0]), np.array([420.0, 490.0, 550.0, 588.0]),
+                           0.5, 2e6, 0.9, 1e4, 30000.0, 20.0, 25.0, 30.0, 2500.0, 30.0, 40.0, 45.0, *out)
+    return bad, out
+
+
+def test_lapsim_jit_0_runs_the_pack_kernel_to_the_same_bits():
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    code = ("import sys, hashlib; sys.path[:0] = [%r, %r]; from test_drive_losses import _kernel_case;"
+            "bad, out = _kernel_case();"
+            "print(sys.modules['lapsim.events.lap_jit'].__file__.endswith('lap_jit.py'));"
+            "print(bad); [print(hashlib.sha256(a.tobytes()).hexdigest()) for a in out]"
+            % (here, os.path.dirname(here)))
+    res = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, LAPSIM_JIT="0"), capture_output=True,
+                         text=True, check=True)
+    lines = res.stdout.split()
+    assert lines[0] == "True"
+    bad, out = _kernel_case()
+    assert lines[1] == str(bad) == "-1"
+    assert lines[2:] == [hashlib.sha256(a.tobytes()).hexdigest() for a in out]
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(300.0, 700.0), st.floats(1e-3, 1.0), st.floats(-1.0, 0.99), st.floats(0.1, 10.0))
+def test_the_kernel_current_is_the_root_of_p_equals_v_minus_ir_times_i(v, r, share, dt):
+    """For any power up to the matched-load maximum (and any charging power): (OCV − I R) I = P to 1e-9, and the
+    energy drawn is OCV · I · Δt."""
+    from lapsim.events import lap_jit
+
+    p = share * v * v / (4 * r)
+    out = [np.empty(2) for _ in range(6)] + [np.empty(1)]
+    bad = lap_jit.pack_run(np.array([p * dt]), np.array([dt]), np.array([p, p]), np.zeros(1), np.array([0.0, 1.0]),
+                           np.array([v, v]), r, 1e12, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *out)
+    energy, current, volt = out[0], out[1], out[2]
+    assert bad == -1
+    assert (v - current[0] * r) * current[0] == pytest.approx(p, rel=1e-9, abs=1e-6)
+    assert volt[0] == pytest.approx(v - current[0] * r, rel=1e-12)
+    assert energy[1] == pytest.approx(v * current[0] * dt, rel=1e-9, abs=1e-6)
