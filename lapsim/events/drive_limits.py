@@ -135,8 +135,9 @@ def _hot_body(em, laps) -> str:
 
 
 def _derate(car, solve_once, hot, p_hot: float):
-    """The highest uniform power limit whose run keeps every body at or below its temperature limit: Illinois on
-    log P between :data:`P_MIN` (must be cool enough) and the hot run's limit (or its peak drawn power)."""
+    """The highest uniform power limit whose run keeps every body at or below its temperature limit: the hot run's
+    limit (or its peak drawn power) halved until a run is cool (:class:`SolverError` below :data:`P_MIN`), then the
+    Illinois method on log P between the two."""
     by = _hot_body(hot[1], hot[2])
     if not math.isfinite(p_hot):
         p_hot = max(float(np.max(ch["p_terminal_W"] * ch["eta_motor"])) for ch in hot[2])
@@ -149,12 +150,18 @@ def _derate(car, solve_once, hot, p_hot: float):
         run, q, _ = _fit_power(car, solve_once, None, p, by, own_limit)
         return run, q, _overheat(run[1], run[2])
 
-    cool, q_cool, f_cool = at(P_MIN)
-    if f_cool > 0.0:
-        raise SolverError(f"the run overheats even at a power limit of {P_MIN:g} W ({by.replace('_', ' ')} "
-                          f"{f_cool:.3g} K above its limit): give more cooling or heat capacity, or a higher limit")
-    y_c, y_h = math.log(q_cool), math.log(p_hot)
-    f_h = _overheat(hot[1], hot[2])
+    y_h, f_h = math.log(p_hot), _overheat(hot[1], hot[2])
+    q = p_hot
+    while True:   # halve the limit until the run stays cool: the bracket's cool end
+        q *= 0.5
+        if q < P_MIN:
+            raise SolverError(f"the run overheats even at a power limit of {P_MIN:g} W ({by.replace('_', ' ')} "
+                              f"{f_cool:.3g} K above its limit): give more cooling or heat capacity")
+        cool, q_cool, f_cool = at(q)
+        if f_cool <= 0.0:
+            break
+        y_h, f_h = math.log(q_cool), f_cool
+    y_c = math.log(q_cool)
     w_c, w_h = f_cool, f_h        # the Illinois weights (halved on a repeated side)
     side = 0
     for _ in range(MAX_STEPS):

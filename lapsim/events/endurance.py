@@ -93,10 +93,11 @@ def _solve(car, centreline, options, strategy, ggv):
     excluded = list(circuit.excluded_laps)
     e_lap_s = float(ch_s["energy_J"][-1])
     e_lap_f = float(ch_f["energy_J"][-1])
-    if at_pack is not None:   # the cells' energy of the run's first lap of each kind (each lap's own state)
-        e_lap_s, e_lap_f = (next(float(ch["energy_J"][-1] - ch["energy_J"][0]) for ch, k in zip(at_pack, kinds)
-                                 if k == kind) if kind in kinds else e for kind, e in
-                            (("standing", e_lap_s), ("flying", e_lap_f)))
+    if at_pack is not None:   # the cells' energy of the run's first lap of each kind (each lap its own state)
+        first = {}
+        for ch, kind in zip(at_pack, kinds):
+            first.setdefault(kind, float(ch["energy_J"][-1] - ch["energy_J"][0]))
+        e_lap_s, e_lap_f = first.get("standing", e_lap_s), first.get("flying", e_lap_f)
     cols: dict = {}
     e0, t0 = 0.0, 0.0
     notes = []
