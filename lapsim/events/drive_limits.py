@@ -7,9 +7,9 @@ solved, the power its profile draws at every node is compared with what the pack
 (:meth:`~lapsim.events.lap.EnergyModel.available_power`: min(power_limit, P_max(soc))), and while it exceeds it by
 more than :data:`P_RTOL` anywhere (or a power has no current at all) the run is solved again with a lower uniform
 limit — from an unlimited car P_avail·η_motor at the worst node (the limit at which it, power-limited, draws
-exactly P_avail), then the secant step P·min(P_avail/P_drawn) — until the worst node draws between 1/(1 + P_RTOL)
-and 1 + P_RTOL of what it may (or the car's own limit fits), so the profile itself slows where the pack cannot
-follow; a car whose limits never bind keeps its profile bit for bit.  Then, when a
+exactly P_avail), then the secant step P·min(P_avail/P_drawn), then the Illinois method in the bracket — until the
+worst node draws between 1/(1 + P_RTOL) and 1 + P_RTOL of what it may (or the car's own limit fits), so the
+profile itself slows where the pack cannot follow; a car whose limits never bind keeps its profile bit for bit.  Then, when a
 body's peak temperature exceeds its limit, the run is derated: the highest uniform power limit whose peak stays at
 or below the limit (within :data:`T_TOL` K), found by the Illinois method on log P.  The limit is uniform over the
 run (the lowest state of charge and the hottest lap set it), not a per-lap schedule.
@@ -66,34 +66,53 @@ def _capped(car, p: float):
 
 def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
     """The run at the largest uniform power limit ≤ ``p`` whose profile the pack delivers within the car's own
-    ``own_limit`` of the power drawn (module docstring): ``((result, em, laps), limit, by)``."""
+    ``own_limit`` of the power drawn (module docstring): ``((result, em, laps), limit, by)``.
+
+    The headroom r(P) = min over the nodes of P_avail/P_drawn falls as P rises (more power drawn, a lower state of
+    charge at the end): from an unlimited car the first step is the worst node's P_avail·η_motor, then the secant
+    P·r(P) until both sides of r = 1 are known, then the Illinois method on (log P, log r) in that bracket."""
     top = p
     own = p == own_limit
     variant, g = (car, ggv) if own else (_capped(car, p), None)
-    best = None
+    feas = infeas = None          # (log P, log r, run) of the bracket's two ends
+    w_f = w_i = 0.0               # their Illinois weights
+    side = 0
     for _ in range(MAX_ROUNDS):
         run = solve_once(variant, g)
         ratio, cand, bad = _headroom(run[1], run[2], own_limit)
-        feasible = not bad and ratio * (1.0 + P_RTOL) >= 1.0
-        if feasible:
-            if best is None or p > best[1]:
-                best = (run, p)
-            if p >= top or ratio <= 1.0 + P_RTOL:
-                return run, p, by if p >= top else "pack"
-        if math.isfinite(p):
-            q = min(top, p * ratio * (1.0 - 0.25 * P_RTOL)) if not bad else 0.99 * p
-        else:   # unlimited: the limit at which the worst node, power-limited, draws what the pack gives
+        ok = not bad and ratio * (1.0 + P_RTOL) >= 1.0
+        if ok and (p >= top or ratio <= 1.0 + P_RTOL):
+            return run, p, by if p >= top else "pack"
+        if not math.isfinite(p):
             q = cand
-        if best is not None and q <= best[1]:
-            break
+        else:
+            y, f = math.log(p), (math.log(ratio) if not bad else math.log(0.99))
+            if ok:
+                feas, w_f = (y, f, run), f
+                if side == 1:
+                    w_i *= 0.5
+                side = 1
+            else:
+                infeas, w_i = (y, f, run), f
+                if side == -1:
+                    w_f *= 0.5
+                side = -1
+            if feas is not None and infeas is not None:
+                if infeas[0] - feas[0] <= 1e-6:
+                    break
+                q = math.exp(feas[0] - w_f * (infeas[0] - feas[0]) / (w_i - w_f))
+                if not feas[0] < math.log(q) < infeas[0]:
+                    q = math.exp(0.5 * (feas[0] + infeas[0]))
+            else:
+                q = min(top, p * (ratio if not bad else 0.99) * (1.0 - 0.25 * P_RTOL))
         p = q
         if p < P_MIN:
             raise SolverError(f"the accumulator cannot deliver the profile even at a power limit of {P_MIN:g} W "
                               "(its voltage and current limits): give more cells or a higher state of charge")
         variant, g = _capped(car, p), None
-    if best is None:
+    if feas is None:
         raise SolverError(f"the accumulator's power limit did not settle in {MAX_ROUNDS} rounds (last {p:.6g} W)")
-    return best[0], best[1], by if best[1] >= top else "pack"
+    return feas[2], math.exp(feas[0]), "pack"
 
 
 def _headroom(em, laps, own_limit: float):
