@@ -356,3 +356,25 @@ def test_the_kernel_current_is_the_root_of_p_equals_v_minus_ir_times_i(v, r, sha
     assert (v - current[0] * r) * current[0] == pytest.approx(p, rel=1e-9, abs=1e-6)
     assert volt[0] == pytest.approx(v - current[0] * r, rel=1e-12)
     assert energy[1] == pytest.approx(v * current[0] * dt, rel=1e-9, abs=1e-6)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(2.0, 4.5), min_size=2, max_size=6, unique=True), st.data())
+def test_any_monotone_ocv_table_loads_and_a_falling_one_is_refused_at_its_index(volts, data):
+    from lapsim.bundled import resolve
+    from lapsim.config.loader import car_from_dict
+    from lapsim.config.toml import read_toml
+
+    ocv = sorted(volts)
+    soc = np.linspace(0.0, 1.0, len(ocv)).tolist()
+    path = resolve("fst05e", "cars")
+    raw = read_toml(path)
+    raw["accumulator"] = {"capacity_kWh": 8.0, "cells_series": 100, "cell_soc": soc, "cell_ocv_V": ocv,
+                          "cell_resistance_ohm": 0.01}
+    car = car_from_dict(raw, source=path)
+    assert open_circuit_voltage(EnergyModel(car).pack, 1.0) == pytest.approx(100 * ocv[-1])
+    i = data.draw(st.integers(1, len(ocv) - 1))
+    bad = ocv[:i - 1] + [ocv[i], ocv[i - 1]] + ocv[i + 1:]       # swap a neighbouring pair: falls at index i
+    raw["accumulator"] = dict(raw["accumulator"], cell_ocv_V=bad)
+    with pytest.raises(InputError, match=rf"accumulator\.cell_ocv_V\[{i}\]"):
+        car_from_dict(raw, source=path)
