@@ -546,14 +546,29 @@ def _optimal(circuit, ggv, em, base: Laps, counts, budget) -> Plan:
         mid = at(lam_mid) if lam_mid > lam_lo else base
         if mid.energy_J <= budget:
             plan = _search(at, (lam_mid, mid), (lam_lo, base), budget, "optimal", "lambda_s_per_J", log=True)
-            plan.dtime_denergy = -plan.parameter
+            plan.dtime_denergy = _marginal(at, plan.parameter, em)
             return plan
         least = at(lam_hi)
         if least.energy_J > budget:
             raise SolverError(_cannot_finish("optimal", least, budget, "cruise speed (m/s)", V_CRUISE_MIN))
         plan = _search(at, (lam_hi, least), (lam_mid, mid), budget, "optimal", "lambda_s_per_J", log=True)
-    plan.dtime_denergy = -plan.parameter
+    plan.dtime_denergy = _marginal(at, plan.parameter, em)
     return plan
+
+
+#: relative step of λ in the finite difference of dT/dE with the drive-loss models
+LAMBDA_STEP = 0.02
+
+
+def _marginal(at, lam: float, em) -> float:
+    """dT/dE at the optimum [s/J]: −λ (the price the optimum equalises, per joule of the channels' energy); with the
+    drive-loss models, whose budget is the cells' energy (the I²R of a joule more is not in λ), the central
+    difference of the run's time and energy at λ(1 ± :data:`LAMBDA_STEP`) (docs/physics-energy.md)."""
+    if not em.losses:
+        return -lam
+    lo, hi = at(lam * (1.0 - LAMBDA_STEP)), at(lam * (1.0 + LAMBDA_STEP))
+    de = hi.energy_J - lo.energy_J
+    return (hi.time_s - lo.time_s) / de if de != 0.0 else -lam
 
 
 def _guided(at, saved, lam_lo, lam_mid, base: Laps, budget) -> Plan:

@@ -378,3 +378,18 @@ def test_any_monotone_ocv_table_loads_and_a_falling_one_is_refused_at_its_index(
     raw["accumulator"] = dict(raw["accumulator"], cell_ocv_V=bad)
     with pytest.raises(InputError, match=rf"accumulator\.cell_ocv_V\[{i}\]"):
         car_from_dict(raw, source=path)
+
+
+def test_optimal_marginal_time_per_kwh_of_the_cells():
+    """With the cell model dT/dE is per kWh drawn from the cells: the secants to two neighbouring budgets bracket it
+    (T(E) convex; to 1 %, the central difference's step), and more capacity is never slower."""
+    def run(cap):
+        return run_event("endurance", load_car("fst05e", [f"accumulator.capacity_kWh={cap!r}", *CELLS[1:]]), None,
+                         GRID).summary
+    lo, mid, hi = run(7.6), run(7.8), run(8.0)
+    assert lo["time_total_s"] >= mid["time_total_s"] >= hi["time_total_s"]
+    left = (mid["time_total_s"] - lo["time_total_s"]) / (mid["energy_kWh"] - lo["energy_kWh"])
+    right = (hi["time_total_s"] - mid["time_total_s"]) / (hi["energy_kWh"] - mid["energy_kWh"])
+    d = mid["dtime_denergy_s_per_kWh"]
+    assert left * 1.01 <= d <= right * 0.99, (left, d, right)      # within 1 % of the bracket
+    assert -mid["lambda_s_per_J"] * J_PER_KWH < left                 # −λ alone leaves out the cells' I²R
