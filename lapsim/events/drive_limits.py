@@ -79,16 +79,16 @@ def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
     side = 0
     for _ in range(MAX_ROUNDS):
         run = solve_once(variant, g)
-        ratio, cand, bad = _headroom(run[1], run[2], own_limit)
+        ratio, cand, bad, binding = _headroom(run[1], run[2], own_limit)
         ok = not bad and ratio * (1.0 + P_RTOL) >= 1.0
         if ok and (p >= top or ratio <= 1.0 + P_RTOL):
-            return run, p, by if p >= top else "pack"
+            return run, p, by if p >= top else binding
         if not math.isfinite(p):
             q = cand
         else:
             y, f = math.log(p), (math.log(ratio) if not bad else math.log(0.99))
             if ok:
-                feas, w_f = (y, f, run), f
+                feas, w_f = (y, f, run, binding), f
                 if side == 1:
                     w_i *= 0.5
                 side = 1
@@ -112,13 +112,15 @@ def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
         variant, g = _capped(car, p), None
     if feas is None:
         raise SolverError(f"the accumulator's power limit did not settle in {MAX_ROUNDS} rounds (last {p:.6g} W)")
-    return feas[2], math.exp(feas[0]), "pack"
+    return feas[2], math.exp(feas[0]), feas[3]
 
 
 def _headroom(em, laps, own_limit: float):
     """``(min over the driving nodes of available/drawn power, the limit at which the worst node would draw what is
-    available when power-limited (P_avail·η_motor), whether a power had no current)`` of a run's ``laps``."""
-    ratio, cand, bad = math.inf, math.inf, False
+    available when power-limited (P_avail·η_motor), whether a power had no current, what binds at the worst node:
+    "pack" (the cells' P_max) or "power_limit" (the car's own limit on the power drawn through the motor map))``
+    of a run's ``laps``."""
+    ratio, cand, bad, binding = math.inf, math.inf, False, "pack"
     for ch in laps:
         avail = em.available_power(ch, own_limit)
         drawn = ch["p_terminal_W"]
@@ -129,9 +131,11 @@ def _headroom(em, laps, own_limit: float):
             k = int(np.argmin(r))
             if r[k] < ratio:
                 ratio, cand = float(r[k]), float(avail[on][k] * ch["eta_motor"][on][k])
+                binding = "power_limit" if avail[on][k] >= own_limit else "pack"
     if bad and not ratio < 1.0:   # an interval's power without a current, no node over its limit: step down
         cand = 0.99 * max(float(np.max(ch["p_terminal_W"] * ch["eta_motor"])) for ch in laps)
-    return ratio, cand, bad
+        binding = "pack"
+    return ratio, cand, bad, binding
 
 
 def _overheat(em, laps) -> float:

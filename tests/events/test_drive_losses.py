@@ -173,6 +173,17 @@ def test_the_pack_power_limit_slows_the_profile_and_holds():
     assert np.max(drawn / avail) > 0.99                        # and it binds
 
 
+def test_with_the_motor_map_the_power_limit_is_on_the_power_drawn():
+    car = load_car("fst05e", [*MAP, "powertrain.power_limit=40000.0", "accumulator.capacity_kWh=8.0"])
+    r = run_event("lap", car, "endurance", {"standing_start": False, **GRID})
+    s = r.summary
+    assert s["power_limited_by"] == "power_limit"
+    assert s["power_limit_W"] < 40000.0                      # the envelope's limit, at the shaft
+    drawn = r.trace["power_W"].to_numpy()                    # at the terminals (no cell model)
+    assert np.max(drawn) <= 40000.0 * (1.0 + P_RTOL)
+    assert np.max(drawn) >= 40000.0 / (1.0 + P_RTOL)
+
+
 def test_derating_keeps_the_pack_at_its_temperature_limit():
     hot = [*CELLS, "accumulator.heat_capacity_J_per_K=1500.0", "accumulator.cooling_W_per_K=5.0",
            "accumulator.temp_initial_C=45.0"]
