@@ -105,7 +105,7 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
 
 #: the cell model's keys that need accumulator.cells_series, and the thermal keys that need heat_capacity_J_per_K
 _CELL_KEYS = ("cells_parallel", "cell_soc", "cell_ocv_V", "cell_resistance_ohm", "cell_current_max_A",
-              "cell_voltage_min_V", "heat_capacity_J_per_K")
+              "cell_charge_current_max_A", "cell_voltage_min_V", "heat_capacity_J_per_K")
 _PACK_THERMAL_KEYS = ("cooling_W_per_K", "temp_ambient_C", "temp_initial_C", "temp_max_C")
 _MOTOR_THERMAL_KEYS = ("motor_cooling_W_per_K", "motor_temp_ambient_C", "motor_temp_initial_C", "motor_temp_max_C")
 

@@ -352,6 +352,9 @@ SCHEMA: dict[str, Any] = {
                                  lo_open=True, hi=10.0),
         "cell_current_max_A": F(None, "A", "Cell discharge current limit (the pack's is cells_parallel × this); "
                                 "absent = none.", lo=0.0, lo_open=True),
+        "cell_charge_current_max_A": F(None, "A", "Cell charging current limit (regeneration): beyond it the pack "
+                                       "takes the limit's power and the friction brakes the rest; absent = none.",
+                                       lo=0.0, lo_open=True),
         "cell_voltage_min_V": F(None, "V", "Lowest cell terminal voltage under load (the pack's power limit "
                                 "holds it); absent = none.", lo=0.0, lo_open=True),
         "heat_capacity_J_per_K": F(None, "J/K", "With the cell model: heat capacity m·c of the pack (lumped), "

@@ -135,7 +135,8 @@ def _solve(car, centreline, options, strategy, ggv):
         summary.update(energy_summary(plan, strategy))
     if em.regen:
         n_s = kinds.count("standing")
-        summary["energy_regen_kWh"] = (n_s * ch_s["e_regen_J"] + (laps - n_s) * ch_f["e_regen_J"]) / J_PER_KWH
+        summary["energy_regen_kWh"] = (sum(ch["e_regen_J"] for ch in at_pack) if at_pack is not None else
+                                       n_s * ch_s["e_regen_J"] + (laps - n_s) * ch_f["e_regen_J"]) / J_PER_KWH
     summary.update(loss_summary(em, at_pack or []))
     if soc_all:
         allsoc = np.concatenate(soc_all)

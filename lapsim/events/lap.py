@@ -274,16 +274,19 @@ class EnergyModel:
         else:   # motor map only: no cells (R = 0 adds nothing; the current and voltage are not reported)
             soc_tab, ocv_tab, r, cap = np.array([0.0, 1.0]), np.array([1.0, 1.0]), 0.0, math.inf
         energy, current, volt, p_chem, temp_p, temp_m = (np.empty(n) for _ in range(6))
-        loss = np.empty(n - 1)
+        loss, cut, q_m = (np.empty(n - 1) for _ in range(3))
+        i_chg = pack.charge_current_max if pack is not None else math.inf
         bad = lap_jit.pack_run(ch["e_int"], ch["dt_int"], ch["power_W"], ch["q_motor_int"], soc_tab, ocv_tab,
-                               float(r), float(cap), self.soc0, float(state.energy_J),
+                               float(r), float(cap), self.soc0, float(state.energy_J), float(i_chg),
                                tp.heat_capacity if tp else 0.0, tp.conductance if tp else 0.0,
                                tp.t_ambient if tp else 0.0, float(state.temp_pack_C),
                                tm.heat_capacity if tm else 0.0, tm.conductance if tm else 0.0,
                                tm.t_ambient if tm else 0.0, float(state.temp_motor_C),
-                               energy, current, volt, p_chem, temp_p, temp_m, loss)
+                               energy, current, volt, p_chem, temp_p, temp_m, loss, cut, q_m)
         out = dict(ch, energy_J=energy, p_terminal_W=ch["power_W"], e_pack_loss_J=float(np.sum(loss)),
-                   e_motor_loss_J=float(np.sum(ch["q_motor_int"])), undeliverable=bool(bad >= 0))
+                   e_motor_loss_J=float(np.sum(q_m)), undeliverable=bool(bad >= 0))
+        if pack is not None and math.isfinite(i_chg):   # regeneration the charge limit turned to the brakes
+            out["e_regen_J"] = ch["e_regen_J"] - float(np.sum(cut))
         if pack is not None:
             out.update(power_W=p_chem, pack_current_A=current, pack_voltage_V=volt)
         if tp is not None:

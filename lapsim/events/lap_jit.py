@@ -194,25 +194,28 @@ def _heat(t: cython.double, q: cython.double, dt: cython.double, c: cython.doubl
 
 
 def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:], ocv_tab: ro[:],
-             r: cython.double, cap_J: cython.double, soc0: cython.double, e0: cython.double,
+             r: cython.double, cap_J: cython.double, soc0: cython.double, e0: cython.double, i_chg: cython.double,
              c_p: cython.double, g_p: cython.double, ta_p: cython.double, tp0: cython.double,
              c_m: cython.double, g_m: cython.double, ta_m: cython.double, tm0: cython.double,
              energy: cython.double[:], current: cython.double[:], volt: cython.double[:],
              p_chem: cython.double[:], temp_p: cython.double[:], temp_m: cython.double[:],
-             loss: cython.double[:]) -> cython.Py_ssize_t:
+             loss: cython.double[:], cut: cython.double[:], q_m: cython.double[:]) -> cython.Py_ssize_t:
     """The accumulator along one lap: per interval j the terminal power P = e_el_j / dt_j at the open-circuit
     voltage V = OCV(soc_j) (linear in the table, held at its ends) of the state of charge at its start, soc_j = soc0 − E_j / cap_J; the current from
     P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)) (the root that goes to P/V as R → 0; none when
     V² < 4 R P: the pack cannot deliver P); the I²R loss I² R dt; E_j+1 = E_j + e_el_j + I² R dt (the energy drawn
     from the cells, OCV·I dt); the pack's and the motor's temperatures after each interval (:func:`_heat`, the
     pack heated by I² R, the motor by q_mot_j / dt_j; c = 0 skips a body).  Per node i the same at node i's state:
-    current, terminal voltage V − I R and the cells' power p_node + I² R.
+    current, terminal voltage V − I R and the cells' power p_node + I² R.  A charging current beyond the pack's
+    limit i_chg (A, inf: none) is held at −i_chg: the terminals take (V + i_chg R)(−i_chg) and the rest of the
+    regenerative braking goes to the friction brakes (``cut``, J, per interval; the motor's regeneration loss is
+    scaled by the same share).
 
     Inputs per interval (n-1,): e_el J (terminal energy, negative when charging), dt s, q_mot J (motor losses);
     per node (n,): p_node W (terminal power); the OCV table soc_tab (-) / ocv_tab V (pack); r Ω (pack), cap_J J,
-    soc0 (-), e0 J (energy drawn before the lap); thermal: c J/K, g W/K, ambient and start °C of pack (_p) and
-    motor (_m).  Outputs per node (n,): energy J (cumulative from e0), current A, volt V, p_chem W, temp_p and
-    temp_m °C; loss (n-1,) J per interval.  Returns −1, or the first interval (j) or node (n − 1 + i) whose power
+    soc0 (-), e0 J (energy drawn before the lap), i_chg A; thermal: c J/K, g W/K, ambient and start °C of pack (_p)
+    and motor (_m).  Outputs per node (n,): energy J (cumulative from e0), current A, volt V, p_chem W, temp_p and
+    temp_m °C; per interval (n-1,): loss J (I²R), cut J (regeneration the pack refused), q_m J (motor losses).  Returns −1, or the first interval (j) or node (n − 1 + i) whose power
     the pack cannot deliver (there the current is the one of the largest power, V/(2R): the caller must not report
     such a lap, only lower its power limit)."""
     n: cython.Py_ssize_t = p_node.shape[0]
@@ -230,6 +233,9 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
     d: cython.double
     cur: cython.double
     q: cython.double
+    qm: cython.double
+    ee: cython.double
+    pc: cython.double
     with cython.nogil:
         energy[0] = e0
         temp_p[0] = tp0
@@ -255,15 +261,26 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
                     bad = j
                 d = 0.0
             cur = 2.0 * p / (v + sqrt(d))
+            if cur < -i_chg:     # charging beyond the limit: the cells take what the limit lets through
+                cur = -i_chg
+                pc = (v - cur * r) * cur
+                cut[j] = (pc - p) * dt[j]
+                qm = q_mot[j] * (pc / p)
+                ee = pc * dt[j]
+            else:
+                cut[j] = 0.0
+                qm = q_mot[j]
+                ee = e_el[j]
+            q_m[j] = qm
             q = cur * cur * r * dt[j]
             loss[j] = q
-            e = e + e_el[j] + q
+            e = e + ee + q
             energy[j + 1] = e
             if c_p > 0.0:
                 tp = _heat(tp, cur * cur * r, dt[j], c_p, g_p, ta_p)
             temp_p[j + 1] = tp
             if c_m > 0.0 and dt[j] > 0.0:
-                tm = _heat(tm, q_mot[j] / dt[j], dt[j], c_m, g_m, ta_m)
+                tm = _heat(tm, qm / dt[j], dt[j], c_m, g_m, ta_m)
             temp_m[j + 1] = tm
         for i in range(n):
             x = soc0 - energy[i] / cap_J
@@ -284,6 +301,9 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
                     bad = n - 1 + i
                 d = 0.0
             cur = 2.0 * p / (v + sqrt(d))
+            if cur < -i_chg:
+                cur = -i_chg
+                p = (v - cur * r) * cur
             current[i] = cur
             volt[i] = v - cur * r
             p_chem[i] = p + cur * cur * r

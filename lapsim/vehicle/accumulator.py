@@ -7,7 +7,8 @@ pure numeric functions of the equations that are not in the per-interval kernel
 a lap):
 
 * the pack of ``cells_series`` × ``cells_parallel`` cells: OCV_pack(soc) = cells_series · OCV_cell(soc), R_pack =
-  cells_series · R_cell / cells_parallel, I_max = cells_parallel · I_cell,max, V_min = cells_series · V_cell,min;
+  cells_series · R_cell / cells_parallel, I_max = cells_parallel · I_cell,max (charging: I_cell,charge), V_min =
+  cells_series · V_cell,min;
 * the largest terminal power (:func:`power_max`): P(I) = (OCV − I R) I rises to OCV²/(4R) at I = OCV/(2R); with the
   current and voltage limits I* = min(OCV/(2R), I_max, (OCV − V_min)/R) and P_max = (OCV − I* R) I*;
 * the motor + inverter efficiency map η_m(rpm, torque), bilinear and held at its edges (:meth:`MotorMap.efficiency`).
@@ -38,6 +39,7 @@ class Pack:
     current_max: float       #: pack discharge current limit [A] (inf: none)
     voltage_min: float       #: pack minimum terminal voltage [V] (0: none)
     capacity_J: float        #: usable energy of SoC 1 → 0 (accumulator.capacity_kWh) [J]
+    charge_current_max: float = math.inf   #: pack charging current limit [A] (inf: none)
 
 
 @dataclass(frozen=True)
@@ -79,7 +81,9 @@ def pack_of(car) -> Pack | None:
                 resistance=ns * float(acc.cell_resistance_ohm) / npar,
                 current_max=math.inf if acc.cell_current_max_A is None else npar * float(acc.cell_current_max_A),
                 voltage_min=0.0 if acc.cell_voltage_min_V is None else ns * float(acc.cell_voltage_min_V),
-                capacity_J=float(acc.capacity_kWh) * 3.6e6)
+                capacity_J=float(acc.capacity_kWh) * 3.6e6,
+                charge_current_max=math.inf if acc.cell_charge_current_max_A is None else
+                npar * float(acc.cell_charge_current_max_A))
 
 
 def pack_thermal_of(car) -> Thermal | None:

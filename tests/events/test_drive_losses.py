@@ -157,6 +157,21 @@ def test_motor_map_is_bilinear_and_held_at_its_edges():
     assert m.efficiency(5000.0, 50.0) == pytest.approx(0.9)                  # held beyond the table
 
 
+def test_the_charge_current_limit_turns_regeneration_to_the_brakes():
+    regen = [*CELLS, "powertrain.regen=true", "powertrain.regen_efficiency=0.9"]
+    free = run_event("lap", load_car("fst05e", regen), "endurance", {"standing_start": False, **GRID})
+    capped = run_event("lap", load_car("fst05e", [*regen, "accumulator.cell_charge_current_max_A=5.0"]), "endurance",
+                       {"standing_start": False, **GRID})
+    a, b = free.summary, capped.summary
+    assert np.array_equal(free.trace["v_mps"].to_numpy(), capped.trace["v_mps"].to_numpy())   # the same braking
+    assert float(free.trace["pack_current_A"].min()) < -4 * 5.0                             # it would charge harder
+    assert float(capped.trace["pack_current_A"].min()) >= -4 * 5.0 * (1 + 1e-12)
+    assert b["energy_regen_kWh"] < a["energy_regen_kWh"]
+    # the drive's energy is the same; only the regeneration taken back and the I²R differ
+    drive = a["energy_kWh"] + a["energy_regen_kWh"] - a["pack_loss_kWh"]
+    assert b["energy_kWh"] == pytest.approx(drive - b["energy_regen_kWh"] + b["pack_loss_kWh"], rel=1e-9)
+
+
 def test_the_pack_power_limit_slows_the_profile_and_holds():
     free = run_event("lap", load_car("fst05e"), "endurance", {"standing_start": False, **GRID})
     car = load_car("fst05e", [*CELLS, "accumulator.cell_current_max_A=20.0", "accumulator.initial_soc=0.5"])
@@ -324,9 +339,9 @@ def _kernel_case():
     dt = np.diff(t)
     e_el = 0.5 * (p[1:] + p[:-1]) * dt
     q_mot = 0.08 * np.abs(e_el)
-    out = [np.empty(n) for _ in range(6)] + [np.empty(n - 1)]
+    out = [np.empty(n) for _ in range(6)] + [np.empty(n - 1) for _ in range(3)]
     bad = lap_jit.pack_run(e_el, dt, p, q_mot, np.array([0.0, 0.2, 0.8, 1.0]), np.array([420.0, 490.0, 550.0, 588.0]),
-                           0.5, 2e6, 0.9, 1e4, 30000.0, 20.0, 25.0, 30.0, 2500.0, 30.0, 40.0, 45.0, *out)
+                           0.5, 2e6, 0.9, 1e4, 40.0, 30000.0, 20.0, 25.0, 30.0, 2500.0, 30.0, 40.0, 45.0, *out)
     return bad, out
 
 
@@ -359,9 +374,10 @@ def test_the_kernel_current_is_the_root_of_p_equals_v_minus_ir_times_i(v, r, sha
     from lapsim.events import lap_jit
 
     p = share * v * v / (4 * r)
-    out = [np.empty(2) for _ in range(6)] + [np.empty(1)]
+    out = [np.empty(2) for _ in range(6)] + [np.empty(1) for _ in range(3)]
     bad = lap_jit.pack_run(np.array([p * dt]), np.array([dt]), np.array([p, p]), np.zeros(1), np.array([0.0, 1.0]),
-                           np.array([v, v]), r, 1e12, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *out)
+                           np.array([v, v]), r, 1e12, 1.0, 0.0, math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                           *out)
     energy, current, volt = out[0], out[1], out[2]
     assert bad == -1
     assert (v - current[0] * r) * current[0] == pytest.approx(p, rel=1e-9, abs=1e-6)
