@@ -24,9 +24,9 @@ def cross_check(p: dict, file: str | None, source: Path | None = None) -> None:
 
     fu, acc = p["fuel"], p["accumulator"]
     _check_bsfc_map(fu, fail)
-    if fu["capacity_L"] is not None and fu["bsfc_g_per_kWh"] is None:
-        fail("fuel.capacity_L", "needs fuel.bsfc_g_per_kWh (the fuel-limited endurance budgets the crank energy at a "
-             "constant BSFC; a bsfc_map reports the fuel used only)")
+    if fu["capacity_L"] is not None and fu["bsfc_g_per_kWh"] is None and fu["bsfc_map"] is None:
+        fail("fuel.capacity_L", "needs fuel.bsfc_g_per_kWh or fuel.bsfc_map (the fuel used is computed from the "
+             "crank energy)")
     if acc["soc_min"] > 0.0 and acc["soc_min"] >= acc["initial_soc"]:
         fail("accumulator.soc_min", f"{acc['soc_min']:g} leaves no usable energy; allowed: soc_min < "
              f"initial_soc ({acc['initial_soc']:g})")

@@ -383,12 +383,12 @@ SCHEMA: dict[str, Any] = {
         "bsfc_map": Key("float_table", None, "g/kWh", "Combustion: brake-specific fuel consumption, one row per "
                         "bsfc_rpm and one column per bsfc_load (100 ≤ x ≤ 2000; bilinear, held at the edges): the "
                         "fuel of each mesh interval is the map at its rpm and load × its crank energy. Not with "
-                        "bsfc_g_per_kWh, nor with capacity_L (a fuel-limited endurance needs the constant BSFC)."),
+                        "bsfc_g_per_kWh."),
         "type": C("gasoline", ("gasoline", "e85"), "Fuel, for its density default and the efficiency score's "
                   "CO₂ factor (lapsim/scoring)."),
         "density_kg_per_L": F(None, "kg/L", "Fuel density; absent = 0.745 (gasoline) or 0.781 (e85).", lo=0.5,
                               hi=1.2),
-        "capacity_L": F(None, "L", "Fuel available for an endurance (needs bsfc_g_per_kWh): a run that would "
+        "capacity_L": F(None, "L", "Fuel available for an endurance (needs bsfc_g_per_kWh or bsfc_map): a run that would "
                         "use more is fuel-limited like an electric car on accumulator.capacity_kWh. Absent = not "
                         "tracked.", lo=0.0, lo_open=True, hi=200.0),
     },

@@ -167,6 +167,9 @@ def energy_summary(plan, strategy: str) -> dict:
 
 
 def plan_note(plan, em) -> str:
+    if em.bsfc_map is not None:
+        return (f"fuel-limited: the unconstrained run needs more fuel than the {em.fuel_capacity_L:.4g} L usable; "
+                f"the {plan.strategy} strategy finishes on it ({plan.parameter_name} = {plan.parameter:.6g})")
     what = "fuel" if not em.electric else "accumulator energy"
     return (f"energy-limited: the unconstrained run needs more {what} than is usable "
             f"({em.budget_J / J_PER_KWH:.4g} kWh{' at the crank' if not em.electric else ''}); the {plan.strategy} "

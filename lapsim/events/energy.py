@@ -90,6 +90,8 @@ def evaluate(flying, standing, ch_f, ch_s, em, ggv, counts, parameter=math.nan) 
             ch, state = em.lap_losses(ch_s if kind == "standing" else ch_f, state)
             at_pack.append(ch)
         e = state.energy_J
+    elif em.bsfc_map is not None:   # the fuel of the laps, in the budget's unit
+        e = em.fuel_energy(n_s * ch_s["fuel_kg"] + n_f * ch_f["fuel_kg"])
     else:
         e = n_s * float(ch_s["energy_J"][-1]) + n_f * float(ch_f["energy_J"][-1])
     return Laps(flying, standing, ch_f, ch_s, em, ggv, e, n_s * standing.time + n_f * flying.time, parameter,
@@ -172,6 +174,12 @@ def _search(evaluate_at, feasible, infeasible, budget, strategy, pname, log=Fals
 
 
 def _cannot_finish(strategy, least: Laps, budget, pname, bound) -> str:
+    em = least.em
+    if getattr(em, "bsfc_map", None) is not None:   # the budget counts fuel: say it in litres
+        per_l = em.fuel_density / em.bsfc_ref
+        return (f"the endurance cannot finish on {budget / per_l:.4g} L of fuel with the {strategy} strategy: "
+                f"it needs at least {least.energy_J / per_l:.4g} L ({pname} = {bound:.4g}); give more fuel "
+                "(fuel.capacity_L) or another --energy-strategy")
     return (f"the endurance cannot finish on {budget / J_PER_KWH:.4g} kWh usable with the {strategy} strategy: "
             f"its least energy is {least.energy_J / J_PER_KWH:.4g} kWh ({pname} = {bound:.4g}); give more capacity "
             "or another --energy-strategy")

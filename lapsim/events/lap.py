@@ -97,11 +97,13 @@ class EnergyModel:
         self.fuel_type = fuel.type
         self.fuel_density = float(FUEL_DENSITY[fuel.type] if fuel.density_kg_per_L is None else
                                   fuel.density_kg_per_L)
-        self.fuel_capacity_L = None if self.bsfc is None else fuel.capacity_L
         #: combustion with fuel.bsfc_map: (rpm (a,), load (b,), fuel mass per crank joule (a, b) [kg/J]), else None
         self.bsfc_map = None if self.electric or fuel.bsfc_map is None else \
             (np.asarray(fuel.bsfc_rpm, dtype=float), np.asarray(fuel.bsfc_load, dtype=float),
              np.asarray(fuel.bsfc_map, dtype=float) / 1000.0 / J_PER_KWH)
+        #: the fuel per crank joule the fuel budget is counted at: the constant BSFC, or the map's least [kg/J]
+        self.bsfc_ref = self.bsfc if self.bsfc_map is None else float(np.min(self.bsfc_map[2]))
+        self.fuel_capacity_L = None if self.bsfc_ref is None else fuel.capacity_L
         from lapsim.vehicle.accumulator import motor_map_of, motor_thermal_of, pack_of, pack_thermal_of
 
         #: the drive-loss models (docs/physics-energy.md, "Drive losses"), each None unless its keys are given
@@ -117,14 +119,20 @@ class EnergyModel:
     def budget_J(self) -> float | None:
         """The energy an endurance may use, in the unit of ``channels``' ``energy_J`` (electric: drawn from the
         accumulator, (initial_soc − soc_min) · capacity_kWh; combustion with a fuel capacity: at the crank, the fuel
-        mass over the BSFC); None when nothing limits it (docs/physics-energy.md)."""
+        mass over the BSFC — with the BSFC map over its least value, the run's fuel counted in the same unit,
+        :meth:`fuel_energy`); None when nothing limits it (docs/physics-energy.md)."""
         if self.electric:
             if self.capacity_kWh is None:
                 return None
             return (self.soc0 - self.soc_min) * self.capacity_kWh * J_PER_KWH
         if self.fuel_capacity_L is None:
             return None
-        return float(self.fuel_capacity_L) * self.fuel_density / self.bsfc
+        return float(self.fuel_capacity_L) * self.fuel_density / self.bsfc_ref
+
+    def fuel_energy(self, fuel_kg: float) -> float:
+        """A fuel mass [kg] in the budget's unit (:attr:`budget_J`): the crank energy it gives at the BSFC map's
+        least value [J]."""
+        return float(fuel_kg) / self.bsfc_ref
 
     def fuel_summary(self, energy_J: float, fuel_kg: float | None = None) -> dict:
         """``fuel_kg`` and ``fuel_L`` of a crank energy (combustion with a constant BSFC) or, with the BSFC map, of

@@ -312,10 +312,38 @@ def test_bsfc_map_fuel_is_the_integral_of_power_times_bsfc():
     assert endu.summary["fuel_L"] == pytest.approx(endu.summary["fuel_kg"] / 0.745)
 
 
+def test_fuel_limited_endurance_on_the_bsfc_map():
+    """The fuel budget counts the map's fuel: ample fuel = the unconstrained run exactly; too little is met in
+    litres (0.1 %), slower, and more fuel is never slower."""
+    free = run_event("endurance", load_car("fsae-combustion", BSFC), None, GRID)
+    need = free.summary["fuel_L"]
+    ample = run_event("endurance", load_car("fsae-combustion", [*BSFC, f"fuel.capacity_L={1.001 * need!r}"]), None,
+                      GRID)
+    assert ample.summary["energy_limited"] is False
+    for key, value in free.summary.items():
+        assert ample.summary[key] == value, key
+    times = []
+    for share in (0.8, 0.85):
+        cap = share * need
+        r = run_event("endurance", load_car("fsae-combustion", [*BSFC, f"fuel.capacity_L={cap!r}"]), None, GRID)
+        s = r.summary
+        assert s["energy_limited"] is True
+        assert cap * (1 - 1e-3) <= s["fuel_L"] <= cap * (1 + 1e-9)
+        assert any("fuel-limited" in n and "L usable" in n for n in r.notes)
+        times.append(s["time_total_s"])
+    assert times[0] >= times[1] > free.summary["time_total_s"]
+
+
+def test_too_little_fuel_on_the_map_says_so_in_litres():
+    from lapsim.errors import SolverError
+
+    with pytest.raises(SolverError, match=r"cannot finish on [0-9.]+ L of fuel"):
+        run_event("endurance", load_car("fsae-combustion", [*BSFC, "fuel.capacity_L=0.05"]), None, GRID)
+
+
 @pytest.mark.parametrize("overrides, key, text", [
     (BSFC[:2], "fuel.bsfc_map", "required with fuel.bsfc_rpm"),
     ([*BSFC, "fuel.bsfc_g_per_kWh=300.0"], "fuel.bsfc_g_per_kWh", "not both"),
-    ([*BSFC, "fuel.capacity_L=5.0"], "fuel.capacity_L", "constant BSFC"),
     ([BSFC[0], "fuel.bsfc_load=[0.1, 0.5, 1.2]", BSFC[2]], "fuel.bsfc_load[2]", "out of range"),
     ([*BSFC[:2], "fuel.bsfc_map=[[300.0, 300.0, 300.0]]"], "fuel.bsfc_map", "one row per bsfc_rpm"),
 ])
