@@ -35,8 +35,8 @@ def main() -> None:
     from lapsim.track import load_track
 
     track = load_track("endurance")
-    print("| models | time s | energy kWh | pack loss kWh | motor loss kWh | I max A | V min V | pack °C | motor °C | "
-          "limited by | limit W | energy-limited | run warm | run cold |")
+    print("| models | time s | energy kWh | pack loss kWh | motor loss kWh | I max A | V min V | pack °C | "
+          "motor °C | limited by | limit W | energy-limited | run warm | run cold |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for label, overrides in ROWS:
         car = load_car("fst05e", overrides)

@@ -388,8 +388,8 @@ SCHEMA: dict[str, Any] = {
                   "CO₂ factor (lapsim/scoring)."),
         "density_kg_per_L": F(None, "kg/L", "Fuel density; absent = 0.745 (gasoline) or 0.781 (e85).", lo=0.5,
                               hi=1.2),
-        "capacity_L": F(None, "L", "Fuel available for an endurance (needs bsfc_g_per_kWh or bsfc_map): a run that would "
-                        "use more is fuel-limited like an electric car on accumulator.capacity_kWh. Absent = not "
+        "capacity_L": F(None, "L", "Fuel available for an endurance (needs bsfc_g_per_kWh or bsfc_map): a run "
+                        "that would use more is fuel-limited like an electric car on accumulator.capacity_kWh. Absent = not "
                         "tracked.", lo=0.0, lo_open=True, hi=200.0),
     },
     "brakes": {

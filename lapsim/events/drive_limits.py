@@ -1,18 +1,19 @@
 """The accumulator's power limit and the temperature limits fed back into the speed profile (docs/physics-energy.md,
 "Drive losses").
 
-The lap solver's envelope knows one drive-power limit, ``powertrain.power_limit`` (the GGV: F ≤ P·efficiency/v).  With
-the cell model, the motor map or a thermal model (:class:`lapsim.events.lap.EnergyModel` ``losses``), an event is
+The lap solver's envelope knows one drive-power limit, ``powertrain.power_limit`` (the GGV: F ≤ P·efficiency/v).
+With the cell model, the motor map or a thermal model (:class:`lapsim.events.lap.EnergyModel` ``losses``), an event is
 solved, the power its profile draws at every node is compared with what the pack may give there
 (:meth:`~lapsim.events.lap.EnergyModel.available_power`: min(power_limit, P_max(soc))), and while it exceeds it by
 more than :data:`P_RTOL` anywhere (or a power has no current at all) the run is solved again with a lower uniform
 limit — from an unlimited car P_avail·η_motor at the worst node (the limit at which it, power-limited, draws
 exactly P_avail), then the secant step P·min(P_avail/P_drawn), then the Illinois method in the bracket — until the
 worst node draws between 1/(1 + P_RTOL) and 1 + P_RTOL of what it may (or the car's own limit fits), so the
-profile itself slows where the pack cannot follow; a car whose limits never bind keeps its profile bit for bit.  Then, when a
-body's peak temperature exceeds its limit, the run is derated: the highest uniform power limit whose peak stays at
-or below the limit (within :data:`T_TOL` K), found by the Illinois method on log P.  The limit is uniform over the
-run (the lowest state of charge and the hottest lap set it), not a per-lap schedule.
+profile itself slows where the pack cannot follow; a car whose limits never bind keeps its profile bit for bit.
+Then, when a body's peak temperature exceeds its limit, the run is derated: the highest uniform power limit whose
+peak stays at or below the limit (within :data:`T_TOL` K), bracketed by halving the limit and found by the
+Illinois method on log P.  The limit is uniform over the run (the lowest state of charge and the hottest lap set
+it), not a per-lap schedule.
 """
 
 from __future__ import annotations

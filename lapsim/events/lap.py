@@ -10,8 +10,8 @@ Summary: ``time_s`` (lap time), ``distance_m``, ``speed_mean_mps`` (distance/tim
 forward pass, the backward pass or the cornering limit binds), ``energy_kWh`` (electric: drawn from the
 accumulator net of regeneration; combustion: delivered at the crank), ``energy_regen_kWh`` (electric with
 ``powertrain.regen``), with ``[accumulator] capacity_kWh`` also ``soc_end`` and ``soc_min``; ``fuel_kg`` and
-``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh`` or ``fuel.bsfc_map``); with the drive-loss models (docs/physics-energy.md, "Drive
-losses"; ``energy_kWh`` then drawn from the cells) ``pack_loss_kWh``, ``pack_current_max_A``,
+``fuel_L`` (combustion with ``fuel.bsfc_g_per_kWh`` or ``fuel.bsfc_map``); with the drive-loss models
+(docs/physics-energy.md, "Drive losses"; ``energy_kWh`` then drawn from the cells) ``pack_loss_kWh``, ``pack_current_max_A``,
 ``pack_voltage_min_V``, ``motor_loss_kWh``, ``pack_temp_max_C``, ``motor_temp_max_C``, ``power_limited_by`` and
 ``power_limit_W``; ``sector_1_s`` ... when the track has sectors; ``v_top_mps`` (the envelope's top speed).
 

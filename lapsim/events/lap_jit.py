@@ -201,10 +201,10 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
              p_chem: cython.double[:], temp_p: cython.double[:], temp_m: cython.double[:],
              loss: cython.double[:], cut: cython.double[:], q_m: cython.double[:]) -> cython.Py_ssize_t:
     """The accumulator along one lap: per interval j the terminal power P = e_el_j / dt_j at the open-circuit
-    voltage V = OCV(soc_j) (linear in the table, held at its ends) of the state of charge at its start, soc_j = soc0 − E_j / cap_J; the current from
-    P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)) (the root that goes to P/V as R → 0; none when
-    V² < 4 R P: the pack cannot deliver P); the I²R loss I² R dt; E_j+1 = E_j + e_el_j + I² R dt (the energy drawn
-    from the cells, OCV·I dt); the pack's and the motor's temperatures after each interval (:func:`_heat`, the
+    voltage V = OCV(soc_j) (linear in the table, held at its ends) of the state of charge at its start,
+    soc_j = soc0 − E_j / cap_J; the current from P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)) (the root that
+    goes to P/V as R → 0; none when V² < 4 R P: the pack cannot deliver P); the I²R loss I² R dt;
+    E_j+1 = E_j + e_el_j + I² R dt (the energy drawn from the cells, OCV·I dt); the pack's and the motor's temperatures after each interval (:func:`_heat`, the
     pack heated by I² R, the motor by q_mot_j / dt_j; c = 0 skips a body).  Per node i the same at node i's state:
     current, terminal voltage V − I R and the cells' power p_node + I² R.  A charging current beyond the pack's
     limit i_chg (A, inf: none) is held at −i_chg: the terminals take (V + i_chg R)(−i_chg) and the rest of the
@@ -215,7 +215,8 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
     per node (n,): p_node W (terminal power); the OCV table soc_tab (-) / ocv_tab V (pack); r Ω (pack), cap_J J,
     soc0 (-), e0 J (energy drawn before the lap), i_chg A; thermal: c J/K, g W/K, ambient and start °C of pack (_p)
     and motor (_m).  Outputs per node (n,): energy J (cumulative from e0), current A, volt V, p_chem W, temp_p and
-    temp_m °C; per interval (n-1,): loss J (I²R), cut J (regeneration the pack refused), q_m J (motor losses).  Returns −1, or the first interval (j) or node (n − 1 + i) whose power
+    temp_m °C; per interval (n-1,): loss J (I²R), cut J (regeneration the pack refused), q_m J (motor losses).
+    Returns −1, or the first interval (j) or node (n − 1 + i) whose power
     the pack cannot deliver (there the current is the one of the largest power, V/(2R): the caller must not report
     such a lap, only lower its power limit)."""
     n: cython.Py_ssize_t = p_node.shape[0]

@@ -102,8 +102,8 @@ def motor_map_of(car) -> MotorMap | None:
     pt = car.powertrain
     if pt.motor_efficiency is None:
         return None
-    return MotorMap(np.asarray(pt.motor_efficiency_rpm, dtype=float), np.asarray(pt.motor_efficiency_torque, dtype=float),
-                    np.asarray(pt.motor_efficiency, dtype=float))
+    return MotorMap(np.asarray(pt.motor_efficiency_rpm, dtype=float),
+                    np.asarray(pt.motor_efficiency_torque, dtype=float), np.asarray(pt.motor_efficiency, dtype=float))
 
 
 def motor_thermal_of(car) -> Thermal | None:

@@ -129,8 +129,8 @@ def test_keys_off_the_bundled_cars_have_no_loss_model():
 
 
 def test_pack_energy_is_wheel_energy_over_efficiencies_plus_losses():
-    """E_cells = Σ F⁺ ds / η − η_r Σ F_regen ds (the wheel side through the drivetrain, today's accounting) + the
-    motor losses (the map) + the cells' I²R: the same profile with and without the loss models."""
+    """E_cells = Σ F⁺ ds / η − η_r Σ F_regen ds (the wheel side through the drivetrain, today's accounting)
+    + the motor losses (the map) + the cells' I²R: the same profile with and without the loss models."""
     drive = ["powertrain.efficiency=0.95", "powertrain.regen=true", "powertrain.regen_efficiency=0.9"]
     plain = run_event("lap", load_car("fst05e", ["accumulator.capacity_kWh=8.4", *drive]), "endurance",
                       {"standing_start": False, **GRID})
