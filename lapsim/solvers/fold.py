@@ -59,6 +59,15 @@ from lapsim.solvers.trim_settings import FD_STEP, RETRY_ITER, TOL
 #: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (:mod:`lapsim.threads`).
 CHUNK_MIN = 8
 
+#: The long look pasts (:func:`long_config`): the tunables of ``fold_jit`` they change.  No end after the first
+#: step of a smooth fold, up to 0.3 of arclength past each fold and 6 folds, so that the look past normally ends
+#: where p has fallen ``fold_jit.DIP`` (3 %) below the highest fold met; steps of at most 0.01 (arclength), then,
+#: for the elements still open, 0.004 (the step of tests/solvers/test_fold.py's reference walk near a fold).
+LONG_LOOKS = ({"C_PAST_SMOOTH": float("inf"), "C_PAST_STEP": 0.01, "C_S_PAST": 0.3, "C_PAST_EVALS": 120.0,
+               "C_MAX_IT": 400.0, "C_MAX_FOLDS": 6.0},
+              {"C_PAST_SMOOTH": float("inf"), "C_PAST_STEP": 0.004, "C_PAST_FIRST": 0.004, "C_S_PAST": 0.3,
+               "C_PAST_EVALS": 300.0, "C_MAX_IT": 1000.0, "C_MAX_FOLDS": 6.0})
+
 
 @dataclass
 class FoldResult:
@@ -152,6 +161,29 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
                       n_verify_res=n_verify_res, dg=dg, info=info,
                       higher=(status == fold_jit.PAST_HIGHER) | (status == fold_jit.NO_CONV),
                       accepted=acc, trace=tr)
+
+
+def long_config(tier: int = 0) -> np.ndarray:
+    """``fold_jit.default_config()`` with the long look past ``LONG_LOOKS[tier]``."""
+    from lapsim.solvers import fold_jit
+
+    cfg = fold_jit.default_config()
+    for name, value in LONG_LOOKS[tier].items():
+        cfg[getattr(fold_jit, name)] = value
+    return cfg
+
+
+def look_open(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` whose search is open to a higher hump: not certified (other than a bad start), or
+    certified with a look past that ended before p had fallen ``fold_jit.DIP`` below the highest fold — by its
+    arclength (``PAST_ARC``), its budget (``PAST_BUDGET``) or a failed step (``PAST_FAILED``).  The look pasts
+    that end after a smooth fold's first step (``PAST_ASPREDICTED``) count as closed (docs/physics-cornering.md,
+    "Branches with two humps", lists what that misses).  Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    past = r.info[:, 9]
+    open_past = (past == fold_jit.PAST_ARC) | (past == fold_jit.PAST_BUDGET) | (past == fold_jit.PAST_FAILED)
+    return (~r.ok & (r.status != fold_jit.NO_START)) | (r.ok & (r.status == fold_jit.FOLD) & open_past)
 
 
 def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True):

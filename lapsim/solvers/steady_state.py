@@ -1160,16 +1160,17 @@ def _start(model, v, c, mode="v", tries=6, ci=None):
                       "(check the tire data and the drivetrain)")
 
 
-def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, warm=False, stats=None):
+def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, stats=None):
     """The limit p per element: v (``mv``, at curvature ``cfix``) or |c| (at speed ``vfix``, curvature
     ``cfix``·p with ``cfix`` = ±1), from a start trim at ``p_start``, below the bound ``p_hi``: ``(p, x)``.
 
     Where the compiled kernels apply (Magic Formula tires, not torque vectoring) the fold search
     (:func:`lapsim.solvers.fold.fold_search`) runs first and the multisection solves only the elements whose
-    fold it could not certify.  ``warm``: the multisection of an uncertified element starts from the highest trim
-    the fold search met instead of the start trim; ``verify``: the fold's certification step 3; ``stats`` (a dict,
-    optional) receives the :class:`~lapsim.solvers.fold.FoldResult` (``"fold"``) and the fallback's elements
-    (``"fallback"``).  Torque-vectoring models take the plain multisection (their refinement starts from it)."""
+    fold it could not certify, from the highest trim the fold search met on the branch.  Elements whose look past
+    stayed open (:func:`lapsim.solvers.fold.look_open`) search again with the long look past first.  ``verify``:
+    the fold's certification step 3; ``stats`` (a dict, optional) receives the
+    :class:`~lapsim.solvers.fold.FoldResult` (``"fold"``), the fallback's elements (``"fallback"``) and, where
+    they ran, the long look pasts' elements and results (lists ``"again"``, ``"fold_again"``, one per tier).  Torque-vectoring models take the plain multisection (their refinement starts from it)."""
     vfix, cfix, p_start, p_hi = (np.asarray(a, dtype=float) for a in (vfix, cfix, p_start, p_hi))
     mv = np.asarray(mv, dtype=bool)
     v_s = np.where(mv, p_start, vfix)
@@ -1185,7 +1186,29 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, war
     if r is None:
         p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
     else:
-        p, x, ok = r.p.copy(), r.x.copy(), r.ok
+        p, x, ok = r.p.copy(), r.x.copy(), r.ok.copy()
+        # a branch with two humps (issue 17): the elements whose look past ended before p had fallen DIP below
+        # the highest fold, and the uncertified ones, search again with the long look pasts (fold.LONG_LOOKS)
+        # from the same start; the higher of the two results is kept, certified only where the long look past
+        # closed (else it is the multisection's start: a lower fold is never certified past an open look)
+        again = np.nonzero(fold.look_open(r))[0]
+        for tier in range(len(fold.LONG_LOOKS)):
+            if not again.size:
+                break
+            r2 = fold.fold_search(model, vfix[again], cfix[again], mv[again], x_s[again], p_lo[again],
+                                  p_hi[again], ci=None if ci is None else np.asarray(ci)[again], verify=verify,
+                                  config=fold.long_config(tier))
+            closed = r2.ok & ~fold.look_open(r2)
+            take = r2.p > p[again]
+            idx = again[take]
+            p[idx], x[idx] = r2.p[take], r2.x[take]
+            # certified only where the long look past closed (p fell DIP below its highest fold); else the
+            # next tier, then the multisection from the highest trim any search met
+            ok[again] = closed & (r2.p >= p[again])
+            if stats is not None:
+                stats.setdefault("again", []).append(again)
+                stats.setdefault("fold_again", []).append(r2)
+            again = again[~ok[again]]
     rest = np.nonzero(~ok)[0]
     if stats is not None:
         stats["fold"] = r
@@ -1199,13 +1222,12 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, war
         def c_of(q, i):
             return cfix[rest][i] * np.where(mv[rest][i], 1.0, q)
 
-        # from the highest trim the fold search met where asked (``warm``) or where that lies past a fold, above
-        # it (fold_jit.PAST_HIGHER: from the start the multisection would stop at the lower hump)
-        hot = np.full(rest.size, bool(warm))
-        if r is not None:
-            hot |= r.higher[rest]
-        lo = np.where(hot, p[rest], p_lo[rest])
-        xlo = np.where(hot[:, None], x[rest], x_s[rest])
+        # from the highest trim the fold searches met on the branch (at least the start): a fold next to a kink
+        # (KINK), past a fold (PAST_HIGHER), a search that stopped on its way up (NO_CONV, STUCK) — from the
+        # start the multisection can stop below it (issue 17: fsae-combustion with a 3.6 m wheelbase at
+        # 19.97 m/s, 0.15 % low, KINK)
+        lo = p[rest]
+        xlo = x[rest]
         kw = dict(n_cand=11, extrapolate=False) if tv else {}
         pm, xm = _multisection(model, v_of, c_of, lo.copy(), p_hi[rest].copy(), xlo.copy(), ci=sub, **kw)
         p[rest], x[rest] = pm, xm

@@ -21,6 +21,7 @@ from lapsim.solvers import steady_state as ss
 
 
 from lapsim.solvers import fold  # noqa: E402
+from lapsim.solvers import fold_jit  # noqa: E402
 
 CARS = {
     "fst05e": lambda: load_car("fst05e"),
@@ -169,20 +170,29 @@ def test_fold_limits_signature_and_drop_in(solved):
     p, x, ok = fold.fold_limits(model, vfix, cfix, mv, x_s, p_lo, p_hi)
     assert np.array_equal(p, r.p) and np.array_equal(x, r.x) and np.array_equal(ok, r.ok)
     assert p.shape == (vfix.size,) and x.shape == (vfix.size, model.n_unknowns) and ok.dtype == bool
-    # the drop-in search: certified elements from the fold search, the others by the multisection (from the
-    # same start trims, so those equal the multisection's bit for bit, or from the fold search's highest trim
-    # where that went up the branch without converging: r.higher)
+    # the drop-in search: certified elements whose look past closed from the fold search; the open ones
+    # (fold.look_open) search again with the long look past; the rest by the multisection from the highest trim
+    # either search met (bit for bit)
     stats = {}
     pl, xl = ss.limit_search(model, vfix, cfix, mv, p_start, p_hi, stats=stats)
+    closed = r.ok & ~fold.look_open(r)
+    assert np.array_equal(pl[closed], r.p[closed])
+    again = stats["again"][0]
+    assert np.array_equal(again, np.nonzero(~closed & (r.status != fold_jit.NO_START))[0])
+    best_p, best_x = r.p.copy(), r.x.copy()
+    done = np.array([], dtype=int)
+    for el, r2 in zip(stats["again"], stats["fold_again"]):   # the tiers of fold.LONG_LOOKS
+        up = r2.p > best_p[el]
+        best_p[el[up]], best_x[el[up]] = r2.p[up], r2.x[up]
+        done = np.r_[done, el[r2.ok & ~fold.look_open(r2) & (r2.p >= best_p[el])]]
+    assert np.array_equal(pl[done], best_p[done])
     rest = stats["fallback"]
-    assert np.array_equal(rest, np.nonzero(~r.ok)[0])
-    cold = rest[~r.higher[rest]]
-    hot = rest[r.higher[rest]]
-    assert np.array_equal(pl[cold], p_ms[cold]) and np.array_equal(pl[r.ok], r.p[r.ok])
-    if hot.size:
-        p_hot, _ = multisection(model, vfix[hot], cfix[hot], mv[hot], r.x[hot], r.p[hot], p_hi[hot])
-        assert np.array_equal(pl[hot], p_hot)
+    assert not np.intersect1d(rest, done).size and not np.intersect1d(rest, np.nonzero(closed)[0]).size
+    if rest.size:
+        p_hot, _ = multisection(model, vfix[rest], cfix[rest], mv[rest], best_x[rest], best_p[rest], p_hi[rest])
+        assert np.array_equal(pl[rest], p_hot)
     assert np.all(pl >= p_ms * (1.0 - 3e-5))
+    assert np.all(pl >= r.p)                      # never below a trim the fold search met on the branch
 
 
 def test_fold_next_to_the_differential_clip_is_passed():
@@ -394,3 +404,29 @@ def test_the_higher_of_two_humps_is_the_limit(name, ov, v):
     # the production limit is it
     ay = ss.lateral_limit(model.car, np.array([v]))[0]
     assert abs(ay / (r.p[0] * v * v) - 1.0) < 1e-5
+
+
+#: Humps the first search's look past does not reach and the long look pasts of limit_search do (issue 17): the
+#: first search ends on its first fold with its look past open (by its arclength or budget, or a step it could
+#: not take), and the branch rises again past it (fsae-combustion at 6.14 m/s: 2.6 % higher, the lower hump it
+#: reported from 6.1 to 7.4 m/s; with a 2.4 m wheelbase at 10.17 m/s 0.26 % higher, from 9.5 to 10.6 m/s), or the
+#: fold is next to a kink and the multisection from the start stopped below it (3.6 m at 19.97 m/s, 0.15 %).
+LONG_HUMPS = [("fsae-combustion", [], 6.14, 12.4724), ("fsae-combustion", ["geometry.wheelbase=2.4"], 10.17, 13.5912),
+              ("fsae-combustion", ["geometry.wheelbase=3.6"], 19.97, 16.1574)]
+
+
+@pytest.mark.parametrize("name,ov,v,ay_top", LONG_HUMPS)
+def test_the_long_look_past_reaches_the_higher_hump(name, ov, v, ay_top):
+    """The production limit is the branch's highest maximum (the dense walk's, pinned as ay_top to 1e-4), higher
+    than the first search's answer; the walk is the reference of the pinned value."""
+    model = ss.CorneringModel(load_car(name, ov))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model, speeds=np.array([v]))
+    i = slice(1, 2)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    first = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    # the answer before the long look pasts: the first search's, where certified, else the multisection's from
+    # the start trim
+    old = first.p[0] if first.ok[0] else multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])[0][0]
+    ay = ss.lateral_limit(model.car, np.array([v]))[0]
+    assert ay > old * v * v * (1.0 + 1e-3) and ay >= first.p[0] * v * v
+    assert abs(ay / ay_top - 1.0) < 1e-4, ay
