@@ -97,7 +97,7 @@ def classify(car, v_low, v_high):
     x_s, p_lo = start_trims(model, vfix, cfix, mv, p_start)
     try:
         walk = branch_walk(model, v_low, cfix[0], x_s[0], p_lo[0])
-    except AssertionError:          # the reference walk lost the branch
+    except (AssertionError, np.linalg.LinAlgError):     # the reference walk lost the branch
         walk = np.array([np.nan])
     rep = float(ss.lateral_limit(car, np.array([v_low]))[0])
     hv = problem(v_high)

@@ -572,7 +572,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     first with g < 0, its g (points on the branch in the final convergence), the :func:`_branch` bits at the
     fold, at −PROBE and +PROBE along the tangent (exact integers below 2**53), the certification's evaluations
     (with Jacobian, residual only; NaN where it did not run); then how the look past ended (PAST_*) and the
-    number of folds converged on.  Scratch: CNT (2, 5), LS, SV (18, k + 1), SM of :func:`fold_search`."""
+    number of folds converged on.  Scratch: CNT (2, 5), LS, SV (19, k + 1), SM of :func:`fold_search`."""
     cython.declare(A_CAP=cython.double, A_FIRST=cython.double, A_TOL=cython.double, BR_TOL=cython.double, DN_TOL=cython.double)
     cython.declare(DTOL=cython.double, ETA=cython.double, EXPO=cython.double, GROW=cython.double, G_FINE=cython.double)
     cython.declare(G_TOL=cython.double, MAX_EVALS=cython.Py_ssize_t, MAX_HALVINGS=cython.Py_ssize_t, MAX_IT=cython.Py_ssize_t)
@@ -598,7 +598,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                    past=cython.bint, flipped=cython.bint, u_ref=cython.double, s_past=cython.double,
                    budget=cython.Py_ssize_t, u_seen=cython.double, st=cython.longlong, st_f=cython.longlong,
                    rising=cython.bint, p_top=cython.double, p_q=cython.double, qv=cython.double,
-                   iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t)
+                   iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t, have_near=cython.bint)
     f_info = cython.declare(cython.double[16])
     W = cfg[C_W]
     A_FIRST, A_CAP, DTOL, THETA, GROW = cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW]
@@ -640,6 +640,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     t_ref: cython.double[::1] = SV[15]
     f_x: cython.double[::1] = SV[16, :k]       # the trim of the highest fold
     z_top: cython.double[::1] = SV[17]         # the highest accepted point (within DTOL of the branch)
+    z_near: cython.double[::1] = SV[18]        # the highest Newton-corrected point within BR_TOL of the branch
+    have_near = False
     for j in range(k1):         # (np.zeros in the numba kernel this replaced)
         tp[j] = 0.0
         tprev[j] = 0.0
@@ -755,6 +757,10 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
         if c < 0.0:
             c_good = c
         near = _absmax(dN, k1) <= BR_TOL        # on the branch: its g brackets the fold
+        if near and (not have_near or z[k] + dN[k] > z_near[k]):
+            for j in range(k1):
+                z_near[j] = z[j] + dN[j]
+            have_near = True
         if past and f_st == FOLD and s_past == PAST_FIRST and n_folds == 1 and g <= PAST_SMOOTH * f_dg * s_past:
             # a smooth fold, and the branch falls past it as the fold's own curvature predicts: no turn ahead
             f_info[9] = PAST_ASPREDICTED
@@ -1047,7 +1053,22 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     if (n_folds == 0 or p_best > f_p * (1.0 + cfg[C_V_REL]) or u_seen > u_ref + W * log1p(cfg[C_V_REL])) \
             and z_top[k] > W * log(p_best) + 1e-9:
         # a failed search: a trim just below the highest point met (the caller's fallback starts there; the
-        # point itself lies within DTOL of the branch and may be above its maximum)
+        # point itself lies within DTOL of the branch and may be above its maximum).  First the highest point
+        # met within BR_TOL of the branch, corrected at its own p (issue 17: a search that circles a corner of
+        # the branch at its maximum, where g jumps sign, gets within 1e-4 of it; the trims below z_top need
+        # not converge from a point DTOL off the branch)
+        if have_near and z_near[k] > W * log(p_best) + 1e-12:
+            for j in range(k1):
+                zt[j] = z_near[j]
+            if _eval_a(zt, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
+                       counts, WB, CS, XK, JB, D, F, A, J, ru, False, fq, W, ETA):
+                n_e += 1 + _newton_p(zt, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant,
+                                     dint, dflt, h, counts, WB, CS, XK, JB, D, F, A, J, ru, fq, M, b, dNt, W, ETA,
+                                     TOL)
+                if _absmax(F, k) < TOL and _absmax_diff(zt, z_near, k) <= 0.05:
+                    p_best = exp(zt[k] / W)
+                    for i in range(k):
+                        x_out[i] = zt[i]
         p_top = exp(z_top[k] / W)
         for iq in range(2):
             qv = 2e-3 if iq == 0 else 1e-2
@@ -1113,7 +1134,7 @@ def fold_search(X0: cython.const[cython.double][:, ::1], P0: cython.const[cython
     D: cython.double[:, ::1] = D_
     CNT: cython.longlong[:, ::1] = np.zeros((2, 5), dtype=np.int64)
     LS: cython.double[:, ::1] = lm_scratch(k)
-    SV: cython.double[:, ::1] = np.empty((18, k + 1))
+    SV: cython.double[:, ::1] = np.empty((19, k + 1))
     SM: cython.double[:, :, ::1] = np.empty((4, k + 1, k + 1))
     e: cython.Py_ssize_t
     p: cython.double

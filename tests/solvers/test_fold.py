@@ -409,9 +409,12 @@ def test_the_higher_of_two_humps_is_the_limit(name, ov, v):
 #: Humps the first search's look past does not reach and the long look pasts of limit_search do (issue 17): the
 #: first search ends on its first fold with its look past open (by its arclength or budget, or a step it could
 #: not take), and the branch rises again past it (fsae-combustion at 6.14 m/s: 2.6 % higher, the lower hump it
-#: reported from 6.1 to 7.4 m/s; with a 2.4 m wheelbase at 10.17 m/s 0.26 % higher, from 9.5 to 10.6 m/s), or the
-#: fold is next to a kink and the multisection from the start stopped below it (3.6 m at 19.97 m/s, 0.15 %).
-LONG_HUMPS = [("fsae-combustion", [], 6.14, 12.4724), ("fsae-combustion", ["geometry.wheelbase=2.4"], 10.17, 13.5912),
+#: reported from 6.1 to 7.4 m/s; at 6.97 m/s the long look past sees the branch rise above the fold and does not
+#: converge there, and the multisection goes on from the highest point it met: 0.9 % higher; with a 2.4 m
+#: wheelbase at 10.17 m/s 0.26 % higher, from 9.5 to 10.6 m/s), or the fold is next to a kink and the
+#: multisection from the start stopped below it (3.6 m at 19.97 m/s, 0.15 %).
+LONG_HUMPS = [("fsae-combustion", [], 6.14, 12.4724), ("fsae-combustion", [], 6.97, 12.7612),
+              ("fsae-combustion", ["geometry.wheelbase=2.4"], 10.17, 13.5912),
               ("fsae-combustion", ["geometry.wheelbase=3.6"], 19.97, 16.1574)]
 
 
@@ -430,3 +433,26 @@ def test_the_long_look_past_reaches_the_higher_hump(name, ov, v, ay_top):
     ay = ss.lateral_limit(model.car, np.array([v]))[0]
     assert ay > old * v * v * (1.0 + 1e-3) and ay >= first.p[0] * v * v
     assert abs(ay / ay_top - 1.0) < 1e-4, ay
+
+
+#: Searches that circle a corner of the branch at its maximum (g jumps sign there) and stop without a fold
+#: (NO_CONV, STUCK): their highest point within BR_TOL of the branch, corrected at its own p, is the
+#: multisection's start (issue 17; from the start trim the multisection stopped 0.66 % and 0.83 % low).
+CORNERS = [("fsae-combustion", ["geometry.wheelbase=3.6"], 21.11), ("fsae-combustion", ["geometry.wheelbase=3.6"], 11.61)]
+
+
+@pytest.mark.parametrize("name,ov,v", CORNERS)
+def test_a_search_stopped_at_a_corner_starts_the_multisection_there(name, ov, v):
+    model = ss.CorneringModel(load_car(name, ov))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model, speeds=np.array([v]))
+    i = slice(1, 2)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    r = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert not r.ok[0] and r.status[0] in (fold_jit.NO_CONV, fold_jit.STUCK)
+    # the returned state is a trim near the top (the start before)
+    assert residual(model, r.p, r.x, vfix[i], cfix[i], mv[i])[0] < ss.TOL and r.p[0] > 1.5 * p_lo[0]
+    walk = branch_walk(model, v, cfix[1], x_s[0], p_lo[0])
+    ay = ss.lateral_limit(model.car, np.array([v]))[0]
+    p_ms, _ = multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert ay > p_ms[0] * v * v * (1.0 + 3e-3)                        # the multisection from the start: low
+    assert abs(ay / (walk.max() * v * v) - 1.0) < 3e-4, (ay, walk.max() * v * v)
