@@ -61,7 +61,7 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
     summary = ggv_summary(car_obj, grid)
     meta = {"lapsim_version": __version__, "product": "ggv", "car": car_obj.name, "car_sha256": car_obj.sha256(),
             "car_file": str(car_obj.source) if car_obj.source else None, "parameters": car_obj.params,
-            "summary": summary}
+            "summary": summary, "notes": list(grid.notes)}
     if not no_write:
         ext = "csv" if fmt == "tum-ggv" else fmt
         path = out or f"./{default_stem(car_obj.name, 'ggv', overrides)}.{ext}"
@@ -82,4 +82,6 @@ def ggv(car, overrides, n_speeds, n_levels, v_min, as_json, out, fmt, no_write, 
 
         plot_ggv(grid, plot, title=f"GGV — {car_obj.name}")
         click.echo(f"wrote {plot}", err=True)
+    for note in grid.notes:
+        click.echo(f"note: {note}", err=True)
     print_summary(summary, as_json, title=f"ggv — {car_obj.name}")

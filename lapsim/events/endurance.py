@@ -127,7 +127,7 @@ def solve(car, track, options, ggv=None):
         notes.append(plan_note(plan, em))
     meta = dict(centreline.as_metadata(), line=line_info)
     return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta,
-                  notes=track_notes(centreline) + notes)
+                  notes=track_notes(centreline) + list(getattr(ggv, "notes", ())) + notes)
 
 
 def energy_summary(plan, strategy: str) -> dict:

@@ -372,7 +372,7 @@ def solve_circuit(car, circuit, event: str, standing_start=None, line=None, ggv=
     summary["standing_start"] = bool(res.v[0] == 0.0)
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
-    notes = track_notes(centreline) + soc_note(em, soc, res.s)
+    notes = track_notes(centreline) + list(getattr(ggv, "notes", ())) + soc_note(em, soc, res.s)
     if not res.converged:
         notes.append(res.convergence_note())
     notes += em.energy_note()

@@ -66,7 +66,16 @@ def solve(car, track, options) -> Result:
     for tire in (model.tire_f, model.tire_r):  # forget clippings seen while searching; keep the final states'
         tire.warnings()
     res.channels = _channels(model, res.v, res.c, res.x)
-    return _result(car, model, track, radius, res, _tire_notes(model))
+    return _result(car, model, track, radius, res, _hump_notes(model, radius) + _tire_notes(model))
+
+
+def _hump_notes(model, radius):
+    """The note of a limit on the radius that may be the lower of two humps of the trim branch (issue 17)."""
+    if not model.take_open_humps("R"):
+        return []
+    return [f"the limit speed on R = {radius:g} m may be below the cornering limit: the trim branch rises again past "
+            "the fold found or could not be followed far enough past it to rule that out "
+            "(docs/physics-cornering.md, \"Branches with two humps\")"]
 
 
 def _tire_notes(model):

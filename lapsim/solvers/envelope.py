@@ -43,6 +43,9 @@ class GGVGrid:
     ax_min_table: np.ndarray
     #: Normalised lateral levels |ay|/ay_max, 0 = levels[0] < ... < levels[-1] = 1, shape (nl,).
     levels: np.ndarray
+    #: What the build could not certify, one line each (e.g. speeds whose ay_max may be the lower of two humps of
+    #: the trim branch: docs/physics-cornering.md, "Branches with two humps"); the events add them to their notes.
+    notes: tuple = ()
 
     def __post_init__(self):
         for name in ("speed", "ay_max_table", "ax_max_table", "ax_min_table", "levels"):

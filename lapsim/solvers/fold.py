@@ -63,9 +63,9 @@ CHUNK_MIN = 8
 #: step of a smooth fold, up to 0.3 of arclength past each fold and 6 folds, so that the look past normally ends
 #: where p has fallen ``fold_jit.DIP`` (3 %) below the highest fold met; steps of at most 0.01 (arclength), then,
 #: for the elements still open, 0.004 (the step of tests/solvers/test_fold.py's reference walk near a fold).
-LONG_LOOKS = ({"C_PAST_SMOOTH": float("inf"), "C_PAST_STEP": 0.01, "C_S_PAST": 0.3, "C_PAST_EVALS": 120.0,
+LONG_LOOKS = ({"C_PAST_SMOOTH": float("inf"), "C_PAST_BIG": 0.0, "C_PAST_STEP": 0.01, "C_S_PAST": 0.3, "C_PAST_EVALS": 120.0,
                "C_MAX_IT": 400.0, "C_MAX_FOLDS": 6.0},
-              {"C_PAST_SMOOTH": float("inf"), "C_PAST_STEP": 0.004, "C_PAST_FIRST": 0.004, "C_S_PAST": 0.3,
+              {"C_PAST_SMOOTH": float("inf"), "C_PAST_BIG": 0.0, "C_PAST_STEP": 0.004, "C_PAST_FIRST": 0.004, "C_S_PAST": 0.3,
                "C_PAST_EVALS": 300.0, "C_MAX_IT": 1000.0, "C_MAX_FOLDS": 6.0})
 
 
@@ -184,6 +184,15 @@ def look_open(r: FoldResult) -> np.ndarray:
     past = r.info[:, 9]
     open_past = (past == fold_jit.PAST_ARC) | (past == fold_jit.PAST_BUDGET) | (past == fold_jit.PAST_FAILED)
     return (~r.ok & (r.status != fold_jit.NO_START)) | (r.ok & (r.status == fold_jit.FOLD) & open_past)
+
+
+def fold_met(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` whose search converged on at least one fold or saw the branch rise above one past it
+    (``fold_jit.PAST_HIGHER``): where such an element is not certified, the answer may be the lower of two humps.
+    Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    return (np.nan_to_num(r.info[:, 10]) >= 1) | (r.status == fold_jit.PAST_HIGHER)
 
 
 def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True):

@@ -45,7 +45,15 @@ positive again (a minimum passed) the search converges on the next maximum, cert
 fold is the result; the look past ends when p has fallen :data:`DIP` below the highest fold, after
 :data:`S_PAST` of arclength beyond the last fold (the known dips turn within 0.015 of their fold) or
 :data:`PAST_EVALS` evaluations, after :data:`MAX_FOLDS` folds — and after its first step from a smooth certified
-fold whose branch falls there as the fold's curvature predicts (:data:`PAST_SMOOTH`).  A point above the highest
+fold whose branch falls there as the fold's curvature predicts.  That first step is the big one
+(:data:`PAST_BIG`): to where the fold's curvature predicts p to have fallen DIP (≈ 0.09 of arclength on the
+bundled cars), the branch there at least a third as far down as predicted; a branch that turns within that
+distance and rises again does not pass (issue 17: the first step of 0.015 with g at :data:`PAST_SMOOTH` × the
+prediction, the test before, passed fsae-combustion with a 2.4 m wheelbase at 33.73 m/s, whose branch turns
+0.028 past its fold and rises 0.9 % higher, as it passes any smooth fold: g there is 0.85–0.88 × the prediction
+on the fst05e).  A big step that is not accepted whole falls back to the first step of :data:`PAST_FIRST` and
+the test of PAST_SMOOTH.  The caller (``steady_state.limit_search``) searches the elements whose look past ended
+otherwise than by DIP, PAST_ASPREDICTED or MAX_FOLDS again with longer look pasts (``fold.LONG_LOOKS``).  A point above the highest
 fold met while p falls
 is a hump stepped over: the walk turns back and converges on it from that side.  Where the branch rose above the
 highest fold and the search did not converge there, the result is not certified (:data:`PAST_HIGHER`), with a
@@ -151,6 +159,14 @@ PAST_FIRST = 0.015
 #: reach.  The known turns show at that step: g at 0.5 and 0.3 × the prediction (fst05e and fsae-combustion with
 #: a 3.6 m wheelbase); the others are next to kinks (KINK folds, looked past in full).
 PAST_SMOOTH = 0.8
+#: The first step past a smooth certified first fold, when PAST_BIG > 0: to where the fold's curvature predicts
+#: p to have fallen DIP, a = √(2·W·DIP/|dg/ds|), at most PAST_BIG (arclength), instead of PAST_FIRST; the look
+#: past ends there (PAST_ASPREDICTED) when that step is accepted whole, g < 0 there and u fell at least a third
+#: of the ½·|dg/ds|·a² predicted — a branch that turned within a and rose (a second hump) falls less or rises;
+#: else it goes on from there; a big step that is not accepted whole is replaced by PAST_FIRST (and the test of
+#: PAST_SMOOTH after it) (issue 17: fsae-combustion with a 2.4 m wheelbase at 33.73 m/s turns 0.028 past
+#: its fold, where g after PAST_FIRST is still 0.83 × the prediction, as on any smooth fold).
+PAST_BIG = 0.15
 PAST_EVALS = 24
 MAX_FOLDS = 3
 #: In the look past a step is accepted only with a correction ≤ THETA_PAST × the step (near a fold the branch's
@@ -165,7 +181,7 @@ G_RISE = 1e-3
 (C_W, C_A_FIRST, C_A_CAP, C_DTOL, C_THETA, C_GROW, C_ETA, C_RU_EVERY, C_TOL, C_A_TOL, C_DN_TOL, C_G_FINE, C_MAX_IT,
  C_MAX_HALVINGS, C_G_TOL, C_BR_TOL, C_MAX_EVALS, C_PROBE, C_EXPO, C_VERIFY, C_V_REL, C_V_ITER, C_V_LAM, C_V_STALL_N,
  C_V_STALL_F, C_V_STEP, C_DIP, C_S_PAST, C_PAST_STEP, C_PAST_EVALS, C_MAX_FOLDS, C_G_RISE, C_THETA_PAST,
- C_PAST_FIRST, C_PAST_SMOOTH, N_CONFIG) = range(36)
+ C_PAST_FIRST, C_PAST_SMOOTH, C_PAST_BIG, N_CONFIG) = range(37)
 
 
 def default_config() -> np.ndarray:
@@ -182,6 +198,7 @@ def default_config() -> np.ndarray:
     cfg[C_DIP], cfg[C_S_PAST], cfg[C_PAST_STEP], cfg[C_PAST_EVALS] = DIP, S_PAST, PAST_STEP, PAST_EVALS
     cfg[C_MAX_FOLDS], cfg[C_G_RISE], cfg[C_THETA_PAST], cfg[C_PAST_FIRST] = MAX_FOLDS, G_RISE, THETA_PAST, PAST_FIRST
     cfg[C_PAST_SMOOTH] = PAST_SMOOTH
+    cfg[C_PAST_BIG] = PAST_BIG
     return cfg
 
 
@@ -210,7 +227,7 @@ if cython.compiled:     # the status codes and configuration indices are C varia
                      CAP_FAIL=CAP_FAIL, KINK=KINK, TRIMS_ABOVE=TRIMS_ABOVE, PAST_HIGHER=PAST_HIGHER,
                      PAST_NONE=PAST_NONE, PAST_DIP=PAST_DIP, PAST_ARC=PAST_ARC, PAST_BUDGET=PAST_BUDGET,
                      PAST_FAILED=PAST_FAILED, PAST_FOLDS=PAST_FOLDS, PAST_ASPREDICTED=PAST_ASPREDICTED,
-                     C_PAST_SMOOTH=C_PAST_SMOOTH, C_DIP=C_DIP, C_S_PAST=C_S_PAST,
+                     C_PAST_SMOOTH=C_PAST_SMOOTH, C_PAST_BIG=C_PAST_BIG, C_DIP=C_DIP, C_S_PAST=C_S_PAST,
                      C_PAST_STEP=C_PAST_STEP, C_PAST_EVALS=C_PAST_EVALS, C_MAX_FOLDS=C_MAX_FOLDS,
                      C_G_RISE=C_G_RISE, C_THETA_PAST=C_THETA_PAST, C_PAST_FIRST=C_PAST_FIRST, C_W=C_W, C_A_FIRST=C_A_FIRST,
                      C_A_CAP=C_A_CAP, C_DTOL=C_DTOL, C_THETA=C_THETA, C_GROW=C_GROW, C_ETA=C_ETA,
@@ -598,7 +615,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                    past=cython.bint, flipped=cython.bint, u_ref=cython.double, s_past=cython.double,
                    budget=cython.Py_ssize_t, u_seen=cython.double, st=cython.longlong, st_f=cython.longlong,
                    rising=cython.bint, p_top=cython.double, p_q=cython.double, qv=cython.double,
-                   iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t, have_near=cython.bint)
+                   iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t, have_near=cython.bint,
+                   PAST_BIG=cython.double, big=cython.bint, a_big=cython.double)
     f_info = cython.declare(cython.double[16])
     W = cfg[C_W]
     A_FIRST, A_CAP, DTOL, THETA, GROW = cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW]
@@ -612,6 +630,9 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     MAX_FOLDS = cython.cast(cython.Py_ssize_t, cfg[C_MAX_FOLDS])
     G_RISE, THETA_PAST, PAST_FIRST = cfg[C_G_RISE], cfg[C_THETA_PAST], cfg[C_PAST_FIRST]
     PAST_SMOOTH = cfg[C_PAST_SMOOTH]
+    PAST_BIG = cfg[C_PAST_BIG]
+    big = False                 # the big first step of the look past is pending
+    a_big = 0.0
     k = x0.shape[0]
     k1 = k + 1
     z: cython.double[::1] = SV[0]
@@ -761,7 +782,16 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
             for j in range(k1):
                 z_near[j] = z[j] + dN[j]
             have_near = True
-        if past and f_st == FOLD and s_past == PAST_FIRST and n_folds == 1 and g <= PAST_SMOOTH * f_dg * s_past:
+        if past and big:
+            big = False
+            if s_past == a_big and g < 0.0 and u_ref - z[k] >= (0.5 / 3.0) * fabs(f_dg) * a_big * a_big:
+                # a smooth fold, and the branch has fallen to a_big past it about as the fold's curvature
+                # predicts: no turn ahead
+                f_info[9] = PAST_ASPREDICTED
+                st = FOLD
+                break
+            s_past = 0.0                           # the look past goes on from here
+        elif past and f_st == FOLD and s_past == PAST_FIRST and n_folds == 1 and g <= PAST_SMOOTH * f_dg * s_past:
             # a smooth fold, and the branch falls past it as the fold's own curvature predicts: no turn ahead
             f_info[9] = PAST_ASPREDICTED
             st = FOLD
@@ -949,6 +979,12 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 info[i] = _NAN
             amax = PAST_FIRST
             a = PAST_FIRST
+            if PAST_BIG > 0.0 and n_folds == 1 and f_st == FOLD and f_dg < 0.0:
+                a_big = min(sqrt(2.0 * W * DIP / fabs(f_dg)), PAST_BIG)
+                if a_big > PAST_FIRST:
+                    big = True
+                    amax = a_big
+                    a = a_big
         # the trial point (halved until acceptable)
         fresh = since + 1 >= RU_EVERY or fabs(g) < G_FINE
         accepted = False
@@ -961,6 +997,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 elif sec < -lim:
                     sec = -lim
                 zt[j] = z[j] + dN[j] + a * tau[j] + sec
+            if big:                     # (u along the branch past the fold: ½·dg/ds·a²)
+                zt[k] = z[k] + dN[k] + a * tau[k] + 0.5 * f_dg * a * a
             if zt[k] > u_hi:            # never above p_hi
                 zt[k] = u_hi
             ok = _eval_a(zt, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt,
@@ -990,7 +1028,11 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 if _absmax(Ft, k) < TOL or (corr <= DTOL and corr <= (THETA_PAST if past else THETA) * step):
                     accepted = True
                     break
-            a *= 0.5
+            if big:                     # the big step is not taken: the first step PAST_FIRST as without it
+                big = False
+                a = PAST_FIRST
+            else:
+                a *= 0.5
             amax = fabs(a)
             if amax < 1e-9:
                 break
@@ -1036,7 +1078,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 f_info[9] = PAST_DIP
                 st = FOLD
                 break
-            if s_past > S_PAST:
+            if s_past > S_PAST and not big:
                 f_info[9] = PAST_ARC
                 st = FOLD
                 break

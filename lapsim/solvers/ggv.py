@@ -769,7 +769,19 @@ def _finish(car, env, speeds, n_levels, ay_max):
     ax_min = np.minimum(ax_min, 0.0)
     for tire in car.tires():
         tire.warnings()
-    return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels)
+    return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels,
+                   notes=hump_notes(cornering_model(car).take_open_humps("v")))
+
+
+def hump_notes(speeds) -> tuple:
+    """The note of a build whose lateral limit may be a lower hump at ``speeds`` (m/s; none: no note)."""
+    if not speeds:
+        return ()
+    v = sorted(set(float(s) for s in speeds))
+    shown = ", ".join(f"{s:.2f}" for s in v[:4]) + (", ..." if len(v) > 4 else "")
+    return (f"ay_max at {len(v)} speed(s) of the GGV ({shown} m/s) may be below the cornering limit: the trim "
+            "branch rises again past the fold found or could not be followed far enough past it to rule that out "
+            "(docs/physics-cornering.md, \"Branches with two humps\")",)
 
 
 def grid_options(n_speeds=None, n_levels=None, v_min=None) -> dict:

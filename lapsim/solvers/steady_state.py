@@ -215,6 +215,16 @@ class CorneringModel:
         self.k_column = float(cp.steering_column_deg_per_Nm)
         self.wr = np.asarray(self.drive.radius, dtype=float)
         self.ncar = None  # a single car; see :meth:`stacked`
+        self._open_humps: list = []
+
+    def take_open_humps(self, kind: str) -> list:
+        """The limit searches of this car since the last call whose answer may be the lower of two humps of the
+        trim branch (:func:`limit_search`: a fold was met, and no look past could follow the branch until p
+        had fallen ``fold_jit.DIP`` below it), of ``kind`` "v" (the curvature limit at a speed: the speeds, m/s)
+        or "R" (the speed limit on a radius: the radii, m); those are then forgotten."""
+        out = [val for k, val in self._open_humps if k == kind]
+        self._open_humps = [(k, val) for k, val in self._open_humps if k != kind]
+        return out
 
     # -- several cars sharing the tires and the drivetrain structure, one batch -------------------------------
     #: per-car parameters :meth:`stacked` gathers per element (everything :meth:`evaluate` and the searches use)
@@ -237,6 +247,7 @@ class CorneringModel:
             raise ValueError("stacked: the cars differ in tires or drivetrain structure")
         out = cls.__new__(cls)
         out.car, out.models, out.ncar = None, list(models), len(models)
+        out._open_humps = []
         for name in ("tire_f", "tire_r", "same_tire", "side", "drive", "compliant"):
             setattr(out, name, getattr(base, name))
         # one np.array of the cars' values per parameter (the same float64 rows as np.stack of np.asarray each,
@@ -1183,9 +1194,9 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, sta
         from lapsim.solvers import fold
 
         r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi, ci=ci, verify=verify)
-    if r is None:
-        p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
-    else:
+    p, x, ok = p_lo.copy(), x_s.copy(), np.zeros(p_lo.size, dtype=bool)
+    uncertain = np.zeros(p_lo.size, dtype=bool)
+    if r is not None:
         p, x, ok = r.p.copy(), r.x.copy(), r.ok.copy()
         # a branch with two humps (issue 17): the elements whose look past ended before p had fallen DIP below
         # the highest fold, and the uncertified ones, search again with the long look pasts (fold.LONG_LOOKS)
@@ -1205,6 +1216,7 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, sta
             # certified only where the long look past closed (p fell DIP below its highest fold); else the
             # next tier, then the multisection from the highest trim any search met
             ok[again] = closed & (r2.p >= p[again])
+            uncertain[again] = ~ok[again] & fold.fold_met(r2)
             if stats is not None:
                 stats.setdefault("again", []).append(again)
                 stats.setdefault("fold_again", []).append(r2)
@@ -1231,6 +1243,13 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, sta
         kw = dict(n_cand=11, extrapolate=False) if tv else {}
         pm, xm = _multisection(model, v_of, c_of, lo.copy(), p_hi[rest].copy(), xlo.copy(), ci=sub, **kw)
         p[rest], x[rest] = pm, xm
+    # the multisection follows the branch only to its first maximum: where a fold was met and no look past
+    # closed, the answer may be a lower hump (issue 17: said, never silent; the callers' notes)
+    for e in np.nonzero(uncertain)[0]:
+        owner = model if model.ncar is None else model.models[int(np.asarray(ci)[e])]
+        owner._open_humps.append(("R", float(1.0 / abs(cfix[e]))) if mv[e] else ("v", float(vfix[e])))
+    if stats is not None:
+        stats["uncertain"] = uncertain
     return p, x
 
 

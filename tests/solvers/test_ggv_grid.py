@@ -139,3 +139,16 @@ def test_an_edge_point_at_the_top_of_the_drive_curve_is_the_steady_state():
     assert inside.all()
     grid = G.build_ggv(car)
     assert np.all(grid.ax_max_table[:, -1] >= 0.0) and np.all(grid.ax_max_table[:, -1] < 1e-4)
+
+
+def test_a_speed_whose_limit_may_be_a_lower_hump_is_noted():
+    """Issue 17: a branch with two humps reports the higher one or says it could not.  fsae-combustion with a
+    2.4 m wheelbase has GGV speeds where a fold was met and no look past could follow the branch until p fell 3 %
+    below it (fold.look_open after every tier): the GGV names them in its notes, and the lap events and
+    ``lapsim ggv`` pass them on; the bundled cars' own GGVs need no such note."""
+    g = build_ggv(load_car("fsae-combustion", ["geometry.wheelbase=2.4"]))
+    assert len(g.notes) == 1 and "Branches with two humps" in g.notes[0] and "m/s" in g.notes[0]
+    for name in ("fst05e", "fsae-combustion"):
+        assert build_ggv(load_car(name)).notes == ()
+    p = _cli("ggv", "fsae-combustion", "--set", "geometry.wheelbase=2.4", "--no-write", "--json")
+    assert p.returncode == 0 and "note: ay_max at" in p.stderr
