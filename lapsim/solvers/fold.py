@@ -186,6 +186,14 @@ def look_open(r: FoldResult) -> np.ndarray:
     return (~r.ok & (r.status != fold_jit.NO_START)) | (r.ok & (r.status == fold_jit.FOLD) & open_past)
 
 
+def finer_may_help(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` for which a look past with smaller steps may close what this one left open: all but those
+    whose look past ran its whole arclength (``PAST_ARC``: smaller steps do not reach further).  Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    return r.info[:, 9] != fold_jit.PAST_ARC
+
+
 def fold_met(r: FoldResult) -> np.ndarray:
     """Elements of ``r`` whose search converged on at least one fold or saw the branch rise above one past it
     (``fold_jit.PAST_HIGHER``): where such an element is not certified, the answer may be the lower of two humps.

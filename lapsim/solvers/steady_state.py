@@ -1199,10 +1199,10 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, sta
     if r is not None:
         p, x, ok = r.p.copy(), r.x.copy(), r.ok.copy()
         # a branch with two humps (issue 17): the elements whose look past ended before p had fallen DIP below
-        # the highest fold, and the uncertified ones, search again with the long look pasts (fold.LONG_LOOKS)
+        # the highest fold, certified or not, search again with the long look pasts (fold.LONG_LOOKS)
         # from the same start; the higher of the two results is kept, certified only where the long look past
         # closed (else it is the multisection's start: a lower fold is never certified past an open look)
-        again = np.nonzero(fold.look_open(r))[0]
+        again = np.nonzero(fold.look_open(r) & fold.fold_met(r))[0]
         for tier in range(len(fold.LONG_LOOKS)):
             if not again.size:
                 break
@@ -1210,17 +1210,20 @@ def limit_search(model, vfix, cfix, mv, p_start, p_hi, ci=None, verify=True, sta
                                   p_hi[again], ci=None if ci is None else np.asarray(ci)[again], verify=verify,
                                   config=fold.long_config(tier))
             closed = r2.ok & ~fold.look_open(r2)
+            top = r2.ok & (r2.p >= p[again])       # a certified fold, the highest point met
             take = r2.p > p[again]
             idx = again[take]
             p[idx], x[idx] = r2.p[take], r2.x[take]
-            # certified only where the long look past closed (p fell DIP below its highest fold); else the
-            # next tier, then the multisection from the highest trim any search met
-            ok[again] = closed & (r2.p >= p[again])
-            uncertain[again] = ~ok[again] & fold.fold_met(r2)
+            # the answer where the long look past closed (p fell DIP below its highest fold); a certified fold
+            # whose look past stayed open is the answer too (the multisection would stop at it) but noted; the
+            # open ones go on to the next tier (smaller steps: not where the look past ran its whole arclength),
+            # the rest to the multisection from the highest trim any search met
+            ok[again] = top
+            uncertain[again] = (top & ~closed) | (~top & fold.fold_met(r2))
             if stats is not None:
                 stats.setdefault("again", []).append(again)
                 stats.setdefault("fold_again", []).append(r2)
-            again = again[~ok[again]]
+            again = again[~closed & fold.finer_may_help(r2)]
     rest = np.nonzero(~ok)[0]
     if stats is not None:
         stats["fold"] = r

@@ -178,16 +178,17 @@ def test_fold_limits_signature_and_drop_in(solved):
     closed = r.ok & ~fold.look_open(r)
     assert np.array_equal(pl[closed], r.p[closed])
     again = stats["again"][0]
-    assert np.array_equal(again, np.nonzero(~closed & (r.status != fold_jit.NO_START))[0])
+    assert np.array_equal(again, np.nonzero(~closed & (r.status != fold_jit.NO_START) & fold.fold_met(r))[0])
     best_p, best_x = r.p.copy(), r.x.copy()
-    done = np.array([], dtype=int)
+    answered = r.ok.copy()
     for el, r2 in zip(stats["again"], stats["fold_again"]):   # the tiers of fold.LONG_LOOKS
+        answered[el] = r2.ok & (r2.p >= best_p[el])         # a certified fold, the highest point met
         up = r2.p > best_p[el]
         best_p[el[up]], best_x[el[up]] = r2.p[up], r2.x[up]
-        done = np.r_[done, el[r2.ok & ~fold.look_open(r2) & (r2.p >= best_p[el])]]
+    done = np.nonzero(answered)[0]
     assert np.array_equal(pl[done], best_p[done])
     rest = stats["fallback"]
-    assert not np.intersect1d(rest, done).size and not np.intersect1d(rest, np.nonzero(closed)[0]).size
+    assert np.array_equal(rest, np.nonzero(~answered)[0])
     if rest.size:
         p_hot, _ = multisection(model, vfix[rest], cfix[rest], mv[rest], best_x[rest], best_p[rest], p_hi[rest])
         assert np.array_equal(pl[rest], p_hot)
