@@ -23,7 +23,10 @@ Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then 
 The search then looks past the fold (``fold_jit``'s module docstring, "The look past"): it follows the branch on
 while p falls, and where the branch rises again converges on the next maximum; the highest fold met is the
 result, certified by 1–3.  Where the branch rose above it past a fold and the search did not converge there, the
-element is not certified (``higher``).
+element is not certified (``higher``).  :func:`look_open` names the elements whose look past ended before p had
+fallen ``fold_jit.DIP`` below the highest fold; ``steady_state.limit_search`` searches those again with the longer
+look pasts of :data:`LONG_LOOKS` (:func:`long_config`) and records where none closed (:func:`fold_met`: the
+answer may be a lower hump, said in the callers' notes).
 
 Elements that fail any of these are returned with ``ok`` False (and the highest trim the search met, a valid lower
 bound and warm start); :func:`limit_search` solves those with the existing multisection, from that trim where

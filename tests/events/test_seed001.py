@@ -97,16 +97,21 @@ def arb_limits():
 
 
 def test_front_arb_orders_the_limit(arb_limits):
-    """A stiffer front bar moves load transfer forward: strictly lower limit (1.469 / 1.399 / 1.389 g)."""
+    """A stiffer front bar moves load transfer forward: strictly lower limit (1.469 / 1.407 / 1.389 g)."""
     ay = [abs(arb_limits[k][1].ay[0]) for k in (5000, 10000, 15000)]
     assert ay[0] > ay[1] > ay[2]
 
 
 @pytest.mark.parametrize("k", [5000, 10000, 15000])
 def test_front_arb_limit_is_the_end_of_the_trimmed_branch(arb_limits, k):
-    """The reported limit equals the fine-ladder continuation's (within 0.2 % in ay): a trim 0.1 % below the
-    reported speed, none 0.5 % above it."""
+    """The reported limit is the end of the branch the fine-ladder continuation follows: a trim 0.5 % below the
+    reported speed, none 0.5 % above it.  With the 10 000 N/m bar the branch has two humps (a dense
+    pseudo-arclength walk from the start trim: 11.7112 m/s, a dip, then 11.7444 m/s; issue 17, "Branches with
+    two humps" in docs/physics-cornering.md): the limit is the higher one, which natural continuation in v, ending
+    at the first, cannot reach — so the trim below is taken 0.5 % below (11.686 m/s, below the first hump)."""
     car, lim = arb_limits[k]
     v = float(lim.v[0])
-    assert trim(car, v * 0.999, 10.0, ladder=40).converged
+    assert trim(car, v * 0.995, 10.0, ladder=40).converged
     assert not trim(car, v * 1.005, 10.0, ladder=40).converged
+    if k == 10000:
+        assert abs(v / 11.74439 - 1.0) < 1e-5, v
