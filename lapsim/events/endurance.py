@@ -165,7 +165,7 @@ def _solve(car, centreline, options, strategy, ggv):
     if plan is not None:
         notes.append(plan_note(plan, em))
     meta = dict(centreline.as_metadata(), line=line_info)
-    notes = track_notes(centreline) + notes
+    notes = track_notes(centreline) + list(getattr(ggv, "notes", ())) + notes
     return Result(event="endurance", car=car, summary=summary, trace=trace, track=meta,
                   notes=lambda: notes + wheel_notes()), em, at_pack or []
 

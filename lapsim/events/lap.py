@@ -547,7 +547,7 @@ def _solve_circuit(car, circuit, event, standing_start, line, ggv, v_end, grid):
     summary["standing_start"] = bool(res.v[0] == 0.0)
     summary["v_top_mps"] = ggv.v_top
     summary.update(line_summary(line_info))
-    notes = track_notes(centreline) + soc_note(em, soc, res.s)
+    notes = track_notes(centreline) + list(getattr(ggv, "notes", ())) + soc_note(em, soc, res.s)
     if not res.converged:
         notes.append(res.convergence_note())
     notes += em.energy_note()

@@ -23,7 +23,10 @@ Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then 
 The search then looks past the fold (``fold_jit``'s module docstring, "The look past"): it follows the branch on
 while p falls, and where the branch rises again converges on the next maximum; the highest fold met is the
 result, certified by 1–3.  Where the branch rose above it past a fold and the search did not converge there, the
-element is not certified (``higher``).
+element is not certified (``higher``).  :func:`look_open` names the elements whose look past ended before p had
+fallen ``fold_jit.DIP`` below the highest fold; ``steady_state.limit_search`` searches those again with the longer
+look pasts of :data:`LONG_LOOKS` (:func:`long_config`) and records where none closed (:func:`fold_met`: the
+answer may be a lower hump, said in the callers' notes).
 
 Elements that fail any of these are returned with ``ok`` False (and the highest trim the search met, a valid lower
 bound and warm start); :func:`limit_search` solves those with the existing multisection, from that trim where
@@ -58,6 +61,15 @@ from lapsim.solvers.trim_settings import FD_STEP, RETRY_ITER, TOL
 
 #: Batches of at least 2 × CHUNK_MIN elements are split over the tire module's thread pool (:mod:`lapsim.threads`).
 CHUNK_MIN = 8
+
+#: The long look pasts (:func:`long_config`): the tunables of ``fold_jit`` they change.  No end after the first
+#: step of a smooth fold, up to 0.3 of arclength past each fold and 6 folds, so that the look past normally ends
+#: where p has fallen ``fold_jit.DIP`` (3 %) below the highest fold met; steps of at most 0.01 (arclength), then,
+#: for the elements still open, 0.004 (the step of tests/solvers/test_fold.py's reference walk near a fold).
+LONG_LOOKS = ({"C_PAST_SMOOTH": float("inf"), "C_PAST_BIG": 0.0, "C_PAST_STEP": 0.01, "C_S_PAST": 0.3, "C_PAST_EVALS": 120.0,
+               "C_MAX_IT": 400.0, "C_MAX_FOLDS": 6.0},
+              {"C_PAST_SMOOTH": float("inf"), "C_PAST_BIG": 0.0, "C_PAST_STEP": 0.004, "C_PAST_FIRST": 0.004, "C_S_PAST": 0.3,
+               "C_PAST_EVALS": 300.0, "C_MAX_IT": 1000.0, "C_MAX_FOLDS": 6.0})
 
 
 @dataclass
@@ -149,6 +161,46 @@ def fold_search(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=T
                       n_verify_res=n_verify_res, dg=dg, info=info,
                       higher=(status == fold_jit.PAST_HIGHER) | (status == fold_jit.NO_CONV),
                       accepted=acc, trace=tr)
+
+
+def long_config(tier: int = 0) -> np.ndarray:
+    """``fold_jit.default_config()`` with the long look past ``LONG_LOOKS[tier]``."""
+    from lapsim.solvers import fold_jit
+
+    cfg = fold_jit.default_config()
+    for name, value in LONG_LOOKS[tier].items():
+        cfg[getattr(fold_jit, name)] = value
+    return cfg
+
+
+def look_open(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` whose search is open to a higher hump: not certified (other than a bad start), or
+    certified with a look past that ended before p had fallen ``fold_jit.DIP`` below the highest fold — by its
+    arclength (``PAST_ARC``), its budget (``PAST_BUDGET``) or a failed step (``PAST_FAILED``).  The look pasts
+    that end after a smooth fold's first step (``PAST_ASPREDICTED``) count as closed (docs/physics-cornering.md,
+    "Branches with two humps", lists what that misses).  Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    past = r.info[:, 9]
+    open_past = (past == fold_jit.PAST_ARC) | (past == fold_jit.PAST_BUDGET) | (past == fold_jit.PAST_FAILED)
+    return (~r.ok & (r.status != fold_jit.NO_START)) | (r.ok & (r.status == fold_jit.FOLD) & open_past)
+
+
+def finer_may_help(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` for which a look past with smaller steps may close what this one left open: all but those
+    whose look past ran its whole arclength (``PAST_ARC``: smaller steps do not reach further).  Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    return r.info[:, 9] != fold_jit.PAST_ARC
+
+
+def fold_met(r: FoldResult) -> np.ndarray:
+    """Elements of ``r`` whose search converged on at least one fold or saw the branch rise above one past it
+    (``fold_jit.PAST_HIGHER``): where such an element is not certified, the answer may be the lower of two humps.
+    Boolean (n,)."""
+    from lapsim.solvers import fold_jit
+
+    return (np.nan_to_num(r.info[:, 10]) >= 1) | (r.status == fold_jit.PAST_HIGHER)
 
 
 def fold_limits(model, vfix, cfix, mv, x_start, p_start, p_hi, ci=None, verify=True):

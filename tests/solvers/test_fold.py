@@ -20,6 +20,7 @@ from lapsim.solvers import steady_state as ss
 
 
 from lapsim.solvers import fold  # noqa: E402
+from lapsim.solvers import fold_jit  # noqa: E402
 
 CARS = {
     "fst05e": lambda: load_car("fst05e"),
@@ -168,20 +169,30 @@ def test_fold_limits_signature_and_drop_in(solved):
     p, x, ok = fold.fold_limits(model, vfix, cfix, mv, x_s, p_lo, p_hi)
     assert np.array_equal(p, r.p) and np.array_equal(x, r.x) and np.array_equal(ok, r.ok)
     assert p.shape == (vfix.size,) and x.shape == (vfix.size, model.n_unknowns) and ok.dtype == bool
-    # the drop-in search: certified elements from the fold search, the others by the multisection (from the
-    # same start trims, so those equal the multisection's bit for bit, or from the fold search's highest trim
-    # where that went up the branch without converging: r.higher)
+    # the drop-in search: certified elements whose look past closed from the fold search; the open ones
+    # (fold.look_open) search again with the long look past; the rest by the multisection from the highest trim
+    # either search met (bit for bit)
     stats = {}
     pl, xl = ss.limit_search(model, vfix, cfix, mv, p_start, p_hi, stats=stats)
+    closed = r.ok & ~fold.look_open(r)
+    assert np.array_equal(pl[closed], r.p[closed])
+    again = stats["again"][0]
+    assert np.array_equal(again, np.nonzero(~closed & (r.status != fold_jit.NO_START) & fold.fold_met(r))[0])
+    best_p, best_x = r.p.copy(), r.x.copy()
+    answered = r.ok.copy()
+    for el, r2 in zip(stats["again"], stats["fold_again"]):   # the tiers of fold.LONG_LOOKS
+        answered[el] = r2.ok & (r2.p >= best_p[el])         # a certified fold, the highest point met
+        up = r2.p > best_p[el]
+        best_p[el[up]], best_x[el[up]] = r2.p[up], r2.x[up]
+    done = np.nonzero(answered)[0]
+    assert np.array_equal(pl[done], best_p[done])
     rest = stats["fallback"]
-    assert np.array_equal(rest, np.nonzero(~r.ok)[0])
-    cold = rest[~r.higher[rest]]
-    hot = rest[r.higher[rest]]
-    assert np.array_equal(pl[cold], p_ms[cold]) and np.array_equal(pl[r.ok], r.p[r.ok])
-    if hot.size:
-        p_hot, _ = multisection(model, vfix[hot], cfix[hot], mv[hot], r.x[hot], r.p[hot], p_hi[hot])
-        assert np.array_equal(pl[hot], p_hot)
+    assert np.array_equal(rest, np.nonzero(~answered)[0])
+    if rest.size:
+        p_hot, _ = multisection(model, vfix[rest], cfix[rest], mv[rest], best_x[rest], best_p[rest], p_hi[rest])
+        assert np.array_equal(pl[rest], p_hot)
     assert np.all(pl >= p_ms * (1.0 - 3e-5))
+    assert np.all(pl >= r.p)                      # never below a trim the fold search met on the branch
 
 
 def test_fold_next_to_the_differential_clip_is_passed():
@@ -384,3 +395,55 @@ def test_the_higher_of_two_humps_is_the_limit(name, ov, v):
     # the production limit is it
     ay = ss.lateral_limit(model.car, np.array([v]))[0]
     assert abs(ay / (r.p[0] * v * v) - 1.0) < 1e-5
+
+
+#: Humps the first search's look past does not reach and the long look pasts of limit_search do (issue 17): the
+#: first search ends on its first fold with its look past open (by its arclength or budget, or a step it could
+#: not take), and the branch rises again past it (fsae-combustion at 6.14 m/s: 2.6 % higher, the lower hump it
+#: reported from 6.1 to 7.4 m/s; at 6.97 m/s the long look past sees the branch rise above the fold and does not
+#: converge there, and the multisection goes on from the highest point it met: 0.9 % higher; with a 2.4 m
+#: wheelbase at 10.17 m/s 0.26 % higher, from 9.5 to 10.6 m/s), or the fold is next to a kink and the
+#: multisection from the start stopped below it (3.6 m at 19.97 m/s, 0.15 %).
+LONG_HUMPS = [("fsae-combustion", [], 6.14, 12.4724), ("fsae-combustion", [], 6.97, 12.7612),
+              ("fsae-combustion", ["geometry.wheelbase=2.4"], 10.17, 13.5912),
+              ("fsae-combustion", ["geometry.wheelbase=3.6"], 19.97, 16.1574)]
+
+
+@pytest.mark.parametrize("name,ov,v,ay_top", LONG_HUMPS)
+def test_the_long_look_past_reaches_the_higher_hump(name, ov, v, ay_top):
+    """The production limit is the branch's highest maximum (the dense walk's, pinned as ay_top to 1e-4), higher
+    than the first search's answer; the walk is the reference of the pinned value."""
+    model = ss.CorneringModel(load_car(name, ov))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model, speeds=np.array([v]))
+    i = slice(1, 2)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    first = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    # the answer before the long look pasts: the first search's, where certified, else the multisection's from
+    # the start trim
+    old = first.p[0] if first.ok[0] else multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])[0][0]
+    ay = ss.lateral_limit(model.car, np.array([v]))[0]
+    assert ay > old * v * v * (1.0 + 1e-3) and ay >= first.p[0] * v * v
+    assert abs(ay / ay_top - 1.0) < 1e-4, ay
+
+
+#: Searches that circle a corner of the branch at its maximum (g jumps sign there) and stop without a fold
+#: (NO_CONV, STUCK): their highest point within BR_TOL of the branch, corrected at its own p, is the
+#: multisection's start (issue 17; from the start trim the multisection stopped 0.66 % and 0.83 % low).
+CORNERS = [("fsae-combustion", ["geometry.wheelbase=3.6"], 21.11), ("fsae-combustion", ["geometry.wheelbase=3.6"], 11.61)]
+
+
+@pytest.mark.parametrize("name,ov,v", CORNERS)
+def test_a_search_stopped_at_a_corner_starts_the_multisection_there(name, ov, v):
+    model = ss.CorneringModel(load_car(name, ov))
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model, speeds=np.array([v]))
+    i = slice(1, 2)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    r = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert not r.ok[0] and r.status[0] in (fold_jit.NO_CONV, fold_jit.STUCK)
+    # the returned state is a trim near the top (the start before)
+    assert residual(model, r.p, r.x, vfix[i], cfix[i], mv[i])[0] < ss.TOL and r.p[0] > 1.5 * p_lo[0]
+    walk = branch_walk(model, v, cfix[1], x_s[0], p_lo[0])
+    ay = ss.lateral_limit(model.car, np.array([v]))[0]
+    p_ms, _ = multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    assert ay > p_ms[0] * v * v * (1.0 + 3e-3)                        # the multisection from the start: low
+    assert abs(ay / (walk.max() * v * v) - 1.0) < 3e-4, (ay, walk.max() * v * v)
