@@ -20,6 +20,7 @@ line number (exit code 2).
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -83,12 +84,18 @@ def _parse_value(key: str, raw: str, file: str, lineno: int):
     if not raw:
         raise InputError(f"{key} has no value", file=file, line=lineno)
     try:
-        return float(raw.replace("D", "e").replace("d", "e"))
+        value = float(raw.replace("D", "e").replace("d", "e"))
     except ValueError:
-        if key in TEXT_KEYS and re.fullmatch(r"[A-Za-z0-9_.\-]+", raw):
-            return raw
-        raise InputError(f"{key}: non-numeric value {raw!r} (expected a number, or text in quotes)",
-                         file=file, line=lineno) from None
+        value = None
+    if value is not None:
+        if not math.isfinite(value):
+            raise InputError(f"{key}: {raw!r} is not a finite number (allowed: a finite number)", file=file,
+                             line=lineno)
+        return value
+    if key in TEXT_KEYS and re.fullmatch(r"[A-Za-z0-9_.\-]+", raw):
+        return raw
+    raise InputError(f"{key}: non-numeric value {raw!r} (expected a number, or text in quotes)",
+                     file=file, line=lineno)
 
 
 def _unit_factor(units: dict, name: str, file: str, lines: dict) -> float:

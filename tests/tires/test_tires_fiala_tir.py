@@ -144,6 +144,17 @@ def test_non_numeric_value_names_line(tmp_path):
     assert str(err.value).startswith(f"{path}:5: ") and "PDY1" in str(err.value)
 
 
+@pytest.mark.parametrize("raw", ["nan", "NaN", "inf", "-Infinity", "1e999"])
+def test_non_finite_value_refused_with_its_line(tmp_path, raw):
+    """A .tir number must be finite: a NaN or infinite coefficient would reach the model (and the result's
+    metadata, which is strict JSON) instead of a one-line error."""
+    path = _write(tmp_path, f"[VERTICAL]\nFNOMIN = 1000\nVERTICAL_DAMPING = {raw}\n")
+    with pytest.raises(InputError) as err:
+        read_tir(path)
+    assert str(err.value).startswith(f"{path}:3: ") and "VERTICAL_DAMPING" in str(err.value)
+    assert "finite" in str(err.value) and "\n" not in str(err.value)
+
+
 def test_missing_file_and_unknown_unit(tmp_path):
     with pytest.raises(InputError, match="no such"):
         read_tir(tmp_path / "nope.tir")
