@@ -87,8 +87,9 @@ def casadi_module():
 class SmoothEnvelope:
     """The QSS's envelope as twice-differentiable CasADi expressions (module docstring).
 
-    ``lateral(v)`` -> ay_max(v); ``constraints(v, ay, ax)`` -> the tabulated envelope's chord constraints; for the
-    exact friction ellipse of a :class:`ConstantGGV`, ``ellipse`` holds (ax0, ay0, ax_drive) instead.
+    ``lateral(v)`` -> ay_max(v); ``constraints(v, q, ax)`` -> the tabulated envelope's chord constraints at the
+    level q >= |ay| / ay_max(v) (``sides`` holds each side's name and chord interpolant); for the exact
+    friction ellipse of a :class:`ConstantGGV`, ``ellipse`` holds (ax0, ay0, ax_drive).
     """
 
     def __init__(self, ggv):
@@ -112,43 +113,37 @@ class SmoothEnvelope:
         # the lateral dependence: the QSS interpolates linearly between the levels, so at each speed the envelope
         # is the polygon through the table's points; its chords k (levels l_k .. l_k+1) are the lines
         # c_k(v) + d_k(v) |r|, r = ay / ay_max(v), and a concave ax_max (a convex ax_min) is their minimum
-        # (maximum): ax <= c_k + d_k |r| for every k, and with d_k <= 0 that is ax <= c_k +- d_k r, smooth in ay
+        # (maximum): ax <= c_k + d_k |r| for every k, and with d_k <= 0 that is ax <= c_k +- d_k r, smooth in ay;
         # chords of nearly collinear neighbours are merged (CHORD_TOL), which keeps the constraint count down
-        self._parts = []
-        blocks = []
-        for table in (axmax, axmin):
+        sp = speed.tolist()
+        self._aym = ca.interpolant("ay_max", "bspline", [sp], aym.tolist())
+        self.sides = []
+        for name, table in (("ax_max", axmax), ("ax_min", axmin)):
             keep = _breakpoints(table, levels, CHORD_TOL)
             lv, tb = levels[keep], table[:, keep]
             slope = np.diff(tb, axis=1) / np.diff(lv)
-            blocks += [tb[:, :-1] - slope * lv[:-1], slope]
-            self._parts.append(slope.shape[1])
-        sp = speed.tolist()
-        self._aym = ca.interpolant("ay_max", "bspline", [sp], aym.tolist())
-        # vector-valued 1-d interpolants: the data of output k at speed i is element i * K + k
-        coef = np.hstack(blocks)
-        self._coef = ca.interpolant("ggv_chords", "bspline", [sp], coef.ravel().tolist())
+            offset = tb[:, :-1] - slope * lv[:-1]
+            # a vector-valued 1-d interpolant: the data of output k at speed i is element i * 2K + k
+            every = ca.interpolant(f"{name}_chords", "bspline", [sp], np.hstack((offset, slope)).ravel().tolist())
+            self.sides.append((name, every))
 
     def lateral(self, v):
         if self.ellipse is not None:
             return self.ellipse[1] + 0.0 * v
         return self._aym(v.T).T   # a row of arguments evaluates the interpolant at each
 
-    def constraints(self, v, ay, ax):
-        """Constraint expressions (g, lb, ub) of ``ax`` at speeds ``v`` and lateral accelerations ``ay`` (columns of
-        equal length N): ax <= c_k +- d_k r and ax >= e_k +- f_k r for every chord k (see __init__)."""
+    def constraints(self, v, q, ax):
+        """Constraint expressions (g, lb, ub) of ``ax`` at speeds ``v`` and levels ``q`` >= |r| (columns of equal
+        length N): ax <= c_k(v) + d_k(v) q for every chord k of ax_max, ax >= e_k(v) + f_k(v) q of ax_min."""
         ca = casadi_module()
-        coef = self._coef(v.T)                 # (sum of 2 K, N)
-        r = (ay / self.lateral(v)).T           # (1, N)
-        axr = ax.T
-        n = r.shape[1]
         out = []
-        row = 0
-        for k, (lo, hi) in zip(self._parts, ((-np.inf, 0.0), (0.0, np.inf))):
-            c, d = coef[row:row + k, :], coef[row + k:row + 2 * k, :]
-            row += 2 * k
-            for sign in (1.0, -1.0):
-                out.append((ca.vec(ca.repmat(axr, k, 1) - (c + sign * d * ca.repmat(r, k, 1))),
-                            np.full(k * n, lo), np.full(k * n, hi)))
+        for side, (_, every) in enumerate(self.sides):
+            cd = every(v.T)                     # (2 K, N)
+            k = cd.shape[0] // 2
+            n = cd.shape[1]
+            expr = ca.vec(ca.repmat(ax.T, k, 1) - (cd[:k, :] + cd[k:, :] * ca.repmat(q.T, k, 1)))
+            out.append((expr, np.full(k * n, -np.inf if side == 0 else 0.0),
+                        np.full(k * n, 0.0 if side == 0 else np.inf)))
         return out
 
 
@@ -275,44 +270,34 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     ax = (v1 * v1 - v0 * v0) / (2.0 * delta) + G * ca.DM(dz) / delta   # acceleration the tires deliver
     ay = u_mid * k_int * cos_b - g_sin_b
     vm = ca.sqrt(u_mid + 1e-9)
-    ay_g = ay / grip_dm
+    ay_g, ax_g = ay / grip_dm, ax / grip_dm
     g, glb, gub = [], [], []
-    if env.ellipse is None:
-        for expr, lo_g, hi_g in env.constraints(vm, ay_g, ax / grip_dm):
-            g.append(expr)
-            glb.append(lo_g)
-            gub.append(hi_g)
-    else:
+    if env.ellipse is not None:
         ax0, ay0, drive = env.ellipse
         g.append((ax / (grip_dm * ax0)) ** 2 + (ay / (grip_dm * ay0)) ** 2)
         glb.append(-np.inf * np.ones(delta.shape[0]))
         gub.append(np.ones(delta.shape[0]))
         if drive is not None:
-            g.append(ax / grip_dm)
+            g.append(ax_g)
             glb.append(-np.inf * np.ones(delta.shape[0]))
             gub.append(drive * np.ones(delta.shape[0]))
-    # cornering limit at each node, for both adjacent intervals (the QSS node limit)
-    for vn in (v0, v1):
-        lat = (vn * vn * k_int * cos_b - g_sin_b) / (grip_dm * env.lateral(vn))
-        g.append(lat)
+    # cornering limit at each node, for both adjacent intervals (the QSS node limit), and with the node's own
+    # curvature: the interval means alone would let a zig-zag (node curvatures of alternating sign, interval means
+    # near zero) pass as straight
+    vnodes = ca.vertcat(vvar, vvar[0]) if periodic else vvar
+    aym_nodes = env.lateral(vnodes)
+    nn = vnodes.shape[0]
+    for vn, aym_n in ((vnodes[0:nn - 1], aym_nodes[0:nn - 1]), (vnodes[1:nn], aym_nodes[1:nn])):
+        g.append((vn * vn * k_int * cos_b - g_sin_b) / (grip_dm * aym_n))
         glb.append(-np.ones(delta.shape[0]))
         gub.append(np.ones(delta.shape[0]))
-    # and with the node's own curvature: the interval means alone would let a zig-zag (node curvatures of
-    # alternating sign, interval means near zero) pass as straight
-    vnodes = ca.vertcat(vvar, vvar[0]) if periodic else vvar
     bank_n, grip_n = np.asarray(circuit.banking, dtype=float), np.asarray(circuit.grip, dtype=float)
-    lat = ((vnodes * vnodes * k_node * ca.DM(np.cos(bank_n)) - ca.DM(G * np.sin(bank_n)))
-           / (ca.DM(grip_n) * env.lateral(vnodes)))
-    g.append(lat)
+    g.append((vnodes * vnodes * k_node * ca.DM(np.cos(bank_n)) - ca.DM(G * np.sin(bank_n)))
+             / (ca.DM(grip_n) * aym_nodes))
     glb.append(-np.ones(circuit.n))
     gub.append(np.ones(circuit.n))
     objective = ca.sum1(2.0 * delta / (v0 + v1))
-    nlp = {"x": ca.vertcat(nvar, vvar), "f": objective, "g": ca.vertcat(*g)}
-    opts = {"ipopt": {"tol": tol, "max_iter": int(max_iter), "print_level": 0, "sb": "yes",
-                      "linear_solver": "mumps", "mu_init": MU_INIT, "bound_push": BOUND_PUSH,
-                      "bound_frac": BOUND_PUSH},
-            "print_time": False}
-    solver = ca.nlpsol("min_time_line", "ipopt", nlp, opts)
+    xvar = ca.vertcat(nvar, vvar)
 
     v_lb = np.full(nv, V_FLOOR)
     v_ub = np.full(nv, env.v_top)
@@ -322,11 +307,40 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
         v_guess[0] = 0.0
     v_guess = np.clip(v_guess, np.where(np.arange(nv) == 0, v_lb, np.maximum(v_lb, 0.5)), v_ub)
     n_guess = np.clip(full_offsets(circuit, start.offset)[:m], lo, hi)
+    x0 = np.concatenate((n_guess, v_guess))
+    lbx, ubx = np.concatenate((lo, v_lb)), np.concatenate((hi, v_ub))
+    if env.ellipse is None:
+        # the tabulated envelope's chords, on variables of their own per interval (a sparse Jacobian, and each
+        # chord's second derivatives in two variables): the acceleration a_j = ax_j / grip_j and the mean speed
+        # w_j = sqrt(u_j) (equality constraints), and the level q_j >= |r_j|, r_j = ay_j / (grip_j ay_max(w_j))
+        # (the chords decrease the ax_max side's bound and increase the ax_min side's with q, so q = |r| wherever
+        # one binds)
+        nint = delta.shape[0]
+        avar, wvar, qvar = ca.SX.sym("a", nint), ca.SX.sym("w", nint), ca.SX.sym("q", nint)
+        r = ay_g / env.lateral(wvar)
+        g += [avar - ax_g, wvar - vm, qvar - r, qvar + r]
+        glb += [np.zeros(nint), np.zeros(nint), np.zeros(nint), np.zeros(nint)]
+        gub += [np.zeros(nint), np.zeros(nint), np.full(nint, np.inf), np.full(nint, np.inf)]
+        for expr, lo_g, hi_g in env.constraints(wvar, qvar, avar):
+            g.append(expr)
+            glb.append(lo_g)
+            gub.append(hi_g)
+        a0, w0, r0 = (np.asarray(e, dtype=float).ravel()
+                      for e in ca.Function("lifted", [xvar], [ax_g, vm, ay_g / env.lateral(vm)])(x0))
+        xvar = ca.vertcat(xvar, avar, wvar, qvar)
+        x0 = np.concatenate((x0, a0, w0, np.abs(r0)))
+        inf = np.full(nint, np.inf)
+        lbx = np.concatenate((lbx, -inf, np.zeros(nint), np.zeros(nint)))
+        ubx = np.concatenate((ubx, inf, inf, inf))
+    ipopt = {"tol": tol, "max_iter": int(max_iter), "print_level": 0, "sb": "yes", "linear_solver": "mumps",
+             "mu_init": MU_INIT, "bound_push": BOUND_PUSH, "bound_frac": BOUND_PUSH}
+    g_all = ca.vertcat(*g)
+    solver = ca.nlpsol("min_time_line", "ipopt", {"x": xvar, "f": objective, "g": g_all},
+                       {"ipopt": ipopt, "print_time": False})
     t_build = _time.perf_counter()
-    sol = solver(x0=np.concatenate((n_guess, v_guess)), lbx=np.concatenate((lo, v_lb)),
-                 ubx=np.concatenate((hi, v_ub)), lbg=np.concatenate(glb), ubg=np.concatenate(gub))
-    stats = solver.stats()
+    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(glb), ubg=np.concatenate(gub))
     t_done, c_done = _time.perf_counter(), _time.process_time()
+    stats = solver.stats()
     status = str(stats.get("return_status", "unknown"))
     iters = int(stats.get("iter_count", -1))
     if not stats.get("success", False):
@@ -347,7 +361,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
                 consistency_percent=float(100.0 * (t_flying - t_ocp) / t_ocp),
                 solver="ipopt", solver_status=status, solver_iterations=iters,
                 solve_time_s=float(t_done - t0), solve_cpu_s=float(c_done - c0),
-                ipopt_time_s=float(t_done - t_build), nodes=int(circuit.n),
+                ipopt_time_s=float(t_done - t_build), constraints=int(g_all.shape[0]), nodes=int(circuit.n),
                 standing_start=standing, periodic=bool(periodic), length_m=line.length,
                 max_abs_offset_m=float(np.max(np.abs(n_full))), pinched_nodes=pinched,
                 half_car_width_m=float(half_car_width), margin_m=float(margin),
