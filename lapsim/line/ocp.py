@@ -68,6 +68,8 @@ CHORD_TOL = 0.02
 #: and the default push (1e-2) would move offsets node by node by 1 cm, i.e. the curvature by 2 * 0.01 / ds^2.
 MU_INIT = 0.1
 BOUND_PUSH = 1e-6
+#: Lowest interval length of the line [m] (a bound of the interval-length variables: keeps ax and the time finite).
+DELTA_FLOOR = 1e-3
 #: Lowest speed at the nodes after the start [m/s] (keeps 2 Delta / (v0 + v1) finite).
 V_FLOOR = 0.05
 
@@ -169,9 +171,10 @@ def _breakpoints(table, levels, tol: float) -> np.ndarray:
 # --------------------------------------------------------------------------------------------------------------
 # The problem
 # --------------------------------------------------------------------------------------------------------------
-def _line_geometry(ca, circuit, n):
-    """CasADi expressions of the offset path's node curvature, interval curvature, interval length (module
-    docstring) for the offsets ``n`` at the distinct nodes (an SX column)."""
+def _line_geometry(ca, circuit, n, kappa=None):
+    """CasADi expressions of the offset path's three-point curvature (at the nodes that have two neighbours), node
+    curvature, interval curvature and interval length (module docstring) for the offsets ``n`` at the distinct
+    nodes (an SX column); with ``kappa`` (a column like the first result) the others are built on it instead."""
     closed = circuit.closed
     m = geometry.distinct(circuit)
     nx, ny = geometry.normals(circuit)
@@ -185,7 +188,8 @@ def _line_geometry(ca, circuit, n):
     lb = ca.sqrt(bx * bx + by * by)
     cx, cy = ax_ + bx, ay_ + by
     lc = ca.sqrt(cx * cx + cy * cy)
-    kap = 2.0 * (ax_ * by - ay_ * bx) / (la * lb * lc)
+    kap3 = 2.0 * (ax_ * by - ay_ * bx) / (la * lb * lc)
+    kap = kap3 if kappa is None else kappa
     if closed:
         k_node = ca.vertcat(kap, kap[0])
         px, py = ca.vertcat(px, px[0]), ca.vertcat(py, py[0])
@@ -197,7 +201,7 @@ def _line_geometry(ca, circuit, n):
     chord = ca.sqrt(dx * dx + dy * dy)
     k_int = 0.5 * (k_node[1:nn] + k_node[0:nn - 1])
     delta = chord * (1.0 + (k_int * chord) ** 2 / 24.0)
-    return k_node, k_int, delta
+    return kap3, k_node, k_int, delta
 
 
 def _bounds(circuit, half_car_width, margin):
@@ -254,7 +258,13 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     nvar = ca.SX.sym("n", m)
     nv = m if periodic else circuit.n
     vvar = ca.SX.sym("v", nv)
-    k_node, k_int, delta = _line_geometry(ca, circuit, nvar)
+    # the curvature at the nodes and the interval lengths are variables of their own (equality constraints): each
+    # constraint then reads a few variables, and the geometry's second derivatives are those of one equation each
+    kap_expr = _line_geometry(ca, circuit, nvar)[0]
+    kvar = ca.SX.sym("kappa", kap_expr.shape[0])
+    _, k_node, k_int, delta_expr = _line_geometry(ca, circuit, nvar, kvar)
+    dvar = ca.SX.sym("delta", delta_expr.shape[0])
+    delta = dvar
     if periodic:
         v0, v1 = vvar, ca.vertcat(vvar[1:nv], vvar[0])
     else:
@@ -271,7 +281,8 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     ay = u_mid * k_int * cos_b - g_sin_b
     vm = ca.sqrt(u_mid + 1e-9)
     ay_g, ax_g = ay / grip_dm, ax / grip_dm
-    g, glb, gub = [], [], []
+    nk, nd = kap_expr.shape[0], delta_expr.shape[0]
+    g, glb, gub = [kvar - kap_expr, dvar - delta_expr], [np.zeros(nk), np.zeros(nd)], [np.zeros(nk), np.zeros(nd)]
     if env.ellipse is not None:
         ax0, ay0, drive = env.ellipse
         g.append((ax / (grip_dm * ax0)) ** 2 + (ay / (grip_dm * ay0)) ** 2)
@@ -297,7 +308,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     glb.append(-np.ones(circuit.n))
     gub.append(np.ones(circuit.n))
     objective = ca.sum1(2.0 * delta / (v0 + v1))
-    xvar = ca.vertcat(nvar, vvar)
+    xvar = ca.vertcat(nvar, vvar, kvar, dvar)
 
     v_lb = np.full(nv, V_FLOOR)
     v_ub = np.full(nv, env.v_top)
@@ -307,8 +318,11 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
         v_guess[0] = 0.0
     v_guess = np.clip(v_guess, np.where(np.arange(nv) == 0, v_lb, np.maximum(v_lb, 0.5)), v_ub)
     n_guess = np.clip(full_offsets(circuit, start.offset)[:m], lo, hi)
-    x0 = np.concatenate((n_guess, v_guess))
-    lbx, ubx = np.concatenate((lo, v_lb)), np.concatenate((hi, v_ub))
+    k0 = np.asarray(ca.Function("kappa", [nvar], [kap_expr])(n_guess), dtype=float).ravel()
+    d0 = np.asarray(ca.Function("delta", [nvar, kvar], [delta_expr])(n_guess, k0), dtype=float).ravel()
+    x0 = np.concatenate((n_guess, v_guess, k0, d0))
+    lbx = np.concatenate((lo, v_lb, np.full(nk, -np.inf), np.full(nd, DELTA_FLOOR)))
+    ubx = np.concatenate((hi, v_ub, np.full(nk, np.inf), np.full(nd, np.inf)))
     if env.ellipse is None:
         # the tabulated envelope's chords, on variables of their own per interval (a sparse Jacobian, and each
         # chord's second derivatives in two variables): the acceleration a_j = ax_j / grip_j and the mean speed
@@ -348,7 +362,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
                           f"iterations on {circuit.name!r}")
     x = np.asarray(sol["x"], dtype=float).ravel()
     n_opt = np.clip(x[:m], lo, hi)
-    v_opt = x[m:]
+    v_opt = x[m:m + nv]
     n_full = full_offsets(circuit, n_opt)
     line = line_to_circuit(circuit, n_full, kind="min-time")
     qss = solve_qss(line, ggv, standing_start=standing)
