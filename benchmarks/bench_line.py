@@ -1,4 +1,6 @@
-"""Racing-line benchmarks: the minimum-curvature line of a ~1 km closed track at 0.5 m (target <= 1 s)."""
+"""Racing-line benchmarks: the minimum-curvature line of a ~1 km closed track at 0.5 m (target <= 1 s); the
+minimum-time line (optimal control, the extra ``lapsim[ocp]``) of the bundled autocross at 0.5 m with the fst05e
+GGV (target <= 20 s; two timed runs, no warm-up: each is tens of seconds)."""
 
 from pathlib import Path
 
@@ -30,7 +32,20 @@ def km_track():
 def cases():
     km = km_track()
     ax = load_track(_ROOT / "tracks" / "autocross.toml")
-    return [
+    out = [
         (f"min_curvature_{km.length:.0f}m_closed_0.5m", lambda: min_curvature_line(km, 0.6, 0.2)),
         (f"min_curvature_autocross_{ax.length:.0f}m_0.5m", lambda: min_curvature_line(ax, 0.6, 0.2)),
     ]
+    try:
+        import casadi  # noqa: F401
+    except ImportError:
+        return out      # the min-time line needs the optional extra
+    from lapsim.config.loader import load_car
+    from lapsim.line import apply_line
+    from lapsim.solvers.ggv import car_ggv
+
+    car = load_car(_ROOT / "cars" / "fst05e.toml")
+    ggv = car_ggv(car)
+    # what `lapsim run autocross fst05e --line min-time` does after the GGV: warm start, OCP, QSS timings
+    out.append((f"min_time_autocross_{ax.length:.0f}m_0.5m_fst05e", lambda: apply_line(ax, "min-time", car, ggv), 2))
+    return out

@@ -69,6 +69,8 @@ TARGETS = (
     (("sweep.sweep_jobs2_x256_skidpad+acceleration+autocross", "sweep.sweep_jobs2_x32_skidpad+acceleration+autocross"),
      0.006, (256, 32), "issue 7: 10 000 variants × 3 events ≤ 60 s on 2 cores, i.e. ≤ 6 ms wall per variant: marginal wall time per variant, `--jobs 2` ((x256 − x32) / 224, no start-up)"),
     ("line.min_curvature_943m_closed_0.5m", 1.0, 1, "issue 10: min-curvature line, ~1 km at 0.5 m ≤ 1 s"),
+    ("line.min_time_autocross_806m_0.5m_fst05e", 20.0, 1,
+     "issue 21: min-time line (optimal control), bundled autocross at 0.5 m ≤ 20 s"),
     ("transient.step_steer_10s_mf", 1.0, 1, "issue 9: a 10 s manoeuvre ≤ 1 s"),
     ("transient.step_steer_10s_mf_vertical", 1.0, 1, "issue 22: a 10 s manoeuvre with the vertical model ≤ 1 s"),
 )
@@ -152,9 +154,10 @@ def main(argv=None) -> int:
               "a(v, gear) table dominates). Multi-process sweep throughput: the `sweep.*` cases below.", ""]
     L += ["## All cases", ""]
     for g in sorted(groups):
-        L += [f"### {g}", "", "| case | median | min | runs |", "|---|---|---|---|"]
+        L += [f"### {g}", "", "| case | median | min | CPU (median) | runs |", "|---|---|---|---|---|"]
         for r in groups[g]:
-            L.append(f"| `{r['case']}` | {fmt(r['median_s'])} | {fmt(r['min_s'])} | {r['runs']} |")
+            cpu = fmt(r["cpu_median_s"]) if "cpu_median_s" in r else "—"
+            L.append(f"| `{r['case']}` | {fmt(r['median_s'])} | {fmt(r['min_s'])} | {cpu} | {r['runs']} |")
         L.append("")
     from lapsim.docmarkers import replace_between
     from lapsim.results.io import atomic_write

@@ -115,3 +115,43 @@ def test_cli_missing_extra_exits_2_before_the_ggv(monkeypatch, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err == f"error: {MISSING_EXTRA}" and "\n" not in err
+
+
+def test_bundled_cone_map_min_time_beats_min_curvature_and_reports_the_solver():
+    """The bundled closed cone map (217 m, 0.5 m mesh) with the fst05e GGV, through the lap event: the min-time
+    line is no slower than the min-curvature line, lies in the corridor, its QSS time is the OCP's within 0.1 %,
+    and the metadata names the solver's status and iteration count.  (Every bundled track: make validate.)"""
+    from lapsim.config.loader import load_car
+    from lapsim.events.lap import solve_circuit
+    from lapsim.track import load_track
+
+    car = load_car("fst05e")
+    track = load_track("conemap-example")
+    mc = solve_circuit(car, track, "lap", line="min-curvature")
+    mt = solve_circuit(car, track, "lap", line="min-time")
+    info = mt.track["line"]
+    assert info["kind"] == "min-time" and mt.summary["line"] == "min-time"
+    assert info["solver_status"] == "Solve_Succeeded" and info["solver_iterations"] > 0
+    assert mt.summary["time_s"] <= mc.summary["time_s"]
+    assert mt.summary["time_s"] == pytest.approx(info["time_s"], rel=1e-12)
+    assert abs(info["consistency_percent"]) < 0.1
+    from lapsim.line.mincurv import half_track, offset_bounds
+
+    offset = np.asarray(mt.trace["line_offset_m"], dtype=float)
+    lower, upper, _ = offset_bounds(track, half_track(car), MARGIN)
+    assert np.all(offset >= lower - 1e-9) and np.all(offset <= upper + 1e-9)
+
+
+def test_cli_line_that_does_not_converge_exits_1(monkeypatch, capsys):
+    """A min-time line IPOPT does not converge on is exit 1 with the reason, not a result."""
+    import functools
+
+    from lapsim.cli.main import main
+    from lapsim.line import ocp
+
+    monkeypatch.setattr(ocp, "ocp_line", functools.partial(ocp.ocp_line, max_iter=2))
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "lap", "fst05e", "--track", "conemap-example", "--line", "min-time", "--no-write"])
+    assert exc.value.code == 1
+    err = capsys.readouterr().err.strip()
+    assert "did not converge" in err and "Maximum_Iterations_Exceeded" in err and "\n" not in err
