@@ -68,6 +68,9 @@ CHORD_TOL = 0.02
 #: and the default push (1e-2) would move offsets node by node by 1 cm, i.e. the curvature by 2 * 0.01 / ds^2.
 MU_INIT = 0.1
 BOUND_PUSH = 1e-6
+#: IPOPT refines a linear solve only when its residual asks for it (the default, one step always, doubles the
+#: back-solve time and changed no solution tried).
+MIN_REFINEMENT_STEPS = 0
 #: Lowest interval length of the line [m] (a bound of the interval-length variables: keeps ax and the time finite).
 DELTA_FLOOR = 1e-3
 #: Lowest speed at the nodes after the start [m/s] (keeps 2 Delta / (v0 + v1) finite).
@@ -174,7 +177,7 @@ def _breakpoints(table, levels, tol: float) -> np.ndarray:
 def _line_geometry(ca, circuit, n, kappa=None):
     """CasADi expressions of the offset path's three-point curvature (at the nodes that have two neighbours), node
     curvature, interval curvature and interval length (module docstring) for the offsets ``n`` at the distinct
-    nodes (an SX column); with ``kappa`` (a column like the first result) the others are built on it instead."""
+    nodes (an MX column); with ``kappa`` (a column like the first result) the others are built on it instead."""
     closed = circuit.closed
     m = geometry.distinct(circuit)
     nx, ny = geometry.normals(circuit)
@@ -255,15 +258,15 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     m = lo.size
     env = SmoothEnvelope(ggv)
 
-    nvar = ca.SX.sym("n", m)
+    nvar = ca.MX.sym("n", m)
     nv = m if periodic else circuit.n
-    vvar = ca.SX.sym("v", nv)
+    vvar = ca.MX.sym("v", nv)
     # the curvature at the nodes and the interval lengths are variables of their own (equality constraints): each
     # constraint then reads a few variables, and the geometry's second derivatives are those of one equation each
     kap_expr = _line_geometry(ca, circuit, nvar)[0]
-    kvar = ca.SX.sym("kappa", kap_expr.shape[0])
+    kvar = ca.MX.sym("kappa", kap_expr.shape[0])
     _, k_node, k_int, delta_expr = _line_geometry(ca, circuit, nvar, kvar)
-    dvar = ca.SX.sym("delta", delta_expr.shape[0])
+    dvar = ca.MX.sym("delta", delta_expr.shape[0])
     delta = dvar
     if periodic:
         v0, v1 = vvar, ca.vertcat(vvar[1:nv], vvar[0])
@@ -330,7 +333,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
         # (the chords decrease the ax_max side's bound and increase the ax_min side's with q, so q = |r| wherever
         # one binds)
         nint = delta.shape[0]
-        avar, wvar, qvar = ca.SX.sym("a", nint), ca.SX.sym("w", nint), ca.SX.sym("q", nint)
+        avar, wvar, qvar = ca.MX.sym("a", nint), ca.MX.sym("w", nint), ca.MX.sym("q", nint)
         r = ay_g / env.lateral(wvar)
         g += [avar - ax_g, wvar - vm, qvar - r, qvar + r]
         glb += [np.zeros(nint), np.zeros(nint), np.zeros(nint), np.zeros(nint)]
@@ -347,7 +350,8 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
         lbx = np.concatenate((lbx, -inf, np.zeros(nint), np.zeros(nint)))
         ubx = np.concatenate((ubx, inf, inf, inf))
     ipopt = {"tol": tol, "max_iter": int(max_iter), "print_level": 0, "sb": "yes", "linear_solver": "mumps",
-             "mu_init": MU_INIT, "bound_push": BOUND_PUSH, "bound_frac": BOUND_PUSH}
+             "mu_init": MU_INIT, "bound_push": BOUND_PUSH, "bound_frac": BOUND_PUSH,
+             "min_refinement_steps": MIN_REFINEMENT_STEPS}
     g_all = ca.vertcat(*g)
     solver = ca.nlpsol("min_time_line", "ipopt", {"x": xvar, "f": objective, "g": g_all},
                        {"ipopt": ipopt, "print_time": False})
