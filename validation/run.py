@@ -472,6 +472,49 @@ def lap_events():
             + table(["event", "lapsim"], rows))
 
 
+@section("Racing lines on the bundled tracks (fst05e)")
+def racing_lines():
+    """Issue 21: on every bundled open/closed track the min-time line (optimal control) is no slower than the
+    min-curvature line, and the QSS re-run on it gives the OCP's own time within 0.1 %."""
+    need("casadi")
+    from lapsim.config.loader import load_car
+    from lapsim.events.lap import solve_circuit
+    from lapsim.solvers.ggv import car_ggv
+    from lapsim.track import load_track
+
+    car = load_car("fst05e")
+    ggv = car_ggv(car)
+    rows, bad = [], []
+    files = sorted(p for p in (ROOT / "tracks").iterdir() if p.suffix in (".toml", ".yaml", ".csv"))
+    for path in files:
+        track = load_track(path)
+        if type(track).__name__ != "Circuit" or not np.all(np.isfinite(track.width_left)):
+            continue   # acceleration and skid-pad files, and a track without widths, have no racing line
+        times = {}
+        for kind in ("centreline", "min-curvature", "min-time"):
+            c0 = time.process_time()
+            res = solve_circuit(car, track, "lap", line=kind, ggv=ggv)
+            times[kind] = res.summary["time_s"]
+        cpu = time.process_time() - c0
+        info = res.track["line"]
+        ok = times["min-time"] <= times["min-curvature"] and abs(info["consistency_percent"]) < 0.1
+        if not ok:
+            bad.append(path.name)
+        rows.append((f"`{path.name}`", f"{track.length:.0f} m", "closed" if track.closed else "open",
+                     f"{times['centreline']:.3f} s", f"{times['min-curvature']:.3f} s", f"{times['min-time']:.3f} s",
+                     f"{100 * (times['min-time'] / times['min-curvature'] - 1):+.2f} %",
+                     f"{info['consistency_percent']:+.4f} %", info["solver_iterations"], f"{cpu:.1f} s",
+                     "yes" if ok else "**NO**"))
+    if bad:
+        raise AssertionError(f"min-time slower than min-curvature, or QSS and OCP apart by >= 0.1 %: {bad}")
+    return (["Lap (standing start on open tracks, flying lap on closed ones) on each bundled track file with widths, "
+             "0.5 m mesh, margin 0.2 m: the min-time line must be no slower than the min-curvature line and its "
+             "QSS time within 0.1 % of the OCP's own (`consistency`, flying lap).  CPU: the min-time run (warm "
+             "start, OCP, QSS), this process.", ""]
+            + table(["track", "length", "kind", "centreline", "min-curvature", "min-time", "vs min-curvature",
+                     "QSS − OCP", "IPOPT iterations", "CPU", "ok"], rows))
+
+
 # ==============================================================================================================
 
 def main() -> int:
