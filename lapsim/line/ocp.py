@@ -56,8 +56,10 @@ from lapsim.solvers.envelope import DEFAULT_V_TOP, ConstantGGV, GGVGrid
 #: The message when CasADi is not installed (an InputError: exit 2).
 MISSING_EXTRA = ("--line min-time needs the optional extra 'ocp' (CasADi with IPOPT), which is not installed: "
                  "pip install 'lapsim[ocp]'")
-#: IPOPT's convergence tolerance (scaled NLP error) and iteration limit.
-DEFAULT_TOL = 1e-8
+#: IPOPT's convergence tolerance (scaled NLP error) and iteration limit.  1e-6 against 1e-8: 57 instead of 66
+#: iterations on the bundled autocross, 76 instead of 84 on the endurance track, the QSS time of the line within
+#: 0.0005 % (the consistency the issue asks for is 0.1 %).
+DEFAULT_TOL = 1e-6
 DEFAULT_MAX_ITER = 3000
 #: The smooth envelope interpolates the tabulated one on a speed grid of this step [m/s] ...
 SPEED_STEP = 1.0
