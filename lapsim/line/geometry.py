@@ -47,7 +47,7 @@ def offset_points(circuit, offsets, nrm=None) -> tuple[np.ndarray, np.ndarray]:
     return circuit.x[:m] + n * nx[:m], circuit.y[:m] + n * ny[:m]
 
 
-def _triples(m: int, closed: bool):
+def triples(m: int, closed: bool):
     """Indices (prev, cur, next) of the nodes that carry a curvature: all m nodes (periodic) or the interior."""
     if closed:
         cur = np.arange(m)
@@ -69,7 +69,7 @@ def menger(px, py, closed: bool, with_gradient: bool = False):
     (|a| + |b|)/2 [m], the length of path the node stands for -- and, with ``with_gradient``, ``(g_prev, g_cur,
     g_next)``, each a pair (d kappa/dx, d kappa/dy) of arrays [1/m^2].
     """
-    ip, ic, inx = _triples(px.size, closed)
+    ip, ic, inx = triples(px.size, closed)
     ax, ay = px[ic] - px[ip], py[ic] - py[ip]
     bx, by = px[inx] - px[ic], py[inx] - py[ic]
     cx, cy = ax + bx, ay + by

@@ -26,13 +26,18 @@ periodic flying lap (line and speeds periodic), whose line a standing-start lap 
 
 The envelope is the one the QSS reads, made twice differentiable for a Newton-type solver: the QSS interpolates a
 :class:`GGVGrid` linearly in r = |ay|/ay_max(v), so at each speed it is the polygon through the table's levels, and
-a concave ax_max (convex ax_min) is the minimum (maximum) of its chords c_k + d_k |r|; each chord is the pair of
-constraints ax <= c_k +- d_k r (d_k <= 0), linear in ay, with c_k(v), d_k(v) and ay_max(v) cubic B-splines
-(CasADi ``interpolant``) through the QSS's envelope sampled every SPEED_STEP.  A :class:`ConstantGGV` is its
-exact friction ellipse (ax/ax0)^2 + (ay/ay0)^2 <= 1 (and the drive cap ax <= ax_drive), smooth as it stands.
+a concave ax_max (convex ax_min) is the minimum (maximum) of its chords c_k + d_k |r|, with c_k(v), d_k(v) and
+ay_max(v) cubic B-splines (CasADi ``interpolant``) through the QSS's envelope sampled every SPEED_STEP.  Each
+interval carries lifted variables for them -- a_j = ax_j / grip_j and w_j = sqrt(u_j) (equalities), the level
+q_j >= |r_j| (q >= r, q >= -r) -- and each chord is the one constraint a_j <= c_k(w_j) + d_k(w_j) q_j (d_k <= 0;
+the ax_min side's slopes are >= 0, so a larger q only tightens and q = |r| wherever a chord binds).  The node
+curvatures and the interval lengths are lifted too (equalities with the Menger curvature and the arc length).  A
+:class:`ConstantGGV` is its exact friction ellipse (ax/ax0)^2 + (ay/ay0)^2 <= 1 (and the drive cap ax <= ax_drive),
+smooth as it stands.
 
-Solved by IPOPT (exact Hessian from CasADi's algorithmic differentiation, MUMPS), warm-started from the
-minimum-curvature line and the QSS speed profile on it.  Needs the optional extra ``lapsim[ocp]`` (CasADi).
+Solved by IPOPT (exact Hessian from CasADi's algorithmic differentiation of an MX graph of vector operations,
+MUMPS), warm-started from the minimum-curvature line and the QSS speed profile on it.  Needs the optional extra
+``lapsim[ocp]`` (CasADi).
 Formulations this follows in spirit: Lipp & Boyd, *Minimum-time speed optimisation over a fixed path* (IJC 2014:
 v^2 and a fixed-path time integral); Christ et al., *Time-optimal trajectory planning for a race car considering
 variable tyre-road friction coefficients* (VSD 2019: curvilinear coordinates, IPOPT through CasADi); Perantoni &
@@ -187,7 +192,7 @@ def _line_geometry(ca, circuit, n, kappa=None):
     nx, ny = geometry.normals(circuit)
     px = ca.DM(circuit.x[:m]) + n * ca.DM(nx[:m])
     py = ca.DM(circuit.y[:m]) + n * ca.DM(ny[:m])
-    ip, ic, inx = geometry._triples(m, closed)
+    ip, ic, inx = geometry.triples(m, closed)
     take = lambda e, idx: e[idx.tolist()]  # noqa: E731
     ax_, ay_ = take(px, ic) - take(px, ip), take(py, ic) - take(py, ip)
     bx, by = take(px, inx) - take(px, ic), take(py, inx) - take(py, ic)
