@@ -69,9 +69,10 @@ DEFAULT_MAX_ITER = 3000
 #: The smooth envelope interpolates the tabulated one on a speed grid of this step [m/s] ...
 SPEED_STEP = 1.0
 #: Neighbouring chords of the tabulated envelope are merged while the merged polygon stays within this of the
-#: table at every speed [m/s^2] (it lies below it: a conservative envelope).  fst05e: 9 + 14 chords instead of
-#: 20 + 20; on the bundled autocross the QSS time of the line moves by +0.003 % against 0.02 m/s^2 (18 + 20
-#: chords), and IPOPT needs 66 iterations instead of 110 (13 s of CPU instead of 28 s).
+#: table at every speed [m/s^2] (inside it where the table is concave in |ay|: a conservative envelope; fst05e's
+#: ax_max is slightly convex at a few low-speed points, where it passes <= 0.001 m/s^2 outside).  fst05e: 9 + 14
+#: chords instead of 20 + 20; on the bundled autocross the QSS time of the line moves by +0.003 % against
+#: 0.02 m/s^2 (18 + 20 chords), and IPOPT needs 66 iterations instead of 110 (13 s of CPU instead of 28 s).
 CHORD_TOL = 0.1
 #: IPOPT's initial barrier parameter and bound push: the warm start lies on the corridor edges and the envelope,
 #: and the default push (1e-2) would move offsets node by node by 1 cm, i.e. the curvature by 2 * 0.01 / ds^2.

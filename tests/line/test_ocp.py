@@ -155,3 +155,29 @@ def test_cli_line_that_does_not_converge_exits_1(monkeypatch, capsys):
     assert exc.value.code == 1
     err = capsys.readouterr().err.strip()
     assert "did not converge" in err and "Maximum_Iterations_Exceeded" in err and "\n" not in err
+
+
+def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
+    """The OCP's envelope is the minimum (ax_max) / maximum (ax_min) of the chord lines kept after merging
+    neighbours within CHORD_TOL.  On fst05e's GGV it lies inside the QSS's table by at most CHORD_TOL and outside
+    it by at most 1e-3 m/s^2 (the table's ax_max is slightly convex in |ay| at a few low-speed points, where a
+    merged chord can pass above it), with fewer chords than the table's 20 intervals."""
+    from lapsim.config.loader import load_car
+    from lapsim.line.ocp import CHORD_TOL, _breakpoints
+    from lapsim.solvers.ggv import car_ggv
+
+    grid = car_ggv(load_car("fst05e"))
+    levels = np.asarray(grid.levels, dtype=float)
+    speed = np.linspace(0.0, grid.v_top, 38)
+    ay = np.asarray(grid.ay_max(speed))[:, None] * levels[None, :]
+    vv = np.repeat(speed[:, None], levels.size, axis=1)
+    for table, sign in ((np.asarray(grid.ax_max(vv, ay)), 1.0), (np.asarray(grid.ax_min(vv, ay)), -1.0)):
+        keep = _breakpoints(table, levels, CHORD_TOL)
+        assert keep[0] == 0 and keep[-1] == levels.size - 1 and keep.size < levels.size
+        lv, tb = levels[keep], table[:, keep]
+        slope = np.diff(tb, axis=1) / np.diff(lv)
+        lines = (tb[:, :-1] - slope * lv[:-1])[:, :, None] + slope[:, :, None] * levels[None, None, :]
+        envelope = lines.min(axis=1) if sign > 0 else lines.max(axis=1)
+        outside = sign * (envelope - table)
+        assert np.max(outside) <= 1e-3
+        assert np.max(-outside) <= CHORD_TOL + 1e-12
