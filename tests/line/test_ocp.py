@@ -181,3 +181,23 @@ def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
         outside = sign * (envelope - table)
         assert np.max(outside) <= 1e-3
         assert np.max(-outside) <= CHORD_TOL + 1e-12
+
+
+def test_sweep_event_option_solves_one_min_time_line_per_variant():
+    """A study's ``[[event]]`` with ``line = "min-time"`` runs the optimal-control line for every variant: each row is
+    that variant's own min-time lap, equal to the single run of that car (and a grippier car's line is faster)."""
+    from lapsim.config.loader import load_car
+    from lapsim.events.lap import solve_circuit
+    from lapsim.sweep import EventSpec, Study, make_axis, run_sweep
+    from lapsim.track import load_track
+
+    study = Study(car="fst05e", events=[EventSpec("lap", track="circle15", options={"line": "min-time"})],
+                  axes=[make_axis("aero.cl_a", "2.5,4.0")])
+    df = run_sweep(study, jobs=1).table
+    assert (df["status"] == "ok").all() and list(df["line"]) == ["min-time", "min-time"]
+    track = load_track("circle15")
+    for _, row in df.iterrows():
+        car = load_car("fst05e", [f"aero.cl_a={row['aero.cl_a']!r}"])
+        single = solve_circuit(car, track, "lap", line="min-time").summary["time_s"]
+        assert row["time_s"] == pytest.approx(single, rel=1e-9)
+    assert df["time_s"].iloc[1] < df["time_s"].iloc[0]
