@@ -134,7 +134,7 @@ class SmoothEnvelope:
         self._aym = ca.interpolant("ay_max", "bspline", [sp], aym.tolist())
         self.sides = []
         for name, table in (("ax_max", axmax), ("ax_min", axmin)):
-            keep = _breakpoints(table, levels, CHORD_TOL)
+            keep = chord_breakpoints(table, levels, CHORD_TOL)
             lv, tb = levels[keep], table[:, keep]
             slope = np.diff(tb, axis=1) / np.diff(lv)
             offset = tb[:, :-1] - slope * lv[:-1]
@@ -162,9 +162,12 @@ class SmoothEnvelope:
         return out
 
 
-def _breakpoints(table, levels, tol: float) -> np.ndarray:
+def chord_breakpoints(table, levels, tol: float) -> np.ndarray:
     """Indices of the levels kept as polygon vertices: greedily drop the interior level whose removal moves the
-    polygon least, while the largest deviation from the full table (over all speeds and levels) stays <= tol."""
+    polygon least, while the largest deviation from the full table (over all speeds and levels) stays <= tol.
+
+    ``table``: (n_speeds, n_levels) ax_max or ax_min [m/s^2] at the normalised levels ``levels`` (n_levels,),
+    0 .. 1; ``tol`` [m/s^2].  The first and last level are always kept."""
     keep = list(range(levels.size))
 
     def error(idx):

@@ -163,7 +163,7 @@ def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
     it by at most 1e-3 m/s^2 (the table's ax_max is slightly convex in |ay| at a few low-speed points, where a
     merged chord can pass above it), with fewer chords than the table's 20 intervals."""
     from lapsim.config.loader import load_car
-    from lapsim.line.ocp import CHORD_TOL, _breakpoints
+    from lapsim.line.ocp import CHORD_TOL, chord_breakpoints
     from lapsim.solvers.ggv import car_ggv
 
     grid = car_ggv(load_car("fst05e"))
@@ -172,7 +172,7 @@ def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
     ay = np.asarray(grid.ay_max(speed))[:, None] * levels[None, :]
     vv = np.repeat(speed[:, None], levels.size, axis=1)
     for table, sign in ((np.asarray(grid.ax_max(vv, ay)), 1.0), (np.asarray(grid.ax_min(vv, ay)), -1.0)):
-        keep = _breakpoints(table, levels, CHORD_TOL)
+        keep = chord_breakpoints(table, levels, CHORD_TOL)
         assert keep[0] == 0 and keep[-1] == levels.size - 1 and keep.size < levels.size
         lv, tb = levels[keep], table[:, keep]
         slope = np.diff(tb, axis=1) / np.diff(lv)
