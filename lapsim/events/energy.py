@@ -51,9 +51,21 @@ def strategy_of(car, circuit, options) -> str:
     return name
 
 
+class Schedule(tuple):
+    """``(standing laps, flying laps)`` of an endurance, with ``kinds`` the order of its laps ("standing" /
+    "flying"), which the accumulator's losses need (the state of charge and the temperatures carry over)."""
+
+    def __new__(cls, kinds):
+        self = super().__new__(cls, (list(kinds).count("standing"), list(kinds).count("flying")))
+        self.kinds = tuple(kinds)
+        return self
+
+
 @dataclasses.dataclass
 class Laps:
-    """One evaluation: the flying and standing laps, their channels, and the run's totals over ``counts``."""
+    """One evaluation: the flying and standing laps, their channels, and the run's totals over ``counts``;
+    ``at_pack`` every lap's channels at the accumulator in order (:meth:`~lapsim.events.lap.EnergyModel.lap_losses`;
+    None without a drive-loss model)."""
 
     flying: object
     standing: object
@@ -64,13 +76,26 @@ class Laps:
     energy_J: float
     time_s: float
     parameter: float = math.nan
+    at_pack: list | None = None
 
 
 def evaluate(flying, standing, ch_f, ch_s, em, ggv, counts, parameter=math.nan) -> Laps:
-    """:class:`Laps` of the two lap results with their channels; ``counts`` = (standing laps, flying laps)."""
+    """:class:`Laps` of the two lap results with their channels; ``counts`` = (standing laps, flying laps), a
+    :class:`Schedule` with a drive-loss model (the energy is then the cells', lap after lap)."""
     n_s, n_f = counts
-    e = n_s * float(ch_s["energy_J"][-1]) + n_f * float(ch_f["energy_J"][-1])
-    return Laps(flying, standing, ch_f, ch_s, em, ggv, e, n_s * standing.time + n_f * flying.time, parameter)
+    at_pack = None
+    if em.losses:
+        at_pack, state = [], em.initial_state()
+        for kind in counts.kinds:
+            ch, state = em.lap_losses(ch_s if kind == "standing" else ch_f, state)
+            at_pack.append(ch)
+        e = state.energy_J
+    elif em.bsfc_map is not None:   # the fuel of the laps, in the budget's unit
+        e = em.fuel_energy(n_s * ch_s["fuel_kg"] + n_f * ch_f["fuel_kg"])
+    else:
+        e = n_s * float(ch_s["energy_J"][-1]) + n_f * float(ch_f["energy_J"][-1])
+    return Laps(flying, standing, ch_f, ch_s, em, ggv, e, n_s * standing.time + n_f * flying.time, parameter,
+                at_pack)
 
 
 @dataclasses.dataclass
@@ -149,6 +174,12 @@ def _search(evaluate_at, feasible, infeasible, budget, strategy, pname, log=Fals
 
 
 def _cannot_finish(strategy, least: Laps, budget, pname, bound) -> str:
+    em = least.em
+    if getattr(em, "bsfc_map", None) is not None:   # the budget counts fuel: say it in litres
+        per_l = em.fuel_density / em.bsfc_ref
+        return (f"the endurance cannot finish on {budget / per_l:.4g} L of fuel with the {strategy} strategy: "
+                f"it needs at least {least.energy_J / per_l:.4g} L ({pname} = {bound:.4g}); give more fuel "
+                "(fuel.capacity_L) or another --energy-strategy")
     return (f"the endurance cannot finish on {budget / J_PER_KWH:.4g} kWh usable with the {strategy} strategy: "
             f"its least energy is {least.energy_J / J_PER_KWH:.4g} kWh ({pname} = {bound:.4g}); give more capacity "
             "or another --energy-strategy")
@@ -523,14 +554,29 @@ def _optimal(circuit, ggv, em, base: Laps, counts, budget) -> Plan:
         mid = at(lam_mid) if lam_mid > lam_lo else base
         if mid.energy_J <= budget:
             plan = _search(at, (lam_mid, mid), (lam_lo, base), budget, "optimal", "lambda_s_per_J", log=True)
-            plan.dtime_denergy = -plan.parameter
+            plan.dtime_denergy = _marginal(at, plan.parameter, em)
             return plan
         least = at(lam_hi)
         if least.energy_J > budget:
             raise SolverError(_cannot_finish("optimal", least, budget, "cruise speed (m/s)", V_CRUISE_MIN))
         plan = _search(at, (lam_hi, least), (lam_mid, mid), budget, "optimal", "lambda_s_per_J", log=True)
-    plan.dtime_denergy = -plan.parameter
+    plan.dtime_denergy = _marginal(at, plan.parameter, em)
     return plan
+
+
+#: relative step of λ in the finite difference of dT/dE with the drive-loss models
+LAMBDA_STEP = 0.02
+
+
+def _marginal(at, lam: float, em) -> float:
+    """dT/dE at the optimum [s/J]: −λ (the price the optimum equalises, per joule of the channels' energy); with the
+    drive-loss models, whose budget is the cells' energy (the I²R of a joule more is not in λ), the central
+    difference of the run's time and energy at λ(1 ± :data:`LAMBDA_STEP`) (docs/physics-energy.md)."""
+    if not em.losses:
+        return -lam
+    lo, hi = at(lam * (1.0 - LAMBDA_STEP)), at(lam * (1.0 + LAMBDA_STEP))
+    de = hi.energy_J - lo.energy_J
+    return (hi.time_s - lo.time_s) / de if de != 0.0 else -lam
 
 
 def _guided(at, saved, lam_lo, lam_mid, base: Laps, budget) -> Plan:

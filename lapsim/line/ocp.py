@@ -26,13 +26,18 @@ periodic flying lap (line and speeds periodic), whose line a standing-start lap 
 
 The envelope is the one the QSS reads, made twice differentiable for a Newton-type solver: the QSS interpolates a
 :class:`GGVGrid` linearly in r = |ay|/ay_max(v), so at each speed it is the polygon through the table's levels, and
-a concave ax_max (convex ax_min) is the minimum (maximum) of its chords c_k + d_k |r|; each chord is the pair of
-constraints ax <= c_k +- d_k r (d_k <= 0), linear in ay, with c_k(v), d_k(v) and ay_max(v) cubic B-splines
-(CasADi ``interpolant``) through the QSS's envelope sampled every SPEED_STEP.  A :class:`ConstantGGV` is its
-exact friction ellipse (ax/ax0)^2 + (ay/ay0)^2 <= 1 (and the drive cap ax <= ax_drive), smooth as it stands.
+a concave ax_max (convex ax_min) is the minimum (maximum) of its chords c_k + d_k |r|, with c_k(v), d_k(v) and
+ay_max(v) cubic B-splines (CasADi ``interpolant``) through the QSS's envelope sampled every SPEED_STEP.  Each
+interval carries lifted variables for them -- a_j = ax_j / grip_j and w_j = sqrt(u_j) (equalities), the level
+q_j >= |r_j| (q >= r, q >= -r) -- and each chord is the one constraint a_j <= c_k(w_j) + d_k(w_j) q_j (d_k <= 0;
+the ax_min side's slopes are >= 0, so a larger q only tightens and q = |r| wherever a chord binds).  The node
+curvatures and the interval lengths are lifted too (equalities with the Menger curvature and the arc length).  A
+:class:`ConstantGGV` is its exact friction ellipse (ax/ax0)^2 + (ay/ay0)^2 <= 1 (and the drive cap ax <= ax_drive),
+smooth as it stands.
 
-Solved by IPOPT (exact Hessian from CasADi's algorithmic differentiation, MUMPS), warm-started from the
-minimum-curvature line and the QSS speed profile on it.  Needs the optional extra ``lapsim[ocp]`` (CasADi).
+Solved by IPOPT (exact Hessian from CasADi's algorithmic differentiation of an MX graph of vector operations,
+MUMPS), warm-started from the minimum-curvature line and the QSS speed profile on it.  Needs the optional extra
+``lapsim[ocp]`` (CasADi).
 Formulations this follows in spirit: Lipp & Boyd, *Minimum-time speed optimisation over a fixed path* (IJC 2014:
 v^2 and a fixed-path time integral); Christ et al., *Time-optimal trajectory planning for a race car considering
 variable tyre-road friction coefficients* (VSD 2019: curvilinear coordinates, IPOPT through CasADi); Perantoni &
@@ -56,18 +61,28 @@ from lapsim.solvers.envelope import DEFAULT_V_TOP, ConstantGGV, GGVGrid
 #: The message when CasADi is not installed (an InputError: exit 2).
 MISSING_EXTRA = ("--line min-time needs the optional extra 'ocp' (CasADi with IPOPT), which is not installed: "
                  "pip install 'lapsim[ocp]'")
-#: IPOPT's convergence tolerance (scaled NLP error) and iteration limit.
-DEFAULT_TOL = 1e-8
+#: IPOPT's convergence tolerance (scaled NLP error) and iteration limit.  1e-6 against 1e-8: 57 instead of 66
+#: iterations on the bundled autocross, 76 instead of 84 on the endurance track, the QSS time of the line within
+#: 0.0005 % (the consistency the issue asks for is 0.1 %).
+DEFAULT_TOL = 1e-6
 DEFAULT_MAX_ITER = 3000
 #: The smooth envelope interpolates the tabulated one on a speed grid of this step [m/s] ...
 SPEED_STEP = 1.0
 #: Neighbouring chords of the tabulated envelope are merged while the merged polygon stays within this of the
-#: table at every speed [m/s^2] (it lies below it: a conservative envelope).
-CHORD_TOL = 0.02
+#: table at every speed [m/s^2] (inside it where the table is concave in |ay|: a conservative envelope; fst05e's
+#: ax_max is slightly convex at a few low-speed points, where it passes <= 0.001 m/s^2 outside).  fst05e: 9 + 14
+#: chords instead of 20 + 20; on the bundled autocross the QSS time of the line moves by +0.003 % against
+#: 0.02 m/s^2 (18 + 20 chords), and IPOPT needs 66 iterations instead of 110 (13 s of CPU instead of 28 s).
+CHORD_TOL = 0.1
 #: IPOPT's initial barrier parameter and bound push: the warm start lies on the corridor edges and the envelope,
 #: and the default push (1e-2) would move offsets node by node by 1 cm, i.e. the curvature by 2 * 0.01 / ds^2.
 MU_INIT = 0.1
 BOUND_PUSH = 1e-6
+#: IPOPT refines a linear solve only when its residual asks for it (the default, one step always, doubles the
+#: back-solve time and changed no solution tried).
+MIN_REFINEMENT_STEPS = 0
+#: Lowest interval length of the line [m] (a bound of the interval-length variables: keeps ax and the time finite).
+DELTA_FLOOR = 1e-3
 #: Lowest speed at the nodes after the start [m/s] (keeps 2 Delta / (v0 + v1) finite).
 V_FLOOR = 0.05
 
@@ -87,8 +102,9 @@ def casadi_module():
 class SmoothEnvelope:
     """The QSS's envelope as twice-differentiable CasADi expressions (module docstring).
 
-    ``lateral(v)`` -> ay_max(v); ``constraints(v, ay, ax)`` -> the tabulated envelope's chord constraints; for the
-    exact friction ellipse of a :class:`ConstantGGV`, ``ellipse`` holds (ax0, ay0, ax_drive) instead.
+    ``lateral(v)`` -> ay_max(v); ``constraints(v, q, ax)`` -> the tabulated envelope's chord constraints at the
+    level q >= |ay| / ay_max(v) (``sides`` holds each side's name and chord interpolant); for the exact
+    friction ellipse of a :class:`ConstantGGV`, ``ellipse`` holds (ax0, ay0, ax_drive).
     """
 
     def __init__(self, ggv):
@@ -112,49 +128,46 @@ class SmoothEnvelope:
         # the lateral dependence: the QSS interpolates linearly between the levels, so at each speed the envelope
         # is the polygon through the table's points; its chords k (levels l_k .. l_k+1) are the lines
         # c_k(v) + d_k(v) |r|, r = ay / ay_max(v), and a concave ax_max (a convex ax_min) is their minimum
-        # (maximum): ax <= c_k + d_k |r| for every k, and with d_k <= 0 that is ax <= c_k +- d_k r, smooth in ay
+        # (maximum): ax <= c_k + d_k |r| for every k, and with d_k <= 0 that is ax <= c_k +- d_k r, smooth in ay;
         # chords of nearly collinear neighbours are merged (CHORD_TOL), which keeps the constraint count down
-        self._parts = []
-        blocks = []
-        for table in (axmax, axmin):
-            keep = _breakpoints(table, levels, CHORD_TOL)
-            lv, tb = levels[keep], table[:, keep]
-            slope = np.diff(tb, axis=1) / np.diff(lv)
-            blocks += [tb[:, :-1] - slope * lv[:-1], slope]
-            self._parts.append(slope.shape[1])
         sp = speed.tolist()
         self._aym = ca.interpolant("ay_max", "bspline", [sp], aym.tolist())
-        # vector-valued 1-d interpolants: the data of output k at speed i is element i * K + k
-        coef = np.hstack(blocks)
-        self._coef = ca.interpolant("ggv_chords", "bspline", [sp], coef.ravel().tolist())
+        self.sides = []
+        for name, table in (("ax_max", axmax), ("ax_min", axmin)):
+            keep = chord_breakpoints(table, levels, CHORD_TOL)
+            lv, tb = levels[keep], table[:, keep]
+            slope = np.diff(tb, axis=1) / np.diff(lv)
+            offset = tb[:, :-1] - slope * lv[:-1]
+            # a vector-valued 1-d interpolant: the data of output k at speed i is element i * 2K + k
+            every = ca.interpolant(f"{name}_chords", "bspline", [sp], np.hstack((offset, slope)).ravel().tolist())
+            self.sides.append((name, every))
 
     def lateral(self, v):
         if self.ellipse is not None:
             return self.ellipse[1] + 0.0 * v
         return self._aym(v.T).T   # a row of arguments evaluates the interpolant at each
 
-    def constraints(self, v, ay, ax):
-        """Constraint expressions (g, lb, ub) of ``ax`` at speeds ``v`` and lateral accelerations ``ay`` (columns of
-        equal length N): ax <= c_k +- d_k r and ax >= e_k +- f_k r for every chord k (see __init__)."""
+    def constraints(self, v, q, ax):
+        """Constraint expressions (g, lb, ub) of ``ax`` at speeds ``v`` and levels ``q`` >= |r| (columns of equal
+        length N): ax <= c_k(v) + d_k(v) q for every chord k of ax_max, ax >= e_k(v) + f_k(v) q of ax_min."""
         ca = casadi_module()
-        coef = self._coef(v.T)                 # (sum of 2 K, N)
-        r = (ay / self.lateral(v)).T           # (1, N)
-        axr = ax.T
-        n = r.shape[1]
         out = []
-        row = 0
-        for k, (lo, hi) in zip(self._parts, ((-np.inf, 0.0), (0.0, np.inf))):
-            c, d = coef[row:row + k, :], coef[row + k:row + 2 * k, :]
-            row += 2 * k
-            for sign in (1.0, -1.0):
-                out.append((ca.vec(ca.repmat(axr, k, 1) - (c + sign * d * ca.repmat(r, k, 1))),
-                            np.full(k * n, lo), np.full(k * n, hi)))
+        for side, (_, every) in enumerate(self.sides):
+            cd = every(v.T)                     # (2 K, N)
+            k = cd.shape[0] // 2
+            n = cd.shape[1]
+            expr = ca.vec(ca.repmat(ax.T, k, 1) - (cd[:k, :] + cd[k:, :] * ca.repmat(q.T, k, 1)))
+            out.append((expr, np.full(k * n, -np.inf if side == 0 else 0.0),
+                        np.full(k * n, 0.0 if side == 0 else np.inf)))
         return out
 
 
-def _breakpoints(table, levels, tol: float) -> np.ndarray:
+def chord_breakpoints(table, levels, tol: float) -> np.ndarray:
     """Indices of the levels kept as polygon vertices: greedily drop the interior level whose removal moves the
-    polygon least, while the largest deviation from the full table (over all speeds and levels) stays <= tol."""
+    polygon least, while the largest deviation from the full table (over all speeds and levels) stays <= tol.
+
+    ``table``: (n_speeds, n_levels) ax_max or ax_min [m/s^2] at the normalised levels ``levels`` (n_levels,),
+    0 .. 1; ``tol`` [m/s^2].  The first and last level are always kept."""
     keep = list(range(levels.size))
 
     def error(idx):
@@ -174,15 +187,16 @@ def _breakpoints(table, levels, tol: float) -> np.ndarray:
 # --------------------------------------------------------------------------------------------------------------
 # The problem
 # --------------------------------------------------------------------------------------------------------------
-def _line_geometry(ca, circuit, n):
-    """CasADi expressions of the offset path's node curvature, interval curvature, interval length (module
-    docstring) for the offsets ``n`` at the distinct nodes (an SX column)."""
+def _line_geometry(ca, circuit, n, kappa=None):
+    """CasADi expressions of the offset path's three-point curvature (at the nodes that have two neighbours), node
+    curvature, interval curvature and interval length (module docstring) for the offsets ``n`` at the distinct
+    nodes (an MX column); with ``kappa`` (a column like the first result) the others are built on it instead."""
     closed = circuit.closed
     m = geometry.distinct(circuit)
     nx, ny = geometry.normals(circuit)
     px = ca.DM(circuit.x[:m]) + n * ca.DM(nx[:m])
     py = ca.DM(circuit.y[:m]) + n * ca.DM(ny[:m])
-    ip, ic, inx = geometry._triples(m, closed)
+    ip, ic, inx = geometry.triples(m, closed)
     take = lambda e, idx: e[idx.tolist()]  # noqa: E731
     ax_, ay_ = take(px, ic) - take(px, ip), take(py, ic) - take(py, ip)
     bx, by = take(px, inx) - take(px, ic), take(py, inx) - take(py, ic)
@@ -190,7 +204,8 @@ def _line_geometry(ca, circuit, n):
     lb = ca.sqrt(bx * bx + by * by)
     cx, cy = ax_ + bx, ay_ + by
     lc = ca.sqrt(cx * cx + cy * cy)
-    kap = 2.0 * (ax_ * by - ay_ * bx) / (la * lb * lc)
+    kap3 = 2.0 * (ax_ * by - ay_ * bx) / (la * lb * lc)
+    kap = kap3 if kappa is None else kappa
     if closed:
         k_node = ca.vertcat(kap, kap[0])
         px, py = ca.vertcat(px, px[0]), ca.vertcat(py, py[0])
@@ -202,7 +217,7 @@ def _line_geometry(ca, circuit, n):
     chord = ca.sqrt(dx * dx + dy * dy)
     k_int = 0.5 * (k_node[1:nn] + k_node[0:nn - 1])
     delta = chord * (1.0 + (k_int * chord) ** 2 / 24.0)
-    return k_node, k_int, delta
+    return kap3, k_node, k_int, delta
 
 
 def _bounds(circuit, half_car_width, margin):
@@ -256,10 +271,16 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     m = lo.size
     env = SmoothEnvelope(ggv)
 
-    nvar = ca.SX.sym("n", m)
+    nvar = ca.MX.sym("n", m)
     nv = m if periodic else circuit.n
-    vvar = ca.SX.sym("v", nv)
-    k_node, k_int, delta = _line_geometry(ca, circuit, nvar)
+    vvar = ca.MX.sym("v", nv)
+    # the curvature at the nodes and the interval lengths are variables of their own (equality constraints): each
+    # constraint then reads a few variables, and the geometry's second derivatives are those of one equation each
+    kap_expr = _line_geometry(ca, circuit, nvar)[0]
+    kvar = ca.MX.sym("kappa", kap_expr.shape[0])
+    _, k_node, k_int, delta_expr = _line_geometry(ca, circuit, nvar, kvar)
+    dvar = ca.MX.sym("delta", delta_expr.shape[0])
+    delta = dvar
     if periodic:
         v0, v1 = vvar, ca.vertcat(vvar[1:nv], vvar[0])
     else:
@@ -275,44 +296,35 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
     ax = (v1 * v1 - v0 * v0) / (2.0 * delta) + G * ca.DM(dz) / delta   # acceleration the tires deliver
     ay = u_mid * k_int * cos_b - g_sin_b
     vm = ca.sqrt(u_mid + 1e-9)
-    ay_g = ay / grip_dm
-    g, glb, gub = [], [], []
-    if env.ellipse is None:
-        for expr, lo_g, hi_g in env.constraints(vm, ay_g, ax / grip_dm):
-            g.append(expr)
-            glb.append(lo_g)
-            gub.append(hi_g)
-    else:
+    ay_g, ax_g = ay / grip_dm, ax / grip_dm
+    nk, nd = kap_expr.shape[0], delta_expr.shape[0]
+    g, glb, gub = [kvar - kap_expr, dvar - delta_expr], [np.zeros(nk), np.zeros(nd)], [np.zeros(nk), np.zeros(nd)]
+    if env.ellipse is not None:
         ax0, ay0, drive = env.ellipse
         g.append((ax / (grip_dm * ax0)) ** 2 + (ay / (grip_dm * ay0)) ** 2)
         glb.append(-np.inf * np.ones(delta.shape[0]))
         gub.append(np.ones(delta.shape[0]))
         if drive is not None:
-            g.append(ax / grip_dm)
+            g.append(ax_g)
             glb.append(-np.inf * np.ones(delta.shape[0]))
             gub.append(drive * np.ones(delta.shape[0]))
-    # cornering limit at each node, for both adjacent intervals (the QSS node limit)
-    for vn in (v0, v1):
-        lat = (vn * vn * k_int * cos_b - g_sin_b) / (grip_dm * env.lateral(vn))
-        g.append(lat)
+    # cornering limit at each node, for both adjacent intervals (the QSS node limit), and with the node's own
+    # curvature: the interval means alone would let a zig-zag (node curvatures of alternating sign, interval means
+    # near zero) pass as straight
+    vnodes = ca.vertcat(vvar, vvar[0]) if periodic else vvar
+    aym_nodes = env.lateral(vnodes)
+    nn = vnodes.shape[0]
+    for vn, aym_n in ((vnodes[0:nn - 1], aym_nodes[0:nn - 1]), (vnodes[1:nn], aym_nodes[1:nn])):
+        g.append((vn * vn * k_int * cos_b - g_sin_b) / (grip_dm * aym_n))
         glb.append(-np.ones(delta.shape[0]))
         gub.append(np.ones(delta.shape[0]))
-    # and with the node's own curvature: the interval means alone would let a zig-zag (node curvatures of
-    # alternating sign, interval means near zero) pass as straight
-    vnodes = ca.vertcat(vvar, vvar[0]) if periodic else vvar
     bank_n, grip_n = np.asarray(circuit.banking, dtype=float), np.asarray(circuit.grip, dtype=float)
-    lat = ((vnodes * vnodes * k_node * ca.DM(np.cos(bank_n)) - ca.DM(G * np.sin(bank_n)))
-           / (ca.DM(grip_n) * env.lateral(vnodes)))
-    g.append(lat)
+    g.append((vnodes * vnodes * k_node * ca.DM(np.cos(bank_n)) - ca.DM(G * np.sin(bank_n)))
+             / (ca.DM(grip_n) * aym_nodes))
     glb.append(-np.ones(circuit.n))
     gub.append(np.ones(circuit.n))
     objective = ca.sum1(2.0 * delta / (v0 + v1))
-    nlp = {"x": ca.vertcat(nvar, vvar), "f": objective, "g": ca.vertcat(*g)}
-    opts = {"ipopt": {"tol": tol, "max_iter": int(max_iter), "print_level": 0, "sb": "yes",
-                      "linear_solver": "mumps", "mu_init": MU_INIT, "bound_push": BOUND_PUSH,
-                      "bound_frac": BOUND_PUSH},
-            "print_time": False}
-    solver = ca.nlpsol("min_time_line", "ipopt", nlp, opts)
+    xvar = ca.vertcat(nvar, vvar, kvar, dvar)
 
     v_lb = np.full(nv, V_FLOOR)
     v_ub = np.full(nv, env.v_top)
@@ -322,11 +334,44 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
         v_guess[0] = 0.0
     v_guess = np.clip(v_guess, np.where(np.arange(nv) == 0, v_lb, np.maximum(v_lb, 0.5)), v_ub)
     n_guess = np.clip(full_offsets(circuit, start.offset)[:m], lo, hi)
+    k0 = np.asarray(ca.Function("kappa", [nvar], [kap_expr])(n_guess), dtype=float).ravel()
+    d0 = np.asarray(ca.Function("delta", [nvar, kvar], [delta_expr])(n_guess, k0), dtype=float).ravel()
+    x0 = np.concatenate((n_guess, v_guess, k0, d0))
+    lbx = np.concatenate((lo, v_lb, np.full(nk, -np.inf), np.full(nd, DELTA_FLOOR)))
+    ubx = np.concatenate((hi, v_ub, np.full(nk, np.inf), np.full(nd, np.inf)))
+    if env.ellipse is None:
+        # the tabulated envelope's chords, on variables of their own per interval (a sparse Jacobian, and each
+        # chord's second derivatives in two variables): the acceleration a_j = ax_j / grip_j and the mean speed
+        # w_j = sqrt(u_j) (equality constraints), and the level q_j >= |r_j|, r_j = ay_j / (grip_j ay_max(w_j))
+        # (the chords decrease the ax_max side's bound and increase the ax_min side's with q, so q = |r| wherever
+        # one binds)
+        nint = delta.shape[0]
+        avar, wvar, qvar = ca.MX.sym("a", nint), ca.MX.sym("w", nint), ca.MX.sym("q", nint)
+        r = ay_g / env.lateral(wvar)
+        g += [avar - ax_g, wvar - vm, qvar - r, qvar + r]
+        glb += [np.zeros(nint), np.zeros(nint), np.zeros(nint), np.zeros(nint)]
+        gub += [np.zeros(nint), np.zeros(nint), np.full(nint, np.inf), np.full(nint, np.inf)]
+        for expr, lo_g, hi_g in env.constraints(wvar, qvar, avar):
+            g.append(expr)
+            glb.append(lo_g)
+            gub.append(hi_g)
+        a0, w0, r0 = (np.asarray(e, dtype=float).ravel()
+                      for e in ca.Function("lifted", [xvar], [ax_g, vm, ay_g / env.lateral(vm)])(x0))
+        xvar = ca.vertcat(xvar, avar, wvar, qvar)
+        x0 = np.concatenate((x0, a0, w0, np.abs(r0)))
+        inf = np.full(nint, np.inf)
+        lbx = np.concatenate((lbx, -inf, np.zeros(nint), np.zeros(nint)))
+        ubx = np.concatenate((ubx, inf, inf, inf))
+    ipopt = {"tol": tol, "max_iter": int(max_iter), "print_level": 0, "sb": "yes", "linear_solver": "mumps",
+             "mu_init": MU_INIT, "bound_push": BOUND_PUSH, "bound_frac": BOUND_PUSH,
+             "min_refinement_steps": MIN_REFINEMENT_STEPS}
+    g_all = ca.vertcat(*g)
+    solver = ca.nlpsol("min_time_line", "ipopt", {"x": xvar, "f": objective, "g": g_all},
+                       {"ipopt": ipopt, "print_time": False})
     t_build = _time.perf_counter()
-    sol = solver(x0=np.concatenate((n_guess, v_guess)), lbx=np.concatenate((lo, v_lb)),
-                 ubx=np.concatenate((hi, v_ub)), lbg=np.concatenate(glb), ubg=np.concatenate(gub))
-    stats = solver.stats()
+    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(glb), ubg=np.concatenate(gub))
     t_done, c_done = _time.perf_counter(), _time.process_time()
+    stats = solver.stats()
     status = str(stats.get("return_status", "unknown"))
     iters = int(stats.get("iter_count", -1))
     if not stats.get("success", False):
@@ -334,7 +379,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
                           f"iterations on {circuit.name!r}")
     x = np.asarray(sol["x"], dtype=float).ravel()
     n_opt = np.clip(x[:m], lo, hi)
-    v_opt = x[m:]
+    v_opt = x[m:m + nv]
     n_full = full_offsets(circuit, n_opt)
     line = line_to_circuit(circuit, n_full, kind="min-time")
     qss = solve_qss(line, ggv, standing_start=standing)
@@ -347,7 +392,7 @@ def ocp_line(circuit, ggv, half_car_width: float, margin: float = DEFAULT_MARGIN
                 consistency_percent=float(100.0 * (t_flying - t_ocp) / t_ocp),
                 solver="ipopt", solver_status=status, solver_iterations=iters,
                 solve_time_s=float(t_done - t0), solve_cpu_s=float(c_done - c0),
-                ipopt_time_s=float(t_done - t_build), nodes=int(circuit.n),
+                ipopt_time_s=float(t_done - t_build), constraints=int(g_all.shape[0]), nodes=int(circuit.n),
                 standing_start=standing, periodic=bool(periodic), length_m=line.length,
                 max_abs_offset_m=float(np.max(np.abs(n_full))), pinched_nodes=pinched,
                 half_car_width_m=float(half_car_width), margin_m=float(margin),

@@ -115,3 +115,89 @@ def test_cli_missing_extra_exits_2_before_the_ggv(monkeypatch, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err == f"error: {MISSING_EXTRA}" and "\n" not in err
+
+
+def test_bundled_cone_map_min_time_beats_min_curvature_and_reports_the_solver():
+    """The bundled closed cone map (217 m, 0.5 m mesh) with the fst05e GGV, through the lap event: the min-time
+    line is no slower than the min-curvature line, lies in the corridor, its QSS time is the OCP's within 0.1 %,
+    and the metadata names the solver's status and iteration count.  (Every bundled track: make validate.)"""
+    from lapsim.config.loader import load_car
+    from lapsim.events.lap import solve_circuit
+    from lapsim.track import load_track
+
+    car = load_car("fst05e")
+    track = load_track("conemap-example")
+    mc = solve_circuit(car, track, "lap", line="min-curvature")
+    mt = solve_circuit(car, track, "lap", line="min-time")
+    info = mt.track["line"]
+    assert info["kind"] == "min-time" and mt.summary["line"] == "min-time"
+    assert info["solver_status"] == "Solve_Succeeded" and info["solver_iterations"] > 0
+    assert mt.summary["time_s"] <= mc.summary["time_s"]
+    assert mt.summary["time_s"] == pytest.approx(info["time_s"], rel=1e-12)
+    assert abs(info["consistency_percent"]) < 0.1
+    from lapsim.line.mincurv import half_track, offset_bounds
+
+    offset = np.asarray(mt.trace["line_offset_m"], dtype=float)
+    lower, upper, _ = offset_bounds(track, half_track(car), MARGIN)
+    assert np.all(offset >= lower - 1e-9) and np.all(offset <= upper + 1e-9)
+
+
+def test_cli_line_that_does_not_converge_exits_1(monkeypatch, capsys):
+    """A min-time line IPOPT does not converge on is exit 1 with the reason, not a result."""
+    import functools
+
+    from lapsim.cli.main import main
+    from lapsim.line import ocp
+
+    monkeypatch.setattr(ocp, "ocp_line", functools.partial(ocp.ocp_line, max_iter=2))
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "lap", "fst05e", "--track", "conemap-example", "--line", "min-time", "--no-write"])
+    assert exc.value.code == 1
+    err = capsys.readouterr().err.strip()
+    assert "did not converge" in err and "Maximum_Iterations_Exceeded" in err and "\n" not in err
+
+
+def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
+    """The OCP's envelope is the minimum (ax_max) / maximum (ax_min) of the chord lines kept after merging
+    neighbours within CHORD_TOL.  On fst05e's GGV it lies inside the QSS's table by at most CHORD_TOL and outside
+    it by at most 1e-3 m/s^2 (the table's ax_max is slightly convex in |ay| at a few low-speed points, where a
+    merged chord can pass above it), with fewer chords than the table's 20 intervals."""
+    from lapsim.config.loader import load_car
+    from lapsim.line.ocp import CHORD_TOL, chord_breakpoints
+    from lapsim.solvers.ggv import car_ggv
+
+    grid = car_ggv(load_car("fst05e"))
+    levels = np.asarray(grid.levels, dtype=float)
+    speed = np.linspace(0.0, grid.v_top, 38)
+    ay = np.asarray(grid.ay_max(speed))[:, None] * levels[None, :]
+    vv = np.repeat(speed[:, None], levels.size, axis=1)
+    for table, sign in ((np.asarray(grid.ax_max(vv, ay)), 1.0), (np.asarray(grid.ax_min(vv, ay)), -1.0)):
+        keep = chord_breakpoints(table, levels, CHORD_TOL)
+        assert keep[0] == 0 and keep[-1] == levels.size - 1 and keep.size < levels.size
+        lv, tb = levels[keep], table[:, keep]
+        slope = np.diff(tb, axis=1) / np.diff(lv)
+        lines = (tb[:, :-1] - slope * lv[:-1])[:, :, None] + slope[:, :, None] * levels[None, None, :]
+        envelope = lines.min(axis=1) if sign > 0 else lines.max(axis=1)
+        outside = sign * (envelope - table)
+        assert np.max(outside) <= 1e-3
+        assert np.max(-outside) <= CHORD_TOL + 1e-12
+
+
+def test_sweep_event_option_solves_one_min_time_line_per_variant():
+    """A study's ``[[event]]`` with ``line = "min-time"`` runs the optimal-control line for every variant: each row is
+    that variant's own min-time lap, equal to the single run of that car (and a grippier car's line is faster)."""
+    from lapsim.config.loader import load_car
+    from lapsim.events.lap import solve_circuit
+    from lapsim.sweep import EventSpec, Study, make_axis, run_sweep
+    from lapsim.track import load_track
+
+    study = Study(car="fst05e", events=[EventSpec("lap", track="circle15", options={"line": "min-time"})],
+                  axes=[make_axis("aero.cl_a", "2.5,4.0")])
+    df = run_sweep(study, jobs=1).table
+    assert (df["status"] == "ok").all() and list(df["line"]) == ["min-time", "min-time"]
+    track = load_track("circle15")
+    for _, row in df.iterrows():
+        car = load_car("fst05e", [f"aero.cl_a={row['aero.cl_a']!r}"])
+        single = solve_circuit(car, track, "lap", line="min-time").summary["time_s"]
+        assert row["time_s"] == pytest.approx(single, rel=1e-9)
+    assert df["time_s"].iloc[1] < df["time_s"].iloc[0]
