@@ -70,7 +70,7 @@ Per element: every element's iterates depend only on its own inputs (a batch equ
 bit).  :func:`fold_search` allocates its scratch once per call and runs its loop over elements without the GIL
 (``lapsim.solvers.fold`` splits large batches over :mod:`lapsim.threads`); the per-element functions are C
 functions that call the trim kernels (``trim_jit.pxd``) and ``tire_jit.tire_bits``.  ``LAPSIM_JIT=0`` runs
-this source as Python (the same numbers).  Only imported when :func:`lapsim.jit.enabled`.
+this source as Python (the same numbers).
 """
 
 import math
