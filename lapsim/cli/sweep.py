@@ -22,6 +22,12 @@ from lapsim.cli.common import json_option, output_options, plot_option, set_opti
 @click.option("--study", "study_file", type=click.Path(dir_okay=False), default=None,
               help="TOML study file (car, events, axes, zipped axes, sampling); see docs/sweeps.md.")
 @set_option
+@click.option("--line", type=click.Choice(["centreline", "min-curvature", "min-time"]), default=None,
+              help="Racing line of every event (lap, autocross, endurance; as lapsim run --line); replaces a study "
+                   "event's line.")
+@click.option("--line-from", "line_from", type=click.Choice(["variant", "base"]), default=None,
+              help="Whose racing line the variants drive: variant (each solves its own; default) or base (the "
+                   "base car's, solved once, every variant timed on it); replaces the study file's line_from.")
 @click.option("--jobs", "-j", type=int, default=None, help="Worker processes (default: all cores).")
 @click.option("--chunk-size", type=int, default=None, help="Variants per task (default: automatic).")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True,
@@ -42,8 +48,8 @@ from lapsim.cli.common import json_option, output_options, plot_option, set_opti
 @json_option
 @output_options
 @plot_option
-def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor, scheduler, points_ref, scoring,
-          resume, progress_file, quiet, as_json, out, fmt, no_write, plot):
+def sweep(car, events, varies, study_file, overrides, line, line_from, jobs, chunk_size, executor, scheduler,
+          points_ref, scoring, resume, progress_file, quiet, as_json, out, fmt, no_write, plot):
     """Solve every variant of CAR for each --event and write one row per variant × event.
 
     \b
@@ -56,6 +62,8 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
       lapsim sweep fst05e --event skidpad --event acceleration \\
           --vary aero.cl_a=2.5:4.0:0.25 --vary mass.front_fraction=0.40,0.45,0.50 --out sweep.parquet
       lapsim sweep --study study.toml --jobs 8 --format csv --out sweep.csv
+      lapsim sweep fst05e --event autocross --line min-time --line-from base \\
+          --vary aero.cl_a=2.5:4.0:0.5 --out aero-on-the-optimal-line.parquet
       lapsim sweep fst05e --event acceleration --vary powertrain.final_drive=linspace(15,25,11) \\
           --executor dask --scheduler tcp://head:8786
     """
@@ -67,7 +75,7 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
     from lapsim.sweep.store import parts_dir
     from lapsim.sweep.study import study_from_cli
 
-    study = study_from_cli(car, events, varies, overrides, study_file)
+    study = study_from_cli(car, events, varies, overrides, study_file, line=line, line_from=line_from)
     if resume and no_write:
         raise InputError("--resume needs the output file (its kept parts are in OUT.parts/): drop --no-write")
     if progress_file:
@@ -93,7 +101,7 @@ def sweep(car, events, varies, study_file, overrides, jobs, chunk_size, executor
     def again() -> str:
         """The command that resumes this sweep."""
         return resume_command(car=car, study_file=study_file, events=events, varies=varies, overrides=overrides,
-                              jobs=jobs, chunk_size=chunk_size, executor=executor, scheduler=scheduler,
+                              line=line, line_from=line_from, jobs=jobs, chunk_size=chunk_size, executor=executor, scheduler=scheduler,
                               points_ref=points_ref, scoring=scoring, progress_file=progress_file, quiet=quiet,
                               as_json=as_json, out=path, fmt=fmt, plot=plot)
 
@@ -163,7 +171,7 @@ def _stopped(shown, recorder, state, err, again) -> None:
 
 
 def resume_command(*, car, study_file, events, varies, overrides, jobs, chunk_size, executor, scheduler, points_ref,
-                   scoring, progress_file, quiet, as_json, out, fmt, plot) -> str:
+                   scoring, progress_file, quiet, as_json, out, fmt, plot, line=None, line_from=None) -> str:
     """The ``lapsim sweep`` command line that resumes a sweep (the same study and output, plus ``--resume``)."""
     import shlex
 
@@ -172,7 +180,7 @@ def resume_command(*, car, study_file, events, varies, overrides, jobs, chunk_si
     for flag, items in (("--event", events), ("--vary", varies), ("--set", overrides)):
         for item in items:
             args += [flag, item]
-    for flag, value in (("--jobs", jobs), ("--chunk-size", chunk_size), ("--scheduler", scheduler),
+    for flag, value in (("--line", line), ("--line-from", line_from), ("--jobs", jobs), ("--chunk-size", chunk_size), ("--scheduler", scheduler),
                         ("--points-ref", points_ref), ("--scoring", scoring), ("--progress-file", progress_file),
                         ("--plot", plot)):
         if value is not None:

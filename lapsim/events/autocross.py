@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from lapsim.events.lap import OPTIONS, require_circuit, solve_circuit, solve_many
+from lapsim.events.lap import OPTIONS, base_line, require_circuit, solve_circuit, solve_many
 
 DEFAULT_TRACK = "autocross"
 #: Standing start, free finish (solve_qss's v_end = inf: no cap beyond the cornering limit at the last node).
@@ -37,3 +37,13 @@ def solve_batch(cars, track, options):
     circuit = require_circuit("autocross", track)
     return solve_many(lambda car, ggv: solve_circuit(car, circuit, "autocross", line=options.get("line"), ggv=ggv,
                                                      **RUN), cars, options.get("ggv"))
+
+
+def line_of(car, track, options):
+    """The autocross's racing line for ``car`` solved once, for the standing start (None on the centreline;
+    :func:`lapsim.events.lap.base_line`)."""
+    from lapsim.events import reject_options
+
+    reject_options("autocross", options, OPTIONS)
+    circuit = require_circuit("autocross", track)
+    return base_line(car, circuit, options.get("line"), standing_start=RUN["standing_start"], grid=options.get("ggv"))

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lapsim.events.lap import (J_PER_KWH, EnergyModel, lap_wheels, line_summary, loss_summary, make_frame,
-                               on_line, profile_summary, require_circuit, require_line_solver, soc_note,
+from lapsim.events.lap import (J_PER_KWH, EnergyModel, base_line, lap_wheels, line_summary, loss_summary,
+                               make_frame, on_line, profile_summary, require_circuit, require_line_solver, soc_note,
                                trace_columns, track_notes)
 
 DEFAULT_TRACK = "endurance"
@@ -57,6 +57,16 @@ def solve(car, track, options, ggv=None):
     strategy = strategy_of(car, centreline, options)
     require_line_solver(centreline, options.get("line"))
     return with_drive_limits(car, lambda c, g: _solve(c, centreline, options, strategy, g), ggv)
+
+
+def line_of(car, track, options):
+    """The endurance's racing line for ``car`` solved once, for the flying laps it is driven on (None on the
+    centreline; :func:`lapsim.events.lap.base_line`)."""
+    from lapsim.events import reject_options
+
+    reject_options("endurance", options, OPTIONS)
+    centreline = require_circuit("endurance", track, closed=True)
+    return base_line(car, centreline, options.get("line"), standing_start=False, grid=options.get("ggv"))
 
 
 def _solve(car, centreline, options, strategy, ggv):

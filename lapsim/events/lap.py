@@ -451,7 +451,22 @@ def soc_note(em: EnergyModel, soc, s, label="") -> list:
 def on_line(car, circuit, ggv, kind, standing_start=None):
     """The circuit to solve on for racing line ``kind`` (None: the track file's ``[line]``, else the centreline),
     its metadata, and the trace columns the line adds (docs/racing-line.md); ``standing_start`` the start the
-    min-time line is optimised for (None: the circuit's)."""
+    min-time line is optimised for (None: the circuit's).  ``kind`` may be a :class:`lapsim.line.FixedLine` (a
+    sweep's ``--line-from base``): that line as it is, no line solved; its info gets ``line_from`` and this
+    envelope's ``time_centreline_s`` and ``time_line_s``."""
+    if not isinstance(kind, (str, type(None))) and hasattr(kind, "fits"):
+        from lapsim.line import line_times
+
+        if not kind.fits(circuit):
+            raise InputError(f"the {kind.kind} line given was not solved on the track {circuit.name!r}")
+        check_corridor(kind, circuit, car)
+        path = kind.circuit
+        info = dict(kind.info, line_from=kind.source, line_sha256=kind.sha256)
+        info.update(line_times(circuit, path, ggv, standing_start))
+        extra = {"line_offset_m": kind.offset}
+        if circuit.n == path.n:
+            extra.update(_corridor(circuit))
+        return path, info, extra
     if kind == "centreline" or (kind is None and "line" not in getattr(circuit, "extras", {})):
         # apply_line's centreline answer, without importing the line optimisers (scipy.sparse: ~0.3 s cold)
         path, info = circuit, {"kind": "centreline", "length_m": circuit.length}
@@ -473,6 +488,41 @@ def on_line(car, circuit, ggv, kind, standing_start=None):
         if circuit.n == path.n:  # the line keeps the centreline's nodes: the corridor for the track map
             extra.update(_corridor(circuit))
     return path, info, extra
+
+
+def check_corridor(fixed, circuit, car, tol: float = 1e-6) -> None:
+    """InputError when the solved line ``fixed`` leaves ``car``'s corridor on ``circuit`` by more than ``tol`` [m]
+    anywhere: the offset bounds of :func:`lapsim.line.offset_bounds` for the car's half track and the line's margin
+    (a car wider than the one the line was solved for may not fit it)."""
+    from lapsim.line import DEFAULT_MARGIN, half_track, offset_bounds
+
+    h = half_track(car)
+    lo, hi, _ = offset_bounds(circuit, h, float(fixed.info.get("margin_m", DEFAULT_MARGIN)))
+    off = fixed.offset
+    over = np.maximum(lo - off, off - hi)
+    i = int(np.argmax(over))
+    if over[i] > tol:
+        raise InputError(f"the {fixed.source} car's {fixed.kind} line leaves this car's corridor by {over[i]:.3f} m "
+                         f"at s = {circuit.s[i]:.1f} m (half track {h:.3f} m, the {fixed.source} car's "
+                         f"{fixed.info.get('half_car_width_m', float('nan')):.3f} m): use --line-from variant")
+
+
+def base_line(car, circuit, line, standing_start=None, grid=None):
+    """The racing line ``line`` (a kind, or None for the track file's ``[line]``) of ``car`` on ``circuit``, solved
+    once for the start ``standing_start`` on the envelope the event builds (:func:`lapsim.solvers.ggv.car_ggv` on
+    ``grid``), as a :class:`lapsim.line.FixedLine`; None on the centreline.  A sweep's ``--line-from base`` solves
+    it for the base car and times every variant on it (:func:`on_line`)."""
+    from lapsim.line import fixed_line, line_settings
+    from lapsim.solvers.ggv import car_ggv
+
+    kind = line_settings(circuit).kind if line is None else line
+    if kind == "centreline":
+        return None
+    require_line_solver(circuit, kind)
+    try:
+        return fixed_line(circuit, kind, car, car_ggv(car, **(grid or {})), standing_start=standing_start)
+    except ValueError as err:
+        raise InputError(str(err)) from None
 
 
 def require_line_solver(circuit, kind) -> None:
@@ -620,6 +670,16 @@ def solve(car, track, options):
     circuit = require_circuit("lap", track)
     return solve_circuit(car, circuit, "lap", standing_start=options.get("standing_start"), line=options.get("line"),
                          grid=options.get("ggv"))
+
+
+def line_of(car, track, options):
+    """The lap's racing line for ``car`` solved once (:func:`base_line`; None on the centreline)."""
+    from lapsim.events import reject_options
+
+    reject_options("lap", options, OPTIONS)
+    circuit = require_circuit("lap", track)
+    return base_line(car, circuit, options.get("line"), standing_start=options.get("standing_start"),
+                     grid=options.get("ggv"))
 
 
 def solve_many(solve_one, cars, grid=None) -> list:

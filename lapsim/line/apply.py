@@ -58,8 +58,28 @@ def apply_line(circuit, kind: str | None, car, ggv=None, *, margin: float | None
                         **(min_time_options or {}))
     info = {k: v for k, v in line.info.items() if not isinstance(v, list)}
     if ggv is not None:
-        from lapsim.solvers.qss import solve_qss
-
-        info["time_centreline_s"] = solve_qss(circuit, ggv, standing_start=standing_start).time
-        info["time_line_s"] = solve_qss(line.circuit, ggv, standing_start=standing_start).time
+        info.update(line_times(circuit, line.circuit, ggv, standing_start))
     return line.circuit, info
+
+
+def line_times(circuit, path, ggv, standing_start: bool | None = None) -> dict:
+    """``time_centreline_s`` and ``time_line_s``: the QSS times (:func:`lapsim.solvers.qss.solve_qss`) of the
+    envelope ``ggv`` on the centreline ``circuit`` and on the line ``path``, for the start ``standing_start``."""
+    from lapsim.solvers.qss import solve_qss
+
+    return {"time_centreline_s": solve_qss(circuit, ggv, standing_start=standing_start).time,
+            "time_line_s": solve_qss(path, ggv, standing_start=standing_start).time}
+
+
+def fixed_line(circuit, kind: str | None, car, ggv, *, standing_start: bool | None = None, source: str = "base"):
+    """The racing line ``kind`` of ``car`` on ``circuit`` (:func:`apply_line`, the same arguments) solved once, as a
+    :class:`lapsim.line.types.FixedLine` other cars can be timed on; None when ``kind`` (or the track file's
+    ``[line]``) is the centreline.  ``source`` labels whose line it is ("base": a sweep's base car)."""
+    from lapsim.line.types import FixedLine
+
+    settings = line_settings(circuit)
+    kind = settings.kind if kind is None else kind
+    if kind == "centreline":
+        return None
+    path, info = apply_line(circuit, kind, car, ggv, standing_start=standing_start)
+    return FixedLine(kind=kind, circuit=path, info=info, source=source)

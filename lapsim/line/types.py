@@ -105,3 +105,44 @@ class RacingLine:
         if item.startswith("__"):
             raise AttributeError(item)
         return getattr(object.__getattribute__(self, "circuit"), item)
+
+
+@dataclass(frozen=True, eq=False)
+class FixedLine:
+    """A racing line solved once and driven by other cars: a sweep's ``--line-from base`` (docs/sweeps.md).
+
+    Given as an event's ``line`` option instead of a kind, the lap events time the car on :attr:`circuit` as it
+    is (no line solve; :func:`lapsim.events.lap.on_line`).  Picklable: the parent of a sweep solves it once and
+    ships it to the workers (local processes or Dask) inside the chunks.
+    """
+
+    #: "min-curvature" or "min-time": how the line was solved.
+    kind: str
+    #: The line as a circuit on its own arc length (:func:`line_to_circuit`; ``extras["line_offset"]``).
+    circuit: Circuit
+    #: The solve's JSON-ready metadata (:func:`lapsim.line.apply_line`'s info, for the car it was solved for).
+    info: dict
+    #: Which car's line it is: "base" (the study's car without the variations).
+    source: str = "base"
+
+    @property
+    def offset(self) -> np.ndarray:
+        """The lateral offset from the centreline at each node [m], left positive, shape (n,)."""
+        return np.asarray(self.circuit.extras["line_offset"], dtype=float)
+
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the offsets (float64, little-endian): equal digests, the same line."""
+        import hashlib
+
+        return hashlib.sha256(np.ascontiguousarray(self.offset, dtype="<f8").tobytes()).hexdigest()
+
+    def fits(self, centreline: Circuit) -> bool:
+        """Whether the line was solved on ``centreline`` (the same nodes at the same arc lengths)."""
+        s = self.circuit.extras.get("centreline_s")
+        return s is not None and np.array_equal(np.asarray(s), np.asarray(centreline.s))
+
+    def to_metadata(self) -> dict:
+        """``{kind, line_from, sha256, n_nodes, info}`` (JSON-ready; the sweep's metadata and resume digest)."""
+        return {"kind": self.kind, "line_from": self.source, "sha256": self.sha256, "n_nodes": int(self.circuit.n),
+                "info": {k: v.item() if hasattr(v, "item") else v for k, v in self.info.items()}}

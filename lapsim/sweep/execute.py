@@ -17,7 +17,7 @@ import math
 import os
 import threading
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import islice
 
 from lapsim.errors import InputError, LapsimError
@@ -120,6 +120,33 @@ def prepare(study: Study):
     return raw, str(path), base_car, events
 
 
+def base_lines(study: Study, base_car, events: list):
+    """``events`` with each racing line replaced by the base car's line solved once (``study.line_from ==
+    "base"``; the event module's ``line_of``: :func:`lapsim.events.lap.base_line`), and those lines' metadata
+    ``{event: FixedLine.to_metadata()}``.  Unchanged events and ``{}`` for ``line_from = "variant"``.  Bad input
+    (no event with a racing line) raises InputError; a line that does not converge, its solver's error (exit 1)."""
+    if study.line_from != "base":
+        return events, {}
+    import importlib
+
+    from lapsim.sweep.worker import event_track
+
+    out, lines = [], {}
+    for name, module_name, track_ref, options in events:
+        module = importlib.import_module(module_name)
+        line_of = getattr(module, "line_of", None)
+        fixed = None if line_of is None else line_of(base_car, event_track(module, module_name, track_ref),
+                                                     dict(options))
+        if fixed is not None:
+            options = {**options, "line": fixed}
+            lines[name] = fixed.to_metadata()
+        out.append((name, module_name, track_ref, options))
+    if not lines:
+        raise InputError("--line-from base (line_from = \"base\") needs an event on a racing line: give --line "
+                         "min-curvature|min-time, or line = \"...\" in a lap/autocross/endurance [[event]]")
+    return out, lines
+
+
 def run_sweep(study: Study, jobs: int | None = None, chunk_size: int | None = None, executor: str = "local",
               scheduler=None, progress=None, mp_context: str | None = None, best=None,
               scoring=None, parts=None, resume: bool = False, efficiency=None) -> SweepResult:
@@ -156,6 +183,7 @@ that gives it) where every finished chunk is kept;
     if callable(parts):
         parts = parts(base_car.name)
     try:
+        events, lines = base_lines(study, base_car, events)  # solved once here, shipped to workers in the chunks
         store = (PartStore(parts, study_description(study, base_car, events, n_variants), resume=resume)
                  if parts is not None else MemoryStore())
     except BaseException:
@@ -176,7 +204,7 @@ that gives it) where every finished chunk is kept;
                 next(islice(it, a - pos - 1, None), None)  # skip the kept variants
             part = list(zip(range(a, b), islice(it, b - a)))
             pos = b
-            yield Chunk(raw, source, events, part, changed)
+            yield Chunk(raw, source, events, part, changed, study.line_from)
 
     tally = _Tally(store, progress)
     if backend is None:
@@ -197,7 +225,8 @@ that gives it) where every finished chunk is kept;
     done = store.done()
     if missing_ranges(n_variants, done):  # pragma: no cover - every planned chunk was recorded or raised
         raise LapsimError(f"internal error: variants {missing_ranges(n_variants, done)[:3]} were not solved")
-    res = assemble(study, base_car, store.parts(), n_variants, best=best, scoring=scoring, efficiency=efficiency)
+    res = assemble(study, base_car, store.parts(), n_variants, best=best, scoring=scoring, efficiency=efficiency,
+                   lines=lines)
     res.n_kept, res.parts = store.kept, store.path
     return res
 
@@ -289,8 +318,7 @@ def _drive(backend, chunks, tally) -> None:
                 again[key] = again.get(key, 0) + 1
                 retry.append(chunk)
             elif len(chunk.variants) > 1:
-                retry.extend(Chunk(chunk.base, chunk.source, chunk.events, [v], chunk.changed)
-                             for v in chunk.variants)
+                retry.extend(replace(chunk, variants=[v]) for v in chunk.variants)
             elif kind == DIED and not alone:
                 suspects.append(chunk)
             else:
@@ -555,9 +583,10 @@ def _efficiency_points(row: dict, scoring, best: dict, ref: dict, fuel: str):
 
 
 def assemble(study: Study, base_car, parts, n_variants: int, best=None, scoring=None,
-             efficiency=None) -> SweepResult:
+             efficiency=None, lines=None) -> SweepResult:
     """The long table (one row per variant × event) and its metadata, from ``parts``: the chunks' rows (lists of
-    worker rows) in variant order.  Columns are gathered part by part; a part's rows are dropped once read."""
+    worker rows) in variant order.  Columns are gathered part by part; a part's rows are dropped once read.
+    lines: the base car's solved lines by event (:func:`base_lines`), for the metadata."""
     import pandas as pd
 
     from lapsim import __version__
@@ -648,6 +677,8 @@ def assemble(study: Study, base_car, parts, n_variants: int, best=None, scoring=
         "n_variants": n_variants,
         "n_rows": len(df),
         "n_failed_rows": n_failed,
+        "line_from": study.line_from,
+        "base_lines": dict(lines or {}),
     }
     if best is not None:
         meta["points"] = {"scoring": scoring.name, "best": dict(best)}

@@ -42,8 +42,8 @@ def parts_dir(out) -> Path:
 def study_description(study, base_car, events, n_variants: int) -> dict:
     """What makes two sweeps the same study (hashed into the digest): the lapsim version, the base car's resolved
     parameters (``car_sha256``: car file with the fixed overrides), the overrides, the events (module, track and
-    the track file's sha256 when it is a file, options), the design (axes, zipped axes, sampling) and the number
-    of variants.  Not the study file's path, the job count, the chunking or the executor."""
+    the track file's sha256 when it is a file, options -- a base car's solved line by its offsets' sha256), the
+    design (axes, zipped axes, sampling), the number of variants and ``line_from``.  Not the study file's path, the job count, the chunking or the executor."""
     import hashlib
 
     from lapsim import __version__
@@ -54,11 +54,21 @@ def study_description(study, base_car, events, n_variants: int) -> dict:
         if isinstance(track, str) and os.path.isfile(track):
             track_sha = hashlib.sha256(Path(track).read_bytes()).hexdigest()
         evs.append({"name": name, "module": module, "track": track, "track_sha256": track_sha,
-                    "options": dict(options)})
+                    "options": {k: _described(v) for k, v in options.items()}})
     meta = study.to_metadata()
     return {"lapsim_version": __version__, "car": base_car.name, "car_sha256": base_car.sha256(),
             "overrides": list(study.overrides), "events": evs, "axes": meta["axes"], "zip": meta["zip"],
-            "sampling": meta["sampling"], "varied_keys": meta["varied_keys"], "n_variants": int(n_variants)}
+            "sampling": meta["sampling"], "varied_keys": meta["varied_keys"], "n_variants": int(n_variants),
+            "line_from": study.line_from}
+
+
+def _described(value):
+    """An event option as the digest sees it: a solved line (:class:`lapsim.line.FixedLine`) by its kind, source
+    and offsets' sha256 (not its arrays)."""
+    if hasattr(value, "to_metadata") and hasattr(value, "sha256"):
+        meta = value.to_metadata()
+        return {"kind": meta["kind"], "line_from": meta["line_from"], "sha256": meta["sha256"]}
+    return value
 
 
 def digest_of(description: dict) -> str:

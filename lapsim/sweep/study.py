@@ -6,6 +6,7 @@ Built from the command line (:func:`study_from_cli`) or from a TOML study file (
     car = "fst05e"                        # car file (relative to this file) or bundled car name
     events = ["skidpad", "acceleration"]  # or [[event]] tables (name, track, event options)
     set = ["aero.air_density=1.18"]       # fixed overrides, applied before each variant's values
+    line_from = "base"                    # racing lines: "variant" (default, one per variant) or "base"
 
     [[axis]]                              # one grid dimension
     key = "aero.cl_a"
@@ -28,7 +29,7 @@ Built from the command line (:func:`study_from_cli`) or from a TOML study file (
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from lapsim.errors import InputError, did_you_mean
@@ -59,6 +60,8 @@ class Study:
     sampling: Sampling | None = None
     overrides: list = field(default_factory=list)   #: fixed ``KEY=VALUE`` overrides
     source: str | None = None        #: the study file, if any
+    #: whose racing line the line events drive: "variant" (each its own) or "base" (the base car's, solved once)
+    line_from: str = "variant"
 
     @property
     def varied_keys(self) -> list[str]:
@@ -94,6 +97,7 @@ class Study:
             "sampling": None,
             "varied_keys": self.varied_keys,
             "study_file": self.source,
+            "line_from": self.line_from,
         }
         if self.sampling:
             s = self.sampling
@@ -117,11 +121,42 @@ def check_event(name: str, file: str | None = None) -> str:
     return name
 
 
-def study_from_cli(car: str | None, events=(), varies=(), overrides=(), study_file: str | None = None) -> Study:
-    """Combine ``--study`` (if given) with CAR, ``--event``, ``--vary`` and ``--set`` from the command line.
+#: allowed values of ``--line-from`` / ``line_from``
+LINE_FROM = ("variant", "base")
+
+
+def with_line(events: list, line: str) -> list:
+    """``events`` (EventSpec) with the racing line option ``line = line`` on each (``--line``); an event that
+    takes no racing line is bad input."""
+    from lapsim.events import event_module
+
+    out = []
+    for e in events:
+        if "line" not in getattr(event_module(e.name), "OPTIONS", ()):
+            takes = [n for n in _event_names() if _takes_line(n)]
+            raise InputError(f"--line {line}: event {e.name} takes no racing line (--line applies to "
+                             f"{', '.join(takes)}); drop --line or that --event")
+        out.append(replace(e, options={**e.options, "line": line}))
+    return out
+
+
+def _takes_line(name: str) -> bool:
+    from lapsim.events import event_module
+
+    try:
+        return "line" in getattr(event_module(name), "OPTIONS", ())
+    except InputError:  # not implemented in this version
+        return False
+
+
+def study_from_cli(car: str | None, events=(), varies=(), overrides=(), study_file: str | None = None,
+                   line: str | None = None, line_from: str | None = None) -> Study:
+    """Combine ``--study`` (if given) with CAR, ``--event``, ``--vary``, ``--set``, ``--line`` and
+    ``--line-from`` from the command line.
 
     CAR and ``--event`` replace the study file's car and events; ``--vary`` adds grid axes; ``--set`` adds
-    fixed overrides after the file's.
+    fixed overrides after the file's; ``--line`` sets the racing line of every event (each must take one);
+    ``--line-from`` replaces the file's ``line_from``.
     """
     study = load_study(study_file) if study_file else Study(car=car or "", events=[])
     if car:
@@ -137,11 +172,17 @@ def study_from_cli(car: str | None, events=(), varies=(), overrides=(), study_fi
     names = [e.name for e in study.events]
     if len(set(names)) != len(names):
         raise InputError(f"event given twice: {', '.join(sorted({n for n in names if names.count(n) > 1}))}")
+    if line is not None:
+        study.events = with_line(study.events, line)
+    if line_from is not None:
+        if line_from not in LINE_FROM:
+            raise InputError(f"--line-from {line_from!r}: allowed: {', '.join(LINE_FROM)}")
+        study.line_from = line_from
     study.n_variants()  # checks duplicate keys / zip lengths now (exit 2 before any solve)
     return study
 
 
-_TOP = ("car", "events", "event", "set", "axis", "sampling", "description")
+_TOP = ("car", "events", "event", "set", "axis", "sampling", "description", "line_from")
 
 
 def load_study(path) -> Study:
@@ -198,8 +239,12 @@ def load_study(path) -> Study:
         else:
             axes.append(ax)
     sampling = _sampling(data.get("sampling"), f) if "sampling" in data else None
+    line_from = data.get("line_from", "variant")
+    if line_from not in LINE_FROM:
+        raise InputError(f"expected {' or '.join(repr(v) for v in LINE_FROM)}, got {line_from!r}", file=f,
+                         key="line_from")
     study = Study(car=car, events=events, axes=axes, zips=list(zip_groups.values()), sampling=sampling,
-                  overrides=list(overrides), source=f)
+                  overrides=list(overrides), source=f, line_from=line_from)
     return study
 
 

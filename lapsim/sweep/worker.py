@@ -2,7 +2,8 @@
 
 :func:`run_chunk` is a plain module-level function of a picklable :class:`Chunk`, so it runs the same under
 ``fork``, ``spawn``/``forkserver`` and on Dask workers.  What is shared is built once per process and reused
-by every chunk: tracks (``_TRACKS``) and event modules; Magic Formula tires are cached by the tire factory.  Per
+by every chunk: tracks (``_TRACKS``, :func:`event_track`) and event modules; Magic Formula tires are cached by the
+tire factory.  A base car's racing line (``--line-from base``) comes solved inside the chunk's event options.  Per
 chunk, the base car's tables that no variant changes are validated once (:func:`lapsim.config.loader.variant_builder`).
 
 Per event, a module with ``solve_batch(cars, track, options) -> list[Result | Exception]`` gets the chunk's
@@ -28,6 +29,7 @@ class Chunk:
     events: list        #: of (event name, module name, track ref or None, options dict)
     variants: list      #: of (variant number, {key: value})
     changed: frozenset = frozenset()  #: the keys the fixed overrides set over the car file (loader.override_keys)
+    line_from: str = "variant"  #: the study's ``line_from``, stated in each row that has a racing line
 
 
 def error_text(err: BaseException) -> str:
@@ -38,7 +40,9 @@ def error_text(err: BaseException) -> str:
     return " ".join(text.split()) or type(err).__name__
 
 
-def _track(module, module_name: str, ref):
+def event_track(module, module_name: str, ref):
+    """The track of an event of a chunk (``ref``: a file or bundled name, a track object, or None for the module's
+    ``DEFAULT_TRACK``), loaded once per process."""
     key = (module_name, ref)
     if key not in _TRACKS:
         from lapsim.track import load_track
@@ -89,7 +93,7 @@ def run_chunk(chunk: Chunk) -> list[dict]:
         results = [None] * len(cars)
         try:
             module = importlib.import_module(module_name)
-            track = _track(module, module_name, track_ref)
+            track = event_track(module, module_name, track_ref)
             solved = solve_event(module, [cars[i] for i in ok], track, options)
         except Exception as err:  # noqa: BLE001 - e.g. a track that fails to build: every variant fails
             solved = [err] * len(ok)
@@ -111,6 +115,8 @@ def run_chunk(chunk: Chunk) -> list[dict]:
                     except Exception as err:  # noqa: BLE001
                         row.update(status="failed", error=error_text(err))
                     else:
+                        if summary.get("line", "centreline") != "centreline":
+                            summary["line_from"] = chunk.line_from
                         row["summary"] = summary
                         row.update(status="ok", error="")
             rows.append(row)
