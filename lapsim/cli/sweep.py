@@ -101,9 +101,9 @@ def sweep(car, events, varies, study_file, overrides, line, line_from, jobs, chu
     def again() -> str:
         """The command that resumes this sweep."""
         return resume_command(car=car, study_file=study_file, events=events, varies=varies, overrides=overrides,
-                              line=line, line_from=line_from, jobs=jobs, chunk_size=chunk_size, executor=executor, scheduler=scheduler,
-                              points_ref=points_ref, scoring=scoring, progress_file=progress_file, quiet=quiet,
-                              as_json=as_json, out=path, fmt=fmt, plot=plot)
+                              line=line, line_from=line_from, jobs=jobs, chunk_size=chunk_size, executor=executor,
+                              scheduler=scheduler, points_ref=points_ref, scoring=scoring,
+                              progress_file=progress_file, quiet=quiet, as_json=as_json, out=path, fmt=fmt, plot=plot)
 
     shown = None if quiet else _Progress(n_variants)
     recorder = _ProgressFile(progress_file, n_variants) if progress_file else None
@@ -180,8 +180,8 @@ def resume_command(*, car, study_file, events, varies, overrides, jobs, chunk_si
     for flag, items in (("--event", events), ("--vary", varies), ("--set", overrides)):
         for item in items:
             args += [flag, item]
-    for flag, value in (("--line", line), ("--line-from", line_from), ("--jobs", jobs), ("--chunk-size", chunk_size), ("--scheduler", scheduler),
-                        ("--points-ref", points_ref), ("--scoring", scoring), ("--progress-file", progress_file),
+    for flag, value in (("--line", line), ("--line-from", line_from), ("--jobs", jobs), ("--chunk-size", chunk_size),
+                        ("--scheduler", scheduler), ("--points-ref", points_ref), ("--scoring", scoring), ("--progress-file", progress_file),
                         ("--plot", plot)):
         if value is not None:
             args += [flag, str(value)]

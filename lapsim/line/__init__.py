@@ -27,6 +27,6 @@ from lapsim.line.mintime import min_time_line
 from lapsim.line.ocp import ocp_line
 from lapsim.line.types import FixedLine, RacingLine, curvature_integral, line_to_circuit
 
-__all__ = ["apply_line", "fixed_line", "line_times", "FixedLine", "KINDS", "LineSettings", "line_settings", "settings_from_dict", "DEFAULT_MARGIN",
-           "DEFAULT_REGULARISATION", "half_track", "min_curvature_line", "offset_bounds", "min_time_line", "ocp_line",
-           "RacingLine", "curvature_integral", "line_to_circuit"]
+__all__ = ["apply_line", "fixed_line", "line_times", "FixedLine", "KINDS", "LineSettings", "line_settings",
+           "settings_from_dict", "DEFAULT_MARGIN", "DEFAULT_REGULARISATION", "half_track", "min_curvature_line",
+           "offset_bounds", "min_time_line", "ocp_line", "RacingLine", "curvature_integral", "line_to_circuit"]

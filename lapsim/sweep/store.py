@@ -43,7 +43,8 @@ def study_description(study, base_car, events, n_variants: int) -> dict:
     """What makes two sweeps the same study (hashed into the digest): the lapsim version, the base car's resolved
     parameters (``car_sha256``: car file with the fixed overrides), the overrides, the events (module, track and
     the track file's sha256 when it is a file, options -- a base car's solved line by its offsets' sha256), the
-    design (axes, zipped axes, sampling), the number of variants and ``line_from``.  Not the study file's path, the job count, the chunking or the executor."""
+    design (axes, zipped axes, sampling), the number of variants and ``line_from``.  Not the study file's path, the
+    job count, the chunking or the executor."""
     import hashlib
 
     from lapsim import __version__

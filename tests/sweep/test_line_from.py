@@ -213,6 +213,16 @@ def test_cli_line_and_line_from(tmp_path, capsys):
     assert list(df["line"]) == ["min-curvature"] * 2 and list(df["line_from"]) == ["base"] * 2
 
 
+def test_resume_command_repeats_line_options():
+    from lapsim.cli.sweep import resume_command
+
+    cmd = resume_command(car="fst05e", study_file=None, events=["lap"], varies=["aero.cl_a=3,4"], overrides=[],
+                         jobs=None, chunk_size=None, executor="local", scheduler=None, points_ref=None, scoring=None,
+                         progress_file=None, quiet=True, as_json=False, out="s.parquet", fmt="parquet", plot=None,
+                         line="min-time", line_from="base")
+    assert "--line min-time --line-from base" in cmd and cmd.endswith("--resume")
+
+
 @pytest.mark.parametrize("args, needle", [
     (["--event", "skidpad", "--line", "min-curvature"], "event skidpad takes no racing line"),
     (["--event", "skidpad", "--line-from", "base"], "needs an event on a racing line"),
