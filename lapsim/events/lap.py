@@ -454,9 +454,12 @@ def on_line(car, circuit, ggv, kind, standing_start=None):
     min-time line is optimised for (None: the circuit's).  ``kind`` may be a :class:`lapsim.line.FixedLine` (a
     sweep's ``--line-from base``): that line as it is, no line solved; its info gets ``line_from`` and this
     envelope's ``time_centreline_s`` and ``time_line_s``."""
-    if not isinstance(kind, (str, type(None))) and hasattr(kind, "fits"):
-        from lapsim.line import line_times
+    if kind is not None and not isinstance(kind, str):
+        from lapsim.line import KINDS, FixedLine, line_times
 
+        if not isinstance(kind, FixedLine):
+            raise InputError(f"line: expected a kind ({', '.join(KINDS)}) or a solved line (FixedLine), got "
+                             f"{type(kind).__name__}")
         if not kind.fits(circuit):
             raise InputError(f"the {kind.kind} line given was not solved on the track {circuit.name!r}")
         check_corridor(kind, circuit, car)
