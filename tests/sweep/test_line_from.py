@@ -211,6 +211,16 @@ def test_cli_line_and_line_from(tmp_path, capsys):
     assert meta["line_from"] == "base" and meta["base_lines"]["lap"]["kind"] == "min-curvature"
     df = table.to_pandas()
     assert list(df["line"]) == ["min-curvature"] * 2 and list(df["line_from"]) == ["base"] * 2
+    # the base car's row (aero.cl_a = 3.0 is not the car file's: --set makes it the base) is `lapsim run`
+    code, _, err = _cli(["sweep", "--study", str(p), "--set", "aero.cl_a=3.0", "--line", "min-curvature",
+                         "--line-from", "base", "--jobs", "1", "--quiet", "--out", str(out)], capsys)
+    assert code == 0, err
+    row = pq.read_table(out).to_pandas().iloc[0]
+    code, stdout, _ = _cli(["run", "lap", "fst05e", "--track", TRACK, "--set", "aero.cl_a=3.0", "--line",
+                            "min-curvature", "--no-write", "--json"], capsys)
+    single = json.loads(stdout)
+    assert code in (0, None) and row["time_s"] == single["time_s"]
+    assert row["time_centreline_s"] == single["time_centreline_s"]
 
 
 def test_resume_command_repeats_line_options():
