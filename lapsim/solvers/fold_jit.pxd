@@ -9,7 +9,7 @@ cdef Py_ssize_t C_PAST_SMOOTH, C_PAST_BIG
 cdef long long FOLD, CAP, NO_START, STUCK, NO_CONV, SINGULAR, CAP_FAIL, KINK, TRIMS_ABOVE, PAST_HIGHER
 cdef long long PAST_NONE, PAST_DIP, PAST_ARC, PAST_BUDGET, PAST_FAILED, PAST_FOLDS, PAST_ASPREDICTED
 cdef Py_ssize_t N_TIRE_BITS
-cdef double _NAN, _INF
+cdef double _NAN, _INF, LIN_OVER, LIN_MAX, S_PAST_C1
 
 cpdef (bint, int, int, int) lm_trims(const double[::1] x0, double v, double c, const double[::1] par,
                                      const long long[::1] kappa_idx, Py_ssize_t n_drv, const double[::1] TFP,

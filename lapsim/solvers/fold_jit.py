@@ -86,12 +86,12 @@ if cython.compiled:
     from cython.cimports.lapsim.solvers.trim_jit import M as M_CAR
     from cython.cimports.lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed,
                                                          lm_trial, residuals, state, wheel_inputs)
-    from cython.cimports.lapsim.tires.tire_jit import tire_bits
+    from cython.cimports.lapsim.tires.tire_jit import tire_bits, tire_c1_bits
 else:
     from lapsim.solvers.trim_jit import M as M_CAR
     from lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed, lm_trial, residuals,
                                          state, wheel_inputs)
-    from lapsim.tires.tire_jit import tire_bits
+    from lapsim.tires.tire_jit import tire_bits, tire_c1_bits
 
 _NAN = math.nan
 _INF = math.inf
@@ -167,6 +167,16 @@ PAST_SMOOTH = 0.8
 #: PAST_SMOOTH after it) (issue 17: fsae-combustion with a 2.4 m wheelbase at 33.73 m/s turns 0.028 past
 #: its fold, where g after PAST_FIRST is still 0.83 × the prediction, as on any smooth fold).
 PAST_BIG = 0.15
+#: Past a fold with a tire's C1 switch within PROBE (the friction tire's saturation, the Fiala tire's sliding
+#: onset: :func:`_kink_mask`) the fold's curvature does not describe the branch beyond the switch, so neither
+#: PAST_BIG nor PAST_SMOOTH ends its look past; once the branch falls and bends down (g < 0, dg/ds < 0) it takes
+#: one step of LIN_OVER × the arclength at which its slope g predicts p to have fallen DIP (at most LIN_MAX),
+#: and the look past closes there by DIP (PAST_DIP) or goes on, up to S_PAST_C1 of arclength past the fold (the
+#: branch beyond a saturated tire falls about linearly, g ≈ −0.1 on the friction-tire fst05e: DIP is ≈ 0.09
+#: away, past S_PAST).
+LIN_OVER = 1.25
+LIN_MAX = 0.1
+S_PAST_C1 = 0.15
 PAST_EVALS = 24
 MAX_FOLDS = 3
 #: In the look past a step is accepted only with a correction ≤ THETA_PAST × the step (near a fold the branch's
@@ -319,6 +329,23 @@ def _branch(x: cython.const[cython.double][::1], v: cython.double, c: cython.dou
         st = 0 if fabs(arg) <= cap else (1 if arg > cap else 2)
         bits |= cython.cast(cython.longlong, st) << (4 * N_TIRE_BITS + 2 * slot)
     return bits
+
+
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
+def _kink_mask(TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1]) -> cython.longlong:
+    """The bits of :func:`_branch` that mark a kink of the trim residuals: all but the tires' switches across
+    which their forces stay continuously differentiable (``tire_jit.tire_c1_bits``: the friction tire's
+    saturation and held peak, the Fiala tire's sliding onsets).  All bits for Magic Formula tires."""
+    cython.declare(i=cython.Py_ssize_t, m=cython.longlong)
+    m = ~cython.cast(cython.longlong, 0)
+    for i in range(4):
+        if i < 2:
+            m &= ~(cython.cast(cython.longlong, tire_c1_bits(TFP)) << (N_TIRE_BITS * i))
+        else:
+            m &= ~(cython.cast(cython.longlong, tire_c1_bits(TRP)) << (N_TIRE_BITS * i))
+    return m
 
 
 def lm_trims(x0: cython.const[cython.double][::1], v: cython.double, c: cython.double, par: cython.const[cython.double][::1], kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t,
@@ -577,6 +604,46 @@ def _newton_p(z: cython.double[::1], k: cython.Py_ssize_t, mv: cython.bint, vfix
 @cython.cfunc
 @cython.nogil
 @cython.exceptval(check=False)
+def _seen_on_branch(z: cython.double[::1], t: cython.double[::1], k: cython.Py_ssize_t, mv: cython.bint,
+                    vfix: cython.double, cfix: cython.double, par: cython.const[cython.double][::1],
+                    kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t,
+                    TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1],
+                    side: cython.const[cython.double][::1], compliant: cython.bint,
+                    dint: cython.const[cython.longlong][::1], dflt: cython.const[cython.double][::1],
+                    h: cython.double, counts: cython.longlong[:, ::1], WB: cython.double[:, ::1],
+                    CS: cython.double[:, ::1], XK: cython.double[:, ::1], JB: cython.double[:, :, ::1],
+                    D: cython.double[:, ::1], F: cython.double[::1], A: cython.double[:, ::1],
+                    J: cython.double[:, ::1], ru: cython.double[::1], fq: cython.double[::1],
+                    M: cython.double[:, ::1], b: cython.double[::1], d: cython.double[::1], w: cython.double,
+                    eta: cython.double, tol: cython.double, dn_tol: cython.double,
+                    u_est: cython.double) -> tuple[cython.double, cython.Py_ssize_t]:
+    """u of the branch point that the pseudo-arclength corrector [A; tᵀ] d = [−R; 0] reaches from z (in place,
+    at most 8 iterations; t the tangent there), or ``u_est`` (the one-step estimate) where it does not converge
+    to a trim (|R|∞ < tol, |d| ≤ dn_tol) within 0.05 (rad, slip ratio) of z; and the evaluations made.  F, A, J,
+    ru, fq, M, b, d: scratch."""
+    cython.declare(i=cython.Py_ssize_t, it=cython.Py_ssize_t, moved=cython.double, n=cython.Py_ssize_t)
+    moved = 0.0
+    n = 0
+    for it in range(8):
+        n += 1
+        if not _eval_a(z, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
+                       counts, WB, CS, XK, JB, D, F, A, J, ru, True, fq, w, eta):
+            return u_est, n
+        for i in range(k):
+            fq[i] = -F[i]
+        if not _bordered(A, t, fq, 0.0, d, M, b, k):
+            return u_est, n
+        if _absmax(F, k) < tol and _absmax(d, k + 1) <= dn_tol:
+            return (z[k] if moved <= 0.05 else u_est), n
+        for i in range(k + 1):
+            z[i] += d[i]
+        moved += _absmax(d, k)
+    return u_est, n
+
+
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
 def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cython.double, mv: cython.bint, vfix: cython.double, cfix: cython.double,
               par: cython.const[cython.double][::1], kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t, TFP: cython.const[cython.double][::1],
               TRP: cython.const[cython.double][::1], side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
@@ -590,7 +657,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     first with g < 0, its g (points on the branch in the final convergence), the :func:`_branch` bits at the
     fold, at −PROBE and +PROBE along the tangent (exact integers below 2**53), the certification's evaluations
     (with Jacobian, residual only; NaN where it did not run); then how the look past ended (PAST_*) and the
-    number of folds converged on.  Scratch: CNT (2, 5), LS, SV (19, k + 1), SM of :func:`fold_search`."""
+    number of folds converged on.  Scratch: CNT (2, 5), LS, SV (21, k + 1), SM of :func:`fold_search`."""
     cython.declare(A_CAP=cython.double, A_FIRST=cython.double, A_TOL=cython.double, BR_TOL=cython.double, DN_TOL=cython.double)
     cython.declare(DTOL=cython.double, ETA=cython.double, EXPO=cython.double, GROW=cython.double, G_FINE=cython.double)
     cython.declare(G_TOL=cython.double, MAX_EVALS=cython.Py_ssize_t, MAX_HALVINGS=cython.Py_ssize_t, MAX_IT=cython.Py_ssize_t)
@@ -617,7 +684,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                    budget=cython.Py_ssize_t, u_seen=cython.double, st=cython.longlong, st_f=cython.longlong,
                    rising=cython.bint, p_top=cython.double, p_q=cython.double, qv=cython.double,
                    iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t, have_near=cython.bint,
-                   PAST_BIG=cython.double, big=cython.bint, a_big=cython.double)
+                   PAST_BIG=cython.double, big=cython.bint, a_big=cython.double, kinks=cython.longlong,
+                   c1_here=cython.bint, f_c1=cython.bint, lin_shot=cython.bint, n_s=cython.Py_ssize_t)
     f_info = cython.declare(cython.double[16])
     W = cfg[C_W]
     A_FIRST, A_CAP, DTOL, THETA, GROW = cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW]
@@ -634,6 +702,12 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     PAST_BIG = cfg[C_PAST_BIG]
     big = False                 # the big first step of the look past is pending
     a_big = 0.0
+    # the bits of _branch whose switch is a kink of the model (the tires' C1 switches excluded: the residuals
+    # and their Jacobian are continuous across those, and so is g)
+    kinks = _kink_mask(TFP, TRP)
+    c1_here = False
+    f_c1 = False                # the highest fold has a tire's C1 switch within PROBE
+    lin_shot = False            # the look past's one step to the predicted DIP is pending
     k = x0.shape[0]
     k1 = k + 1
     z: cython.double[::1] = SV[0]
@@ -663,6 +737,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     f_x: cython.double[::1] = SV[16, :k]       # the trim of the highest fold
     z_top: cython.double[::1] = SV[17]         # the highest accepted point (within DTOL of the branch)
     z_near: cython.double[::1] = SV[18]        # the highest Newton-corrected point within BR_TOL of the branch
+    z_seen: cython.double[::1] = SV[19]        # the point of u_seen (before its correction) and its tangent
+    t_seen: cython.double[::1] = SV[20]
     have_near = False
     for j in range(k1):         # (np.zeros in the numba kernel this replaced)
         tp[j] = 0.0
@@ -749,6 +825,9 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
             break
         if n_folds > 0 and z[k] + dN[k] > u_seen:
             u_seen = z[k] + dN[k]
+            for j in range(k1):
+                z_seen[j] = z[j]
+                t_seen[j] = tau[j]
         if past and tau[k] < 0.0 and z[k] + dN[k] > u_ref + W * log1p(cfg[C_V_REL]):
             # falling, but above the highest fold (the point's Newton-corrected u: the points of the look past
             # lie within DTOL of the branch): a higher hump was stepped over; it is converged on from this side
@@ -792,7 +871,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 st = FOLD
                 break
             s_past = 0.0                           # the look past goes on from here
-        elif past and f_st == FOLD and s_past == PAST_FIRST and n_folds == 1 and g <= PAST_SMOOTH * f_dg * s_past:
+        elif past and f_st == FOLD and not f_c1 and s_past == PAST_FIRST and n_folds == 1 \
+                and g <= PAST_SMOOTH * f_dg * s_past:
             # a smooth fold, and the branch falls past it as the fold's own curvature predicts: no turn ahead
             f_info[9] = PAST_ASPREDICTED
             st = FOLD
@@ -903,6 +983,15 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                             a = a_q
         if past:
             a = min(amax, PAST_STEP)               # on along the branch, p falling
+            if lin_shot and s_past > 0.0 and g < 0.0 and c < 0.0:
+                # past a fold next to a tire's C1 switch, the branch falling and bending down (g < 0, dg/ds < 0):
+                # one step to where its slope predicts p to have fallen DIP below the highest fold (a concave
+                # branch falls at least that far), at most PAST_BIG; the look past closes there by DIP
+                lin_shot = False
+                a_big = LIN_OVER * (z[k] - u_ref - W * log1p(-DIP)) / (-g)
+                if a_big > a:
+                    a = min(a_big, LIN_MAX)
+                    amax = a
         if not isfinite(a):
             a = amax if g >= 0.0 else -amax
         if a > amax:
@@ -918,6 +1007,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
             n_r += 1
             info[4] = bits
             same = True
+            c1_here = False
             for isg in range(2):
                 sg = -1.0 if isg == 0 else 1.0
                 for j in range(k1):
@@ -927,8 +1017,10 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                              CNT, Ft)
                 n_r += 1
                 info[5 if sg < 0.0 else 6] = bt
-                if bt != bits:
+                if (bt ^ bits) & kinks:
                     same = False
+                elif bt != bits:
+                    c1_here = True          # a tire's C1 switch within PROBE
             st_f = FOLD
             if not same:
                 st_f = KINK
@@ -955,6 +1047,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 f_p = p_f
                 f_st = st_f
                 f_dg = c
+                f_c1 = c1_here
                 u_ref = z[k]
                 for i in range(k):
                     f_x[i] = z[i]
@@ -980,7 +1073,8 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 info[i] = _NAN
             amax = PAST_FIRST
             a = PAST_FIRST
-            if PAST_BIG > 0.0 and n_folds == 1 and f_st == FOLD and f_dg < 0.0:
+            lin_shot = f_st == FOLD and f_c1
+            if PAST_BIG > 0.0 and n_folds == 1 and f_st == FOLD and f_dg < 0.0 and not f_c1:
                 a_big = min(sqrt(2.0 * W * DIP / fabs(f_dg)), PAST_BIG)
                 if a_big > PAST_FIRST:
                     big = True
@@ -1079,7 +1173,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 f_info[9] = PAST_DIP
                 st = FOLD
                 break
-            if s_past > S_PAST and not big:
+            if s_past > (max(S_PAST, S_PAST_C1) if f_c1 else S_PAST) and not big:
                 f_info[9] = PAST_ARC
                 st = FOLD
                 break
@@ -1093,6 +1187,15 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 return p_hi, CAP, acc, n_e, n_r, c
             st = CAP_FAIL
             break
+    if n_folds > 0 and u_seen > u_ref + W * log1p(cfg[C_V_REL]) and not (p_best > f_p * (1.0 + cfg[C_V_REL])):
+        # the branch seen above the highest fold only by a point's one-step (Newton) estimate: the corrector
+        # [A; τᵀ] d = [−R; 0] of that point iterated to the branch (the estimate was its first step) decides
+        u_seen, n_s = _seen_on_branch(z_seen, t_seen, k, mv, vfix, cfix, par, kappa_idx, n_drv, TFP, TRP, side,
+                                      compliant, dint, dflt, h, counts, WB, CS, XK, JB, D, F, A, J, ru, fq, M, b,
+                                      dNt, W, ETA, TOL, DN_TOL, u_seen)
+        n_e += n_s
+        if compliant:
+            n_r += n_s
     if (n_folds == 0 or p_best > f_p * (1.0 + cfg[C_V_REL]) or u_seen > u_ref + W * log1p(cfg[C_V_REL])) \
             and z_top[k] > W * log(p_best) + 1e-9:
         # a failed search: a trim just below the highest point met (the caller's fallback starts there; the
@@ -1177,7 +1280,7 @@ def fold_search(X0: cython.const[cython.double][:, ::1], P0: cython.const[cython
     D: cython.double[:, ::1] = D_
     CNT: cython.longlong[:, ::1] = np.zeros((2, 5), dtype=np.int64)
     LS: cython.double[:, ::1] = lm_scratch(k)
-    SV: cython.double[:, ::1] = np.empty((19, k + 1))
+    SV: cython.double[:, ::1] = np.empty((21, k + 1))
     SM: cython.double[:, :, ::1] = np.empty((4, k + 1, k + 1))
     e: cython.Py_ssize_t
     p: cython.double

@@ -64,6 +64,17 @@ if cython.compiled:     # the indices are C variables there: export them to Pyth
 #: 0; Fiala -- 0 Fx sliding, 1 Fy sliding, 2 S clamped at 1, 3 kappa < 0, 4 alpha < 0, 5 alpha clipped; all --
 #: 10 Fz <= 0 (:data:`UNLOADED_BIT`, as the Magic Formula's).
 UNLOADED_BIT = 1 << 10
+#: The bits of :func:`tire_bits` whose switch leaves the equations continuously differentiable (C1): the forces
+#: and their partials (:func:`tire_point_d`) agree on both sides of the switch (:func:`tire_c1_bits`).  Friction
+#: -- 0 (rho = 1: g = 1.5 - 0.5 rho^2 and 1/rho meet with g s and its gradient equal, ``d(g s_x)/ds_x = s_y^2``),
+#: 1/2 (Fz = Fz*: d(mu Fz)/dFz = mu + k Fz* = 0 on the parabola, 0 on the held peak); Fiala -- 0 (|kappa| =
+#: kappa_c: C_k kappa and mu Fz - (mu Fz)^2/(4 |kappa| C_k) meet with slope C_k and d/d(mu Fz) = 0), 1 (H = 0:
+#: 1 - H^3 has d/dH = -3 H^2 = 0 there, and M_z ~ (1 - H) H^3 too).  The others (clamps at 0, S clamped at 1,
+#: sign switches, the alpha clip, Fz <= 0) are kinks of the forces themselves.
+FRICTION_C1_BITS = 1 | 2 | 4
+FIALA_C1_BITS = 1 | 2
+if cython.compiled:
+    globals().update(UNLOADED_BIT=UNLOADED_BIT, FRICTION_C1_BITS=FRICTION_C1_BITS, FIALA_C1_BITS=FIALA_C1_BITS)
 
 _ALPHA_MAX = 0.5 * math.pi - 1e-9
 
@@ -408,6 +419,19 @@ def tire_bits(P: cython.const[cython.double][::1], fz: cython.double, kappa: cyt
         if alpha < 0.0:
             bits |= 16
     return bits
+
+
+def tire_c1_bits(P: cython.const[cython.double][::1]) -> cython.int:
+    """The bits of :func:`tire_bits` of the tire row P across whose switch the tire's forces stay continuously
+    differentiable (:data:`FRICTION_C1_BITS`, :data:`FIALA_C1_BITS`; none for the Magic Formula and the linear
+    tire): a fold search may treat states that differ only in these bits as on one smooth piece (its g = du/ds is
+    continuous there).  ``cpdef``, no GIL."""
+    model: cython.double = P[MODEL]
+    if model == TIRE_FRICTION:
+        return FRICTION_C1_BITS
+    if model == TIRE_FIALA:
+        return FIALA_C1_BITS
+    return 0
 
 
 def tire_array(P: cython.const[cython.double][::1], X: cython.const[cython.double][:, ::1],

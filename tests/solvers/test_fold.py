@@ -447,3 +447,145 @@ def test_a_search_stopped_at_a_corner_starts_the_multisection_there(name, ov, v)
     p_ms, _ = multisection(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
     assert ay > p_ms[0] * v * v * (1.0 + 3e-3)                        # the multisection from the start: low
     assert abs(ay / (walk.max() * v * v) - 1.0) < 3e-4, (ay, walk.max() * v * v)
+
+
+# ---- tires that saturate through a C1 switch (issue 16 item 6) --------------------------------------------------
+def _fst05e_with_tires(tires):
+    from pathlib import Path
+
+    from lapsim.config.loader import car_from_dict
+    from lapsim.config.toml import read_toml
+
+    path = Path(__file__).resolve().parents[2] / "cars" / "fst05e.toml"
+    raw = read_toml(path)
+    raw["tires"] = {**tires, "radius": 0.229, "rolling_resistance": 0.015, "wheel_inertia": 0.2}
+    return car_from_dict(raw, source=path)
+
+
+#: The golden config-friction and config-fiala tires on the fst05e.
+ANALYTIC = {
+    "friction": lambda: _fst05e_with_tires({"model": "friction", "mu_x": 1.45, "mu_y": 1.55,
+                                            "load_sensitivity": -1.5e-4, "reference_load": 700.0,
+                                            "peak_slip_angle_deg": 7.0, "peak_slip_ratio": 0.1}),
+    "fiala": lambda: _fst05e_with_tires({"model": "fiala", "cornering_stiffness": 45000.0,
+                                         "longitudinal_stiffness": 60000.0, "mu_static": 1.6, "mu_sliding": 1.4}),
+}
+
+
+def _switch(P, bit, a, b):
+    """Bisect the segment a → b (points (fz, κ, α)) of tire row P to where tire_bits' ``bit`` switches: the two
+    ends, 1e-13 of the segment apart."""
+    from lapsim.tires import tire_jit
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    on = lambda q: bool(tire_jit.tire_bits(P, q[0], q[1], q[2], 0.0, 1.0) & bit)  # noqa: E731
+    assert on(a) != on(b)
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if on(a + mid * (b - a)) == on(a):
+            lo = mid
+        else:
+            hi = mid
+    return a + lo * (b - a), a + hi * (b - a)
+
+
+def _forces_d(P, q):
+    from lapsim.tires import tire_jit
+
+    D = np.zeros((3, 4))
+    f = tire_jit.tire_point_d(P, q[0], q[1], q[2], 0.0, 1.0, np.zeros(5, np.int64), D)
+    return np.array(f), D
+
+
+#: (tire, bit of tire_bits, segment through the switch (fz N, κ, α rad), C1 or a kink of the forces)
+SWITCHES = [("friction", 1, (900.0, 0.02, 0.05), (900.0, 0.12, 0.16), True),          # ρ = 1 (saturation)
+            ("friction", 4, (3000.0, 0.0, 0.2), (8000.0, 0.0, 0.2), True),            # Fz* (held peak force)
+            ("fiala", 1, (900.0, 0.01, 0.0), (900.0, 0.2, 0.0), True),                # Fx sliding onset
+            ("fiala", 2, (900.0, 0.0, 0.01), (900.0, 0.0, 0.3), True),                # Fy sliding onset
+            ("fiala", 4, (900.0, 0.5, 0.6), (900.0, 0.5, 1.2), False)]                # S clamped at 1: a kink
+
+
+@pytest.mark.parametrize("name,bit,a,b,c1", SWITCHES)
+def test_the_tires_c1_switches_keep_forces_and_partials_continuous(name, bit, a, b, c1):
+    """tire_jit.tire_c1_bits names exactly the switches across which the forces and their partials
+    (tire_point_d) are continuous: the fold search treats states either side of those as on one smooth piece."""
+    from lapsim.tires import tire_jit
+
+    car = ANALYTIC[name]() if name == "fiala" else _fst05e_with_tires(
+        {"model": "friction", "mu_x": 1.45, "mu_y": 1.55, "load_sensitivity": -1.5e-4, "reference_load": 700.0,
+         "peak_slip_angle_deg": 7.0, "peak_slip_ratio": 0.1})
+    P = tire_jit.pack(car.tires()[0])
+    lo, hi = _switch(P, bit, a, b)
+    (f0, d0), (f1, d1) = _forces_d(P, lo), _forces_d(P, hi)
+    assert np.abs(f1 - f0).max() < 1e-6
+    jump = np.abs(d1 - d0).max() / np.abs(d0).max()
+    assert bool(tire_jit.tire_c1_bits(P) & bit) == c1
+    if c1:
+        assert jump < 1e-6, (d0, d1)
+    else:
+        assert jump > 1e-3, (d0, d1)
+
+
+@pytest.fixture(scope="module")
+def analytic_solved():
+    out = {}
+    for name, make in ANALYTIC.items():
+        model = ss.CorneringModel(make())
+        runs = {}
+        for kind, prob in (("skid", skid_problem(model)),
+                           ("lateral", lateral_problem(model, speeds=np.array([8.0, 12.0, 16.0, 20.0, 25.0, 30.0])))):
+            vfix, cfix, mv, p_start, p_hi = prob
+            x_s, p_lo = start_trims(model, vfix, cfix, mv, p_start)
+            p_ms, _ = multisection(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+            r = fold.fold_search(model, vfix, cfix, mv, x_s, p_lo, p_hi)
+            runs[kind] = (prob, (x_s, p_lo), p_ms, r)
+        out[name] = (model, runs)
+    return out
+
+
+@pytest.mark.parametrize("name", list(ANALYTIC))
+def test_folds_next_to_a_c1_switch_are_certified_at_the_multisection(analytic_solved, name):
+    """Every element of the skid pad and the lateral limit is certified (the friction tire's folds all lie within
+    PROBE of a wheel's saturation: KINK and the multisection before), at or above the multisection from the same
+    start and within 3e-5 of it (LIMIT_RTOL below the limit), and their look past closes (p falls DIP below)
+    where the friction tire's branch falls on straight past the saturation."""
+    model, runs = analytic_solved[name]
+    for kind, (prob, _, p_ms, r) in runs.items():
+        assert r.ok.all(), (kind, r.status)
+        assert np.all(r.p >= p_ms * (1.0 - 1e-12)) and np.all(r.p <= p_ms * (1.0 + 3e-5)), (kind, r.p / p_ms - 1)
+    if name == "friction":
+        r = runs["lateral"][3]
+        assert np.all(r.info[:, 9] == fold_jit.PAST_DIP), r.info[:, 9]
+
+
+@pytest.mark.parametrize("name,v", [("friction", 8.0), ("friction", 16.0), ("friction", 30.0), ("fiala", 12.0)])
+def test_certified_c1_folds_are_the_top_of_a_dense_walk(analytic_solved, name, v):
+    """No trim of a dense pseudo-arclength walk of the branch (steps of 0.002, 0.0005 near the top: g turns from
+    0.6 to −0.1 within 0.02 of arclength at the saturation; corrector to 1e-11) lies above the certified fold, and
+    the walk's top is within 1e-5 of it (the walk's resolution)."""
+    model, runs = analytic_solved[name]
+    prob, (x_s, p_lo), _, r = runs["lateral"]
+    vfix, cfix = prob[0], prob[1]
+    e = int(np.nonzero(vfix == v)[0][0])
+    walk = branch_walk(model, v, cfix[e], x_s[e], p_lo[e], ds_far=0.002, ds_near=0.0005, max_steps=4000)
+    assert walk.max() <= r.p[e] * (1.0 + 1e-9) and walk.max() >= r.p[e] * (1.0 - 1e-5), (walk.max(), r.p[e])
+
+
+def test_a_second_hump_past_a_c1_fold_is_the_limit():
+    """The friction-tire fst05e at 34.75 m/s: the branch dips past its first fold (at a wheel's saturation) and
+    rises 0.9 % higher 0.3 of arclength on; the first search's look past stays open, the long look past converges
+    on the higher fold (its one-step estimate of a point above it corrected to the branch: not a false
+    PAST_HIGHER), and that is the production limit, the top of the dense walk."""
+    model = ss.CorneringModel(ANALYTIC["friction"]())
+    v = 34.75
+    vfix, cfix, mv, p_start, p_hi = lateral_problem(model, speeds=np.array([v]))
+    i = slice(1, 2)
+    x_s, p_lo = start_trims(model, vfix[i], cfix[i], mv[i], p_start[i])
+    walk = branch_walk(model, v, cfix[1], x_s[0], p_lo[0], ds_far=0.002, ds_near=0.0005, max_steps=4000)
+    first = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i])
+    again = fold.fold_search(model, vfix[i], cfix[i], mv[i], x_s, p_lo, p_hi[i], config=fold.long_config(0))
+    assert first.ok[0] and fold.look_open(first)[0] and walk.max() > first.p[0] * 1.005
+    assert again.ok[0] and again.status[0] == fold_jit.FOLD and again.info[0, 10] >= 2
+    ay = ss.lateral_limit(model.car, np.array([v]))[0]
+    assert walk.max() * v * v <= ay * (1.0 + 1e-9) and abs(ay / (walk.max() * v * v) - 1.0) < 1e-5
