@@ -15,7 +15,10 @@ Stability Analysis*, 3rd ed. 2010, §5.4, solved by a safeguarded secant), then 
    there (the limit is the caller's bound);
 2. the model is smooth around it: the states ±PROBE along the tangent lie on the same piece of every non-smooth
    operation of the model as the fold (tire clipping at the validity range, the Magic Formula's E ≤ 1 and G ≥ 0
-   clamps and sign switches, a lifted wheel, the limited-slip differential's clip: ``fold_jit._branch``);
+   clamps and sign switches, a lifted wheel, the limited-slip differential's clip: ``fold_jit._branch``) — the
+   tires' switches across which their forces stay continuously differentiable excepted (the friction tire's
+   saturation and held peak, the Fiala tire's sliding onsets: ``tire_jit.tire_c1_bits``, ``fold_jit._kink_mask``;
+   g = du/ds is continuous across them);
 3. (``verify``) a trim at p·(1 + 2e-5) fails from the fold state, with the corrector of ``steady_state._retry``'s
    verified brackets (the damped Newton of ``trim_jit.trim_newton``: 15 iterations, λ_fail 1e2, stall (4, 1e-2);
    ``fold_jit.lm_trims``, the same iterates with a trial point's Jacobian only evaluated when a step follows).

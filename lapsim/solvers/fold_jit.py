@@ -130,7 +130,8 @@ MAX_HALVINGS = 30
 #: The fold is certified only if the states ± PROBE (arclength) along the tangent lie on the same smooth piece of
 #: the model as the fold (:func:`_branch`): no clip, clamp or differential switch within reach of the
 #: multisection's candidates (steady_state._JUMP is 0.02) — a non-smooth fold, or a smooth one next to a kink
-#: beyond which the branch may rise again, is left to the multisection.
+#: beyond which the branch may rise again, is left to the multisection.  The tires' C1 switches do not count
+#: (:func:`_kink_mask`): the residuals' Jacobian, and so g, is continuous across them.
 PROBE = 0.02
 #: Certification: a trim at p·(1 + V_REL) must fail from the fold state, with the corrector of
 #: steady_state._retry's verified brackets (steady_state._RETRY_ITER iterations, λ_fail 1e2, stall (4, 1e-2),
@@ -685,7 +686,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                    rising=cython.bint, p_top=cython.double, p_q=cython.double, qv=cython.double,
                    iq=cython.Py_ssize_t, n_info=cython.Py_ssize_t, have_near=cython.bint,
                    PAST_BIG=cython.double, big=cython.bint, a_big=cython.double, kinks=cython.longlong,
-                   c1_here=cython.bint, f_c1=cython.bint, lin_shot=cython.bint, n_s=cython.Py_ssize_t)
+                   c1_here=cython.bint, f_c1=cython.bint, lin_shot=cython.bint, lin_now=cython.bint, n_s=cython.Py_ssize_t)
     f_info = cython.declare(cython.double[16])
     W = cfg[C_W]
     A_FIRST, A_CAP, DTOL, THETA, GROW = cfg[C_A_FIRST], cfg[C_A_CAP], cfg[C_DTOL], cfg[C_THETA], cfg[C_GROW]
@@ -708,6 +709,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
     c1_here = False
     f_c1 = False                # the highest fold has a tire's C1 switch within PROBE
     lin_shot = False            # the look past's one step to the predicted DIP is pending
+    lin_now = False             # ... and being taken
     k = x0.shape[0]
     k1 = k + 1
     z: cython.double[::1] = SV[0]
@@ -992,6 +994,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
                 if a_big > a:
                     a = min(a_big, LIN_MAX)
                     amax = a
+                    lin_now = True
         if not isfinite(a):
             a = amax if g >= 0.0 else -amax
         if a > amax:
@@ -1086,7 +1089,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
         for _ in range(MAX_HALVINGS):
             lim = 0.5 * fabs(a)
             for j in range(k1):
-                sec = 0.5 * a * a * kv[j]
+                sec = 0.0 if lin_now else 0.5 * a * a * kv[j]     # (κ from across the switch: not the branch's)
                 if sec > lim:
                     sec = lim
                 elif sec < -lim:
@@ -1131,6 +1134,7 @@ def _fold_one(x0: cython.const[cython.double][::1], p0: cython.double, p_hi: cyt
             amax = fabs(a)
             if amax < 1e-9:
                 break
+        lin_now = False
         if not accepted:
             st = STUCK
             break
