@@ -12,8 +12,11 @@
   target <= 100 ms).
 * ``autocross_fst05e_cached_ggv_trace`` -- the event with its trace table and notes built (what ``lapsim run``
   writes): the QSS channels plus the per-wheel channels (:mod:`lapsim.events.wheels`: the loads and the
-  steady-state trim at every distinct node).  ``..._trace_no_wheels`` -- the same trace without the per-wheel
-  channels (the table as before them), for the comparison.
+  look-up of the car's trim table, built once with its GGV).  ``..._trace_no_wheels`` -- the same event, trace
+  and notes with the per-wheel channels left out (the table as before them), for the comparison (issue 19:
+  ≤ 1.5x).
+* ``wheel_trim_table_fst05e`` -- the one-time build of that trim table (:func:`lapsim.events.wheels.build_trim_table`
+  on the GGV's speeds), paid by the first trace of a car.
 * ``endurance_fst05e_cached_ggv`` -- ``run_event("endurance")`` (25 laps) with the GGV cached, unconstrained.
 * ``endurance_fst05e_energy_limited_80pct`` -- the same car with ``accumulator.capacity_kWh`` at 80 % of the
   unconstrained energy: the ``optimal`` strategy's search (issue 18 target: <= 3x the unconstrained run).
@@ -43,6 +46,7 @@ import numpy as np
 
 from lapsim.config.loader import load_car
 from lapsim.events import run_event
+from lapsim.events.wheels import build_trim_table
 from lapsim.solvers import ggv as ggv_mod
 from lapsim.solvers.qss import solve_qss
 from lapsim.track import load_track
@@ -74,14 +78,13 @@ def _with_trace(result):
     return result.trace, result.notes
 
 
-def _trace_no_wheels(car, circuit, grid):
-    """The autocross's trace table without the per-wheel columns (QSS, channels, frame): the cost before them."""
-    from lapsim.events.lap import EnergyModel, trace_frame
+def _trace_no_wheels(car, circuit):
+    """The same event, trace table and notes with the per-wheel channels left out (``lap_wheels`` giving no
+    columns and no notes, for this call only): what the trace cost before them."""
+    from unittest import mock
 
-    res = solve_qss(circuit, grid, standing_start=True, v_end=float("inf"))
-    em = EnergyModel.of(car)
-    ch = em.channels(circuit, res, grid)
-    return trace_frame(circuit, res, ch, em.soc(ch["energy_J"]))
+    with mock.patch("lapsim.events.lap.lap_wheels", lambda *a, **k: (lambda: ({}, []))):
+        return _with_trace(run_event("autocross", car, circuit))
 
 
 def cases():
@@ -151,7 +154,8 @@ def cases():
         ("autocross_fst05e_cached_ggv", lambda: run_event("autocross", car, auto)),
         ("autocross_fst05e_with_ggv_build", with_build),
         ("autocross_fst05e_cached_ggv_trace", lambda: _with_trace(run_event("autocross", car, auto))),
-        ("autocross_fst05e_cached_ggv_trace_no_wheels", lambda: _trace_no_wheels(car, auto, grid)),
+        ("autocross_fst05e_cached_ggv_trace_no_wheels", lambda: _trace_no_wheels(car, auto)),
+        ("wheel_trim_table_fst05e", lambda: build_trim_table(car, grid.speed)),
         ("autocross_sweep_chunk_distinct_x8", distinct_chunk),
         ("ggv_build_fst05e_friction_default_grid", lambda: ggv_mod.build_ggv(fric)),
         ("autocross_fst05e_friction_with_ggv_build", fric_with_build),

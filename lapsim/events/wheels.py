@@ -20,10 +20,13 @@ For logged data (``lapsim log overlay``: load-cell, steering and body-slip senso
 from __future__ import annotations
 
 import math
+import weakref
+from dataclasses import dataclass
 
 import numpy as np
 
 from lapsim.constants import CORNERS
+from lapsim.solvers.envelope import flat_f64
 
 #: Trace columns this module adds, in order (the names of the skid-pad and transient traces).
 COLUMNS = (tuple(f"fz_{c}_N" for c in CORNERS) + ("steering_wheel_deg", "beta_deg")
@@ -39,165 +42,405 @@ def wheel_loads_along(car, v, ax, ay):
     return load_model(car).loads(v, ax, ay)
 
 
-#: Nodes whose lateral acceleration is below this share of the envelope's ay_max(v) start the trim's Newton
-#: iteration from the linear bicycle guess (one solve: far from the limit the trim has one solution); the others
-#: by the continuation from rest of :func:`lapsim.solvers.steady_state.trim`, which keeps the low-slip branch
-#: where a second, high-slip solution exists near the limit.
-LINEAR_START_BELOW = 0.5
 #: A node at the cornering limit whose v²·|κ| exceeds the four-wheel lateral limit at its speed by at most this share
 #: (the tolerance of the GGV's tabulated ay_max(v): ≤ 0.3 % of the direct trim, docs/physics-lap.md) gets the limit
 #: trim at that speed; beyond it the node has no trim.
 LIMIT_AY_RTOL = 3e-3
+#: Points of the trim table's lateral coordinate u = 1 − √(1 − r), r = |ay|/ay_ref(v), evenly from 0 to 1 (so
+#: r = 1 − (1 − u)²: the levels crowd towards the limit, where the trim branch folds and β, δ, α grow like
+#: √(1 − r); in u they are smooth and the interpolation linear in u is second order).
+TABLE_N_U = 21
+#: The kinematic part's curvature grid: this many |κ| evenly from 0 to the table's largest (1/R_MIN).
+TABLE_N_KIN = 33
+#: Speed of the kinematic trims, m/s (rolling: ay = v²κ ≤ 0.09 m/s² on R ≥ 3 m) and of the table's first row.
+V_KIN = 0.5
+#: Where the continuation in r does not reach a state (next to a fold of the branch: the limit may be on another
+#: hump, docs/physics-cornering.md "Branches with two humps"), the warm starts tried in turn: the previous
+#: level's state moved this share of the way to the level-1 state at that speed.
+BRIDGE = (0.5, 0.9)
+#: The table's speeds: the GGV's nodes, refined where the trim state (less its kinematic part) is not linear in v
+#: between them -- near the limit it bends sharply, and the limit state jumps where the limit moves to another hump
+#: of the trim branch (docs/physics-cornering.md): an interval whose second differences estimate an interpolation
+#: error above REFINE_TOL_DEG (deg, any channel and level) is halved, REFINE_PASSES times at most, down to
+#: 2·REFINE_HMIN (m/s) (:func:`_refine`).
+REFINE_TOL_DEG = 0.1
+REFINE_PASSES = 3
+REFINE_HMIN = 0.02
+#: The right-turn table is the mirror image of the left one (the car is symmetric) when probe trims in both
+#: directions agree to this, rad; else it is solved.
+MIRROR_TOL = 1e-8
+#: The channels of the table, in order: steering-wheel angle, β, α FL, FR, RL, RR (rad), and their mirror image
+#: (a right turn of a symmetric car): every sign flips, left and right wheels swap.
+N_CH = 6
+_MIRROR = np.array([0, 1, 3, 2, 5, 4])
 
 
-def trim_along(car, v, curvature, ay_max=None, usable=None, peak=None):
-    """The constant-speed steady-state trim at each (v, κ): ``(steering_wheel, beta, alpha, ok, why)``.
+@dataclass(frozen=True, eq=False)
+class TrimTable:
+    """The constant-speed trim state of a car tabulated once (:func:`build_trim_table`), per turn direction
+    (index 0 right, 1 left), as a kinematic part and a dynamic remainder:
 
-    ``v`` (n,) m/s ≥ 0, ``curvature`` (n,) 1/m (left +); ``ay_max`` (n,) m/s²: the envelope's lateral limit at
-    each v (None: every node by continuation); ``usable`` (n,) bool: nodes to solve (default all); ``peak`` (n,)
-    ≥ 1: |κ| over the larger |κ| of the node's two mesh intervals, where it is above them (the QSS limits the speed
-    on the intervals' curvature, so a node at a curvature peak may sit above the limit by that ratio; default 1).
-    Returns the
-    steering-wheel angle and body slip (n,) rad, slip angles (n, 4) rad -- NaN where ``ok`` is False -- and
-    ``why`` (n,): the reason per node without a trim (None where ``ok``).
+    channel(v, κ) = kin(|κ|) + dyn(v, u),   u = 1 − √(1 − r),   r = v²|κ| / ay_ref(v)
 
-    The distinct (v, κ) are solved in batches by :func:`lapsim.solvers.steady_state.trim` (see
-    :data:`LINEAR_START_BELOW`); a node whose trim does not converge is at the cornering limit: within
-    :data:`LIMIT_AY_RTOL` (times ``peak``) of the four-wheel lateral limit at its speed
-    (:func:`lapsim.solvers.steady_state.lateral_limit`, the GGV's ay_max(v)) it gets that limit trim, else none.  Every state is checked by :func:`lapsim.solvers.steady_state.validity_errors`."""
-    from lapsim.errors import SolverError
+    (the 6 channels of :data:`N_CH`, rad).  kin: the rolling trim at :data:`V_KIN` (Ackermann geometry, toe), linear
+    in |κ|; dyn: the trim minus kin at the table's (speed, u) points, bilinear in (v, u).  The split keeps the
+    interpolation in v smooth: at a fixed level κ = r·ay_ref/v² changes like 1/v², the kinematic steer with it,
+    while what the tires add follows ay."""
+
+    #: speeds, m/s, increasing, shape (nv,): :data:`V_KIN` (dyn = 0) then the GGV's speed nodes
+    speed: np.ndarray
+    #: the u points, shape (nu,), evenly 0..1
+    u: np.ndarray
+    #: level-1 lateral acceleration per direction and speed, m/s², shape (2, nv): the four-wheel lateral limit
+    #: (:func:`lapsim.solvers.steady_state.lateral_limit`), below its kink speed v²/r_min
+    ay_ref: np.ndarray
+    #: its slopes d(ay_ref)/dv at the speeds, 1/s, shape (2, nv) (:func:`pchip_slopes`: ay_ref is a monotone
+    #: piecewise-cubic Hermite interpolant in v)
+    ay_slope: np.ndarray
+    #: the dynamic remainder, rad, shape (2, nv, nu, 6); 0 where there is no state (:attr:`holes`, :attr:`why`)
+    dyn: np.ndarray
+    #: where dyn has no state, shape (2·nv·nu,) bool (dyn is 0 there: the look-up's weights skip it)
+    holes: np.ndarray
+    #: the kinematic part's |κ| grid, 1/m, shape (nk,), evenly from 0
+    kin_c: np.ndarray
+    #: the kinematic part, rad, shape (2, nk, 6)
+    kin: np.ndarray
+    #: per direction, {(speed index, u index): reason} of the NaN entries of dyn
+    why: tuple
+    #: whether the right-turn half is the mirror image of the left (the probe of :data:`MIRROR_TOL`)
+    mirrored: bool
+
+
+#: GGV object -> {car.sha256(): TrimTable}: the table lives as long as the car's cached GGV it was built on
+_TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def trim_table(car, ggv) -> TrimTable:
+    """The :class:`TrimTable` of ``car`` on the speed nodes of its GGV ``ggv`` (a :class:`GGVGrid`; any other
+    envelope: the default speed grid up to its top speed), built once per car and GGV object and kept with it
+    (the GGV's cache, :func:`lapsim.solvers.ggv.car_ggv`, keeps both)."""
+    try:
+        per = _TABLES.setdefault(ggv, {})
+    except TypeError:       # an envelope that cannot be weakly referenced: no cache
+        per = {}
+    key = car.sha256()
+    table = per.get(key)
+    if table is None:
+        speeds = getattr(ggv, "speed", None)
+        if speeds is None:
+            from lapsim.solvers.ggv import DEFAULT_N_SPEEDS, DEFAULT_V_MIN
+
+            speeds = np.linspace(DEFAULT_V_MIN, float(ggv.v_top), DEFAULT_N_SPEEDS)
+        table = per[key] = build_trim_table(car, speeds)
+    return table
+
+
+def build_trim_table(car, speeds) -> TrimTable:
+    """The :class:`TrimTable` of ``car`` on ``speeds`` (m/s, increasing, > :data:`V_KIN`) x :data:`TABLE_N_U` u
+    points.  Per direction: the level-1 row is :func:`lapsim.solvers.steady_state.lateral_limit` at each speed (the
+    GGV's own ay_max(v)); below its kink speed (where the limit radius would fall under r_min) the trim on r_min at
+    that speed.  The other levels by continuation in r from the straight (each level warm-started from the one
+    below, all speeds in one batch; :data:`BRIDGE` where it fails), then :func:`lapsim.solvers.steady_state.trim`
+    once more from the solutions for their channels; every state checked by
+    :func:`lapsim.solvers.steady_state.validity_errors` (NaN and a reason where there is none).  The right-turn
+    half is the mirror of the left when the car is symmetric (:data:`MIRROR_TOL`), else solved.  Raises
+    :class:`lapsim.errors.SolverError` where the lateral limit does."""
     from lapsim.solvers.ggv import cornering_model
-    from lapsim.solvers.steady_state import lateral_limit, trim, validity_errors
+    from lapsim.solvers.steady_state import lateral_limit
 
+    model = cornering_model(car)
+    speeds = np.asarray(speeds, dtype=float)
+    u = np.linspace(0.0, 1.0, TABLE_N_U)
+    r = 1.0 - (1.0 - u) ** 2
+    first = lateral_limit(model, speeds, direction=1.0, detail=True)
+    kin_c = np.linspace(0.0, float(np.abs(first.c).max()), TABLE_N_KIN)   # (the r_min curvature: the largest)
+    kin_l = _kinematic(model, kin_c, 1.0)
+    left = _refine(model, _half(model, speeds, r, 1.0, first), r, 1.0, kin_c, kin_l)
+    mirrored = _is_mirror(model, left["speed"], left["k1"])
+    if mirrored:
+        kin_r = kin_l[:, _MIRROR] * -1.0
+        right = _mirror_half(left)
+    else:
+        kin_r = _kinematic(model, kin_c, -1.0)
+        right = _refine(model, _new_half(model, speeds, r, -1.0), r, -1.0, kin_c, kin_r)
+        for half, other, sg in ((left, right, 1.0), (right, left, -1.0)):
+            miss = np.setdiff1d(other["speed"], half["speed"])
+            if miss.size:
+                merged = _merge_halves(half, _new_half(model, miss, r, sg))
+                half.clear()
+                half.update(merged)
+    speeds = left["speed"]
+    sp = np.concatenate(([V_KIN], speeds))
+    ay_ref, dyn, why = [], [], []
+    for half, kin in ((right, kin_r), (left, kin_l)):
+        k1 = half["k1"]
+        dyn.append(np.concatenate([np.zeros((1, u.size, N_CH)), _dyn_of(half, r, kin_c, kin)]))
+        ay_ref.append(np.concatenate(([V_KIN * V_KIN * k1[0]], speeds * speeds * k1)))
+        why.append({(int(np.searchsorted(sp, v0)), j): w for (v0, j), w in half["why"].items()})
+    ay_ref, dyn = np.array(ay_ref), np.array(dyn)
+    return TrimTable(speed=sp, u=u, ay_ref=ay_ref, ay_slope=np.array([pchip_slopes(sp, a) for a in ay_ref]),
+                     dyn=np.nan_to_num(dyn, nan=0.0), holes=np.isnan(dyn).any(axis=-1).ravel(), kin_c=kin_c,
+                     kin=np.array([kin_r, kin_l]), why=tuple(why), mirrored=mirrored)
+
+
+def pchip_slopes(x, y):
+    """Slopes (n,) at the nodes ``x`` (n,), increasing, of the monotone piecewise-cubic Hermite interpolant of ``y``
+    (n,) (Fritsch & Butland 1984, as scipy's PchipInterpolator): at an interior node the weighted harmonic mean of
+    the neighbouring secants δ, (w1 + w2)/(w1/δ_{k−1} + w2/δ_k), w1 = 2h_k + h_{k−1}, w2 = h_k + 2h_{k−1}, 0 where
+    they differ in sign (an extremum); at the ends the adjacent secant.  No overshoot between nodes: a kink of the
+    data (the kink speed of ay_max(v)) stays a kink."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    h = x[1:] - x[:-1]
+    dl = (y[1:] - y[:-1]) / h
+    m = np.empty(x.size)
+    m[0], m[-1] = dl[0], dl[-1]
+    if x.size > 2:
+        w1, w2 = 2.0 * h[1:] + h[:-1], h[1:] + 2.0 * h[:-1]
+        same = dl[:-1] * dl[1:] > 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            m[1:-1] = np.where(same, (w1 + w2) / (w1 / np.where(same, dl[:-1], 1.0) + w2 / np.where(same, dl[1:], 1.0)),
+                               0.0)
+    return m
+
+
+def _half(model, speeds, r, sg, lim):
+    """One direction ``sg`` of :func:`build_trim_table` on ``speeds`` with their lateral-limit trims ``lim``: a
+    dict of the speeds, the level-1 |κ| per speed "k1" (nv,), the channels "vals" (nv, nu, 6) rad, "below" (nv,)
+    (the speeds below the kink) and "why" {(speed, j): reason} of the NaN entries.  Every speed's column is its
+    own (the batched iterations are per element), so halves on different speeds merge (:func:`_merge_halves`)."""
+    from lapsim.solvers.steady_state import solve_batch, trim, validity_errors
+
+    k1 = np.abs(np.asarray(lim.c, dtype=float))
+    below = np.asarray(lim.v, dtype=float) > speeds   # its r_min state is at the kink speed, not this one
+    tv = bool(model.drive.torque_vectoring)
+    nv, nu, k = speeds.size, r.size, model.n_unknowns
+    X = np.full((nv, nu, k), np.nan)
+    ok = np.zeros((nv, nu), bool)
+    x = model.linear_guess(speeds, np.zeros(nv))
+    xl = np.asarray(lim.x, dtype=float)
+    for j in range(nu):
+        rows = np.flatnonzero(below) if j == nu - 1 else np.arange(nv)
+        if not rows.size:
+            break
+        c = sg * r[j] * k1[rows]
+        xj, conv, _, _ = solve_batch(model.trim_residuals, x[rows], [speeds[rows], c])
+        for w in BRIDGE:
+            miss = np.flatnonzero(~conv)
+            if not miss.size:
+                break
+            xp = x[rows[miss]]
+            xb, cb, _, _ = solve_batch(model.trim_residuals, xp + w * (xl[rows[miss]] - xp),
+                                       [speeds[rows[miss]], c[miss]])
+            xj[miss[cb]], conv[miss[cb]] = xb[cb], True
+        X[rows, j], ok[rows, j] = xj, conv
+        x[rows[conv]] = xj[conv]          # the next level starts from the last state reached
+    why: dict = {}
+    if tv:
+        top = np.flatnonzero(~below)
+        for i in top:        # the limit optimises the drive allocation, the trim uses equal torques
+            why[(int(i), nu - 1)] = ("no steady-state trim with equal drive torques at the limit (torque "
+                                     "vectoring: the envelope's limit optimises the allocation, the trim does not)")
+    else:
+        X[~below, -1], ok[~below, -1] = xl[~below], True
+    V = np.broadcast_to(speeds[:, None], (nv, nu))
+    C = sg * r[None, :] * k1[:, None]
+    for i, j in zip(*np.nonzero(~ok)):
+        if (int(i), int(j)) not in why:
+            why[(int(i), int(j))] = (("no steady-state trim with equal drive torques (torque vectoring)" if tv else
+                                      "no steady-state trim converged")
+                                     + f" at v = {V[i, j]:.4g} m/s on R = {1.0 / abs(C[i, j]):.4g} m")
+    vals = np.full((nv, nu, N_CH), np.nan)
+    g = np.flatnonzero(ok.ravel())
+    if g.size:
+        cv, vv = C.ravel()[g], V.ravel()[g]
+        with np.errstate(divide="ignore"):
+            radius = np.where(cv != 0.0, 1.0 / np.abs(cv), np.inf)
+        res = trim(model, vv, radius, sg, x0=X.reshape(-1, k)[g])
+        ch = res.channels
+        reasons = validity_errors(model, vv, cv, res.x, ch={"alpha": ch["alpha"], "fz": ch["fz"]}, allow_lift=True)
+        flat = vals.reshape(-1, N_CH)
+        for n, (e, conv, why_e) in enumerate(zip(g, res.converged, reasons)):
+            i, j = divmod(int(e), nu)
+            if not conv:
+                why[(i, j)] = f"no steady-state trim converged at v = {vv[n]:.4g} m/s on R = {radius[n]:.4g} m"
+            elif why_e is not None:
+                why[(i, j)] = why_e
+            else:
+                flat[e, 0], flat[e, 1] = ch["steering_wheel"][n], res.x[n, 1]
+                flat[e, 2:] = ch["alpha"][n]
+    return {"speed": speeds, "k1": k1, "vals": vals, "below": below,
+            "why": {(float(speeds[i]), j): w for (i, j), w in why.items()}}
+
+
+def _mirror_half(half):
+    """The right-turn half of a symmetric car: the left half mirrored (:data:`_MIRROR`)."""
+    return dict(half, vals=-half["vals"][..., _MIRROR], why=dict(half["why"]))
+
+
+def _merge_halves(a, b):
+    """Two halves (:func:`_half`) of one direction on different speeds as one, ordered by speed."""
+    sp = np.concatenate([a["speed"], b["speed"]])
+    o = np.argsort(sp, kind="stable")
+    return {"speed": sp[o], "k1": np.concatenate([a["k1"], b["k1"]])[o],
+            "vals": np.concatenate([a["vals"], b["vals"]])[o], "below": np.concatenate([a["below"], b["below"]])[o],
+            "why": {**a["why"], **b["why"]}}
+
+
+def _new_half(model, speeds, r, sg):
+    """:func:`_half` on ``speeds`` with their lateral-limit trims solved here (one batch)."""
+    from lapsim.solvers.steady_state import lateral_limit
+
+    return _half(model, speeds, r, sg, lateral_limit(model, speeds, direction=sg, detail=True))
+
+
+def _dyn_of(half, r, kin_c, kin):
+    """The remainder the table interpolates, channels − kin(r·k1), (nv, nu, 6) rad (NaN where no state)."""
+    kap = r[None, :] * half["k1"][:, None]
+    # kin at each table point's |κ| (linear in |κ| on the even grid, as the look-up)
+    base = np.stack([np.interp(kap, kin_c, kin[:, q]) for q in range(N_CH)], axis=-1)
+    return half["vals"] - base
+
+
+def _refine(model, half, r, sg, kin_c, kin):
+    """``half`` (:func:`_half`) with speeds added where its remainder (:func:`_dyn_of`) is not linear in v between
+    them to :data:`REFINE_TOL_DEG`: the interpolation error of interval i estimated from the second divided
+    differences D at its end nodes, max(|D_i|, |D_i+1|)·h_i²/8, the largest over the levels and channels (a
+    stencil across the kink speed left out: its slope jump is not curvature); such an interval is halved,
+    :data:`REFINE_PASSES` passes at most (one batch each), none below 2·:data:`REFINE_HMIN`."""
+    for _ in range(REFINE_PASSES):
+        sp = half["speed"]
+        if sp.size < 3:
+            break
+        y = np.degrees(_dyn_of(half, r, kin_c, kin))
+        h = sp[1:] - sp[:-1]
+        sl = (y[1:] - y[:-1]) / h[:, None, None]
+        d2 = np.zeros(y.shape)
+        d2[1:-1] = 2.0 * (sl[1:] - sl[:-1]) / (h[1:] + h[:-1])[:, None, None]
+        bl = half["below"]
+        d2[1:-1][(bl[:-2] != bl[1:-1]) | (bl[1:-1] != bl[2:])] = 0.0
+        a2 = np.nan_to_num(np.abs(d2), nan=0.0).reshape(sp.size, -1).max(axis=1)
+        est = np.maximum(a2[:-1], a2[1:]) * h * h / 8.0
+        split = np.flatnonzero((est > REFINE_TOL_DEG) & (h > 2.0 * REFINE_HMIN))
+        if not split.size:
+            break
+        half = _merge_halves(half, _new_half(model, 0.5 * (sp[split] + sp[split + 1]), r, sg))
+    return half
+
+
+def _is_mirror(model, speeds, k1) -> bool:
+    """Whether the car's right turns are its left turns mirrored: probe trims at the middle speed on two levels
+    (r = 0.3, 0.6, one Newton solve each from the linear guess), both directions, agree mirrored (δ and β change
+    sign) to :data:`MIRROR_TOL` rad."""
+    from lapsim.solvers.steady_state import solve_batch
+
+    i = speeds.size // 2
+    c = np.array([0.3, 0.6, -0.3, -0.6]) * k1[i]
+    v = np.full(c.size, speeds[i])
+    x, conv, _, _ = solve_batch(model.trim_residuals, model.linear_guess(v, c), [v, c])
+    return bool(conv.all() and np.abs(x[:2, :2] + x[2:, :2]).max() <= MIRROR_TOL)
+
+
+def _kinematic(model, kin_c, sg):
+    """The rolling trims at :data:`V_KIN` on the curvatures ``sg``·``kin_c``: channels (nk, 6) rad (NaN where none
+    converged or the state is outside the model's validity)."""
+    from lapsim.solvers.steady_state import trim, validity_errors
+
+    c = sg * kin_c
+    with np.errstate(divide="ignore"):
+        radius = np.where(kin_c > 0.0, 1.0 / kin_c, np.inf)
+    v = np.full(kin_c.size, V_KIN)
+    res = trim(model, v, radius, sg, x0=model.linear_guess(v, c))
+    ch = res.channels
+    good = res.converged & np.array([w is None for w in validity_errors(
+        model, v, c, res.x, ch={"alpha": ch["alpha"], "fz": ch["fz"]}, allow_lift=True)])
+    out = np.column_stack([ch["steering_wheel"], res.x[:, 1], ch["alpha"]])
+    out[~good] = np.nan
+    return out
+
+
+def trim_along(table: TrimTable, v, curvature, usable=None, peak=None):
+    """The constant-speed steady-state trim at each (v, κ) from the car's :class:`TrimTable`:
+    ``(steering_wheel, beta, alpha, ok, why)``.
+
+    ``v`` (n,) m/s ≥ 0, ``curvature`` (n,) 1/m (left +); ``usable`` (n,) bool: nodes the trim models (default all;
+    the others get the banked/grip reason); ``peak`` (n,) ≥ 1: |κ| over the larger |κ| of the node's two mesh
+    intervals, where it is above them (the QSS limits the speed on the intervals' curvature, so a node at a
+    curvature peak may sit above the limit by that ratio; default 1).  Returns the steering-wheel angle and body
+    slip (n,) rad, slip angles (n, 4) rad -- NaN where ``ok`` is False -- and ``why`` (n,): the reason per node
+    without a trim (None where ``ok``).
+
+    channel = kin(|κ|) + dyn(v, u) (:class:`TrimTable`): v clamped to the table's speeds, r = v²|κ|/ay_ref(v)
+    (ay_ref the PCHIP interpolant in v, :func:`pchip_slopes`); a node with r > 1 within :data:`LIMIT_AY_RTOL` (times ``peak``) gets r = 1, the limit
+    row; beyond it, beyond the kinematic grid (R below the table's smallest radius) or where a table point the
+    interpolation uses has no state, the node has none.  The per-node arithmetic is the kernel
+    :func:`lapsim.events.wheels_jit.lookup`."""
     v = np.asarray(v, dtype=float)
     c = np.asarray(curvature, dtype=float)
     n = v.size
-    sw, beta, alpha = np.full(n, np.nan), np.full(n, np.nan), np.full((n, 4), np.nan)
-    ok = np.zeros(n, bool)
-    why = [None] * n
+    why: list = [None] * n
     todo = np.ones(n, bool) if usable is None else np.asarray(usable, bool).copy()
     for i in np.flatnonzero(~todo):
         why[i] = "banked or grip-scaled node (the trim is on a flat road at the tires' own grip)"
-    if not todo.any():
-        return sw, beta, alpha, ok, why
-    model = cornering_model(car)
+    from lapsim.events import wheels_jit as wj
+
     idx = np.flatnonzero(todo)
-    # the distinct states only (an arc at its limit speed, a lap repeated: one solve each)
-    # (as one complex key: np.unique's 1-D sort, lexicographic in (v, κ), exact)
-    uniq, first, inv = np.unique(v[idx] + 1j * c[idx], return_index=True, return_inverse=True)
-    inv = inv.ravel()
-    uv, uc = uniq.real.copy(), uniq.imag.copy()
-    m = uv.size
-    allow = (1.0 + LIMIT_AY_RTOL) * (np.ones(m) if peak is None else np.maximum(np.asarray(peak, float)[idx][first],
-                                                                                 1.0))
-    with np.errstate(over="ignore"):   # |κ| below 1/DBL_MAX: a straight (R = inf)
-        radius = np.divide(1.0, np.abs(uc), out=np.full(m, np.inf), where=uc != 0.0)
-    sgn = np.sign(uc)
-    k = model.n_unknowns
-    x = np.zeros((m, k))
-    conv = np.zeros(m, bool)
-    u_sw, u_alpha, u_fz = np.zeros(m), np.zeros((m, 4)), np.zeros((m, 4))
-    if ay_max is None:
-        low = np.zeros(m, bool)
-    else:
-        aym = np.asarray(ay_max, dtype=float)[idx][first]
-        low = uv * uv * np.abs(uc) < LINEAR_START_BELOW * aym
 
-    def put(sel, res):
-        x[sel], conv[sel] = res.x, res.converged
-        u_sw[sel] = res.channels["steering_wheel"]
-        u_alpha[sel], u_fz[sel] = res.channels["alpha"], res.channels["fz"]
-
-    for sel, start in ((np.flatnonzero(low), True), (np.flatnonzero(~low), False)):
-        if sel.size:
-            x0 = model.linear_guess(uv[sel], uc[sel]) if start else None
-            put(sel, trim(model, uv[sel], radius[sel], sgn[sel], x0=x0))
-    bad: list = [None] * m
-    fail = np.flatnonzero(~conv)
-    if fail.size and model.drive.torque_vectoring:
-        for j in fail:   # (the limit search would optimise the allocation per node: seconds each)
-            bad[j] = ("no steady-state trim with equal drive torques (torque vectoring: the envelope's limit "
-                      "optimises the allocation, the trim does not)")
-    elif fail.size:   # at the cornering limit: the limit trim at the node's speed, when within the tolerance
-        speeds, back = np.unique(np.stack([uv[fail], np.where(sgn[fail] < 0, -1.0, 1.0)], axis=1), axis=0,
-                                 return_inverse=True)
-        back = back.ravel()
-        lims = _limits(model, speeds, lateral_limit, SolverError)
-        for j, r in zip(fail, back):
-            lim = lims[r]
-            if isinstance(lim, str):
-                bad[j] = lim
-                continue
-            excess = abs(uc[j]) / abs(lim[0])     # = v²|κ| / ay_lim(v)
-            if excess > allow[j]:
-                bad[j] = (f"no steady-state trim: v = {uv[j]:.4g} m/s on R = {radius[j]:.4g} m is "
-                          f"{100 * (excess - 1):.2g} % above the four-wheel lateral limit at that speed (more than "
-                          f"the GGV's {100 * LIMIT_AY_RTOL:g} % tolerance"
-                          + (f" and the node's curvature peak {100 * (allow[j] / (1 + LIMIT_AY_RTOL) - 1):.2g} %)"
-                             if allow[j] > 1.0 + LIMIT_AY_RTOL else ")"))
-                continue
-            x[j], u_sw[j], u_alpha[j], u_fz[j] = lim[1], lim[2], lim[3], lim[4]
-            conv[j] = True
-    for j in np.flatnonzero(~conv):
-        if bad[j] is None:
-            bad[j] = "no steady-state trim converged"
-    good = np.flatnonzero(conv)
-    if good.size:
-        reasons = validity_errors(model, uv[good], uc[good], x[good], ch={"alpha": u_alpha[good], "fz": u_fz[good]},
-                                  allow_lift=True)
-        for j, r in zip(good, reasons):
-            if r is not None:
-                conv[j] = False
-                bad[j] = r
-    sw[idx] = np.where(conv, u_sw, np.nan)[inv]
-    beta[idx] = np.where(conv, x[:, 1], np.nan)[inv]
-    alpha[idx] = np.where(conv[:, None], u_alpha, np.nan)[inv]
-    ok[idx] = conv[inv]
-    for i, j in zip(idx, inv):
-        if bad[j] is not None:
-            why[i] = bad[j]
+    allow = np.full(n, np.nan)
+    allow[idx] = (1.0 + LIMIT_AY_RTOL) * (1.0 if peak is None else np.maximum(np.asarray(peak, float)[idx], 1.0))
+    out = np.empty((n, N_CH))
+    status = np.empty(n, np.intc)
+    hole = np.empty(n, np.int64)
+    lev = np.empty(n)
+    kc = table.kin_c
+    wj.lookup(flat_f64(v), flat_f64(c), allow, table.speed, table.u.size, table.ay_ref.ravel(),
+              table.ay_slope.ravel(), table.dyn.ravel(), table.holes.view(np.uint8), float(kc[-1]), kc.size,
+              table.kin.ravel(), out.reshape(-1), status, hole, lev)
+    nu, nv = table.u.size, table.speed.size
+    for m in np.flatnonzero((status != wj.OK) & (status != wj.SKIPPED)):
+        code, ak = int(status[m]), abs(float(c[m]))
+        if code == wj.OVER:
+            extra = allow[m] / (1 + LIMIT_AY_RTOL) - 1
+            why[m] = (f"no steady-state trim: v = {v[m]:.4g} m/s on R = {1.0 / ak:.4g} m is "
+                      f"{100 * (lev[m] - 1):.2g} % above the four-wheel lateral limit at that speed (more than "
+                      f"the GGV's {100 * LIMIT_AY_RTOL:g} % tolerance"
+                      + (f" and the node's curvature peak {100 * extra:.2g} %)" if extra > 0 else ")"))
+        elif code == wj.BEYOND:
+            why[m] = (f"no steady-state trim: R = {1.0 / ak:.4g} m is below the trim table's smallest radius "
+                      f"{1.0 / kc[-1]:.4g} m (the lateral limit's minimum radius)")
+        elif code == wj.HOLE:
+            d = 1 if c[m] >= 0.0 else 0
+            a, b = divmod(int(hole[m]) - d * nv * nu, nu)
+            why[m] = table.why[d].get((a, b), "no steady-state trim at the trim table's point next to it")
+        else:
+            why[m] = "no kinematic (rolling) trim at this curvature"
+    ok = status == wj.OK
+    sw, beta, alpha = out[:, 0], out[:, 1], out[:, 2:]
     return sw, beta, alpha, ok, why
-
-
-def _limits(model, speeds, lateral_limit, error) -> list:
-    """Per (speed, sign) row of ``speeds``: ``(c_lim, x, steering_wheel, alpha, fz)`` of the four-wheel lateral
-    limit trim at that speed (:func:`lapsim.solvers.steady_state.lateral_limit`, the source of the GGV's
-    ay_max(v)), or the reason (text) there is none.  One batched search per direction; when it raises, each
-    speed alone."""
-    def unpack(res, i):
-        ch = res.channels
-        return (float(res.c[i]), np.asarray(res.x[i]), float(ch["steering_wheel"][i]), np.asarray(ch["alpha"][i]),
-                np.asarray(ch["fz"][i]))
-
-    out: list = [None] * speeds.shape[0]
-    for sg in (-1.0, 1.0):
-        rows = np.flatnonzero(speeds[:, 1] == sg)
-        if not rows.size:
-            continue
-        try:
-            res = lateral_limit(model, speeds[rows, 0], direction=sg, detail=True)
-            for k, i in enumerate(rows):
-                out[i] = unpack(res, k)
-        except error:
-            for i in rows:
-                try:
-                    out[i] = unpack(lateral_limit(model, speeds[i:i + 1, 0], direction=sg, detail=True), 0)
-                except error as err:
-                    out[i] = f"no steady-state trim at the cornering limit at v = {speeds[i, 0]:.4g} m/s ({err})"
-    return out
 
 
 def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
     """The trace columns :data:`COLUMNS` of a QSS result ``res`` on ``circuit`` (``ggv``: the envelope it was
-    solved on, for :data:`LINEAR_START_BELOW`) and the notes they need: which
+    solved on; its trim table, :func:`trim_table`) and the notes they need: which
     nodes have no trim (NaN trim channels, ``trim_valid`` False) and where a wheel load reaches zero (``label``
     names the lap in them, e.g. " (flying lap)")."""
     v, ax, ay = (np.asarray(a, dtype=float) for a in (res.v, res.ax, res.ay))
     kappa = np.asarray(circuit.curvature_node, dtype=float)
     fz = wheel_loads_along(car, v, ax, ay)
     flat = (np.asarray(circuit.banking, dtype=float) == 0.0) & (np.asarray(circuit.grip, dtype=float) == 1.0)
-    aym = None if ggv is None else np.asarray(ggv.ay_max(np.minimum(v, ggv.v_top)), dtype=float)
-    sw, beta, alpha, ok, why = trim_along(car, v, kappa, ay_max=aym, usable=flat, peak=curvature_peak(circuit))
+    from lapsim.errors import SolverError
+
+    try:
+        if ggv is None:
+            from lapsim.solvers.ggv import car_ggv
+
+            ggv = car_ggv(car)
+        table = trim_table(car, ggv)
+    except SolverError as err:        # no table: every node without a trim, the loads still there
+        n = v.size
+        sw, beta, alpha, ok = np.full(n, np.nan), np.full(n, np.nan), np.full((n, 4), np.nan), np.zeros(n, bool)
+        why = [f"no steady-state trim table for the car ({err})"] * n
+    else:
+        sw, beta, alpha, ok, why = trim_along(table, v, kappa, usable=flat, peak=curvature_peak(circuit))
     deg = 180.0 / math.pi
     cols = {f"fz_{c}_N": fz[:, w] for w, c in enumerate(CORNERS)}
     cols["steering_wheel_deg"] = sw * deg

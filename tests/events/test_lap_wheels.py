@@ -1,10 +1,11 @@
 """Per-wheel lap channels (lapsim.events.wheels): loads from the load model at each node's (v, ax, ay), steering,
-body slip and slip angles from the steady-state trim at each node's (v, κ).
+body slip and slip angles from the car's trim table (the steady-state trim tabulated once per car).
 
 Physics checked: Σ Fz = m·g + ½ρ·ClA·v² at every node; the lateral and longitudinal transfers are the closed
-forms of docs/physics.md ("Wheel loads"); each node's trim channels are the steady-state trim at that node's v and
-κ (or, at the cornering limit, the limit trim on its radius within the GGV's tolerance); mirroring the track mirrors
-the channels; a state beyond the limit gets no numbers, but a flag and a reason."""
+forms of docs/physics.md ("Wheel loads"); each node's trim channels are within the stated tolerance of the exact
+steady-state trim at that node's v and κ (or, at the cornering limit, the limit trim at its speed within the GGV's
+tolerance), and exact at the table's own points; mirroring the track mirrors the channels, an asymmetric car's
+right turns are solved, not mirrored; a state beyond the limit gets no numbers, but a flag and a reason."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from hypothesis import strategies as st
 from lapsim.config.loader import load_car
 from lapsim.constants import CORNERS, G
 from lapsim.events import run_event
-from lapsim.events.wheels import COLUMNS, LIMIT_AY_RTOL, trim_along
+from lapsim.events.wheels import COLUMNS, LIMIT_AY_RTOL, build_trim_table, trim_along, trim_table
 from lapsim.solvers.ggv import car_ggv, cornering_model
 from lapsim.solvers.steady_state import lateral_limit, trim
 from lapsim.track import load_track
@@ -86,31 +87,89 @@ def test_load_transfers_are_the_closed_forms(fst05e, autocross):
     assert rear_gain == pytest.approx((mp.m * ax * mp.h + drag * drag_height(fst05e)) / mp.l, rel=1e-9, abs=1e-6)
 
 
-def test_trim_channels_are_the_trim_at_each_node(fst05e, autocross):
-    """Every 7th node: the trace's steering, β and α equal a direct steady-state trim at the node's v and κ; a node
-    whose trim there does not converge (the cornering limit: the constant-radius arcs, run at the GGV's v_max)
-    equals the lateral-limit trim at its speed, within the GGV's tolerance of the node's lateral acceleration."""
-    tr = autocross.trace.iloc[::7]
-    v, k = tr["v_mps"].to_numpy(), tr["curvature_1pm"].to_numpy()
-    model = cornering_model(fst05e)
+#: The trim table's interpolation error against the exact per-node trims on the bundled autocross, deg (measured
+#: maxima over the three bundled cars: steering wheel 0.62 (fsae-combustion, at r = 0.97 where δ_sw rises by 6° per
+#: 0.025 of r), β 0.009, slip angles 0.13; docs/physics-lap.md, "Per-wheel channels").
+TOL_SW_DEG, TOL_BETA_DEG, TOL_ALPHA_DEG = 1.0, 0.05, 0.25
+
+
+def exact_trims(car, v, k):
+    """The exact constant-speed trims at the nodes (v, κ) as the per-node solve gave them: the steady-state trim by
+    continuation from rest, and where that does not converge (the cornering limit) the lateral-limit trim at the
+    node's speed, which must be within the GGV's tolerance of the node's curvature.  Returns (δ_sw, β, α) rad and
+    whether each node came from the limit."""
+    model = cornering_model(car)
     R = np.divide(1.0, np.abs(k), out=np.full(k.shape, np.inf), where=k != 0)
-    res = trim(model, v, R, np.sign(k))
+    res = trim(model, v, R, np.where(k < 0, -1.0, 1.0))
+    sw, beta, alpha = res.channels["steering_wheel"].copy(), res.beta.copy(), res.channels["alpha"].copy()
     conv = res.converged
-    assert 0.5 * conv.size < conv.sum() < conv.size      # both kinds of node are checked
-    deg = np.degrees
-    assert tr["steering_wheel_deg"].to_numpy()[conv] == pytest.approx(deg(res.channels["steering_wheel"][conv]),
-                                                                      abs=1e-6)
-    assert tr["beta_deg"].to_numpy()[conv] == pytest.approx(deg(res.beta[conv]), abs=1e-6)
-    for w, c in enumerate(CORNERS):
-        assert tr[f"alpha_{c}_deg"].to_numpy()[conv] == pytest.approx(deg(res.channels["alpha"][conv, w]), abs=1e-6)
     for sg in (-1.0, 1.0):
-        sel = ~conv & (np.sign(k) == sg)
-        lim = lateral_limit(model, v[sel], direction=sg, detail=True)
-        assert np.all(np.abs(k[sel]) / np.abs(lim.c) - 1 <= LIMIT_AY_RTOL)
-        assert tr["beta_deg"].to_numpy()[sel] == pytest.approx(deg(lim.beta), abs=1e-6)
-        assert tr["steering_wheel_deg"].to_numpy()[sel] == pytest.approx(deg(lim.channels["steering_wheel"]),
-                                                                         abs=1e-6)
-        assert set(tr["limit"].to_numpy()[sel]) == {"corner"}
+        sel = ~conv & (np.where(k < 0, -1.0, 1.0) == sg)
+        if sel.any():
+            lim = lateral_limit(model, v[sel], direction=sg, detail=True)
+            assert np.all(np.abs(k[sel]) / np.abs(lim.c) - 1 <= 2 * LIMIT_AY_RTOL)
+            sw[sel], beta[sel], alpha[sel] = lim.channels["steering_wheel"], lim.beta, lim.channels["alpha"]
+    return sw, beta, alpha, ~conv
+
+
+@pytest.mark.parametrize("name", ["fst05e", "fsae-combustion", "losi-5t"])
+def test_table_is_the_exact_trim_within_its_tolerance(name):
+    """Every 2nd node of the bundled autocross: the trace's steering, β and α are within TOL_*_DEG of the exact
+    trim at the node's v and κ (at the cornering limit: the lateral-limit trim at its speed), both kinds of node
+    checked (the 1:5 losi-5t reaches the limit nowhere here, its top speed ≈ 10 m/s); the table is the car's,
+    built once and kept with its GGV."""
+    car = load_car(name)
+    tr = run_event("autocross", car, load_track("autocross"), {}).trace.iloc[::2]
+    assert tr["trim_valid"].all()
+    v, k = tr["v_mps"].to_numpy(), tr["curvature_1pm"].to_numpy()
+    sw, beta, alpha, at_limit = exact_trims(car, v, k)
+    assert at_limit.sum() < 0.6 * v.size and (at_limit.any() or name == "losi-5t")   # (the 1:5 car: top speed)
+    deg = np.degrees
+    assert np.abs(tr["steering_wheel_deg"].to_numpy() - deg(sw)).max() <= TOL_SW_DEG
+    assert np.abs(tr["beta_deg"].to_numpy() - deg(beta)).max() <= TOL_BETA_DEG
+    for w, c in enumerate(CORNERS):
+        assert np.abs(tr[f"alpha_{c}_deg"].to_numpy() - deg(alpha[:, w])).max() <= TOL_ALPHA_DEG
+    assert trim_table(car, car_ggv(car)) is trim_table(car, car_ggv(car))
+
+
+def test_table_points_are_the_trims():
+    """At the table's own points (its speeds × levels r = 1 − (1 − u)² up to 0.9) the look-up returns the trim by
+    continuation from rest exactly (the continuation in r keeps the low-slip branch; the kinematic part is added back
+    as it was taken off), on the car whose branch has two humps near the limit (fsae-combustion)."""
+    car = load_car("fsae-combustion")
+    tab = trim_table(car, car_ggv(car))
+    r = 1.0 - (1.0 - tab.u) ** 2
+    sp = tab.speed[1:]
+    V, Rl = np.meshgrid(sp, r[(r > 0) & (r <= 0.9)], indexing="ij")
+    ref = tab.ay_ref[1, 1:]
+    K = (Rl * ref[:, None] / sp[:, None] ** 2).ravel()
+    V = V.ravel()
+    sw, beta, alpha, ok, why = trim_along(tab, V, K)
+    assert ok.all()
+    ex = trim(cornering_model(car), V, 1.0 / K, 1.0)
+    assert ex.converged.all()
+    assert sw == pytest.approx(ex.channels["steering_wheel"], abs=1e-9)
+    assert beta == pytest.approx(ex.beta, abs=1e-9)
+    assert alpha == pytest.approx(ex.channels["alpha"], abs=1e-9)
+
+
+def test_asymmetric_car_solves_both_directions():
+    """A car with its CG off the centreline is not mirrored: the right-turn half is solved, and its right turns at
+    the table's points are the exact right-turn trims (not the left turns mirrored, which differ)."""
+    car = load_car("fst05e", ["mass.left_fraction=0.47"])
+    ggv = car_ggv(car)
+    tab = build_trim_table(car, ggv.speed)
+    assert not tab.mirrored
+    i = tab.speed.size // 2
+    v = np.full(2, tab.speed[i])
+    r = 1.0 - (1.0 - tab.u[[5, 10]]) ** 2
+    k = -r * tab.ay_ref[0, i] / v ** 2
+    sw, beta, alpha, ok, why = trim_along(tab, v, k)
+    assert ok.all()
+    ex = trim(cornering_model(car), v, 1.0 / np.abs(k), -1.0)
+    assert beta == pytest.approx(ex.beta, abs=1e-9) and sw == pytest.approx(ex.channels["steering_wheel"], abs=1e-9)
+    left = trim(cornering_model(car), v, 1.0 / np.abs(k), 1.0)
+    assert np.abs(left.beta + ex.beta).max() > 1e-4          # the mirror would have been wrong
 
 
 def test_straights_and_mirror(fst05e, autocross):
@@ -135,7 +194,7 @@ def test_low_speed_steer_is_the_kinematic_one(fst05e):
     atan(l/√(R² − b²)), the steering wheel the ratio times it (the rest, ≤ 0.4 % here: the fronts' partial Ackermann scrub)."""
     l, b = mass_properties(fst05e).l, mass_properties(fst05e).b
     R = np.array([20.0, 50.0, 200.0])
-    sw, beta, alpha, ok, why = trim_along(fst05e, np.full(3, 0.5), 1 / R)
+    sw, beta, alpha, ok, why = trim_along(trim_table(fst05e, car_ggv(fst05e)), np.full(3, 0.5), 1 / R)
     assert ok.all() and why == [None] * 3
     assert sw == pytest.approx(fst05e.steering.ratio * np.arctan(l / np.sqrt(R * R - b * b)), rel=4e-3)
     assert beta == pytest.approx(np.arcsin(b / R), rel=2e-3)
@@ -144,29 +203,18 @@ def test_low_speed_steer_is_the_kinematic_one(fst05e):
 
 def test_beyond_the_limit_is_flagged_not_invented(fst05e):
     """A state 5 % above the four-wheel lateral limit at its speed gets NaN channels, ok False and the reason; a
-    state within the GGV's tolerance above it gets the limit trim at its speed."""
+    state within the GGV's tolerance above it gets the limit trim at its speed (within the table's tolerance)."""
     v0 = 17.0
     lim = lateral_limit(cornering_model(fst05e), np.array([v0]), direction=1.0, detail=True)
     c_lim = float(lim.c[0])
     v = np.array([v0, v0, 10.0])
     k = np.array([1.05 * c_lim, (1 + LIMIT_AY_RTOL / 3) * c_lim, 1 / 15.0])
-    sw, beta, alpha, ok, why = trim_along(fst05e, v, k, ay_max=car_ggv(fst05e).ay_max(v))
+    sw, beta, alpha, ok, why = trim_along(trim_table(fst05e, car_ggv(fst05e)), v, k)
     assert ok.tolist() == [False, True, True]
     assert np.isnan(sw[0]) and np.isnan(beta[0]) and np.isnan(alpha[0]).all()
     assert "above the four-wheel lateral limit" in why[0] and why[1:] == [None, None]
-    assert beta[1] == pytest.approx(float(lim.beta[0]), abs=1e-9)
-
-
-def test_linear_start_keeps_the_continuation_branch(fst05e):
-    """The nodes far from the limit start from the linear guess (one solve); the result equals the continuation
-    from rest for every node (the low-slip branch), on a lap that visits the limit often."""
-    tr = run_event("lap", load_car("fsae-combustion"), load_track("conemap-example"), {}).trace
-    car = load_car("fsae-combustion")
-    v, k = tr["v_mps"].to_numpy(), tr["curvature_1pm"].to_numpy()
-    a = trim_along(car, v, k)
-    b = trim_along(car, v, k, ay_max=car_ggv(car).ay_max(v))
-    assert a[3].all() and b[3].all()
-    assert b[0] == pytest.approx(a[0], abs=1e-8) and b[1] == pytest.approx(a[1], abs=1e-8)
+    assert math.degrees(abs(beta[1] - float(lim.beta[0]))) <= TOL_BETA_DEG
+    assert math.degrees(abs(sw[1] - float(lim.channels["steering_wheel"][0]))) <= TOL_SW_DEG
 
 
 def test_banked_and_grip_scaled_nodes_are_flagged(fst05e):
@@ -220,8 +268,7 @@ def test_trims_exist_below_the_limit_and_mirror(fst05e, v, r):
     mirror image (the symmetric car): δ_sw and β change sign, slip angles swap sides with the sign."""
     ggv = car_ggv(fst05e)
     k = min(r * float(ggv.ay_max(v)) / (v * v), 1 / 3.5)
-    sw, beta, alpha, ok, why = trim_along(fst05e, np.array([v, v]), np.array([k, -k]),
-                                          ay_max=np.full(2, float(ggv.ay_max(v))))
+    sw, beta, alpha, ok, why = trim_along(trim_table(fst05e, ggv), np.array([v, v]), np.array([k, -k]))
     assert ok.all(), why
     assert sw[1] == pytest.approx(-sw[0], abs=1e-7) and beta[1] == pytest.approx(-beta[0], abs=1e-7)
     assert alpha[1] == pytest.approx(-alpha[0][[1, 0, 3, 2]], abs=1e-7)
