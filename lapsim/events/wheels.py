@@ -63,7 +63,7 @@ BRIDGE = (0.5, 0.9)
 #: of the trim branch (docs/physics-cornering.md): an interval whose second differences estimate an interpolation
 #: error above REFINE_TOL_DEG (deg, any channel and level) is halved, REFINE_PASSES times at most, down to
 #: 2·REFINE_HMIN (m/s) (:func:`_refine`).
-REFINE_TOL_DEG = 0.1
+REFINE_TOL_DEG = 0.5
 REFINE_PASSES = 3
 REFINE_HMIN = 0.02
 #: The right-turn table is the mirror image of the left one (the car is symmetric) when probe trims in both
@@ -240,16 +240,20 @@ def _half(model, speeds, r, sg, lim):
         for i in top:        # the limit optimises the drive allocation, the trim uses equal torques
             why[(int(i), nu - 1)] = ("no steady-state trim with equal drive torques at the limit (torque "
                                      "vectoring: the envelope's limit optimises the allocation, the trim does not)")
-    else:
-        X[~below, -1], ok[~below, -1] = xl[~below], True
     V = np.broadcast_to(speeds[:, None], (nv, nu))
     C = sg * r[None, :] * k1[:, None]
-    for i, j in zip(*np.nonzero(~ok)):
+    done = np.zeros((nv, nu), bool)
+    if not tv:
+        done[~below, -1] = True
+    for i, j in zip(*np.nonzero(~ok & ~done)):
         if (int(i), int(j)) not in why:
             why[(int(i), int(j))] = (("no steady-state trim with equal drive torques (torque vectoring)" if tv else
                                       "no steady-state trim converged")
                                      + f" at v = {V[i, j]:.4g} m/s on R = {1.0 / abs(C[i, j]):.4g} m")
     vals = np.full((nv, nu, N_CH), np.nan)
+    if not tv:    # the limit row: the lateral-limit trim itself (its validity checked by lateral_limit)
+        top = ~below
+        vals[top, -1] = np.column_stack([lim.channels["steering_wheel"], xl[:, 1], lim.channels["alpha"]])[top]
     g = np.flatnonzero(ok.ravel())
     if g.size:
         cv, vv = C.ravel()[g], V.ravel()[g]
@@ -258,16 +262,15 @@ def _half(model, speeds, r, sg, lim):
         res = trim(model, vv, radius, sg, x0=X.reshape(-1, k)[g])
         ch = res.channels
         reasons = validity_errors(model, vv, cv, res.x, ch={"alpha": ch["alpha"], "fz": ch["fz"]}, allow_lift=True)
+        conv = np.asarray(res.converged, bool)
+        fine = conv & np.array([w is None for w in reasons])
         flat = vals.reshape(-1, N_CH)
-        for n, (e, conv, why_e) in enumerate(zip(g, res.converged, reasons)):
-            i, j = divmod(int(e), nu)
-            if not conv:
-                why[(i, j)] = f"no steady-state trim converged at v = {vv[n]:.4g} m/s on R = {radius[n]:.4g} m"
-            elif why_e is not None:
-                why[(i, j)] = why_e
-            else:
-                flat[e, 0], flat[e, 1] = ch["steering_wheel"][n], res.x[n, 1]
-                flat[e, 2:] = ch["alpha"][n]
+        flat[g[fine], 0], flat[g[fine], 1] = ch["steering_wheel"][fine], res.x[fine, 1]
+        flat[g[fine], 2:] = ch["alpha"][fine]
+        for n in np.flatnonzero(~fine):
+            i, j = divmod(int(g[n]), nu)
+            why[(i, j)] = (reasons[n] if conv[n] else
+                           f"no steady-state trim converged at v = {vv[n]:.4g} m/s on R = {radius[n]:.4g} m")
     return {"speed": speeds, "k1": k1, "vals": vals, "below": below,
             "why": {(float(speeds[i]), j): w for (i, j), w in why.items()}}
 
