@@ -1,20 +1,22 @@
 """Per-wheel channels of a lap trace: wheel loads, steering-wheel angle, body slip and slip angles at every node.
 
 For logged data (``lapsim log overlay``: load-cell, steering and body-slip sensors) the point-mass lap
-(:mod:`lapsim.events.lap`) gets the four-wheel model's channels at each mesh node, the nodes in batches
-(docs/physics-lap.md, "Per-wheel channels"):
+(:mod:`lapsim.events.lap`) gets the four-wheel model's channels at each mesh node (docs/physics-lap.md,
+"Per-wheel channels"):
 
 * ``fz_fl_N`` ... ``fz_rr_N`` -- :func:`lapsim.vehicle.loads.load_model` at the node's (v, ax, ay): the linear
   quasi-steady load transfer the GGV's combined states use, Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay.  Their sum is
   m·g + ½ρ·ClA·v² exactly (the transfers cancel); not clipped (≤ 0: a lifted wheel).
 * ``steering_wheel_deg``, ``beta_deg``, ``alpha_fl_deg`` ... -- the yaw-balanced four-wheel steady-state trim
   (:func:`lapsim.solvers.steady_state.trim`) at the node's speed v and path curvature κ, at constant speed: the
-  node's ax is not in it (no drive/brake force beyond the resistances, no longitudinal load transfer).
-* ``trim_valid`` -- False where that trim does not exist or is not a state of the model (not converged, outside
+  node's ax is not in it (no drive/brake force beyond the resistances, no longitudinal load transfer).  Tabulated
+  once per car (:class:`TrimTable`, :func:`trim_table`: kept with the car's GGV) and interpolated per node
+  (:func:`trim_along`, the kernel :func:`lapsim.events.wheels_jit.lookup`).
+* ``trim_valid`` -- False where that trim does not exist or is not a state of the model (beyond the limit by more
+  than the GGV's tolerance, a table point the node needs not converged or outside
   :func:`lapsim.solvers.steady_state.validity_errors`, or a banked or grip-scaled node the trim does not model);
   the three trim channels are NaN there and the run's notes say how many nodes and where.  A node at the cornering
-  limit whose trim at exactly its (v, κ) does not exist (the GGV's tolerance) gets the lateral-limit trim at its
-  speed (:func:`trim_along`).
+  limit within the GGV's tolerance gets the lateral-limit row of the table.
 """
 
 from __future__ import annotations
@@ -87,7 +89,8 @@ class TrimTable:
     interpolation in v smooth: at a fixed level κ = r·ay_ref/v² changes like 1/v², the kinematic steer with it,
     while what the tires add follows ay."""
 
-    #: speeds, m/s, increasing, shape (nv,): :data:`V_KIN` (dyn = 0) then the GGV's speed nodes
+    #: speeds, m/s, increasing, shape (nv,): :data:`V_KIN` (dyn = 0) then the GGV's speed nodes, refined
+    #: (:data:`REFINE_TOL_DEG`)
     speed: np.ndarray
     #: the u points, shape (nu,), evenly 0..1
     u: np.ndarray
@@ -131,20 +134,26 @@ def trim_table(car, ggv) -> TrimTable:
             from lapsim.solvers.ggv import DEFAULT_N_SPEEDS, DEFAULT_V_MIN
 
             speeds = np.linspace(DEFAULT_V_MIN, float(ggv.v_top), DEFAULT_N_SPEEDS)
-        table = per[key] = build_trim_table(car, speeds)
+        table = per[key] = build_trim_table(car, speeds, ay_max=ggv.ay_max(speeds))
     return table
 
 
-def build_trim_table(car, speeds) -> TrimTable:
+def build_trim_table(car, speeds, ay_max=None) -> TrimTable:
     """The :class:`TrimTable` of ``car`` on ``speeds`` (m/s, increasing, > :data:`V_KIN`) x :data:`TABLE_N_U` u
     points.  Per direction: the level-1 row is :func:`lapsim.solvers.steady_state.lateral_limit` at each speed (the
     GGV's own ay_max(v)); below its kink speed (where the limit radius would fall under r_min) the trim on r_min at
     that speed.  The other levels by continuation in r from the straight (each level warm-started from the one
     below, all speeds in one batch; :data:`BRIDGE` where it fails), then :func:`lapsim.solvers.steady_state.trim`
     once more from the solutions for their channels; every state checked by
-    :func:`lapsim.solvers.steady_state.validity_errors` (NaN and a reason where there is none).  The right-turn
+    :func:`lapsim.solvers.steady_state.validity_errors` (NaN and a reason where there is none).  Speeds are added
+    where the states bend between them (:func:`_refine`).  The right-turn
     half is the mirror of the left when the car is symmetric (:data:`MIRROR_TOL`), else solved.  Raises
-    :class:`lapsim.errors.SolverError` where the lateral limit does."""
+    :class:`lapsim.errors.SolverError` where the lateral limit does.
+
+    A torque-vectoring car: its lateral limit optimises the drive allocation (SciPy, seconds per speed), the trim
+    uses equal torques, so the limit is not solved again: ``ay_max`` (m/s² at ``speeds``, its GGV's: required)
+    gives ay_ref (v²/R_MIN where the limit radius would be below R_MIN), the level-1 row has no states (the
+    torque-vectoring reason), and the speeds are not refined."""
     from lapsim.solvers.ggv import cornering_model
     from lapsim.solvers.steady_state import lateral_limit
 
@@ -152,14 +161,22 @@ def build_trim_table(car, speeds) -> TrimTable:
     speeds = np.asarray(speeds, dtype=float)
     u = np.linspace(0.0, 1.0, TABLE_N_U)
     r = 1.0 - (1.0 - u) ** 2
-    first = lateral_limit(model, speeds, direction=1.0, detail=True)
+    tv = bool(model.drive.torque_vectoring)
+    if tv and ay_max is None:
+        raise ValueError("build_trim_table: a torque-vectoring car needs its GGV's ay_max at the speeds")
+    first = _tv_rows(model, speeds, ay_max, 1.0) if tv else lateral_limit(model, speeds, direction=1.0, detail=True)
     kin_c = np.linspace(0.0, float(np.abs(first.c).max()), TABLE_N_KIN)   # (the r_min curvature: the largest)
     kin_l = _kinematic(model, kin_c, 1.0)
-    left = _refine(model, _half(model, speeds, r, 1.0, first), r, 1.0, kin_c, kin_l)
+    left = _half(model, speeds, r, 1.0, first)
+    if not tv:
+        left = _refine(model, left, r, 1.0, kin_c, kin_l)
     mirrored = _is_mirror(model, left["speed"], left["k1"])
     if mirrored:
         kin_r = kin_l[:, _MIRROR] * -1.0
         right = _mirror_half(left)
+    elif tv:
+        kin_r = _kinematic(model, kin_c, -1.0)
+        right = _half(model, speeds, r, -1.0, _tv_rows(model, speeds, ay_max, -1.0))
     else:
         kin_r = _kinematic(model, kin_c, -1.0)
         right = _refine(model, _new_half(model, speeds, r, -1.0), r, -1.0, kin_c, kin_r)
@@ -203,6 +220,21 @@ def pchip_slopes(x, y):
     return m
 
 
+def _tv_rows(model, speeds, ay_max, sg):
+    """Stand-in for the lateral-limit trims of a torque-vectoring car (:func:`build_trim_table`): the level-1
+    curvature min(ay_max/v², 1/R_MIN) per speed (the speeds where that is 1/R_MIN marked below the kink, as the
+    lateral limit's own result marks them), no states."""
+    from types import SimpleNamespace
+
+    from lapsim.solvers.steady_state import R_MIN
+
+    speeds = np.asarray(speeds, dtype=float)
+    k_lim = np.asarray(ay_max, dtype=float) / (speeds * speeds)
+    below = k_lim > 1.0 / R_MIN
+    return SimpleNamespace(c=sg * np.minimum(k_lim, 1.0 / R_MIN), v=np.where(below, np.inf, speeds),
+                           x=np.full((speeds.size, model.n_unknowns), np.nan), channels=None)
+
+
 def _half(model, speeds, r, sg, lim):
     """One direction ``sg`` of :func:`build_trim_table` on ``speeds`` with their lateral-limit trims ``lim``: a
     dict of the speeds, the level-1 |κ| per speed "k1" (nv,), the channels "vals" (nv, nu, 6) rad, "below" (nv,)
@@ -224,7 +256,7 @@ def _half(model, speeds, r, sg, lim):
             break
         c = sg * r[j] * k1[rows]
         xj, conv, _, _ = solve_batch(model.trim_residuals, x[rows], [speeds[rows], c])
-        for w in BRIDGE:
+        for w in (() if tv else BRIDGE):
             miss = np.flatnonzero(~conv)
             if not miss.size:
                 break

@@ -272,3 +272,21 @@ def test_trims_exist_below_the_limit_and_mirror(fst05e, v, r):
     assert ok.all(), why
     assert sw[1] == pytest.approx(-sw[0], abs=1e-7) and beta[1] == pytest.approx(-beta[0], abs=1e-7)
     assert alpha[1] == pytest.approx(-alpha[0][[1, 0, 3, 2]], abs=1e-7)
+
+
+def test_torque_vectoring_limit_row_is_flagged(fst05e):
+    """A torque-vectoring car's trim uses equal drive torques while its envelope's limit optimises the allocation:
+    the table takes ay_ref from the GGV's ay_max (no second limit search), below the limit it trims, at the limit
+    the node is flagged with the torque-vectoring reason (no number)."""
+    tv = load_car("fst05e", ["powertrain.torque_vectoring=true"])
+    ggv = car_ggv(fst05e)   # (the TV car's own GGV costs seconds per speed: the plain car's ay_max stands in)
+    tab = build_trim_table(tv, ggv.speed, ay_max=ggv.ay_max_table)
+    assert tab.ay_ref[1, 1:] == pytest.approx(np.minimum(ggv.ay_max_table, ggv.speed ** 2 / 3.0), rel=1e-12)
+    i = tab.speed.size // 2
+    v = np.full(3, tab.speed[i])
+    k = np.array([0.5, 0.9, 1.0]) * tab.ay_ref[1, i] / v ** 2
+    sw, beta, alpha, ok, why = trim_along(tab, v, k)
+    assert ok.tolist() == [True, True, False] and np.isnan(sw[2])
+    assert "torque vectoring" in why[2]
+    ex = trim(cornering_model(tv), v[:2], 1.0 / k[:2], 1.0)
+    assert np.degrees(np.abs(beta[:2] - ex.beta)).max() <= TOL_BETA_DEG     # (r = 0.5, 0.9: between table levels)
