@@ -15,6 +15,8 @@
   look-up of the car's trim table, built once with its GGV).  ``..._trace_no_wheels`` -- the same event, trace
   and notes with the per-wheel channels left out (the table as before them), for the comparison (issue 19:
   ≤ 1.5x).
+* ``autocross_fst05e_with_ggv_build_trace`` -- the event with the GGV build (cache cleared) and its trace: what the
+  first ``lapsim run`` of a car pays (the GGV, then the trim table with the trace).
 * ``wheel_trim_table_fst05e`` -- the one-time build of that trim table (:func:`lapsim.events.wheels.build_trim_table`
   on the GGV's speeds), paid by the first trace of a car.
 * ``endurance_fst05e_cached_ggv`` -- ``run_event("endurance")`` (25 laps) with the GGV cached, unconstrained.
@@ -153,6 +155,7 @@ def cases():
         ("qss_autocross_fst05e_cached_ggv", lambda: solve_qss(auto, grid)),
         ("autocross_fst05e_cached_ggv", lambda: run_event("autocross", car, auto)),
         ("autocross_fst05e_with_ggv_build", with_build),
+        ("autocross_fst05e_with_ggv_build_trace", lambda: _with_trace(with_build())),
         ("autocross_fst05e_cached_ggv_trace", lambda: _with_trace(run_event("autocross", car, auto))),
         ("autocross_fst05e_cached_ggv_trace_no_wheels", lambda: _trace_no_wheels(car, auto)),
         ("wheel_trim_table_fst05e", lambda: build_trim_table(car, grid.speed)),
