@@ -20,8 +20,11 @@ BUNDLED = {f"lapsim._bundled.{kind}": kind for kind in ("cars", "tracks", "tires
 MARKER = "# cython:"
 SHARED = "lapsim._cyutility"
 #: no debug information (halves gcc's time; nothing reads it), the C library's maths, no fast-math, no -march:
-#: IEEE semantics and the same results on every x86-64 machine (docs/kernels.md, "Writing kernels")
-CFLAGS = ["-g0"]
+#: IEEE semantics and the same results on every x86-64 machine (docs/kernels.md, "Writing kernels").  -O2, not
+#: Python's default -O3: a third less compile time (the install's critical path), the same numbers and the same
+#: kernel speed within the benchmarks' noise; the shared utility module (memoryview and type plumbing) -O1
+CFLAGS = ["-g0", "-O2"]
+SHARED_CFLAGS = ["-g0", "-O1"]
 
 
 def kernel_sources() -> list[str]:
@@ -41,8 +44,10 @@ def ext_modules() -> list:
     from Cython.Build import cythonize
     from Cython.Compiler import Options
 
-    exts = [Extension(src[:-3].replace("/", "."), [src], extra_compile_args=CFLAGS) for src in sources]
-    exts.append(Extension(SHARED, [SHARED.replace(".", "/") + ".c"], extra_compile_args=CFLAGS))
+    # largest first: the parallel build's cores finish together
+    sources = sorted(sources, key=lambda src: -(ROOT / src).stat().st_size)
+    exts = [Extension(SHARED, [SHARED.replace(".", "/") + ".c"], extra_compile_args=SHARED_CFLAGS)]
+    exts += [Extension(src[:-3].replace("/", "."), [src], extra_compile_args=CFLAGS) for src in sources]
     Options.docstrings = True
     exts = cythonize(exts, language_level=3, nthreads=min(len(sources), os.cpu_count() or 1), quiet=True,
                      shared_utility_qualified_name=SHARED, build_dir="build/cython")
