@@ -14,9 +14,11 @@ TSTAMP := $(VENV)/.installed-test
 # the build tools in the venv itself, and installs without pip's build isolation: the kernels' C objects stay in
 # build/ between installs, so a re-install recompiles only the kernels that changed (an isolated build environment
 # has a new Cython, and so new .pxd file times, every time: every kernel would be recompiled)
+# the venv's own pip (not upgraded: upgrading it took ~6 s of a fresh install), without its version check
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip "setuptools>=77" wheel "Cython>=3.1"
+	$(BIN)/python -m pip install --quiet "setuptools>=77" "Cython>=3.1"
 
 # the Cython kernels (docs/kernels.md): a kernel source (.py or .pxd) newer than the install rebuilds its extension
 KERNELS := $(shell awk 'FNR == 1 && /^\# cython:/ {print FILENAME}' $$(find lapsim -name '*.py')) \
