@@ -46,3 +46,22 @@ def runner():
     from click.testing import CliRunner
 
     return CliRunner()
+
+
+_CHILDREN: list = []
+
+
+def pytest_collection_finish(session):
+    """The golden LAPSIM_JIT=0 run (a child process, ~1 min of CPU) starts as soon as it is selected, so it runs
+    on the second core beside the rest of the suite; its test collects the result."""
+    for item in session.items:
+        if item.name == "test_interpreted_kernels_give_the_compiled_numbers":
+            _CHILDREN.append(item.module.start_interpreted_run())
+            break
+
+
+def pytest_sessionfinish(session):
+    """An interrupted session leaves no LAPSIM_JIT=0 child running."""
+    for proc in _CHILDREN:
+        if proc.poll() is None:
+            proc.kill()

@@ -46,11 +46,18 @@ INTERPRETED = [c for c in CASES if c.kind == "event" and (
     or (c.car == "friction" and c.event == "skidpad"))]
 
 
-def test_interpreted_kernels_give_the_compiled_numbers():
-    import math
+_INTERPRETED_RUN: dict = {}
+
+
+def start_interpreted_run():
+    """Start the ``LAPSIM_JIT=0`` run of the :data:`INTERPRETED` cases as a child process (once); ``tests/conftest.py``
+    starts it when collection ends, so it runs on the second core beside the rest of the suite (~1 min of CPU)."""
+    if "proc" in _INTERPRETED_RUN:
+        return _INTERPRETED_RUN["proc"]
     import os
     import subprocess
     import sys
+    import tempfile
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
@@ -61,9 +68,23 @@ def test_interpreted_kernels_give_the_compiled_numbers():
             "print(json.dumps({i: g.compute_summary(cases[i]) for i in %r}))"
             % (str(here), [c.id for c in INTERPRETED]))
     env = {**os.environ, "LAPSIM_JIT": "0"}
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    out, err = tempfile.TemporaryFile("w+"), tempfile.TemporaryFile("w+")
+    _INTERPRETED_RUN.update(proc=subprocess.Popen([sys.executable, "-c", code], stdout=out, stderr=err, text=True,
+                                                  env=env), out=out, err=err)
+    return _INTERPRETED_RUN["proc"]
+
+
+def test_interpreted_kernels_give_the_compiled_numbers():
+    import math
+
+    start_interpreted_run()
+    run = _INTERPRETED_RUN
+    returncode = run["proc"].wait(timeout=900)
+    run["out"].seek(0)
+    run["err"].seek(0)
+    stdout, stderr = run["out"].read(), run["err"].read()
+    assert returncode == 0, stderr[-2000:]
+    got = json.loads(stdout.strip().splitlines()[-1])
     bad = []
     for case in INTERPRETED:
         want = stored(case)["summary"]
