@@ -25,8 +25,8 @@ KERNELS := $(shell awk 'FNR == 1 && /^\# cython:/ {print FILENAME}' $$(find laps
            $(wildcard lapsim/*/*.pxd)
 
 # the kernels compile (setup.py, both cores) while pip installs the run-time dependencies (one core, mostly
-# unpacking; --no-compile: Python writes the .pyc of the modules a run imports when it first imports them,
-# instead of pip byte-compiling all of numpy, scipy, pandas, pyarrow and matplotlib: 26.6 -> 10.4 s); the editable install then finds them built and only links the package in (Python < 3.11, without
+# unpacking and byte-compiling; not --no-compile, which saves 16 s of CPU here but leaves every later process
+# compiling numpy & co. from source where PYTHONDONTWRITEBYTECODE is set, as in many containers); the editable install then finds them built and only links the package in (Python < 3.11, without
 # tomllib: the editable install installs the dependencies itself)
 DEPS = $(BIN)/python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))"
 
@@ -34,7 +34,7 @@ $(STAMP): $(BIN)/python pyproject.toml setup.py $(KERNELS)
 	@mkdir -p build
 	$(BIN)/python setup.py -q build_ext --inplace > build/kernels.log 2>&1 & build=$$!; \
 	{ $(DEPS) > build/requirements.txt 2>/dev/null || : > build/requirements.txt; }; \
-	$(BIN)/python -m pip install --quiet --no-compile -r build/requirements.txt; deps=$$?; \
+	$(BIN)/python -m pip install --quiet -r build/requirements.txt; deps=$$?; \
 	wait $$build || { cat build/kernels.log; exit 1; }; test $$deps = 0
 	$(BIN)/python -m pip install --quiet --no-build-isolation -e .
 	touch $(STAMP)
