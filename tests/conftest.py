@@ -3,8 +3,21 @@
 from __future__ import annotations
 
 import copy
+import importlib.util
+from pathlib import Path
 
-import pytest
+
+def _pin_fp_environment():
+    """The golden results' floating-point environment (tests/golden/fpenv.py), set before anything imports numpy."""
+    spec = importlib.util.spec_from_file_location("_golden_fpenv", Path(__file__).resolve().parent / "golden" / "fpenv.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.pin()
+
+
+_pin_fp_environment()
+
+import pytest  # noqa: E402
 
 BASE_CAR = {
     "name": "testcar",

@@ -17,6 +17,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import fpenv  # noqa: E402
+
+fpenv.pin()  # before numpy (fpenv.py)
+
 from golden_cases import all_cases, compute, differences, dumps, path_of, stored  # noqa: E402
 
 
