@@ -72,6 +72,9 @@ class EnergyModel:
         from lapsim.solvers.ggv import shared_longitudinal
         from lapsim.vehicle.brakes import balance_front
 
+        # the straight-line model's traction tables need a friction limit: refused here, before any table is
+        # built from an unlimited μ (the GGV refuses the same car with the same line)
+        car.require_finite_grip("the GGV envelope (the limits a lap is driven at)")
         lon = shared_longitudinal(car)  # the GGV build's straight-line model when there is one (no new tables)
         self.lon, self.pt = lon, lon.pt
         self.m = lon.m

@@ -481,10 +481,13 @@ def test_a_car_rebuilt_from_its_resolved_params_loads(name, overrides):
 
 # ---- a limit of a tire with unlimited friction -------------------------------------------------------------
 @pytest.mark.parametrize("argv", [["run", "skidpad"], ["run", "acceleration"], ["run", "braking"],
-                                  ["run", "autocross"], ["ggv"]])
+                                  ["run", "autocross"], ["run", "endurance"],
+                                  ["run", "lap", "--track", str(ROOT / "tracks" / "endurance.toml")], ["ggv"]])
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_limits_of_the_linear_tire_are_refused_not_made_up(argv, tmp_path, capsys):
     """The linear tire has no friction limit: a limit event is one line naming tires.model, exit 2 (it was a
-    misleading "no trimmed state" / "not finite" solver failure)."""
+    misleading "no trimmed state" / "not finite" solver failure), refused before any table is computed from its
+    unlimited μ (the lap events printed two numpy warnings first)."""
     from lapsim.cli.main import main
 
     car = tmp_path / "lin.toml"
