@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import random
+import warnings
 from pathlib import Path
 
 import pytest
@@ -74,12 +75,18 @@ def _check_outcome(code, out, err, out_dir: Path, fuzz=True):
 
 
 def _run(capsys, argv):
-    try:
-        with pytest.raises(SystemExit) as exc:
-            main(argv)
-    except BaseException as err:  # a traceback would have reached the user
-        raise AssertionError(f"lapsim {' '.join(argv)} raised {type(err).__name__}: {err}") from err
+    # warnings are recorded, not raised (they do not change what runs): outside pytest each would be printed to
+    # the user's stderr beside the one line, so any is a failure of the contract
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            with pytest.raises(SystemExit) as exc:
+                main(argv)
+        except BaseException as err:  # a traceback would have reached the user
+            raise AssertionError(f"lapsim {' '.join(argv)} raised {type(err).__name__}: {err}") from err
     out, err = capsys.readouterr()
+    assert not caught, f"lapsim {' '.join(argv)} printed warnings: " + "; ".join(
+        f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})" for w in caught)
     return exc.value.code, out, err
 
 
