@@ -32,7 +32,8 @@ def handling(car, overrides, speed, speed_kph, radius, points, as_json, out, fmt
 
     v = resolve_speed(speed, speed_kph)
     if (radius is None) == (v is None):
-        raise InputError("lapsim handling: give --speed/--speed-kph or --radius, not both")
+        which = "both given" if radius is not None else "neither given"
+        raise InputError(f"lapsim handling: give exactly one of --speed/--speed-kph or --radius ({which})")
     if points < 3:
         raise InputError("lapsim handling: --points must be ≥ 3")
     c = load_car(car, overrides)

@@ -42,7 +42,8 @@ def mmd(car, overrides, radius, speed, speed_kph, beta_range, steer_range, free_
 
     v = resolve_speed(speed, speed_kph)
     if (radius is None) == (v is None):
-        raise InputError("lapsim mmd: give --radius (m) or --speed/--speed-kph, not both")
+        which = "both given" if radius is not None else "neither given"
+        raise InputError(f"lapsim mmd: give exactly one of --radius (m) or --speed/--speed-kph ({which})")
     c = load_car(car, overrides)
     delta_deg = np.asarray(parse_range(steer_range, key="--steer-deg"), float)
     from lapsim.transient.manoeuvres import check_road_wheel

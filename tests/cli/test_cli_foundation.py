@@ -124,3 +124,14 @@ def test_ctx_exit_code_is_kept(monkeypatch):
     with pytest.raises(SystemExit) as info:
         main_mod.main(["boom"])
     assert info.value.code == 1
+
+
+@pytest.mark.parametrize("command", ["mmd", "handling"])
+@pytest.mark.parametrize("given, which", [([], "neither given"), (["--radius", "10", "--speed", "10"], "both given")])
+def test_speed_or_radius_says_which_was_wrong(command, given, which, capsys):
+    """`lapsim mmd`/`handling` take exactly one of a speed and a radius; the one line says whether none or both
+    came (it said "not both" when neither was given)."""
+    with pytest.raises(SystemExit) as exc:
+        main([command, "fst05e", *given])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 2 and len(err) == 1 and "exactly one of" in err[0] and which in err[0], err
