@@ -131,6 +131,10 @@ class SmoothEnvelope:
         # (maximum): ax <= c_k + d_k |r| for every k, and with d_k <= 0 that is ax <= c_k +- d_k r, smooth in ay;
         # chords of nearly collinear neighbours are merged (CHORD_TOL), which keeps the constraint count down
         sp = speed.tolist()
+        # CasADi's B-spline is 0 outside its grid: arguments are clamped to it (``_clamp``), since the mean speed
+        # sqrt(u + 1e-9) of an interval at the top speed lies just above v_hi (a car at its top speed over a
+        # straight, as the 1/5-scale car on the autocross, got ay_max = 0 there and an infinite level)
+        self._v_hi = v_hi
         self._aym = ca.interpolant("ay_max", "bspline", [sp], aym.tolist())
         self.sides = []
         for name, table in (("ax_max", axmax), ("ax_min", axmin)):
@@ -142,10 +146,13 @@ class SmoothEnvelope:
             every = ca.interpolant(f"{name}_chords", "bspline", [sp], np.hstack((offset, slope)).ravel().tolist())
             self.sides.append((name, every))
 
+    def _clamp(self, v):
+        return casadi_module().fmin(v, self._v_hi)
+
     def lateral(self, v):
         if self.ellipse is not None:
             return self.ellipse[1] + 0.0 * v
-        return self._aym(v.T).T   # a row of arguments evaluates the interpolant at each
+        return self._aym(self._clamp(v).T).T   # a row of arguments evaluates the interpolant at each
 
     def constraints(self, v, q, ax):
         """Constraint expressions (g, lb, ub) of ``ax`` at speeds ``v`` and levels ``q`` >= |r| (columns of equal
@@ -153,7 +160,7 @@ class SmoothEnvelope:
         ca = casadi_module()
         out = []
         for side, (_, every) in enumerate(self.sides):
-            cd = every(v.T)                     # (2 K, N)
+            cd = every(self._clamp(v).T)        # (2 K, N)
             k = cd.shape[0] // 2
             n = cd.shape[1]
             expr = ca.vec(ca.repmat(ax.T, k, 1) - (cd[:k, :] + cd[k:, :] * ca.repmat(q.T, k, 1)))

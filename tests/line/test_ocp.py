@@ -183,6 +183,27 @@ def test_merged_chords_envelope_within_chord_tol_of_the_qss_table():
         assert np.max(-outside) <= CHORD_TOL + 1e-12
 
 
+def test_envelope_at_and_just_above_the_top_speed_is_the_top_speed_envelope():
+    """The mean speed sqrt(u + 1e-9) of an interval driven at the top speed lies just above the envelope's speed
+    grid, where CasADi's B-spline is 0: the envelope is clamped to its grid there (the 1/5-scale car, at its top
+    speed over the autocross's straights, got ay_max = 0 and an infinite level: IPOPT stopped at iteration 0)."""
+    import casadi as ca
+
+    from lapsim.config.loader import load_car
+    from lapsim.line.ocp import SmoothEnvelope
+    from lapsim.solvers.ggv import car_ggv
+
+    grid = car_ggv(load_car("losi-5t"))
+    env = SmoothEnvelope(grid)
+    v = ca.DM([[grid.v_top * 0.5, grid.v_top, grid.v_top + 1e-9, grid.v_top * 1.2]]).T
+    aym = np.asarray(env.lateral(v), dtype=float).ravel()
+    assert np.all(np.isfinite(aym)) and np.all(aym > 0.5 * float(grid.ay_max(grid.v_top)))
+    assert aym[2] == aym[1] == aym[3]
+    for expr, _, _ in env.constraints(v, ca.DM.ones(4, 1) * 0.5, ca.DM.zeros(4, 1)):
+        values = np.asarray(ca.evalf(expr), dtype=float).reshape(4, -1)   # vec of (chords, speeds): per speed
+        assert np.all(np.isfinite(values)) and np.all(values[2] == values[1]) and np.all(values[3] == values[1])
+
+
 def test_sweep_event_option_solves_one_min_time_line_per_variant():
     """A study's ``[[event]]`` with ``line = "min-time"`` runs the optimal-control line for every variant: each row is
     that variant's own min-time lap, equal to the single run of that car (and a grippier car's line is faster)."""
