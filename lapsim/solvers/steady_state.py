@@ -1370,7 +1370,10 @@ def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
             # scipy >= 1.16's SLSQP (the C translation) can stall on the plateaus and end at its iteration
             # limit off the constraints (the polish then backs the gain off to ~1e-5 of the limit): the
             # interior-point trust region from the same start, and the better of the two feasible ends
-            alt = minimize(lambda z: -z[0], z0, jac=lambda z: np.r_[-1.0, np.zeros(k)], method="trust-constr",
+            # (the objective is linear: its Hessian is exactly zero, given, where the default BFGS approximation
+            # of it has nothing to learn and scipy warns "delta_grad == 0.0" on the user's stderr)
+            alt = minimize(lambda z: -z[0], z0, jac=lambda z: np.r_[-1.0, np.zeros(k)],
+                           hess=lambda z: np.zeros((k + 1, k + 1)), method="trust-constr",
                            constraints=[NonlinearConstraint(cons, 0.0, 0.0)], bounds=Bounds(lo, hi),
                            options={"maxiter": 300, "gtol": 1e-10, "xtol": 1e-12})
             other = polish(alt.x)

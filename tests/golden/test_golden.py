@@ -4,6 +4,7 @@ its stored record in tests/golden/data/ to the last bit.  Refresh with ``make go
 from __future__ import annotations
 
 import json
+import warnings
 
 import pytest
 
@@ -16,9 +17,13 @@ CASES = all_cases()
 def test_golden(case):
     old = stored(case)
     assert old is not None, f"no stored golden record for {case.id}: run `make golden`"
-    new = json.loads(dumps(compute(case)))
+    with warnings.catch_warnings(record=True) as caught:   # a warning would reach the user's stderr
+        warnings.simplefilter("always")
+        new = json.loads(dumps(compute(case)))
     diff = differences(old, new)
     assert not diff, f"{case.id} moved (refresh with `make golden` in its own commit):\n  " + "\n  ".join(diff)
+    assert not caught, f"{case.id} printed warnings: " + "; ".join(
+        f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})" for w in caught)
 
 
 def test_every_stored_record_has_a_case():
