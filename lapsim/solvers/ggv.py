@@ -67,9 +67,6 @@ _CACHE_SIZE = 64
 _CACHE: "OrderedDict[tuple, object]" = OrderedDict()
 #: car.sha256() -> the envelope's straight-line model, for the energy accounting (lapsim.events.lap)
 _LONS: "OrderedDict[str, object]" = OrderedDict()
-#: cache key -> (envelope, speeds, ay_max) of a build whose trimmed lateral limit :func:`ggv_batch` has already
-#: solved in a stacked batch; consumed by :func:`build_ggv` (emptied when the batch returns)
-_PRESOLVED: dict = {}
 #: Secant iterations of the braking limit before a stalled element is handed to the bracketed Illinois root.
 _SECANT_ITER = 12
 
@@ -420,15 +417,16 @@ def _refined_single(car, speeds):
 
 
 def build_ggv(car, speeds=None, n_levels: int = DEFAULT_N_LEVELS, n_speeds: int = DEFAULT_N_SPEEDS,
-              v_min: float = DEFAULT_V_MIN, v_top: float | None = None):
+              v_min: float = DEFAULT_V_MIN, v_top: float | None = None, presolved=None):
     """The GGV of ``car`` as a :class:`GGVGrid` (no cache; see :func:`car_ggv`).
 
     ``speeds`` (m/s, increasing) replaces the default grid of ``n_speeds`` base speeds from ``v_min`` to the
     top speed (:func:`top_speed`, or ``v_top``); the default grid is refined for ay_max (:func:`refine_speeds`),
-    a given one is used as it is.
+    a given one is used as it is.  ``presolved``: ``(envelope, speeds, ay_max)`` of this car and grid whose
+    trimmed lateral limit :func:`ggv_batch` has already solved in a stacked batch (the same numbers).
     """
     car.require_finite_grip("the GGV envelope (the limits a lap is driven at)")
-    pre = _PRESOLVED.pop(_key(car, speeds, n_levels, n_speeds, v_min, v_top), None) if _PRESOLVED else None
+    pre = presolved
     if pre is not None:  # ggv_batch solved this car's trimmed limit in a stacked batch (the same numbers)
         env, speeds, ay_max = pre
         return _finish(car, env, speeds, n_levels, ay_max)
@@ -507,13 +505,14 @@ def _key(car, speeds, n_levels, n_speeds, v_min, v_top):
 
 
 def car_ggv(car, speeds=None, n_levels: int = DEFAULT_N_LEVELS, n_speeds: int = DEFAULT_N_SPEEDS,
-            v_min: float = DEFAULT_V_MIN, v_top: float | None = None):
-    """:func:`build_ggv`, cached per car (``car.sha256()``) and grid (in-process LRU of 64 entries)."""
+            v_min: float = DEFAULT_V_MIN, v_top: float | None = None, presolved=None):
+    """:func:`build_ggv`, cached per car (``car.sha256()``) and grid (in-process LRU of 64 entries);
+    ``presolved`` as for :func:`build_ggv` (used on a cache miss)."""
     key = _key(car, speeds, n_levels, n_speeds, v_min, v_top)
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return _CACHE[key]
-    grid = build_ggv(car, speeds, n_levels, n_speeds, v_min, v_top)
+    grid = build_ggv(car, speeds, n_levels, n_speeds, v_min, v_top, presolved=presolved)
     _store(key, grid)
     return grid
 
@@ -560,30 +559,28 @@ def ggv_batch(cars, errors: bool = False, **grid) -> list:
     :func:`lapsim.events.skidpad.solve_batch`) go into one stacked :func:`lateral_limit` over all their speeds
     (both directions of an asymmetric car in the same batch); every element's arithmetic is its own car's, so
     each GGV equals its single :func:`build_ggv`, whatever the chunk.  Each variant is then built by
-    :func:`car_ggv` as usual, which uses the pre-solved limit; torque-vectoring cars, cars alone in their group
-    and cars whose stacked part failed solve their own."""
+    :func:`car_ggv` as usual, given the pre-solved limit (``presolved``); torque-vectoring cars, cars alone in
+    their group and cars whose stacked part failed solve their own."""
     shas, todo = [], {}
     for c in cars:
         sha = c.sha256()
         shas.append(sha)
         if sha not in todo:
             todo[sha] = c
+    presolved = {}
     if len(todo) > 1:
         try:
-            _PRESOLVED.update(_presolve(list(todo.values()), grid))
+            presolved = _presolve(list(todo.values()), grid)
         except Exception:  # noqa: BLE001 - an optimisation only: the builds below solve their own
             pass
     built = {}
-    try:
-        for sha, c in todo.items():
-            try:
-                built[sha] = car_ggv(c, **grid)
-            except Exception as err:  # noqa: BLE001 - one failing variant must not fail its chunk
-                if not errors:
-                    raise
-                built[sha] = err
-    finally:
-        _PRESOLVED.clear()
+    for sha, c in todo.items():
+        try:
+            built[sha] = car_ggv(c, presolved=presolved.get(_key(c, *_grid_args(grid))), **grid)
+        except Exception as err:  # noqa: BLE001 - one failing variant must not fail its chunk
+            if not errors:
+                raise
+            built[sha] = err
     return [built[sha] for sha in shas]
 
 
