@@ -3,7 +3,7 @@
 * ``ggv_build_fst05e_default_grid`` -- :func:`lapsim.solvers.ggv.build_ggv` on the default 30 x 21 grid (trimmed
   lateral limit over all speeds in one batch + the point-mass combined envelope), no cache.
 * ``ggv_build_fst05e_no_trim_part`` -- the same without the trim: top speed, point-mass limit and the table
-  (the compiled envelope kernels, lapsim/solvers/ggv_jit.py and lapsim/vehicle/powertrain_jit.py: 48.5 ms with
+  (the compiled envelope kernels, lapsim/vehicle/combined_jit.py and lapsim/vehicle/powertrain_jit.py: 48.5 ms with
   numpy, ``LAPSIM_JIT=0``, 5.7 ms compiled; target <= 15 ms).
 * ``autocross_fst05e_cached_ggv`` -- ``run_event("autocross")`` on the loaded bundled track (0.5 m) with the GGV
   cached: QSS + drive/energy channels + summary + trace table (target <= 20 ms for the QSS part).
@@ -52,10 +52,11 @@ from lapsim.events.wheels import build_trim_table
 from lapsim.solvers import ggv as ggv_mod
 from lapsim.solvers.qss import solve_qss
 from lapsim.track import load_track
+from lapsim.vehicle.combined import CombinedEnvelope
 
 
 def _no_trim(car):
-    env = ggv_mod.CombinedEnvelope(car)
+    env = CombinedEnvelope(car)
     vt = ggv_mod.top_speed(car, env.lon)
     sp = np.linspace(ggv_mod.DEFAULT_V_MIN, vt, ggv_mod.DEFAULT_N_SPEEDS)
     lv = np.linspace(0.0, 1.0, ggv_mod.DEFAULT_N_LEVELS)

@@ -205,7 +205,7 @@ class BrakeModel:
     def _root(self, kind, v, beta, m_tot, cap):
         """The deceleration (m/s²) of limit ``kind`` (lapsim.vehicle.brakes_jit: FRONT, REAR, HYDRAULIC, BOTH) at
         speeds v, capped at the rear lift ``cap``: the compiled secant from the cap (straight line; the combined
-        model's braking is lapsim.solvers.ggv_jit.decel)."""
+        model's braking is lapsim.vehicle.combined_jit.decel)."""
         from lapsim.vehicle import brakes_jit
 
         F, I, _R, (_cx, _cy, TB) = self.lon._jit_pack()[1]

@@ -1,5 +1,5 @@
 # The C-level interface of lapsim/vehicle/powertrain_jit.py that lapsim/vehicle/brakes_jit.py and
-# lapsim/solvers/ggv_jit.py cimport (Cython's augmenting .pxd; the .py is the source, see its docstring).
+# lapsim/vehicle/combined_jit.py cimport (Cython's augmenting .pxd; the .py is the source, see its docstring).
 
 cdef double CAP_DEFAULT
 cdef Py_ssize_t F_M, F_C0, F_CV2, F_CAX, F_KDRAG, F_CAY, F_SHARE, F_SPLIT, I_DRIVE, NE, T_BRAKE

@@ -7,7 +7,7 @@ implementation (issue 16; ``LAPSIM_JIT=0`` runs this source as Python, with the 
   model; every element on its own), and each element's drive point (:func:`_drive_point`): the driven-wheel slip
   fixed point κ = Φ(κ) (:func:`_lon_pass`, Steffensen-accelerated) and the bracketed fallback of the elements it
   leaves unconverged (:func:`_slip_solve`: scan, Illinois, the sliding state of :func:`_sliding`), with the
-  point-mass combined-slip extension of :class:`lapsim.solvers.ggv._CombinedLongitudinal` (lateral load
+  point-mass combined-slip extension of :class:`lapsim.vehicle.combined.CombinedLongitudinal` (lateral load
   transfer, friction ellipse P_x·sqrt(1 − ρ²), the lateral front-lift limit);
 * :func:`batch_state`, :func:`batch_traction` -- :class:`DriveBatch`: the same drive point and roots for the
   elements of many cars (one packed row per variant);
@@ -21,7 +21,7 @@ v·(1 + κ)·N/r, the constraint combinations (m + m_extra)·a = F − R(a) − 
 Cython pure-Python mode (``docs/kernels.md``): compiled ahead of time into the extension module of the same name;
 ``LAPSIM_JIT=0`` runs this source as Python (the same numbers).  The element helpers are C functions
 (``cython.cfunc``, inlined where they are small); :mod:`lapsim.vehicle.brakes_jit` and
-:mod:`lapsim.solvers.ggv_jit` call the ones declared in ``powertrain_jit.pxd`` at C level.
+:mod:`lapsim.vehicle.combined_jit` call the ones declared in ``powertrain_jit.pxd`` at C level.
 
 Array arguments (all float64 unless marked int64; SI units):
 
@@ -221,7 +221,7 @@ def _pack_terms(F, o, terms):
 
 def pack_lon(lon):
     """(F, I, R, (crx, cry, TB)): the float and int rows (1, NFP), (1, NIP) of a single :class:`Longitudinal`
-    (its ``_CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
+    (its ``CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
     T_DRIVE, T_KREF, T_BRAKE, T_LAT: value and slope; the lateral rows zero for the straight-line model)."""
     tire, mixed, motor = lon_combos(lon)
     pt = lon.pt
@@ -636,7 +636,7 @@ def rolling_force(F: CMat, k: cython.Py_ssize_t, fz: Vec) -> cython.double:
 def loads_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py_ssize_t, comb: cython.bint, el: Mat,
                e: cython.Py_ssize_t, v: cython.double, a: cython.double, fz: Vec, j0: cython.Py_ssize_t,
                j1: cython.Py_ssize_t, rule: cython.Py_ssize_t) -> tuple[cython.double, cython.double, cython.double]:
-    """The tire side of a straight-line residual in one call (what brakes_jit and ggv_jit call across modules,
+    """The tire side of a straight-line residual in one call (what brakes_jit and combined_jit call across modules,
     where C calls are not inlined): the loads at speed v (m/s) and acceleration a (m/s²) into fz (4,)
     (:func:`corner_loads`), and (rolling resistance, front, rear capacity of the axles j0..j1) (N) there
     (:func:`rolling_force`, :func:`axle_range`)."""
@@ -652,7 +652,7 @@ def loads_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py
 def combined_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: cython.Py_ssize_t, v: cython.double,
                   a: cython.double, fz: Vec,
                   p: Vec) -> tuple[cython.double, cython.double, cython.double, cython.double, cython.double]:
-    """The combined model's tire side at speed v (m/s) and acceleration a (m/s²) in one call (for ggv_jit): the
+    """The combined model's tire side at speed v (m/s) and acceleration a (m/s²) in one call (for combined_jit): the
     loads into fz (4,), and (front, rear lateral capacity, rolling resistance, front, rear drive capacity) (N)
     (:func:`lat_axles`, :func:`rolling_force`, :func:`axle_caps`; p (4,): scratch)."""
     corner_loads(F, k, v, a, True, el, e, fz)
@@ -1288,7 +1288,7 @@ def _mixed_root(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.
 @cython.nogil
 def _margin_lift(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: cython.Py_ssize_t, a: cython.double,
                  need: cython.double, fz: Vec) -> cython.double:
-    """_CombinedLongitudinal.a_lift's margin (N): front lateral capacity at the loads of a minus m·|ay|·b/l."""
+    """CombinedLongitudinal.a_lift's margin (N): front lateral capacity at the loads of a minus m·|ay|·b/l."""
     corner_loads(F, k, el[e, E_V], a, True, el, e, fz)
     return _lat_front(F, I, k, TB, fz) - need
 
@@ -1298,7 +1298,7 @@ def _margin_lift(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: 
 @cython.nogil
 def _lift_combined(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, nodes: CIVec, ay_abs: CVec, out: Vec,
                    fz: Vec, S: Mat) -> cython.void:
-    """_CombinedLongitudinal.a_lift of a rear-driven car at ay ≠ 0 for the elements ``nodes`` (|ay| in ay_abs
+    """CombinedLongitudinal.a_lift of a rear-driven car at ay ≠ 0 for the elements ``nodes`` (|ay| in ay_abs
     (E,), m/s²): the straight front lift, or where the unloading front axle can no longer carry its lateral share
     μy·Fz_front(a) = m·|ay|·b/l (the shared Illinois (illinois_*) over all elements together: xtol
     1e-12, ftol 1e-9·m, 60 iterations), into out (len(nodes),) (m/s²); S (4 + NIL, len(nodes)): scratch."""

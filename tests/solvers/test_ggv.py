@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from cornering_cars import closed_form_dict, merge
 from lapsim.config.loader import car_from_dict, load_car
 from lapsim.constants import G
-from lapsim.solvers.ggv import build_ggv, car_ggv, combined_envelope, top_speed, trimmed_lateral_limit
+from lapsim.solvers.ggv import build_ggv, car_ggv, top_speed, trimmed_lateral_limit
+from lapsim.vehicle.combined import combined_envelope
 from lapsim.solvers.qss import GGVGrid, solve_qss
 from lapsim.track import load_track
 from track_helpers import segments

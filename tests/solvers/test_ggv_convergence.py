@@ -5,7 +5,7 @@ import pytest
 
 from lapsim.config.loader import load_car
 from lapsim.errors import SolverError
-from lapsim.solvers.ggv import CombinedEnvelope
+from lapsim.vehicle.combined import CombinedEnvelope
 
 
 def test_unconverged_drive_state_is_a_solver_error():

@@ -5,6 +5,7 @@ import numpy as np
 
 from lapsim.config.loader import load_car
 from lapsim.solvers import ggv
+from lapsim.vehicle.combined import CombinedEnvelope
 from lapsim.vehicle import loads, powertrain
 
 
@@ -47,7 +48,7 @@ def test_ax_max_fast_path_equals_state():
 
 
 def test_envelope_ax_max_fast_path_equals_state_path():
-    env = ggv.CombinedEnvelope(load_car("fst05e"))
+    env = CombinedEnvelope(load_car("fst05e"))
     v = np.linspace(3.0, 35.0, 7)[:, None] * np.ones((1, 5))
     ay = np.linspace(0.0, 1.0, 5)[None, :] * env.ay_pm(v[:, 0])[:, None]
     fast = env.ax_max(v, ay)

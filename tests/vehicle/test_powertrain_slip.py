@@ -75,7 +75,7 @@ def test_sliding_state_is_continuous_across_the_rev_limit():
 
 @pytest.mark.parametrize("name", CARS)
 def test_ggv_rows_independent_of_the_iteration_cap(name, monkeypatch):
-    from lapsim.solvers.ggv import CombinedEnvelope
+    from lapsim.vehicle.combined import CombinedEnvelope
 
     env = CombinedEnvelope(load_car(name))
     V, AY = np.meshgrid(np.linspace(0.0, 40.0, 41), np.linspace(0.0, 15.0, 11))

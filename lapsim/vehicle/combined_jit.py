@@ -1,5 +1,5 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True, infer_types=True
-"""Compiled kernels of the point-mass combined envelope (:class:`lapsim.solvers.ggv.CombinedEnvelope`).
+"""Compiled kernels of the point-mass combined envelope (:class:`lapsim.vehicle.combined.CombinedEnvelope`).
 
 * :func:`ay_pm` -- the point-mass steady lateral limit ay_pm(v): the Illinois root (powertrain_jit.illinois_*) of the
   steady margin min(P_drive − R − D, m·g·(1 − max ρ)) at ax = 0;
