@@ -59,13 +59,13 @@ def _radius(track, options):
 def solve(car, track, options) -> Result:
     car.require_finite_grip("the skid pad's cornering limit")
     radius = _radius(track, options)
-    from lapsim.solvers.steady_state import CorneringModel, _channels, limit_on_radius
+    from lapsim.solvers.steady_state import CorneringModel, state_channels, limit_on_radius
 
     model = CorneringModel(car)
     res = limit_on_radius(model, np.array([radius, radius]), np.array([-1.0, 1.0]))
     for tire in (model.tire_f, model.tire_r):  # forget clippings seen while searching; keep the final states'
         tire.warnings()
-    res.channels = _channels(model, res.v, res.c, res.x)
+    res.channels = state_channels(model, res.v, res.c, res.x)
     return _result(car, model, track, radius, res, _hump_notes(model, radius) + _tire_notes(model))
 
 
@@ -88,12 +88,12 @@ def _tire_notes(model):
 def _notes_alone(model, res):
     """The tire notes of one car of a stacked batch, as a function for :class:`Result` (called when the notes are
     first read; a sweep never reads them): its final states evaluated alone, the tires' counters cleared first."""
-    from lapsim.solvers.steady_state import _channels
+    from lapsim.solvers.steady_state import state_channels
 
     def notes():
         for tire in (model.tire_f, model.tire_r):
             tire.warnings()
-        _channels(model, res.v, res.c, res.x)
+        state_channels(model, res.v, res.c, res.x)
         return _tire_notes(model)
 
     return notes
@@ -106,8 +106,8 @@ def solve_batch(cars: list, track, options) -> list:
     When the batch clipped tire inputs, each car's own notes are found by evaluating it alone, when read."""
     radius = _radius(track, options)
     from lapsim.solvers.ggv import cornering_model
-    from lapsim.solvers.steady_state import (CorneringModel, TrimResult, _channels, _limit_on_radius, check_validity,
-                                             classify_limit)
+    from lapsim.solvers.steady_state import (CorneringModel, TrimResult, check_validity, classify_limit,
+                                             limit_search_on_radius, state_channels)
 
     out: list = [None] * len(cars)
     groups: dict = {}
@@ -132,14 +132,14 @@ def solve_batch(cars: list, track, options) -> list:
             ci = np.repeat(np.arange(n), 2)
             R = np.full(2 * n, float(radius))
             c = np.tile([-1.0, 1.0], n) / R
-            r = _limit_on_radius(st, R, c, ci)
-            ch = _channels(st, r.v, r.c, r.x, ci)
+            r = limit_search_on_radius(st, R, c, ci)
+            ch = state_channels(st, r.v, r.c, r.x, ci)
             # (as limit_on_radius; a car outside the validity is solved alone below, its error its row)
             check_validity(st, r.v, r.c, r.x, ci=ci, ch=ch, allow_lift=True)
             limit = classify_limit(st, ch)
             for tire in (st.tire_f, st.tire_r):  # forget the search's clippings
                 tire.warnings()
-            ch = _channels(st, r.v, r.c, r.x, ci)
+            ch = state_channels(st, r.v, r.c, r.x, ci)
             clipped = bool(_tire_notes(st))
         except Exception:  # noqa: BLE001 - solve the group's cars one by one
             continue

@@ -23,7 +23,7 @@ import numpy as np
 
 from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError, SolverError
-from lapsim.solvers.steady_state import _as_model, _channels, lateral_limit, limit_on_radius, solve_batch
+from lapsim.solvers.steady_state import as_model, lateral_limit, limit_on_radius, solve_batch, state_channels
 
 
 @dataclass
@@ -41,7 +41,7 @@ def handling(car, speed=None, radius=None, n=30, linear_g=0.4, direction=1.0) ->
 
     if (radius is None) == (speed is None):
         raise InputError("handling: give --speed or --radius, not both")
-    model = _as_model(car)
+    model = as_model(car)
     sgn = 1.0 if direction >= 0 else -1.0
     if speed is not None:
         if not speed > 0:
@@ -75,7 +75,7 @@ def handling(car, speed=None, radius=None, n=30, linear_g=0.4, direction=1.0) ->
     xs[-1] = lim.x.reshape(-1, model.n_unknowns)[0]
     vs[-1], cs[-1] = float(lim.v.ravel()[0]), float(lim.c.ravel()[0])
     conv[-1] = True
-    ch = _channels(model, vs, cs, xs)
+    ch = state_channels(model, vs, cs, xs)
     ay = np.abs(vs * vs * cs)
     deg = np.degrees
 

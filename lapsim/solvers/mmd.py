@@ -37,7 +37,7 @@ import numpy as np
 
 from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError, SolverError
-from lapsim.solvers.steady_state import CorneringModel, _as_model, lateral_limit, limit_on_radius, solve_batch
+from lapsim.solvers.steady_state import CorneringModel, as_model, lateral_limit, limit_on_radius, solve_batch
 
 #: |curvature| (1/m) at or below which a point drives straight ahead (no radius; 1e9 m is rounding, not a path).
 STRAIGHT_CURVATURE = 1e-9
@@ -165,7 +165,7 @@ def mmd(car, radius=None, speed=None, beta_deg=None, delta_deg=None, direction=1
     construction); the along-path force imbalance is returned in ``ax_g``."""
     if (radius is None) == (speed is None):
         raise InputError("mmd: give a radius or a speed, not both")
-    model = _as_model(car)
+    model = as_model(car)
     sgn = 1.0 if direction >= 0 else -1.0
     beta_deg = np.linspace(-6.0, 6.0, 13) if beta_deg is None else np.asarray(beta_deg, float)
     delta_deg = np.linspace(-4.0, 20.0, 13) if delta_deg is None else np.asarray(delta_deg, float)

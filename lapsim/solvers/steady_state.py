@@ -547,7 +547,9 @@ class TrimResult:
         return self.x[..., 1]
 
 
-def _channels(model: CorneringModel, v, c, x, ci=None) -> dict:
+def state_channels(model: CorneringModel, v, c, x, ci=None) -> dict:
+    """Every output channel of the trimmed states (v, c, x) of ``model`` (car ``ci`` of a stacked model):
+    :meth:`CorneringModel.evaluate` plus slip ratio, combined slip ρ, wheel torque and steering-wheel angle."""
     P = model.params(ci)
     e = model.evaluate(v, c, x[..., 1], x[..., 0], model.kappa_of(x), ci=ci)
     e["kappa"] = model.kappa_of(x)
@@ -565,7 +567,7 @@ def validity_errors(model: CorneringModel, v, c, x, ci=None, ch=None, allow_lift
     (one line) -- a body slip beyond :data:`BETA_VALID` from the kinematic one, a loaded wheel's slip angle or slip
     ratio beyond the physical bounds :data:`ALPHA_VALID`, :data:`KAPPA_VALID` or its tire's fitted range
     (:meth:`lapsim.tires.base.Tire.slip_range`), or a lifted wheel (Fz ≤ 0: the linear load transfer no longer
-    holds and the tire carries nothing, docs/physics.md).  ``ch``: the states' :func:`_channels` if already
+    holds and the tire carries nothing, docs/physics.md).  ``ch``: the states' :func:`state_channels` if already
     computed.  The steady-state limits (:func:`limit_on_radius`, :func:`lateral_limit`) raise
     :class:`SolverError` with it rather than report such a state."""
     v = np.atleast_1d(np.asarray(v, dtype=float))
@@ -660,7 +662,8 @@ def classify_limit(model: CorneringModel, ch: dict):
 # --------------------------------------------------------------------------------------------------------------
 # Trim at given speed and radius
 # --------------------------------------------------------------------------------------------------------------
-def _as_model(car_or_model, compliance=True):
+def as_model(car_or_model, compliance=True):
+    """``car_or_model`` itself if it is a :class:`CorneringModel`, else ``CorneringModel(car, compliance)``."""
     return car_or_model if isinstance(car_or_model, CorneringModel) else CorneringModel(car_or_model,
                                                                                       compliance=compliance)
 
@@ -672,7 +675,7 @@ def trim(car, v, radius, direction=1, x0=None, ladder=6) -> TrimResult:
     from the last) so the iteration follows the low-slip branch.  Elements without a trim are flagged in
     ``converged`` (never silently returned as a solution).
     """
-    model = _as_model(car)
+    model = as_model(car)
     v, radius, direction = np.broadcast_arrays(np.asarray(v, float), np.asarray(radius, float),
                                                np.asarray(direction, float))
     shape = v.shape
@@ -689,7 +692,7 @@ def trim(car, v, radius, direction=1, x0=None, ladder=6) -> TrimResult:
             x, conv, _, _ = solve_batch(model.trim_residuals, guess, [vj, c])
     res = TrimResult(v=v.reshape(shape), c=c.reshape(shape), x=x.reshape(shape + (model.n_unknowns,)),
                      converged=conv.reshape(shape))
-    res.channels = _channels(model, res.v, res.c, res.x)
+    res.channels = state_channels(model, res.v, res.c, res.x)
     return res
 
 
@@ -1092,7 +1095,10 @@ def _radius_bounds(model, R, ci=None):
     return np.minimum(v_hi, 120.0), 0.3 * np.sqrt(mu * G * R)
 
 
-def _limit_on_radius(model, R, c, ci=None) -> TrimResult:
+def limit_search_on_radius(model, R, c, ci=None) -> TrimResult:
+    """The limit search of :func:`limit_on_radius` on a model: radii ``R`` (m, 1-D), signed curvatures ``c``
+    (1/m), car ``ci`` of a stacked model; the trims at the limit, without torque-vectoring refinement, channels
+    or validity checks (the caller's)."""
     v_hi, v_start = _radius_bounds(model, R, ci)
     mv = np.ones(R.shape, bool)
     v_lim, x_lim = _limit_search(model, np.zeros_like(R), c, mv, v_start, v_hi, ci=ci)
@@ -1104,17 +1110,17 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
 
     Returns the trim at the limit (within :data:`LIMIT_RTOL` below it) with the limiting factor in ``limit``.
     """
-    model = _as_model(car)
+    model = as_model(car)
     radius, direction = np.broadcast_arrays(np.asarray(radius, float), np.asarray(direction, float))
     shape = radius.shape
     R = radius.ravel()
     c = np.sign(direction.ravel()) / R
-    r = _limit_on_radius(model, R, c)
+    r = limit_search_on_radius(model, R, c)
     res = TrimResult(v=r.v.reshape(shape), c=c.reshape(shape), x=r.x.reshape(shape + (model.n_unknowns,)),
                      converged=np.ones(shape, bool))
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="v")
-    res.channels = _channels(model, res.v, res.c, res.x)
+    res.channels = state_channels(model, res.v, res.c, res.x)
     check_validity(model, res.v.ravel(), res.c.ravel(), res.x.reshape(-1, model.n_unknowns),
                    ch={k: res.channels[k] for k in ("alpha", "fz")}, what="steady-state limit on the radius",
                    allow_lift=True)
@@ -1151,7 +1157,7 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
     ``limit_speed=True`` (with ``detail`` False): each result is ``(ay_max, v_min)``, v_min the limit speed on
     the minimum radius used (below it ay_max is constant: the kink of ay_max(v) the GGV grid puts a node at).
     """
-    model = _as_model(car)
+    model = as_model(car)
     if model.ncar is not None:
         return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors, limit_speed)
     v = np.atleast_1d(np.asarray(speeds, dtype=float)).ravel()
@@ -1184,7 +1190,7 @@ def _lateral_limit(model, v, sgn, r_min, detail, limit_speed=False):
     if model.drive.torque_vectoring:
         res = _tv_refine(model, res, mode="c")
     if detail:
-        res.channels = _channels(model, res.v, res.c, res.x)
+        res.channels = state_channels(model, res.v, res.c, res.x)
     check_validity(model, res.v, res.c, res.x, ch=res.channels if detail else None, what="lateral limit")
     if detail:
         res.limit = classify_limit(model, res.channels)
@@ -1292,7 +1298,7 @@ def _lateral_limit_stacked_core(model, vs, sg, r_min, detail, limit_speed=False)
     vv = np.concatenate([r.v for r in res_all])
     cc = np.concatenate([r.c for r in res_all])
     xx = np.concatenate([r.x for r in res_all])
-    ch = _channels(model, vv, cc, xx, ci) if detail else None
+    ch = state_channels(model, vv, cc, xx, ci) if detail else None
     # (a car outside the validity raises: lateral_limit splits the group and solves that car alone)
     check_validity(model, vv, cc, xx, ci=ci, ch=ch, what="lateral limit")
     out = [res if detail else np.abs(res.v * res.v * res.c) for res in res_all]
@@ -1391,4 +1397,4 @@ def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
 
 
 __all__ = ["CorneringModel", "TrimResult", "trim", "limit_on_radius", "lateral_limit", "solve_batch",
-           "classify_limit", "CORNERS", "AXLES"]
+           "classify_limit", "state_channels", "as_model", "limit_search_on_radius", "CORNERS", "AXLES"]

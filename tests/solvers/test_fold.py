@@ -38,7 +38,7 @@ SPEEDS = np.linspace(8.0, 35.0, 30)
 
 
 def skid_problem(model, radius=9.125):
-    """The elements of limit_on_radius on the skid pad, both directions (steady_state._limit_on_radius)."""
+    """The elements of limit_on_radius on the skid pad, both directions (steady_state.limit_search_on_radius)."""
     R = np.array([radius, radius])
     c = np.array([-1.0, 1.0]) / R
     v_hi, v_start = ss._radius_bounds(model, R)
