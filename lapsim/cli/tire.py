@@ -91,7 +91,10 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
     cambers = _values(camber, "--camber-deg")
     side_sign = 1 if side == "left" else -1
     fz, kp, al, ga = (g.ravel() for g in np.meshgrid(loads, kappas, alphas, cambers, indexing="ij"))
-    fx, fy, mz = model.forces_iso_w(fz, kp, np.radians(al), np.radians(ga), side_sign)
+    from lapsim.tires import clips
+
+    with clips.recording() as log:
+        fx, fy, mz = model.forces_iso_w(fz, kp, np.radians(al), np.radians(ga), side_sign)
     rows = {"fz_N": fz, "kappa": kp, "alpha_deg": al, "gamma_deg": ga, "side": [side] * fz.size,
             "fx_N": fx, "fy_N": fy, "mz_Nm": mz}
 
@@ -105,7 +108,7 @@ def _run(file, load, alpha, kappa, camber, side, as_json, out, fmt, no_write, pl
             click.echo("".join(f"{rows[c][i]:>12}" if c == "side" else f"{float(rows[c][i]):>12.6g}"
                                for c in _COLUMNS))
 
-    for msg in model.warnings():
+    for msg in list(model.load_notes) + log.notes([model]):
         click.echo(f"warning: {msg}", err=True)
 
     if out and not no_write:
@@ -152,4 +155,3 @@ def _plot(model, loads, side_sign, path, title):
         atomic_write(path, fig.savefig)  # the temporary file keeps the .png/.svg suffix
     finally:
         plt.close(fig)
-    model.warnings()

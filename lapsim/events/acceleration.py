@@ -31,6 +31,7 @@ from lapsim.constants import G
 from lapsim.errors import InputError, SolverError
 from lapsim.numerics import linspace_rows
 from lapsim.results import Result
+from lapsim.tires import clips
 
 DEFAULT_TRACK = "acceleration"
 
@@ -155,11 +156,14 @@ def solve_batch(cars, track, options=None):
     cars = list(cars)
     for car in cars:  # (a batch that raises is solved car by car: only the linear-tire cars fail)
         car.require_finite_grip("the acceleration's traction limit")
-    lons, batches, preps = prepare_batch(cars, dv, staging + length)
-    shift_time = np.array([lon.pt.shift_time for lon in lons])
-    single = len(cars) == 1 and not options.get("batched")
-    sim = _simulate(preps, shift_time, staging, length, dt, dv, single)
-    return _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv)
+    # the runs' tire clippings (the grip tables' are not the runs'; a batch's trace states are evaluated
+    # together, so its cars share one log)
+    with clips.recording() as log:
+        lons, batches, preps = prepare_batch(cars, dv, staging + length)
+        shift_time = np.array([lon.pt.shift_time for lon in lons])
+        single = len(cars) == 1 and not options.get("batched")
+        sim = _simulate(preps, shift_time, staging, length, dt, dv, single)
+        return _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv, log)
 
 
 def _simulate(preps, shift_time, staging, length, dt, dv, single, v_mark=V_100, t_max=T_MAX):
@@ -266,7 +270,7 @@ def _slip_check(rows, st, conv, v_up, dv):
             f"reads (first: gear {g + 1}, v = {i * dv:.3f} m/s); the result does not depend on them")
 
 
-def _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv):
+def _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv, log):
     from lapsim.vehicle.powertrain import LongState
 
     rows = [_trace_rows(sim, k) for k in range(len(cars))]
@@ -288,11 +292,11 @@ def _results(cars, lons, batches, preps, sim, track, length, staging, dt, dv):
             table, v_up = preps[k]
             gk, nk = table.shape[0] - 1, table.shape[1]
             slip_notes[k] = _slip_check(rows[k], states[k], conv[i, :gk, :nk], v_up, dv)
-    return [_result(car, lon, sim, k, rows[k], states[k], preps[k][0], track, length, staging, dt, slip_notes[k])
-            for k, (car, lon) in enumerate(zip(cars, lons))]
+    return [_result(car, lon, sim, k, rows[k], states[k], preps[k][0], track, length, staging, dt, log,
+                    slip_notes[k]) for k, (car, lon) in enumerate(zip(cars, lons))]
 
 
-def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, slip_note=None):
+def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, log, slip_note=None):
     t, x, v, gear, shifting = rows
     t_fin = float(sim["t_finish"][k])
 
@@ -362,7 +366,6 @@ def _result(car, lon, sim, k, rows, st, table, track, length, staging, dt, slip_
     if wh_s > 0:
         notes.append(f"front wheels unloaded (wheelie-limited) for {wh_s:.3f} s: the drive force was held at "
                      "the value that keeps the front load at 0")
-    for tire in getattr(lon, "tire_models", None) or car.tires():
-        notes.extend(tire.warnings())
+    notes.extend(log.notes(getattr(lon, "tire_models", None) or car.tires()))
     meta = track.as_metadata() if hasattr(track, "as_metadata") else {"length_m": length, "staging_m": staging}
     return Result(event="acceleration", car=car, summary=summary, trace=trace, track=meta, notes=notes)

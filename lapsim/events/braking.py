@@ -22,6 +22,7 @@ import numpy as np
 
 from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError
+from lapsim.tires import clips
 
 DEFAULT_TRACK = None
 DEFAULT_SPEED = 100.0 / 3.6
@@ -88,12 +89,13 @@ def _solve(car, options, lon):
     from lapsim.vehicle.brakes import LIMIT_NAMES, BrakeModel
 
     v0, n = _speed_options(options)
-    bm = BrakeModel(car, lon=lon)
-    v = np.linspace(0.0, v0, n)
-    st = bm.state(v)
+    with clips.recording() as log:  # the stop's tire clippings (the grip tables' are not the run's)
+        bm = BrakeModel(car, lon=lon)
+        v = np.linspace(0.0, v0, n)
+        st = bm.state(v)
+        beta_i, d_i = bm.ideal(v)
     t_rev, s_rev = _integrate(v, st.decel)
     stop_t, stop_s = float(t_rev[0]), float(s_rev[0])
-    beta_i, d_i = bm.ideal(v)
     ti, si = _integrate(v, d_i)
     beta_star0 = float(beta_i[-1])
     # time per binding limit (each interval attributed by its two ends' limit; ends differing share it)
@@ -138,7 +140,6 @@ def _solve(car, options, lon):
     notes = []
     if share[3] > 0:
         notes.append(f"rear wheels unloaded (stoppie-limited) for {share[3]:.3f} s")
-    for tire in getattr(bm.lon, "tire_models", None) or car.tires():
-        notes.extend(tire.warnings())
+    notes.extend(log.notes(getattr(bm.lon, "tire_models", None) or car.tires()))
     meta = {"kind": "braking", "speed_mps": v0}
     return Result(event="braking", car=car, summary=summary, trace=trace, track=meta, notes=notes)

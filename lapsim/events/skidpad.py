@@ -20,6 +20,7 @@ from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError
 from lapsim.events import reject_options
 from lapsim.results import Result
+from lapsim.tires import clips
 
 DEFAULT_TRACK = "skidpad"
 
@@ -62,11 +63,11 @@ def solve(car, track, options) -> Result:
     from lapsim.solvers.steady_state import CorneringModel, state_channels, limit_on_radius
 
     model = CorneringModel(car)
-    res = limit_on_radius(model, np.array([radius, radius]), np.array([-1.0, 1.0]))
-    for tire in (model.tire_f, model.tire_r):  # forget clippings seen while searching; keep the final states'
-        tire.warnings()
-    res.channels = state_channels(model, res.v, res.c, res.x)
-    return _result(car, model, track, radius, res, _hump_notes(model, radius) + _tire_notes(model))
+    with clips.recording():  # the clippings seen while searching are not the result's; the final states' are
+        res = limit_on_radius(model, np.array([radius, radius]), np.array([-1.0, 1.0]))
+    with clips.recording() as log:
+        res.channels = state_channels(model, res.v, res.c, res.x)
+    return _result(car, model, track, radius, res, _hump_notes(model, radius) + _tire_notes(model, log))
 
 
 def _hump_notes(model, radius):
@@ -78,23 +79,20 @@ def _hump_notes(model, radius):
             "(docs/physics-cornering.md, \"Branches with two humps\")"]
 
 
-def _tire_notes(model):
-    notes = []
-    for tire in {id(model.tire_f): model.tire_f, id(model.tire_r): model.tire_r}.values():
-        notes.extend(tire.warnings())
-    return notes
+def _tire_notes(model, log):
+    """The clip notes of the model's tires in ``log`` (:class:`lapsim.tires.clips.ClipLog`)."""
+    return log.notes((model.tire_f, model.tire_r))
 
 
 def _notes_alone(model, res):
     """The tire notes of one car of a stacked batch, as a function for :class:`Result` (called when the notes are
-    first read; a sweep never reads them): its final states evaluated alone, the tires' counters cleared first."""
+    first read; a sweep never reads them): its final states evaluated alone, in a clip log of their own."""
     from lapsim.solvers.steady_state import state_channels
 
     def notes():
-        for tire in (model.tire_f, model.tire_r):
-            tire.warnings()
-        state_channels(model, res.v, res.c, res.x)
-        return _tire_notes(model)
+        with clips.recording() as log:
+            state_channels(model, res.v, res.c, res.x)
+        return _tire_notes(model, log)
 
     return notes
 
@@ -132,15 +130,15 @@ def solve_batch(cars: list, track, options) -> list:
             ci = np.repeat(np.arange(n), 2)
             R = np.full(2 * n, float(radius))
             c = np.tile([-1.0, 1.0], n) / R
-            r = limit_search_on_radius(st, R, c, ci)
-            ch = state_channels(st, r.v, r.c, r.x, ci)
-            # (as limit_on_radius; a car outside the validity is solved alone below, its error its row)
-            check_validity(st, r.v, r.c, r.x, ci=ci, ch=ch, allow_lift=True)
-            limit = classify_limit(st, ch)
-            for tire in (st.tire_f, st.tire_r):  # forget the search's clippings
-                tire.warnings()
-            ch = state_channels(st, r.v, r.c, r.x, ci)
-            clipped = bool(_tire_notes(st))
+            with clips.recording():  # the search's clippings are not the results'
+                r = limit_search_on_radius(st, R, c, ci)
+                ch = state_channels(st, r.v, r.c, r.x, ci)
+                # (as limit_on_radius; a car outside the validity is solved alone below, its error its row)
+                check_validity(st, r.v, r.c, r.x, ci=ci, ch=ch, allow_lift=True)
+                limit = classify_limit(st, ch)
+            with clips.recording() as log:
+                ch = state_channels(st, r.v, r.c, r.x, ci)
+            clipped = bool(_tire_notes(st, log))
         except Exception:  # noqa: BLE001 - solve the group's cars one by one
             continue
         per_element = {k for k, val in ch.items() if np.ndim(val) and np.shape(val)[0] == 2 * n}

@@ -43,6 +43,7 @@ import numpy as np
 
 from lapsim.constants import G
 from lapsim.numerics import linspace
+from lapsim.tires import clips
 from lapsim.vehicle.combined import CombinedEnvelope
 from lapsim.vehicle.powertrain import Longitudinal
 
@@ -112,6 +113,7 @@ def _symmetric(car) -> bool:
     return float(car.mass.left_fraction) == 0.5
 
 
+@clips.ignoring  # the search's clippings are not a result's
 def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
     """ay_max(v) (m/s², > 0) from the four-wheel trim at each speed; min of both directions for an asymmetric car.
 
@@ -129,8 +131,6 @@ def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
         ay = np.abs(ay)
         kinks.append(vk)
         out = ay if out is None else np.minimum(out, ay)
-    for tire in (model.tire_f, model.tire_r):
-        tire.warnings()
     return (out, kinks) if limit_speed else out
 
 
@@ -208,6 +208,7 @@ def _refined_single(car, speeds):
     return out
 
 
+@clips.ignoring  # the envelope's clippings are no result's notes
 def build_ggv(car, speeds=None, n_levels: int = DEFAULT_N_LEVELS, n_speeds: int = DEFAULT_N_SPEEDS,
               v_min: float = DEFAULT_V_MIN, v_top: float | None = None, presolved=None):
     """The GGV of ``car`` as a :class:`GGVGrid` (no cache; see :func:`car_ggv`).
@@ -258,8 +259,6 @@ def _finish(car, env, speeds, n_levels, ay_max):
     ax_max[-1, :] = np.maximum(ax_max[-1, :], 0.0)
     ax_max = np.where(np.abs(ax_max) < 1e-9, 0.0, ax_max)
     ax_min = np.minimum(ax_min, 0.0)
-    for tire in car.tires():
-        tire.warnings()
     return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels,
                    notes=hump_notes(cornering_model(car).take_open_humps("v")))
 
@@ -381,6 +380,7 @@ def _grid_args(grid):
             grid.get("v_min", DEFAULT_V_MIN), grid.get("v_top"))
 
 
+@clips.ignoring  # (as build_ggv)
 def _presolve(cars, grid) -> dict:
     """cache key -> (envelope, speeds, ay_max) for the cars not in the cache that share a stacked group with
     another one, the trimmed lateral limits of each group in one stacked search."""
@@ -431,12 +431,8 @@ def _presolve(cars, grid) -> dict:
                     res[j] = err
                 return res
             st = CorneringModel.stacked([prep[j][2] for j, _ in use])
-            try:
-                ays = lateral_limit(st, [speed_lists[j] for j, _ in use], direction=[d for _, d in use],
-                                    errors=True, limit_speed=True)
-            finally:
-                for tire in (st.tire_f, st.tire_r):  # forget the search's clippings (as trimmed_lateral_limit)
-                    tire.warnings()
+            ays = lateral_limit(st, [speed_lists[j] for j, _ in use], direction=[d for _, d in use],
+                                errors=True, limit_speed=True)
             for (j, _d), r in zip(use, ays):
                 if isinstance(r, BaseException) or isinstance(res[j], BaseException):
                     res[j] = r if isinstance(r, BaseException) else res[j]

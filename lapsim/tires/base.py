@@ -68,9 +68,13 @@ class Tire(abc.ABC):
         steady-state solvers use it with their own physical bounds (``steady_state.validity_errors``)."""
         return (float("inf"), float("-inf"), float("inf"))
 
-    def warnings(self) -> list[str]:
-        """Messages about inputs clipped to the model's validity range since the last call (then cleared)."""
-        return []
+    #: Messages of reading the model's data (a Magic Formula file's unknown keys, ...); none for analytic tires.
+    load_notes: tuple = ()
+
+    def clip_notes(self, counts: dict) -> list[str]:
+        """The notes of clip counts ``{kind: n}`` of this tire (:mod:`lapsim.tires.clips`; only models with a
+        validity range clip)."""
+        return [f"{type(self).__name__}: {n} input(s) clipped ({kind})" for kind, n in sorted(counts.items())]
 
     @staticmethod
     def _loaded(fz):

@@ -25,8 +25,9 @@ so a car with conicity / ply-steer shifts (PHY1, PVY1, ...) turns left exactly a
 [ALPMIN, ALPMAX], gamma to [CAMMIN, CAMMAX] (the force is held at the range edge).  A load outside
 [FZMIN, FZMAX] is evaluated at the clipped load and the forces and moment are scaled by ``Fz/Fz_clipped``, i.e. the
 friction coefficient and the normalised curve shape are held at the range edge (no extrapolation of the dfz
-polynomials into negative mu).  Every clipping is counted per kind and reported once by :meth:`warnings`.
-A wheel with ``Fz <= 0`` carries no force.
+polynomials into negative mu).  Every clipping is counted per kind, into the log of the open
+:func:`lapsim.tires.clips.recording` block, from which the result that made the call takes its notes
+(:meth:`clip_notes` words them).  A wheel with ``Fz <= 0`` carries no force.
 
 **One implementation.**  The equations are evaluated by the compiled kernel :mod:`lapsim.tires.mf52_jit`, per
 element (``LAPSIM_JIT=0`` runs its source as Python); the derivative kernel :mod:`lapsim.tires.mf52_d_jit`
@@ -248,7 +249,6 @@ class MagicFormula52(Tire):
         #: the transient coefficients of the file (PAC2002 relaxation lengths; lapsim.tires.relaxation)
         self.relaxation_coefficients = {k: float(values[k]) for k in RELAXATION_KEYS
                                         if isinstance(values.get(k), (int, float))}
-        self._clips: dict[str, int] = {}
         self._mirrors: dict = {}
         self._mus: dict = {}
         self._check_sign_consistency()
@@ -282,20 +282,22 @@ class MagicFormula52(Tire):
                 return
 
     # -- helpers -----------------------------------------------------------------------------------
-    def warnings(self) -> list[str]:
-        msgs = self._load_warnings
-        self._load_warnings = []
-        if not self._clips:
-            return msgs
+    @property
+    def load_notes(self) -> tuple:
+        """The messages of reading the coefficients (unknown keys, pressure, sign changes of mu)."""
+        return tuple(self._load_warnings)
+
+    def clip_notes(self, counts: dict) -> list[str]:
+        """The notes of clip ``counts`` ``{kind: n}`` (:mod:`lapsim.tires.clips`), one per kind, sorted."""
+        msgs = []
         p = self.p
         ranges = {"fz_low": f"Fz below FZMIN={p['FZMIN']:g} N (evaluated at FZMIN, forces scaled with Fz)",
                   "fz_high": f"Fz above FZMAX={p['FZMAX']:g} N (evaluated at FZMAX, forces scaled with Fz)",
                   "kappa": f"slip ratio outside KPUMIN..KPUMAX={p['KPUMIN']:g}..{p['KPUMAX']:g} (clipped)",
                   "alpha": f"slip angle outside ALPMIN..ALPMAX={p['ALPMIN']:g}..{p['ALPMAX']:g} rad (clipped)",
                   "gamma": f"inclination outside CAMMIN..CAMMAX={p['CAMMIN']:g}..{p['CAMMAX']:g} rad (clipped)"}
-        for kind, n in sorted(self._clips.items()):
+        for kind, n in sorted(counts.items()):
             msgs.append(f"{self.source or 'magic formula tire'}: {n} input(s) with {ranges[kind]}")
-        self._clips = {}
         return msgs
 
     def _clip_fz(self, fz):
@@ -376,9 +378,9 @@ class MagicFormula52(Tire):
         """:meth:`forces_iso_w` of ``alpha_W = alpha_sign * alpha``.
 
         Evaluated per element by the kernel (:func:`lapsim.tires.mf52_jit.forces`), the one implementation of
-        the Magic Formula: inputs outside the file's validity ranges are clipped (and counted for
-        :meth:`warnings`), a wheel with Fz <= 0 carries nothing, and forces at a clipped load are scaled with
-        Fz / Fz_clipped."""
+        the Magic Formula: inputs outside the file's validity ranges are clipped (and counted,
+        :mod:`lapsim.tires.clips`), a wheel with Fz <= 0 carries nothing, and forces at a clipped load are scaled
+        with Fz / Fz_clipped."""
         return (_KERNEL or _kernel()).forces(self, fz, kappa, alpha, gamma, side, combined, alpha_sign)
 
     # -- public: lapsim convention -----------------------------------------------------------------

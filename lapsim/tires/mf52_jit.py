@@ -46,7 +46,7 @@ Interface
   Python.
 * :func:`branch_bits` ``(P, fz, kappa, alpha, gamma, side) -> int``: the smooth piece of the Magic Formula a
   point lies on (:data:`BRANCH_BITS`).
-* :func:`add_counts` ``(tire, counts)``: merge such counts into the tire's clip bookkeeping (``warnings()``).
+* :func:`add_counts` ``(tire, counts)``: add such counts to the open clip log (:mod:`lapsim.tires.clips`).
 * :func:`mf52_array`: the array form used by ``MagicFormula52._forces`` (through :func:`forces`); its loop runs
   without the GIL, so :func:`forces` splits large calls over :mod:`lapsim.threads`.
 
@@ -61,12 +61,13 @@ import numpy as np
 from cython.cimports.libc.math import atan, cos, exp, sin, sqrt, tan
 
 from lapsim import threads
+from lapsim.tires import clips
 
 _EPS = 1e-12
 _TWO_PI = 2.0 / math.pi
 
-#: The clip-event kinds, in the order of the ``counts`` arrays (the keys of ``MagicFormula52._clips``).
-COUNT_KINDS = ("fz_low", "fz_high", "kappa", "alpha", "gamma")
+#: The clip-event kinds, in the order of the ``counts`` arrays (:data:`lapsim.tires.clips.KINDS`).
+COUNT_KINDS = clips.KINDS
 
 #: Layout of the packed parameter vector ``P`` (:func:`pack`).  Flags are 1.0 / 0.0.  ``*_0, *_1`` pairs are
 #: the linear polynomials ``c0 + c1 x`` of the equations (``c1 = 0``: the term is skipped, the value is c0);
@@ -314,13 +315,9 @@ def _pack(tire) -> np.ndarray:
 
 
 def add_counts(tire, counts) -> None:
-    """Add a ``counts`` array (clip events in the order :data:`COUNT_KINDS`) to the tire's clip bookkeeping,
-    which ``tire.warnings()`` reports."""
-    clips = tire._clips
-    for kind, n in zip(COUNT_KINDS, counts):
-        n = int(n)
-        if n:
-            clips[kind] = clips.get(kind, 0) + n
+    """Add a ``counts`` array (clip events in the order :data:`COUNT_KINDS`) for ``tire`` to the log of the open
+    clip-recording block (:func:`lapsim.tires.clips.add`)."""
+    clips.add(tire, counts)
 
 
 # ---- the kernel ---------------------------------------------------------------------------------------------

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lapsim.errors import SolverError
+from lapsim.tires import clips
 from lapsim.transient.model import Layout, Vehicle, evaluate
 
 #: absolute tolerance per state group
@@ -94,15 +95,13 @@ def simulate(veh: Vehicle, driver, y0, t_end: float, events=(), rtol: float = RT
     L = veh.layout
     driver.ratio = veh.steer.ratio
 
-    for tire in (veh.tire_f, veh.tire_r):  # forget clipping counts of earlier calls (trim searches)
-        tire.warnings()
-
     def fun(t, y):
         return evaluate(veh, driver, t, y)
 
-    sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(y0, float), method=method, vectorized=True,
-                    rtol=rtol, atol=atol_vector(L, atol_scale), dense_output=True, events=list(events) or None,
-                    max_step=max_step, first_step=first_step)
+    with clips.recording() as log:  # the run's own clippings (not those of earlier trim searches)
+        sol = solve_ivp(fun, (0.0, float(t_end)), np.asarray(y0, float), method=method, vectorized=True,
+                        rtol=rtol, atol=atol_vector(L, atol_scale), dense_output=True,
+                        events=list(events) or None, max_step=max_step, first_step=first_step)
     if sol.status < 0:
         raise SolverError(f"transient integration failed at t = {sol.t[-1]:.3f} s: {sol.message}")
     t_stop = float(sol.t[-1])
@@ -114,12 +113,11 @@ def simulate(veh: Vehicle, driver, y0, t_end: float, events=(), rtol: float = RT
     ts = np.arange(0.0, t_stop, dt_out)
     ts = np.append(ts, t_stop) if (ts.size == 0 or t_stop - ts[-1] > 1e-9) else ts
     ys = sol.sol(ts)
-    _, ch = evaluate(veh, driver, ts, ys, full=True)
+    with clips.recording(log):  # (and the output channels')
+        _, ch = evaluate(veh, driver, ts, ys, full=True)
     if not np.all(np.isfinite(ys)):
         raise SolverError("transient integration produced non-finite states")
-    notes = []
-    for tire in {id(veh.tire_f): veh.tire_f, id(veh.tire_r): veh.tire_r}.values():
-        notes.extend(tire.warnings())
+    notes = log.notes((veh.tire_f, veh.tire_r))
     if np.any(ch["fz"] <= 0):
         notes.append("wheel lift: a tire load reached 0 during the run")
     return Run(t=ts, y=ys, ch=ch, t_event=t_event, nfev=int(sol.nfev), njev=int(sol.njev),

@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from lapsim.tires import clips
 from lapsim.vehicle.brakes import BrakeModel
 from lapsim.vehicle.powertrain import Longitudinal, all_gears
 
@@ -61,11 +62,11 @@ class CombinedLongitudinal(Longitudinal):
         lat_of = {}
         for tid, (tire, gammas) in rows.items():
             gam = sorted(set(gammas))
-            mu = np.asarray(tire.mu_y(np.stack([fz] * len(gam)), np.array(gam)[:, None]), dtype=float)
+            with clips.recording():  # the table's clippings are not a run's
+                mu = np.asarray(tire.mu_y(np.stack([fz] * len(gam)), np.array(gam)[:, None]), dtype=float)
             out = (mu if mu.shape == (len(gam), fz.size) else np.broadcast_to(mu, (len(gam), fz.size))) * fz
             for g, row in zip(gam, out):
                 lat_of[(tid, g)] = row
-            tire.warnings()
         self.lat_table = np.array([lat_of[(id(tire), gamma)] for tire, gamma in corners])
         n = fz.size
         # the grip table's layout: value and slope per cell, corner-major; the last cell's slope extrapolates

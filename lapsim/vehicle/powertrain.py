@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from lapsim.constants import G
+from lapsim.tires import clips
 
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
@@ -609,6 +610,7 @@ def _same_tires(pair, car) -> bool:
     return type(car).__name__ == "Car" and all(a is b for a, b in zip(pair, car.tires()))
 
 
+@clips.ignoring  # table building may touch the model's range edges; not the run's business
 def _grip_tables(specs, n, tires) -> list[GripTable]:
     """:func:`grip_tables` computed (no cache)."""
     tires_of = {} if tires is None else {id(spec[0]): t for spec, t in zip(specs, tires)}
@@ -641,10 +643,8 @@ def _grip_tables(specs, n, tires) -> list[GripTable]:
     for key, (tire, fz, gamma, side, launch) in rows.items():
         groups.setdefault((key[0], key[1], launch), []).append(key)
     values = {}
-    tires = {}
     for (kind, tid, launch), ks in groups.items():
         tire = rows[ks[0]][0]
-        tires[tid] = tire
         fz = np.stack([rows[k][1] for k in ks])
         gamma = np.array([[rows[k][2]] for k in ks])
         if kind == "mu":
@@ -657,8 +657,6 @@ def _grip_tables(specs, n, tires) -> list[GripTable]:
         out = np.broadcast_to(out, fz.shape)
         for i, k in enumerate(ks):
             values[k] = out[i]
-    for tire in tires.values():
-        tire.warnings()  # table building may touch the model's range edges; not the run's business
     out = []
     for fz, ck in keys:
         brake = np.array([values[pk] for pk, _, _, _ in ck])

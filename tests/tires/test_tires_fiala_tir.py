@@ -83,7 +83,6 @@ def test_unit_conversion_non_si_file_equals_si():
     a, b = MagicFormula52(si), MagicFormula52(non_si)
     grid = np.meshgrid([150.0, 1000.0, 3000.0], [-0.2, 0.1], np.radians([-25.0, 3.0, 9.0]), [0.0, 0.2])
     np.testing.assert_allclose(b.forces(*grid), a.forces(*grid), rtol=1e-12)
-    a.warnings(), b.warnings()
 
 
 def test_loaded_tir_equals_inline_coefficients(tmp_path):
@@ -117,9 +116,7 @@ def test_syntax_comments_quotes_and_unknown_keys(tmp_path):
     assert values["FNOMIN"] == 1000.0 and values["FILE_TYPE"] == "tir" and values["TYRESIDE"] == "RIGHT"
     tire = MagicFormula52.from_tir(path)
     assert tire.tyreside == "RIGHT"
-    warnings = tire.warnings()
-    assert any("FOO_BAR" in w for w in warnings)
-    assert tire.warnings() == []
+    assert any("FOO_BAR" in w for w in tire.load_notes)
 
 
 def _write(tmp_path, body):

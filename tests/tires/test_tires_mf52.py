@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lapsim.tires import clips
 from lapsim.tires.mf52 import MagicFormula52
 from lapsim.tires.tir import read_tir
 
@@ -203,29 +204,28 @@ def test_unloaded_wheel_carries_nothing(bundled):
     assert fx[1] == fy[1] == mz[1] == 0.0
     assert 0.0 < fx[2] < 20.0 and 0.0 < fy[2] < 20.0        # below FZMIN: scaled with Fz, mu held
     assert np.all(bundled.cornering_stiffness(np.array([-1.0, 0.0])) == 0.0)
-    bundled.warnings()
 
 
-def test_clipping_reported_once_and_no_sign_flip(bundled):
-    bundled.warnings()
-    alpha = np.radians(np.array([5.0, 30.0, 60.0, 89.0]))
-    fy = bundled.forces(1000.0, 0.0, alpha)[1]
-    assert np.all(fy > 0.0)
-    alpha_max = -bundled.p["ALPMIN"]
-    np.testing.assert_allclose(fy[1:], bundled.forces(1000.0, 0.0, alpha_max)[1], rtol=1e-12)
-    fz = np.array([3000.0, 1e4, 1e5])
-    fx = bundled.forces(fz, 0.2, 0.0)[0]
-    mu = fx / fz
-    assert np.all(mu > 0.5) and np.allclose(mu, mu[0])      # mu held at FZMAX, never negative
-    fx = bundled.forces(1000.0, np.array([-5.0, 5.0]), 0.0, 0.5)[0]
-    assert fx[0] < 0 < fx[1]
-    msgs = bundled.warnings()
+def test_clipping_reported_in_its_block_and_no_sign_flip(bundled):
+    with clips.recording() as log:
+        alpha = np.radians(np.array([5.0, 30.0, 60.0, 89.0]))
+        fy = bundled.forces(1000.0, 0.0, alpha)[1]
+        assert np.all(fy > 0.0)
+        alpha_max = -bundled.p["ALPMIN"]
+        np.testing.assert_allclose(fy[1:], bundled.forces(1000.0, 0.0, alpha_max)[1], rtol=1e-12)
+        fz = np.array([3000.0, 1e4, 1e5])
+        fx = bundled.forces(fz, 0.2, 0.0)[0]
+        mu = fx / fz
+        assert np.all(mu > 0.5) and np.allclose(mu, mu[0])  # mu held at FZMAX, never negative
+        fx = bundled.forces(1000.0, np.array([-5.0, 5.0]), 0.0, 0.5)[0]
+        assert fx[0] < 0 < fx[1]
+    msgs = log.notes([bundled, bundled])                    # each tire once
     text = " ".join(msgs)
+    assert len(msgs) == 4
     assert "3 input(s) with slip angle outside" in text
     assert "3 input(s) with Fz above FZMAX" in text
     assert "2 input(s) with slip ratio" in text
     assert "inclination" in text
-    assert bundled.warnings() == []
 
 
 @settings(max_examples=60, deadline=None)
@@ -238,7 +238,6 @@ def test_finite_and_bounded_everywhere(bundled, fz, kappa, alpha, gamma, side):
     assert abs(fx) <= bound and abs(fy) <= bound
     if fz > 0 and kappa == 0 and abs(alpha) > 0.03 and abs(gamma) < 0.05:
         assert np.sign(fy) == np.sign(alpha)     # beyond the small shifts, side force follows slip
-    bundled.warnings()
 
 
 def test_vectorised_equals_scalar(bundled):
@@ -261,7 +260,6 @@ def test_vectorised_equals_scalar(bundled):
     for arr, ref in zip(out, one):
         assert arr.shape == (300_000,) and np.all(arr == ref)
     assert bundled.mu_y(fz, gamma).shape == (4, 5)
-    bundled.warnings()
 
 
 def test_scaling_factors(bundled):
@@ -288,8 +286,10 @@ def test_bundled_file_is_realistic(bundled):
     assert 20e3 <= bundled.cornering_stiffness(700.0) <= 30e3
     assert bundled.p["PHY1"] != 0.0 and bundled.p["PVY1"] != 0.0
     # camber: negative camber on a left wheel (gamma > 0) pushes the wheel toward the car's centre (right)
-    assert bundled.forces(1000.0, 0.0, 0.0, math.radians(2.0), 1)[1] < bundled.forces(1000.0, 0.0, 0.0, 0.0, 1)[1]
-    assert bundled.warnings() == []
+    with clips.recording() as log:
+        assert bundled.forces(1000.0, 0.0, 0.0, math.radians(2.0), 1)[1] < bundled.forces(1000.0, 0.0, 0.0, 0.0,
+                                                                                          1)[1]
+    assert bundled.load_notes == () and log.notes([bundled]) == []
 
 
 def test_mf61_subset_matches_pac2002_when_forms_coincide():
@@ -315,7 +315,6 @@ def test_threaded_path_works_in_a_forked_child(bundled):
     with mp.get_context("fork").Pool(1) as pool:
         got = pool.apply_async(_child_fy, (str(BUNDLED),)).get(timeout=60)
     assert got == pytest.approx(expected, rel=1e-14)
-    bundled.warnings()
 
 
 def _child_fy(path):

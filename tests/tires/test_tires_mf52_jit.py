@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lapsim.tires import clips
 from lapsim.tires import mf52 as mf
 from lapsim.tires import mf52_jit as J
 from lapsim.tires.mf52 import COEFFICIENT_DEFAULTS, SCALING_KEYS, MagicFormula52
@@ -52,12 +53,12 @@ def _expected_counts(tire, args, method):
     return {k: int(np.count_nonzero(v)) for k, v in counts.items() if np.count_nonzero(v)}
 
 
-def _counts_of(tire):
-    """``{kind: n}`` from the tire's warnings (read and cleared)."""
+def _counts_of(tire, log):
+    """``{kind: n}`` from the tire's notes in a clip log."""
     words = {"below FZMIN": "fz_low", "above FZMAX": "fz_high", "slip ratio": "kappa", "slip angle": "alpha",
              "inclination": "gamma"}
     out = {}
-    for w in tire.warnings():
+    for w in log.notes([tire]):
         n = int(w.split(": ")[-1].split(" input(s)")[0])
         out.update({kind: n for text, kind in words.items() if text in w})
     return out
@@ -73,9 +74,9 @@ def _check(tire, args, where, methods=tuple(_METHODS), sample=48, seed=0):
     rng = np.random.default_rng(seed)
     picks = rng.choice(n, min(n, sample), replace=False) if n else []
     for method in methods:
-        tire.warnings()
-        got = _call(tire, method, args)
-        counts = _counts_of(tire)
+        with clips.recording() as log:
+            got = _call(tire, method, args)
+        counts = _counts_of(tire, log)
         assert len(got) == 3
         for g in got:
             if shape == ():
@@ -97,13 +98,10 @@ def _check(tire, args, where, methods=tuple(_METHODS), sample=48, seed=0):
             for i in range(3):
                 assert np.array_equal(np.asarray(got[i]).reshape(-1)[j], alone[i], equal_nan=True), \
                     (where, method, int(j), i)
-        tire.warnings()
 
 
 def _fresh(coeffs, **overrides):
-    tire = MagicFormula52(dict(coeffs), **overrides)
-    tire.warnings()                                        # load-time messages
-    return tire
+    return MagicFormula52(dict(coeffs), **overrides)
 
 
 #: magnitudes of small values for the optional coefficients that keep the curves sane (default 0.02)
@@ -204,7 +202,7 @@ _SYNTHETIC = [(seed, fittyp, side) for seed in (0, 1, 2) for fittyp in (6, 61) f
 def test_every_optional_term(seed, fittyp, tyreside):
     coeffs = _all_terms(seed, fittyp, tyreside)
     tire = MagicFormula52(dict(coeffs))
-    assert not [w for w in tire.warnings() if "changes sign" in w]
+    assert not [w for w in tire.load_notes if "changes sign" in w]
     assert all(tire.p[key] != 0.0 for key in COEFFICIENT_DEFAULTS), [k for k in COEFFICIENT_DEFAULTS
                                                                        if tire.p[k] == 0.0]
     P = J.pack(tire)
@@ -259,19 +257,27 @@ def test_special_branches(variant):
 
 
 # ---- clip counts ----------------------------------------------------------------------------------------------
-def test_clip_counts_of_every_kind_accumulate_until_read():
+def test_clip_counts_of_every_kind_accumulate_in_their_block():
     tire = _fresh(_all_terms(3, 6, "RIGHT"))
     rng = np.random.default_rng(11)
     args = _inputs(rng, 5000, clipped=True)
     want = _expected_counts(tire, args, "forces")
     assert len(want) == 5                                         # every kind occurs
-    tire.forces(*args)
-    assert _counts_of(tire) == want                               # the mirrored slip angle (asymmetric ranges)
-    for _ in range(3):
+    with clips.recording() as log:
         tire.forces(*args)
-    J.add_counts(tire, np.zeros(5, np.int64))                     # nothing to add
-    assert _counts_of(tire) == {k: 3 * v for k, v in want.items()}
-    assert tire.warnings() == []
+    assert _counts_of(tire, log) == want                          # the mirrored slip angle (asymmetric ranges)
+    with clips.recording() as log:
+        for _ in range(3):
+            tire.forces(*args)
+        with clips.recording() as inner:                          # a nested block keeps its own
+            tire.forces(*args)
+        J.add_counts(tire, np.zeros(5, np.int64))                 # nothing to add
+    assert _counts_of(tire, log) == {k: 3 * v for k, v in want.items()}
+    assert _counts_of(tire, inner) == want
+    tire.forces(*args)                                            # no block open: kept nowhere
+    with clips.recording() as log:
+        pass
+    assert not log and log.notes([tire]) == []
 
 
 # ---- non-finite inputs ----------------------------------------------------------------------------------------
@@ -289,7 +295,6 @@ def test_non_finite_inputs(variant):
     assert all(np.isnan(x) for x in tire.forces(800.0, np.nan, 0.1))     # NaN in, NaN out
     assert all(np.isnan(x) for x in tire.forces(np.array([800.0]), 0.1, np.nan, 0.0, -1))
     assert tire.forces(np.nan, 0.1, 0.1) == (0.0, 0.0, 0.0)              # a NaN load is not a load
-    tire.warnings()
     fz = np.array([np.inf, 1e308, 800.0, np.nan])                 # FZMAX = inf: an infinite load is "in range"
     _check(tire, (fz, 0.1, 0.1, 0.0, 1), (variant, "fz inf"))
 
@@ -357,20 +362,23 @@ def test_results_independent_of_chunking_and_threads(bundled, monkeypatch):
     n = 2 * J.CHUNK_MIN + 7
     fz, kappa, alpha, gamma, side = _inputs(rng, n, clipped=True)
     monkeypatch.setitem(threads._STATE, "budget", 3)
-    big = bundled.forces(fz, kappa, alpha, gamma, side)
-    big_w = bundled.warnings()
-    parts = [bundled.forces(fz[lo:lo + 4099], kappa[lo:lo + 4099], alpha[lo:lo + 4099], gamma[lo:lo + 4099],
-                            side[lo:lo + 4099]) for lo in range(0, n, 4099)]
-    assert bundled.warnings() == big_w
+    with clips.recording() as log:
+        big = bundled.forces(fz, kappa, alpha, gamma, side)
+    big_w = log.notes([bundled])
+    assert big_w
+    with clips.recording() as log:
+        parts = [bundled.forces(fz[lo:lo + 4099], kappa[lo:lo + 4099], alpha[lo:lo + 4099], gamma[lo:lo + 4099],
+                                side[lo:lo + 4099]) for lo in range(0, n, 4099)]
+    assert log.notes([bundled]) == big_w
     for i in range(3):
         assert np.array_equal(big[i], np.concatenate([p[i] for p in parts]), equal_nan=True)
     for j in rng.integers(0, n, 60):
         alone = bundled.forces(float(fz[j]), float(kappa[j]), float(alpha[j]), float(gamma[j]), float(side[j]))
         assert all(np.array_equal(big[i][j], alone[i], equal_nan=True) for i in range(3)), j
-    bundled.warnings()
     monkeypatch.setitem(threads._STATE, "budget", 1)
-    one = bundled.forces(fz, kappa, alpha, gamma, side)
-    assert bundled.warnings() == big_w
+    with clips.recording() as log:
+        one = bundled.forces(fz, kappa, alpha, gamma, side)
+    assert log.notes([bundled]) == big_w
     assert all(np.array_equal(big[i], one[i], equal_nan=True) for i in range(3))
 
 
@@ -406,9 +414,11 @@ def test_mf52_point_from_another_kernel(variant):
         counts = np.zeros(5, np.int64)
         _wheels(P, fz, kappa, alpha, gamma, side, combined, out, counts)
         assert counts.sum() > 0
-        J.add_counts(tire, counts)
-        point_w = tire.warnings()
-        got = getattr(tire, method)(fz, kappa, alpha, gamma, side)
-        assert tire.warnings() == point_w
+        with clips.recording() as log:
+            J.add_counts(tire, counts)
+        point_w = log.notes([tire])
+        with clips.recording() as log:
+            got = getattr(tire, method)(fz, kappa, alpha, gamma, side)
+        assert log.notes([tire]) == point_w
         for i in range(3):                                  # the same compiled code: bit for bit
             assert np.array_equal(out[i], got[i], equal_nan=True), (variant, method, i)
