@@ -32,6 +32,9 @@ class Tire(abc.ABC):
 
     #: Unloaded radius (m), or None when the model has none.
     unloaded_radius: float | None = None
+    #: The model's row layout in the compiled kernels (:func:`lapsim.tires.tire_jit.pack`): "magic_formula",
+    #: "friction", "fiala", "linear"; None: no kernel.
+    kernel_model: str | None = None
 
     @abc.abstractmethod
     def forces(self, fz, kappa, alpha, gamma=0.0, side=1):

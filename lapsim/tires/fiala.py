@@ -52,6 +52,8 @@ def _positive(name, value):
 class FialaTire(Tire):
     """Fiala tire (equations in the module docstring)."""
 
+    kernel_model = "fiala"
+
     def __init__(self, cornering_stiffness: float, longitudinal_stiffness: float, mu_static: float,
                  mu_sliding: float | None = None, width: float | None = None,
                  unloaded_radius: float | None = None):

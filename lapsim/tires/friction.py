@@ -81,6 +81,8 @@ class FrictionTire(Tire):
         Radius (m), informational.
     """
 
+    kernel_model = "friction"
+
     def __init__(self, mu_x: float, mu_y: float, load_sensitivity: float = 0.0,
                  reference_load: float = 1000.0,
                  peak_slip_angle_deg: float = DEFAULT_PEAK_SLIP_ANGLE_DEG,

@@ -21,6 +21,8 @@ from lapsim.tires.base import Tire
 class LinearTire(Tire):
     """Fy = cornering_stiffness·α, Fx = longitudinal_stiffness·κ (see the module docstring)."""
 
+    kernel_model = "linear"
+
     def __init__(self, cornering_stiffness: float, longitudinal_stiffness: float):
         for name, value in (("cornering_stiffness", cornering_stiffness),
                             ("longitudinal_stiffness", longitudinal_stiffness)):

@@ -190,6 +190,8 @@ class MagicFormula52(Tire):
         Scaling factors (``LMUX=0.9``, ...) that replace the file's values.
     """
 
+    kernel_model = "magic_formula"
+
     def __init__(self, coefficients: dict, **scaling_overrides):
         source = coefficients.get("_file")
         self.source = None if source is None else str(source)

@@ -87,16 +87,12 @@ def pack(tire) -> np.ndarray:
     P = getattr(tire, "__dict__", {}).get("_jit_params")
     if P is not None:
         return P
-    from lapsim.tires.fiala import FialaTire
-    from lapsim.tires.friction import FrictionTire
-    from lapsim.tires.linear import LinearTire
-    from lapsim.tires.mf52 import MagicFormula52
-
-    if isinstance(tire, MagicFormula52):
+    model = getattr(tire, "kernel_model", None)    # (the class says which row it has: no import of the classes)
+    if model == "magic_formula":
         from lapsim.tires import mf52_jit
 
         return mf52_jit.pack(tire)
-    if isinstance(tire, FrictionTire):
+    if model == "friction":
         P = np.zeros(len(FRICTION_LAYOUT))
         k, fz0 = tire.load_sensitivity, tire.reference_load
         P[MODEL], P[FR_K], P[FR_FZ0] = TIRE_FRICTION, k, fz0
@@ -109,12 +105,12 @@ def pack(tire) -> np.ndarray:
                 P[i_fz], P[i_p] = fz_star, (mu0 + k * (fz_star - fz0)) * fz_star
             else:
                 P[i_fz], P[i_p] = math.inf, math.nan
-    elif isinstance(tire, FialaTire):
+    elif model == "fiala":
         P = np.zeros(len(FIALA_LAYOUT))
         P[MODEL], P[FI_CA], P[FI_CK], P[FI_MUS], P[FI_MUK] = (TIRE_FIALA, tire.c_alpha, tire.c_kappa, tire.mu_s,
                                                               tire.mu_k)
         P[FI_W] = 0.0 if tire.width is None else tire.width
-    elif isinstance(tire, LinearTire):
+    elif model == "linear":
         P = np.zeros(len(LINEAR_LAYOUT))
         P[MODEL], P[LI_CA], P[LI_CK] = TIRE_LINEAR, tire.c_alpha, tire.c_kappa
     else:
