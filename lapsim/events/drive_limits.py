@@ -2,9 +2,9 @@
 "Drive losses").
 
 The lap solver's envelope knows one drive-power limit, ``powertrain.power_limit`` (the GGV: F ≤ P·efficiency/v).
-With the cell model, the motor map or a thermal model (:class:`lapsim.events.lap.EnergyModel` ``losses``), an event is
+With the cell model, the motor map or a thermal model (:class:`lapsim.events.energy_model.EnergyModel` ``losses``), an event is
 solved, the power its profile draws at every node is compared with what the pack may give there
-(:meth:`~lapsim.events.lap.EnergyModel.available_power`: min(power_limit, P_max(soc))), and while it exceeds it by
+(:meth:`~lapsim.events.energy_model.EnergyModel.available_power`: min(power_limit, P_max(soc))), and while it exceeds it by
 more than :data:`P_RTOL` anywhere (or a power has no current at all) the run is solved again with a lower uniform
 limit — from an unlimited car P_avail·η_motor at the worst node (the limit at which it, power-limited, draws
 exactly P_avail), then the secant step P·min(P_avail/P_drawn), then the Illinois method in the bracket — until the
@@ -41,9 +41,9 @@ def solve(car, solve_once, ggv=None):
 
     ``solve_once(car, ggv)`` solves the event once and returns ``(result, em, laps)``: its
     :class:`lapsim.results.Result`, the car's energy model and the run's laps at the accumulator (the
-    :meth:`~lapsim.events.lap.EnergyModel.lap_losses` channels, in order).  Without a drive-loss model this is
+    :meth:`~lapsim.events.energy_model.EnergyModel.lap_losses` channels, in order).  Without a drive-loss model this is
     ``solve_once(car, ggv)``'s result.  The summary gets ``power_limit_W`` (when finite) and ``power_limited_by``."""
-    from lapsim.events.lap import EnergyModel
+    from lapsim.events.energy_model import EnergyModel
 
     em = EnergyModel.of(car)
     if not em.losses:
@@ -166,7 +166,7 @@ def _derate(car, solve_once, hot, p_hot: float):
     if not math.isfinite(p_hot):
         p_hot = max(float(np.max(ch["p_terminal_W"] * ch["eta_motor"])) for ch in hot[2])
 
-    from lapsim.events.lap import EnergyModel
+    from lapsim.events.energy_model import EnergyModel
 
     own_limit = EnergyModel.of(car).power_limit
 

@@ -25,9 +25,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from lapsim.events.lap import (J_PER_KWH, EnergyModel, base_line, lap_wheels, line_summary, loss_summary,
-                               make_frame, on_line, profile_summary, require_circuit, require_line_solver, soc_note,
-                               trace_columns, track_notes)
+from lapsim.events.energy_model import EnergyModel
+from lapsim.events.lap import (J_PER_KWH, base_line, lap_wheels, line_summary, loss_summary, make_frame, on_line,
+                               profile_summary, require_circuit, require_line_solver, soc_note, trace_columns,
+                               track_notes)
 
 DEFAULT_TRACK = "endurance"
 OPTIONS = ("line", "ggv", "energy_strategy")

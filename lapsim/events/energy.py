@@ -1,7 +1,7 @@
 """Endurance on a limited energy: the strategies that finish within ``accumulator.capacity_kWh`` / ``fuel.capacity_L``.
 
 When the unconstrained endurance (every lap at the envelope's limit) would draw more than the usable energy
-(:attr:`lapsim.events.lap.EnergyModel.budget_J`), :func:`limit_energy` finds the profile of the chosen strategy
+(:attr:`lapsim.events.energy_model.EnergyModel.budget_J`), :func:`limit_energy` finds the profile of the chosen strategy
 whose energy over all laps equals the budget (within :data:`E_RTOL` below it).  Every strategy changes both lap
 kinds of the endurance (the flying lap and a stint's standing lap) with one parameter, so the laps share it:
 
@@ -15,9 +15,9 @@ kinds of the endurance (the flying lap and a stint's standing lap) with one para
   found so that E = budget; dT/dE = −λ at the solution (``dtime_denergy_s_per_kWh``).
 
 The per-point work stays in the existing kernels: the QSS passes (:mod:`lapsim.solvers.qss`, with a speed cap on
-the node limits for the cruise), the drive and energy channels (:meth:`~lapsim.events.lap.EnergyModel.channels`,
+the node limits for the cruise), the drive and energy channels (:meth:`~lapsim.events.energy_model.EnergyModel.channels`,
 which count the energy of every profile, regeneration included); the coast is the channels' own force equation
-solved for zero force (:meth:`~lapsim.events.lap.EnergyModel.coast_coefficients`).  Equations, sources and
+solved for zero force (:meth:`~lapsim.events.energy_model.EnergyModel.coast_coefficients`).  Equations, sources and
 measurements: ``docs/physics-energy.md``.
 """
 
@@ -64,7 +64,7 @@ class Schedule(tuple):
 @dataclasses.dataclass
 class Laps:
     """One evaluation: the flying and standing laps, their channels, and the run's totals over ``counts``;
-    ``at_pack`` every lap's channels at the accumulator in order (:meth:`~lapsim.events.lap.EnergyModel.lap_losses`;
+    ``at_pack`` every lap's channels at the accumulator in order (:meth:`~lapsim.events.energy_model.EnergyModel.lap_losses`;
     None without a drive-loss model)."""
 
     flying: object
@@ -189,7 +189,7 @@ def _cannot_finish(strategy, least: Laps, budget, pname, bound) -> str:
 # power-cap: a uniform power limit through the car's own envelope
 # ----------------------------------------------------------------------------------------------------------------
 def _power_cap(car, circuit, em, base: Laps, counts, budget, grid) -> Plan:
-    from lapsim.events.lap import EnergyModel
+    from lapsim.events.energy_model import EnergyModel
     from lapsim.solvers.ggv import car_ggv
     from lapsim.solvers.qss import solve_qss_laps
 

@@ -1,5 +1,5 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True
-"""Compiled per-node arithmetic of the lap events' drive and energy channels (:class:`lapsim.events.lap.EnergyModel`).
+"""Compiled per-node arithmetic of the lap events' drive and energy channels (:class:`lapsim.events.energy_model.EnergyModel`).
 
 The equations are those of ``docs/physics-lap.md`` ("Energy"), the one implementation of them; one pass over the
 intervals and one over the nodes:

@@ -13,7 +13,7 @@ from lapsim.constants import J_PER_KWH
 from lapsim.errors import InputError
 from lapsim.events import run_event
 from lapsim.events.drive_limits import P_RTOL, T_TOL
-from lapsim.events.lap import EnergyModel
+from lapsim.events.energy_model import EnergyModel
 from lapsim.vehicle.accumulator import Pack, open_circuit_voltage, power_max
 
 #: the commented example of docs/physics-energy.md: 140 s 4 p cylindrical NMC cells on fst05e

@@ -12,7 +12,7 @@ from lapsim.config.loader import load_car
 from lapsim.constants import J_PER_KWH
 from lapsim.errors import InputError, SolverError
 from lapsim.events import run_event
-from lapsim.events.lap import EnergyModel
+from lapsim.events.energy_model import EnergyModel
 from lapsim.track import load_track
 
 ROOT = Path(__file__).resolve().parents[2]

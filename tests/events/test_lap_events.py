@@ -15,7 +15,7 @@ from lapsim.constants import G
 from lapsim.errors import InputError
 from lapsim.events import run_event
 from lapsim.events.endurance import scored_time, stint_starts
-from lapsim.events.lap import EnergyModel
+from lapsim.events.energy_model import EnergyModel
 from lapsim.track import load_track, track_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]

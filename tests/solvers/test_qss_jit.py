@@ -312,7 +312,7 @@ def test_energy_channels_with_regen_are_consistent():
     """The energy kernel's bookkeeping with regeneration (its numpy twin is gone): the energy trace starts at e0 and
     accumulates the per-interval energies; recovered energy is counted back, never more than the braking work;
     throttle and brake are shares in [0, 1], never both at a node; power is negative only while braking."""
-    from lapsim.events.lap import EnergyModel
+    from lapsim.events.energy_model import EnergyModel
 
     car, ggv = car_and_ggv("fst05e-regen")
     em = EnergyModel.of(car)
