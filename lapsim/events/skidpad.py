@@ -60,7 +60,7 @@ def _radius(track, options):
 def solve(car, track, options) -> Result:
     car.require_finite_grip("the skid pad's cornering limit")
     radius = _radius(track, options)
-    from lapsim.solvers.steady_state import CorneringModel, state_channels, limit_on_radius
+    from lapsim.solvers.steady_state import CorneringModel, limit_on_radius, state_channels
 
     model = CorneringModel(car)
     with clips.recording():  # the clippings seen while searching are not the result's; the final states' are
