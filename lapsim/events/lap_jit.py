@@ -193,6 +193,44 @@ def _heat(t: cython.double, q: cython.double, dt: cython.double, c: cython.doubl
     return t_amb + q / g + (t - t_amb - q / g) * exp(-dt * g / c)
 
 
+@cython.cfunc
+@cython.inline
+@cython.nogil
+@cython.exceptval(check=False)
+def _ocv(x: cython.double, soc_tab: ro[:], ocv_tab: ro[:], k: cython.Py_ssize_t) -> tuple[cython.double,
+                                                                                           cython.Py_ssize_t]:
+    """(OCV(x), segment): ``np.interp(x, soc_tab, ocv_tab)`` (linear in the table, held beyond its ends), the
+    table's segment walked from ``k`` to the state of charge x (it moves little from one call to the next)."""
+    m: cython.Py_ssize_t = soc_tab.shape[0]
+    v: cython.double
+    while k > 0 and x < soc_tab[k]:
+        k -= 1
+    while k < m - 2 and x >= soc_tab[k + 1]:
+        k += 1
+    if x <= soc_tab[0]:
+        v = ocv_tab[0]
+    elif x >= soc_tab[m - 1]:
+        v = ocv_tab[m - 1]
+    else:
+        v = ocv_tab[k] + (ocv_tab[k + 1] - ocv_tab[k]) * (x - soc_tab[k]) / (soc_tab[k + 1] - soc_tab[k])
+    return v, k
+
+
+@cython.cfunc
+@cython.inline
+@cython.nogil
+@cython.exceptval(check=False)
+def _current(p: cython.double, v: cython.double, r: cython.double) -> tuple[cython.double, cython.bint]:
+    """(I, deliverable): the current of terminal power p (W) at open-circuit voltage v (V) and resistance r (Ω),
+    P = (V − I R) I, I = 2P / (V + sqrt(V² − 4 R P)); where V² < 4 R P (the pack cannot deliver P) the current of
+    the largest power, V/(2R), and False."""
+    d = v * v - 4.0 * r * p
+    ok: cython.bint = not (d < 0.0)
+    if not ok:
+        d = 0.0
+    return 2.0 * p / (v + sqrt(d)), ok
+
+
 def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:], ocv_tab: ro[:],
              r: cython.double, cap_J: cython.double, soc0: cython.double, e0: cython.double, i_chg: cython.double,
              c_p: cython.double, g_p: cython.double, ta_p: cython.double, tp0: cython.double,
@@ -224,44 +262,28 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
     j: cython.Py_ssize_t
     i: cython.Py_ssize_t
     k: cython.Py_ssize_t = m - 2
-    x: cython.double
     bad: cython.Py_ssize_t = -1
     e: cython.double = e0
     tp: cython.double = tp0
     tm: cython.double = tm0
     v: cython.double
     p: cython.double
-    d: cython.double
     cur: cython.double
     q: cython.double
     qm: cython.double
     ee: cython.double
     pc: cython.double
+    ok: cython.bint
     with cython.nogil:
         energy[0] = e0
         temp_p[0] = tp0
         temp_m[0] = tm0
         for j in range(n - 1):
-            # v = OCV(soc) = np.interp(soc, soc_tab, ocv_tab): the table's segment k walked to the soc (it moves
-            # little from one interval to the next), linear in it, held beyond the ends
-            x = soc0 - e / cap_J
-            while k > 0 and x < soc_tab[k]:
-                k -= 1
-            while k < m - 2 and x >= soc_tab[k + 1]:
-                k += 1
-            if x <= soc_tab[0]:
-                v = ocv_tab[0]
-            elif x >= soc_tab[m - 1]:
-                v = ocv_tab[m - 1]
-            else:
-                v = ocv_tab[k] + (ocv_tab[k + 1] - ocv_tab[k]) * (x - soc_tab[k]) / (soc_tab[k + 1] - soc_tab[k])
+            v, k = _ocv(soc0 - e / cap_J, soc_tab, ocv_tab, k)
             p = e_el[j] / dt[j] if dt[j] > 0.0 else 0.0
-            d = v * v - 4.0 * r * p
-            if d < 0.0:
-                if bad < 0:
-                    bad = j
-                d = 0.0
-            cur = 2.0 * p / (v + sqrt(d))
+            cur, ok = _current(p, v, r)
+            if not ok and bad < 0:
+                bad = j
             if cur < -i_chg:     # charging beyond the limit: the cells take what the limit lets through
                 cur = -i_chg
                 pc = (v - cur * r) * cur
@@ -284,24 +306,11 @@ def pack_run(e_el: ro[:], dt: ro[:], p_node: ro[:], q_mot: ro[:], soc_tab: ro[:]
                 tm = _heat(tm, qm / dt[j], dt[j], c_m, g_m, ta_m)
             temp_m[j + 1] = tm
         for i in range(n):
-            x = soc0 - energy[i] / cap_J
-            while k > 0 and x < soc_tab[k]:
-                k -= 1
-            while k < m - 2 and x >= soc_tab[k + 1]:
-                k += 1
-            if x <= soc_tab[0]:
-                v = ocv_tab[0]
-            elif x >= soc_tab[m - 1]:
-                v = ocv_tab[m - 1]
-            else:
-                v = ocv_tab[k] + (ocv_tab[k + 1] - ocv_tab[k]) * (x - soc_tab[k]) / (soc_tab[k + 1] - soc_tab[k])
+            v, k = _ocv(soc0 - energy[i] / cap_J, soc_tab, ocv_tab, k)
             p = p_node[i]
-            d = v * v - 4.0 * r * p
-            if d < 0.0:
-                if bad < 0:
-                    bad = n - 1 + i
-                d = 0.0
-            cur = 2.0 * p / (v + sqrt(d))
+            cur, ok = _current(p, v, r)
+            if not ok and bad < 0:
+                bad = n - 1 + i
             if cur < -i_chg:
                 cur = -i_chg
                 p = (v - cur * r) * cur
