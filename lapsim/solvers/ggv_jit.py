@@ -26,17 +26,16 @@ from lapsim.constants import G
 from cython.cimports.libc.math import isfinite
 
 if cython.compiled:
-    from cython.cimports.lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX,
-                                                               F_CAY, F_CV2, F_KDRAG, F_M, F_SHARE, F_SPLIT,
-                                                               I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE, combined_caps,
-                                                               illinois_next,
-                                                               illinois_record, illinois_result, illinois_start, loads_caps,
-                                                               nmax, nmin)
+    from cython.cimports.lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_CAY,
+                                                               F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, IL_FOUND,
+                                                               NE, NIL, T_BRAKE, combined_caps, illinois_next,
+                                                               illinois_record, illinois_result, illinois_start,
+                                                               lift_accel, loads_caps, nmax, nmin)
 else:  # plain Python: Cython's shadow module resolves cython.cimports only for libc
-    from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX, F_CAY, F_CV2,
-                                               F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE,
-                                               combined_caps, illinois_next, illinois_record, illinois_result,
-                                               illinois_start, loads_caps, nmax, nmin)
+    from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_CAY, F_KDRAG, F_M, F_SHARE,
+                                               F_SPLIT, I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE, combined_caps,
+                                               illinois_next, illinois_record, illinois_result, illinois_start,
+                                               lift_accel, loads_caps, nmax, nmin)
 
 # memoryview types of the kernel arguments (C-contiguous unless marked; C = read-only)
 CMat = cython.typedef(cython.const[cython.double][:, ::1])
@@ -164,24 +163,6 @@ def _resid(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint,
     return ((cf * b) - cap) - (cw * d)
 
 
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _d_lift(F: CMat, k: cython.Py_ssize_t, v: cython.double) -> cython.double:
-    """BrakeModel.d_lift: the deceleration (m/s²) at which the first rear wheel unloads at v (m/s) (inf if none
-    can)."""
-    out = INF
-    i: cython.Py_ssize_t
-    lim: cython.double
-    for i in range(2, 4):
-        base = F[k, F_C0 + i] + F[k, F_CV2 + i] * (v * v)
-        cax = F[k, F_CAX + i]
-        lim = base / nmax(cax, 1e-300) if cax > 0 else INF
-        out = lim if i == 2 else nmin(out, lim)
-    return out
-
-
 def decel(F: CMat, I: CIMat, TB: CMat, v: CVec, ay: CVec, comb: cython.bint, kinds: CIVec, beta: cython.double,
           m_tot: cython.double, m_wf: cython.double, m_wr: cython.double, b_max: cython.double, tol: cython.double,
           secant_iter: cython.Py_ssize_t, out: Vec):
@@ -220,7 +201,7 @@ def decel(F: CMat, I: CIMat, TB: CMat, v: CVec, ay: CVec, comb: cython.bint, kin
     a2: cython.double
     with cython.nogil:
         for e in range(n):
-            lift[e] = _d_lift(F, k, v[e])
+            lift[e] = lift_accel(F, k, v[e], True)
         for j in range(nk):
             kd = kinds[j]
             for e in range(n):

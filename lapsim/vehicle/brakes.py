@@ -190,13 +190,13 @@ class BrakeModel:
                 self.b_max = h.torque_max_front / car.tires_front.radius + h.torque_max_rear / car.tires_rear.radius
 
     def d_lift(self, v):
-        """Deceleration at which the first rear wheel unloads (m/s²)."""
-        lon = self.lon
+        """Deceleration at which the first rear wheel unloads (m/s²; inf if none can) at speeds v (m/s):
+        :func:`lapsim.vehicle.powertrain_jit.lift_accel` of the rear axle."""
+        kern, (F, _I, _R, _t) = self.lon._jit_pack()
         v = np.asarray(v, dtype=float)
-        base = lon.c0[2:] + lon.cv2[2:] * (v[..., None] ** 2)
-        with np.errstate(divide="ignore"):
-            lim = np.where(lon.cax[2:] > 0, base / np.maximum(lon.cax[2:], 1e-300), np.inf)
-        return np.min(lim, axis=-1)
+        out = np.empty(v.size)
+        kern.batch_lift(F, np.ascontiguousarray(v).reshape(1, -1), True, out.reshape(1, -1))
+        return out.reshape(v.shape)
 
     def _caps(self, fz):
         p = self.lon.grip.brake_force(fz)

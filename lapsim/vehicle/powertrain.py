@@ -34,7 +34,6 @@ Public API for the GGV / map tracker (all vectorised over ``v``)::
 
     pt = powertrain(car)
     pt.wheel_force(v, gear=None, kappa=0)  -> (..., n_gears) or (...) N       drive force at the wheels
-    pt.max_drive_force(v, kappa=0)         -> (...) N   best gear, power limit included
     pt.best_gear(v, kappa=0)               -> (...) int (0-based)
     pt.shift_speeds()                      -> (n_gears,) m/s upshift speed of each gear (inf for the top gear)
     lon = longitudinal(car)
@@ -149,10 +148,6 @@ class Powertrain:
     def best_gear(self, v, kappa=0.0):
         """0-based gear giving the most wheel force at ``v`` (lowest such gear on ties)."""
         return np.argmax(self.wheel_force(v, None, kappa), axis=-1)
-
-    def max_drive_force(self, v, kappa=0.0):
-        """Largest drive force over the gears (N), power limit included, no shift (the GGV's envelope)."""
-        return np.max(self.wheel_force(v, None, kappa), axis=-1)
 
     def motor_equivalent_mass(self, gear=None):
         """Motor/engine inertia reflected to the driven wheels as a mass (kg): motors·I·N²/r² (Gillespie 2-10)."""
@@ -467,7 +462,7 @@ class Longitudinal:
         kern, (F, _I, _R, _t) = self._jit_pack()
         v = np.asarray(v, dtype=float)
         out = np.empty(v.size)
-        kern.batch_lift(F, np.ascontiguousarray(v).reshape(1, -1), out.reshape(1, -1))
+        kern.batch_lift(F, np.ascontiguousarray(v).reshape(1, -1), False, out.reshape(1, -1))
         return out.reshape(v.shape)
 
     def traction_accel(self, v):
@@ -743,7 +738,7 @@ class DriveBatch:
         kern, (F, _I, _R, _t) = self._jit_pack()
         v = np.ascontiguousarray(v, dtype=float)
         out = np.empty(v.shape)
-        kern.batch_lift(F, v, out)
+        kern.batch_lift(F, v, False, out)
         return out
 
     def traction_accel(self, v, lift=None):
@@ -757,7 +752,8 @@ class DriveBatch:
         return out
 
     def max_drive_force(self, v):
-        """(n, K) Powertrain.max_drive_force at speeds v (n, K), κ = 0."""
+        """(n, K) the largest drive force over each variant's gears (N, power limit included, no shift) at speeds
+        v (n, K), κ = 0 (:func:`lapsim.vehicle.powertrain_jit.batch_max_drive_force`)."""
         kern, (F, I, _R, (cx, cy, _TB)) = self._jit_pack()
         v = np.ascontiguousarray(v, dtype=float)
         out = np.empty(v.shape)

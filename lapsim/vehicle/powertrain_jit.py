@@ -666,17 +666,47 @@ def combined_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e:
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
-def _lift_straight(F: CMat, k: cython.Py_ssize_t, v: cython.double) -> cython.double:
-    """Longitudinal.a_lift: the acceleration (m/s²) at which the first front wheel unloads at speed v (m/s) (inf
-    if none can)."""
+def _unit_force(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, v: cython.double,
+                opk: cython.double, n: cython.double) -> tuple[cython.double, cython.double, cython.double]:
+    """(F_T, F_P, rpm) of car k's drive unit(s) at speed v (m/s), driven-wheel slip 1 + κ = ``opk`` and total ratio
+    n: the torque-curve force motors·T(rpm)·n·η/r (T = 0 above the rev limit, the torque at the clutch rpm below
+    it), the power-limit force P·η/(v·(1 + κ)) (inf when unlimited or at rest) and the motor speed
+    rpm = v·(1 + κ)/r·n·60/(2π)."""
+    radius = F[k, F_RADIUS]
+    w = (v * opk) / radius
+    rpm = (w * n) * RPM
+    q = nmax(rpm, F[k, F_CLUTCH])
+    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
+    if q > F[k, F_REV]:
+        t = 0.0
+    f_t = (((F[k, F_MOTORS] * t) * n) * F[k, F_EFF]) / radius
+    f_p: cython.double
+    if F[k, F_HASP] != 0.0:
+        vs = v * opk
+        f_p = F[k, F_PE] / nmax(vs, 1e-300) if vs > 0.0 else INF
+    else:
+        f_p = INF
+    return f_t, f_p, rpm
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def lift_accel(F: CMat, k: cython.Py_ssize_t, v: cython.double, rear: cython.bint) -> cython.double:
+    """The straight-line acceleration magnitude (m/s²) at which the first wheel of an axle unloads at speed v (m/s)
+    (inf if none can): the front axle under acceleration (Longitudinal.a_lift), the rear under braking (``rear``,
+    BrakeModel.d_lift).  Wheel i unloads where c0_i + c_v2,i·v² + c_ax,i·a = 0."""
     out = INF
     i: cython.Py_ssize_t
+    i0: cython.Py_ssize_t = 2 if rear else 0
     lim: cython.double
-    for i in range(2):
+    sc: cython.double
+    for i in range(i0, i0 + 2):
         base = F[k, F_C0 + i] + F[k, F_CV2 + i] * (v * v)
-        cax = F[k, F_CAX + i]
-        lim = base / nmax(-cax, 1e-300) if cax < 0 else INF
-        out = nmin(out, lim) if i == 1 else lim
+        sc = F[k, F_CAX + i] if rear else -F[k, F_CAX + i]
+        lim = base / nmax(sc, 1e-300) if sc > 0 else INF
+        out = lim if i == i0 else nmin(out, lim)
     return out
 
 
@@ -741,21 +771,7 @@ def _lon_pass(kap: cython.double, F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: C
     lift = el[e, E_LIFT]
     drag = el[e, E_DRAG]
     r0 = el[e, E_R0]
-    radius = F[k, F_RADIUS]
-    opk = 1.0 + kap
-    w = (v * opk) / radius
-    rpm = (w * n) * RPM
-    q = nmax(rpm, F[k, F_CLUTCH])
-    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
-    if q > F[k, F_REV]:
-        t = 0.0
-    f_t = (((F[k, F_MOTORS] * t) * n) * F[k, F_EFF]) / radius
-    f_p: cython.double
-    if F[k, F_HASP] != 0.0:
-        vs = v * opk
-        f_p = F[k, F_PE] / nmax(vs, 1e-300) if vs > 0.0 else INF
-    else:
-        f_p = INF
+    f_t, f_p, rpm = _unit_force(F, I, k, cx, cy, v, 1.0 + kap, n)
     M = 0.0 if sh else nmin(f_t, f_p)
     m_mot = 0.0 if (sh or rpm < F[k, F_CLUTCH]) else el[e, E_MMG]
     m = F[k, F_M]
@@ -1316,7 +1332,7 @@ def _lift_combined(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, n
     hi: cython.double
     for q in range(E):
         e = nodes[q]
-        lift[q] = _lift_straight(F, k, el[e, E_V])
+        lift[q] = lift_accel(F, k, el[e, E_V], False)
         need[q] = (m * ay_abs[e]) * F[k, F_SHARE]
         hi = lift[q] if isfinite(lift[q]) else CAP_DEFAULT
         B[IL_HI, q] = hi
@@ -1358,7 +1374,7 @@ def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.do
                   has_lift: cython.bint) -> cython.void:
     """Row e of the per-element context el (·, NE) of car k at speed v (m/s), 0-based gear and drive cut sh: v,
     ratio N, motor mass motors·I·N²/r², drive cut, drag (k·v)·v, r0 and the straight front lift (``lift`` if
-    ``has_lift``: :func:`_lift_straight` at v computed before; a_t and κ_ref are set later)."""
+    ``has_lift``: :func:`lift_accel` at v computed before; a_t and κ_ref are set later)."""
     n = R[I[k, I_ROFF] + gear]
     el[e, E_V] = v
     el[e, E_N] = n
@@ -1366,7 +1382,7 @@ def _context_elem(F: CMat, I: CIMat, k: cython.Py_ssize_t, R: CVec, v: cython.do
     el[e, E_SH] = 1.0 if sh else 0.0
     el[e, E_DRAG] = (F[k, F_KDRAG] * v) * v
     el[e, E_R0] = _r0(F, k, v)
-    el[e, E_LIFT] = lift if has_lift else _lift_straight(F, k, v)
+    el[e, E_LIFT] = lift if has_lift else lift_accel(F, k, v, False)
 
 
 @cython.cfunc
@@ -1509,7 +1525,7 @@ def lon_traction(F: CMat, I: CIMat, TB: CMat, v: CVec, out: Vec):
         for e in range(v.shape[0]):
             el[0, E_V] = v[e]
             el[0, E_DRAG] = (F[k, F_KDRAG] * v[e]) * v[e]
-            el[0, E_LIFT] = _lift_straight(F, k, v[e])
+            el[0, E_LIFT] = lift_accel(F, k, v[e], False)
             a_t = INF
             for c in range(I[k, I_NTC]):
                 a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
@@ -1592,7 +1608,7 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
                 v = V[k, j]
                 el[0, E_V] = v
                 el[0, E_DRAG] = (F[k, F_KDRAG] * v) * v
-                el[0, E_LIFT] = LIFT[k, j] if has_lift else _lift_straight(F, k, v)
+                el[0, E_LIFT] = LIFT[k, j] if has_lift else lift_accel(F, k, v, False)
                 a_t = INF
                 for c in range(I[k, I_NTC]):
                     a_t = nmin(a_t, _mixed_root(F, I, k, TB, False, el, 0, c, 0.0, F[k, F_TC + c * TC_N + 7],
@@ -1600,9 +1616,10 @@ def batch_traction(F: CMat, I: CIMat, TB: CMat, V: CMat, LIFT: CMat, has_lift: c
                 out[k, j] = a_t
 
 
-def batch_lift(F: CMat, V: CMat, out: Mat):
+def batch_lift(F: CMat, V: CMat, rear: cython.bint, out: Mat):
     """DriveBatch.a_lift at speeds V (n, K) (m/s) into out (n, K) (m/s²): the acceleration at which the first
-    front wheel unloads."""
+    front wheel unloads; ``rear``: the deceleration at which the first rear wheel unloads (BrakeModel.d_lift)
+    (:func:`lift_accel`)."""
     n = V.shape[0]
     K = V.shape[1]
     k: cython.Py_ssize_t
@@ -1610,38 +1627,26 @@ def batch_lift(F: CMat, V: CMat, out: Mat):
     with cython.nogil:
         for k in range(n):
             for j in range(K):
-                out[k, j] = _lift_straight(F, k, V[k, j])
+                out[k, j] = lift_accel(F, k, V[k, j], rear)
 
 
 def batch_max_drive_force(F: CMat, I: CIMat, cx: CVec, cy: CVec, ratios: CMat, n_gears: CIVec, V: CMat, out: Mat):
-    """DriveBatch.max_drive_force at speeds V (n, K) (m/s) into out (n, K) (N): Powertrain.max_drive_force of each
-    variant (gear ratios ``ratios`` (n, G), ``n_gears`` (n,) int64), κ = 0: the largest over its gears of
-    min(motors·T(rpm)·N·η/r, P·η/v), rpm = v/r·N·60/(2π) (T = 0 above the rev limit, the clutch rpm below it)."""
+    """DriveBatch.max_drive_force at speeds V (n, K) (m/s) into out (n, K) (N): of each variant (gear ratios
+    ``ratios`` (n, G), ``n_gears`` (n,) int64), κ = 0, the largest over its gears of min(F_T, F_P)
+    (:func:`_unit_force`)."""
     n = V.shape[0]
     K = V.shape[1]
     k: cython.Py_ssize_t
     j: cython.Py_ssize_t
     g: cython.Py_ssize_t
     f_p: cython.double
-    t: cython.double
     with cython.nogil:
         for k in range(n):
-            radius = F[k, F_RADIUS]
             for j in range(K):
                 v = V[k, j]
-                w = (v * 1.0) / radius
-                if F[k, F_HASP] != 0.0:
-                    vs = v * 1.0
-                    f_p = F[k, F_PE] / nmax(vs, 1e-300) if vs > 0.0 else INF
-                else:
-                    f_p = INF
                 best = 0.0
                 for g in range(n_gears[k]):
-                    nr = ratios[k, g]
-                    q = nmax((w * nr) * RPM, F[k, F_CLUTCH])
-                    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
-                    if q > F[k, F_REV]:
-                        t = 0.0
-                    f = nmin((((F[k, F_MOTORS] * t) * nr) * F[k, F_EFF]) / radius, f_p)
+                    f_t, f_p, rpm = _unit_force(F, I, k, cx, cy, v, 1.0, ratios[k, g])
+                    f = nmin(f_t, f_p)
                     best = f if g == 0 else nmax(best, f)
                 out[k, j] = best

@@ -7,10 +7,16 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from lapsim.constants import G
-from lapsim.vehicle.powertrain import POWER, TORQUE, TRACTION, ax_max, longitudinal, powertrain
+from lapsim.vehicle.powertrain import (POWER, TORQUE, TRACTION, DriveBatch, ax_max, longitudinal,
+                                      longitudinal_many, powertrain)
 from longitudinal_cars import F, H, L, M, MU, closed_car
 
 RPM = 60.0 / (2 * math.pi)
+
+
+def _max_drive_force(car, v):
+    """The largest drive force over the gears at speed v, κ = 0 (the compiled kernel of DriveBatch)."""
+    return float(DriveBatch(longitudinal_many([car])).max_drive_force(np.array([[float(v)]]))[0, 0])
 
 
 def test_torque_curve_interpolation_and_rev_limit():
@@ -30,6 +36,8 @@ def test_wheel_force_formula_and_gears():
     f = pt.wheel_force(v)
     assert f.shape == (2,)
     assert f[0] == pytest.approx(50 * 7.5 * 0.9 / 0.25)
+    assert _max_drive_force(car, v) == pytest.approx(50 * 7.5 * 0.9 / 0.25)   # the first gear's
+    assert _max_drive_force(car, 10000 / RPM * 0.25 / 7.5 * 1.01) == pytest.approx(50 * 5.0 * 0.9 / 0.25)
     assert f[1] == pytest.approx(50 * 5.0 * 0.9 / 0.25)
     rpm = pt.motor_rpm(v)
     assert rpm[0] == pytest.approx(v / 0.25 * 7.5 * RPM)
@@ -58,7 +66,7 @@ def test_power_limit_with_slip():
     pt = powertrain(car)
     assert pt.power_force(20.0) == pytest.approx(50000 * 0.9 / 20.0)
     assert pt.power_force(20.0, kappa=0.1) == pytest.approx(50000 * 0.9 / (20.0 * 1.1))
-    assert pt.max_drive_force(20.0) == pytest.approx(50000 * 0.9 / 20.0)
+    assert _max_drive_force(car, 20.0) == pytest.approx(50000 * 0.9 / 20.0)
 
 
 def test_slip_below_the_traction_limit_follows_the_friction_cubic():
@@ -94,7 +102,7 @@ def test_per_axle_ideal_awd_with_limited_motors():
     # unloading front axle is traction-limited and the rear motor-limited: m·a = μ(W·f − m·a·h/l) + 2000
     car = closed_car("all", layout="per_axle", motors=2, rpm=[0.0, 1e5], torque=[500.0, 500.0])
     lon = longitudinal(car)
-    assert lon.pt.max_drive_force(5.0) == pytest.approx(4000.0)
+    assert _max_drive_force(car, 5.0) == pytest.approx(4000.0)
     a = lon.ax_max(5.0)
     assert a == pytest.approx((MU * M * G * F + 2000.0) / (M + MU * M * H / L), rel=1e-9)
     st_ = lon.state(np.array([5.0]), 0)
