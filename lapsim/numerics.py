@@ -71,3 +71,40 @@ def bilinear(xs: np.ndarray, ys: np.ndarray, table: np.ndarray, x, y):
         fy, j1 = (y - ys[j]) / (ys[j + 1] - ys[j]), j + 1
     return ((1 - fx) * (1 - fy) * table[i, j] + fx * (1 - fy) * table[i1, j] + (1 - fx) * fy * table[i, j1]
             + fx * fy * table[i1, j1])
+
+
+class Illinois:
+    """The bracket of the Illinois method (regula falsi with halved stale weights; Dowell & Jarratt, BIT 11,
+    1971) for a root search whose evaluations the caller makes (each may be a whole run): a *feasible* end
+    (y_f, w_f) with f ≤ 0 and an *infeasible* one (y_i, w_i), f > 0 (or the other sign convention, consistently).
+
+    :meth:`next` is the false-position point y_f − w_f·(y_i − y_f)/(w_i − w_f), the bracket's midpoint where
+    that is not strictly inside it (or the weights are equal); :meth:`feasible` / :meth:`infeasible` move one end
+    to an evaluated point, halving the other end's weight when the same end moves twice in a row.  The weights
+    ``w_f``, ``w_i`` are the ends' values as the method has scaled them; the caller's stopping test reads the
+    ends and weights it needs."""
+
+    __slots__ = ("y_f", "w_f", "y_i", "w_i", "side")
+
+    def __init__(self, y_f: float, f_f: float, y_i: float, f_i: float):
+        self.y_f, self.w_f, self.y_i, self.w_i = y_f, f_f, y_i, f_i
+        self.side = 0
+
+    def next(self) -> float:
+        y_f, y_i = self.y_f, self.y_i
+        y = y_f - self.w_f * (y_i - y_f) / (self.w_i - self.w_f) if self.w_i != self.w_f else y_i
+        if not (min(y_f, y_i) < y < max(y_f, y_i)):
+            y = 0.5 * (y_f + y_i)
+        return y
+
+    def feasible(self, y: float, f: float) -> None:
+        self.y_f, self.w_f = y, f
+        if self.side == -1:
+            self.w_i *= 0.5
+        self.side = -1
+
+    def infeasible(self, y: float, f: float) -> None:
+        self.y_i, self.w_i = y, f
+        if self.side == 1:
+            self.w_f *= 0.5
+        self.side = 1

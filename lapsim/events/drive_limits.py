@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from lapsim.errors import SolverError
+from lapsim.numerics import Illinois
 
 #: the pack's power limit holds at every node to this relative tolerance (the channels' node force vs the envelope)
 P_RTOL = 1e-3
@@ -75,9 +76,8 @@ def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
     top = p
     own = p == own_limit
     variant, g = (car, ggv) if own else (_capped(car, p), None)
-    feas = infeas = None          # (log P, log r, run) of the bracket's two ends
-    w_f = w_i = 0.0               # their Illinois weights
-    side = 0
+    ill = Illinois(math.nan, 0.0, math.nan, 0.0)    # (log P, log r) of the bracket's ends, once both are known
+    feas = infeas = None          # the runs at the two ends (the feasible one with what binds)
     for _ in range(MAX_ROUNDS):
         run = solve_once(variant, g)
         ratio, cand, bad, binding = _headroom(run[1], run[2], own_limit)
@@ -89,21 +89,15 @@ def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
         else:
             y, f = math.log(p), (math.log(ratio) if not bad else math.log(0.99))
             if ok:
-                feas, w_f = (y, f, run, binding), f
-                if side == 1:
-                    w_i *= 0.5
-                side = 1
+                feas = (run, binding)
+                ill.feasible(y, f)
             else:
-                infeas, w_i = (y, f, run), f
-                if side == -1:
-                    w_f *= 0.5
-                side = -1
+                infeas = run
+                ill.infeasible(y, f)
             if feas is not None and infeas is not None:
-                if infeas[0] - feas[0] <= 1e-6:
+                if ill.y_i - ill.y_f <= 1e-6:
                     break
-                q = math.exp(feas[0] - w_f * (infeas[0] - feas[0]) / (w_i - w_f))
-                if not feas[0] < math.log(q) < infeas[0]:
-                    q = math.exp(0.5 * (feas[0] + infeas[0]))
+                q = math.exp(ill.next())
             else:
                 q = min(top, p * (ratio if not bad else 0.99) * (1.0 - 0.25 * P_RTOL))
         p = q
@@ -113,7 +107,7 @@ def _fit_power(car, solve_once, ggv, p: float, by: str, own_limit: float):
         variant, g = _capped(car, p), None
     if feas is None:
         raise SolverError(f"the accumulator's power limit did not settle in {MAX_ROUNDS} rounds (last {p:.6g} W)")
-    return feas[2], math.exp(feas[0]), feas[3]
+    return feas[0], math.exp(ill.y_f), feas[1]
 
 
 def _headroom(em, laps, own_limit: float):
@@ -180,29 +174,20 @@ def _derate(car, solve_once, hot, p_hot: float):
         q *= 0.5
         if q < P_MIN:
             raise SolverError(f"the run overheats even at a power limit of {P_MIN:g} W ({by.replace('_', ' ')} "
-                              f"{f_cool:.3g} K above its limit): give more cooling or heat capacity")
+                              f"{f_h:.3g} K above its limit): give more cooling or heat capacity")
         cool, q_cool, f_cool = at(q)
         if f_cool <= 0.0:
             break
         y_h, f_h = math.log(q_cool), f_cool
-    y_c = math.log(q_cool)
-    w_c, w_h = f_cool, f_h        # the Illinois weights (halved on a repeated side)
-    side = 0
+    ill = Illinois(math.log(q_cool), f_cool, y_h, f_h)    # on log P: the cool end feasible
     for _ in range(MAX_STEPS):
-        if -f_cool <= T_TOL or y_h - y_c <= 1e-7:
+        if -f_cool <= T_TOL or ill.y_i - ill.y_f <= 1e-7:
             break
-        y = y_c - w_c * (y_h - y_c) / (w_h - w_c)
-        if not y_c < y < y_h:
-            y = 0.5 * (y_c + y_h)
+        y = ill.next()
         run, q, f = at(math.exp(y))
         if f <= 0.0:
-            cool, q_cool, f_cool, w_c, y_c = run, q, f, f, math.log(q)
-            if side == -1:
-                w_h *= 0.5
-            side = -1
+            cool, q_cool, f_cool = run, q, f
+            ill.feasible(math.log(q), f)
         else:
-            y_h, f_h, w_h = y, f, f
-            if side == 1:
-                w_c *= 0.5
-            side = 1
+            ill.infeasible(y, f)
     return cool, q_cool, by

@@ -30,6 +30,7 @@ import numpy as np
 
 from lapsim.constants import ENERGY_STRATEGIES, J_PER_KWH
 from lapsim.errors import InputError, SolverError
+from lapsim.numerics import Illinois
 
 #: The strategies hit the budget from below within this relative tolerance.
 E_RTOL = 5e-4
@@ -147,30 +148,22 @@ def _search(evaluate_at, feasible, infeasible, budget, strategy, pname, log=Fals
     f = math.log if log else (lambda x: x)
     finv = math.exp if log else (lambda y: y)
     (x_f, feas), (x_i, infeas) = feasible, infeasible
-    y_f, y_i = f(x_f), f(x_i)
-    r_f, r_i = feas.energy_J - budget, infeas.energy_J - budget
-    side = 0
+    ill = Illinois(f(x_f), feas.energy_J - budget, f(x_i), infeas.energy_J - budget)
     for _ in range(MAX_STEPS):
-        if -r_f <= E_RTOL * budget or abs(y_f - y_i) <= 1e-7 * max(1.0, abs(y_f)):
+        if -ill.w_f <= E_RTOL * budget or abs(ill.y_f - ill.y_i) <= 1e-7 * max(1.0, abs(ill.y_f)):
             break
-        y = y_f - r_f * (y_i - y_f) / (r_i - r_f)                 # regula falsi ...
-        if not (min(y_f, y_i) < y < max(y_f, y_i)):
-            y = 0.5 * (y_f + y_i)
+        y = ill.next()
         laps = evaluate_at(finv(y))
         r = laps.energy_J - budget
         if r <= 0.0:
-            feas, y_f, r_f = laps, y, r
-            if side == -1:
-                r_i *= 0.5                                        # ... with the Illinois modification
-            side = -1
+            feas = laps
+            ill.feasible(y, r)
         else:
-            infeas, y_i, r_i = laps, y, r
-            if side == 1:
-                r_f *= 0.5
-            side = 1
+            infeas = laps
+            ill.infeasible(y, r)
     de = infeas.energy_J - feas.energy_J
     slope = (infeas.time_s - feas.time_s) / de if de > 0.0 else 0.0
-    return Plan(feas, strategy, pname, float(finv(y_f)), slope)
+    return Plan(feas, strategy, pname, float(finv(ill.y_f)), slope)
 
 
 def _cannot_finish(strategy, least: Laps, budget, pname, bound) -> str:
@@ -589,28 +582,19 @@ def _guided(at, saved, lam_lo, lam_mid, base: Laps, budget) -> Plan:
 
     def model_root(target):
         """The Illinois method on the model's energy in log λ (decreasing), to 1e-6 of the budget."""
-        a, b, fa, fb = y_lo, y_hi, f_lo - target, f_hi - target
-        side = 0
+        ill = Illinois(y_hi, f_hi - target, y_lo, f_lo - target)    # feasible: at or below the target
         for _ in range(60):
-            if fb <= 0.0 and -fb <= 1e-6 * budget:
+            if ill.w_f <= 0.0 and -ill.w_f <= 1e-6 * budget:
                 break
-            m = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-            if not (min(a, b) < m < max(a, b)):
-                m = 0.5 * (a + b)
+            m = ill.next()
             fm = base.energy_J - saved(math.exp(m)) - target
             if fm > 0.0:
-                a, fa = m, fm
-                if side == 1:
-                    fb *= 0.5
-                side = 1
+                ill.infeasible(m, fm)
             else:
-                b, fb = m, fm
-                if side == -1:
-                    fa *= 0.5
-                side = -1
-            if abs(b - a) < 1e-12:
+                ill.feasible(m, fm)
+            if abs(ill.y_f - ill.y_i) < 1e-12:
                 break
-        return math.exp(b)
+        return math.exp(ill.y_f)
 
     feas, infeas = None, (lam_lo, base)
     target = budget * (1.0 - 2e-5)
