@@ -37,7 +37,7 @@ import numpy as np
 
 from lapsim.constants import CORNERS, G
 from lapsim.errors import InputError, SolverError
-from lapsim.solvers.steady_state import CorneringModel, _as_model, lateral_limit, limit_on_radius, solve_batch
+from lapsim.solvers.steady_state import _as_model, lateral_limit, limit_on_radius, solve_reduced
 
 #: |curvature| (1/m) at or below which a point drives straight ahead (no radius; 1e9 m is rounding, not a path).
 STRAIGHT_CURVATURE = 1e-9
@@ -102,21 +102,28 @@ def _kappa(model, y, free_rolling, first=1):
     return model.kappa_of(np.concatenate([np.zeros(y.shape[:-1] + (2,)), y[..., first:]], axis=-1))
 
 
-def _residuals(model: CorneringModel, mode: str, fixed, free_rolling=False):
-    """Residual function of y = [v or c, κ_driven...] at given (β, δ) (free rolling: y = [v or c])."""
+def _system(model, mode, free_rolling, branch=False):
+    """The reduced trim system (:func:`lapsim.solvers.steady_state.solve_reduced`) of the grid points or, with
+    ``branch``, of the Cn = 0 line: (sel, rsel), the unknowns' and residuals' indices in the extended state
+    [δ, β, κ_driven..., v, c] and in the trim residuals [normal, tangential, yaw, drive...].  Grid point at given
+    (β, δ): y = [v or c, κ_driven...], residuals normal, tangential, drive; Cn = 0 at given δ: z = [v or c, β,
+    κ_driven...], residuals normal, yaw, tangential, drive.  Free rolling: no κ and no tangential or drive
+    equation."""
+    k = model.n_unknowns
+    sel = [k if mode == "radius" else k + 1] + ([1] if branch else [])
+    rows = [0] + ([2] if branch else [])
+    if not free_rolling:
+        sel += list(range(2, k))
+        rows += [1] + list(range(3, k))
+    return np.array(sel), np.array(rows)
 
-    def fun(y, beta, delta, fixed_value):
-        kappa = _kappa(model, y, free_rolling)
-        if mode == "radius":
-            v, c = np.abs(y[..., 0]), fixed_value
-        else:
-            v, c = fixed_value, y[..., 0]
-        r = model.evaluate(v, c, beta, delta, kappa)["residuals"]   # [normal, tangential, yaw, drive...]
-        if free_rolling:
-            return r[..., :1]
-        return np.concatenate([r[..., :2], r[..., 3:]], axis=-1)
 
-    return fun
+def _base(model, beta, delta, v, c):
+    """Extended states (n, k + 2) [δ, β, κ = 0..., v, c] of the points (arrays broadcast to (n,))."""
+    k = model.n_unknowns
+    out = np.zeros((np.broadcast(beta, delta, v, c).size, k + 2))
+    out[:, 0], out[:, 1], out[:, k], out[:, k + 1] = delta, beta, v, c
+    return out
 
 
 def _solve_points(model, mode, fixed, beta, delta, free_rolling=False, return_y=False):
@@ -142,8 +149,9 @@ def _solve_points(model, mode, fixed, beta, delta, free_rolling=False, return_y=
             c = np.clip(e["f_n"] / (model.m * v * v), -1 / 3.0, 1 / 3.0)
         y[:, 0] = c
         step = np.r_[0.02, np.full(k - 1, 0.05)]
-    fun = _residuals(model, mode, fixed, free_rolling)
-    y, conv, _, _ = solve_batch(fun, y, [beta, delta, fixed_arr], max_iter=40, step_max=step)
+    sel, rsel = _system(model, mode, free_rolling)
+    base = _base(model, beta, delta, fixed_arr if mode == "speed" else 0.0, fixed_arr if mode == "radius" else 0.0)
+    y, conv, _, _ = solve_reduced(model, y, base, sel, rsel, absv=mode == "radius", max_iter=40, step_max=step)
     if mode == "radius":
         v, c = np.abs(y[:, 0]), fixed_arr
         conv = conv & (y[:, 0] > 0.3)
@@ -217,23 +225,6 @@ def _cn0_crossings(res: MMDResult, y):
     return out
 
 
-def _branch_residuals(model, mode, fixed, free_rolling, sgn):
-    """Cn = 0 at fixed δ: unknowns z = [v or c, β, κ_driven...]; residuals normal force, (Σ F·t, drive), M_z."""
-
-    def fun(z, delta, fixed_value):
-        kappa = _kappa(model, z, free_rolling, first=2)
-        if mode == "radius":
-            v, c = np.abs(z[..., 0]), fixed_value
-        else:
-            v, c = fixed_value, z[..., 0]
-        r = model.evaluate(v, c, z[..., 1], delta, kappa)["residuals"]   # [normal, tangential, yaw, drive...]
-        if free_rolling:
-            return r[..., [0, 2]]
-        return np.concatenate([r[..., [0, 2, 1]], r[..., 3:]], axis=-1)
-
-    return fun
-
-
 def cn0_branch(model, res: MMDResult, y, fixed, sgn, step_deg=0.05):
     """The Cn = 0 line solved exactly on a fine δ grid spanning the grid's crossings (vectorised; each δ started
     from the crossing interpolated between the grid columns on its sides).  Returns (δ (deg), Ay (g), β (deg),
@@ -257,10 +248,13 @@ def cn0_branch(model, res: MMDResult, y, fixed, sgn, step_deg=0.05):
     for q in range(1, ycol.shape[1]):
         z0[:, 1 + q] = np.interp(fine, dgrid, ycol[:, q])
     z0[:, 1] *= sgn
-    fun = _branch_residuals(model, res.mode, fixed, res.free_rolling, sgn)
     step = np.r_[3.0 if res.mode == "radius" else 0.02, 0.02, np.full(z0.shape[1] - 2, 0.05)]
     fixed_arr = np.full(fine.size, float(fixed))
-    z, conv, _, _ = solve_batch(fun, z0, [fine * sgn, fixed_arr], max_iter=60, step_max=step)
+    sel, rsel = _system(model, res.mode, res.free_rolling, branch=True)
+    base = _base(model, 0.0, fine * sgn, fixed_arr if res.mode == "speed" else 0.0,
+                 fixed_arr if res.mode == "radius" else 0.0)
+    z, conv, _, _ = solve_reduced(model, z0, base, sel, rsel, absv=res.mode == "radius", max_iter=60,
+                                  step_max=step)
     if res.mode == "radius":
         conv = conv & (z[:, 0] > 0.3)
         ay = z[:, 0] ** 2 * abs(fixed) / G

@@ -165,9 +165,19 @@ class _JitTrim:
         self._merge(counts)
         return R, DW, DS
 
-    def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups, chain=False):
+    def newton(self, x0, params, tol, max_iter, step_max, lam_fail, stall, groups, chain=False, reduced=None):
+        """:func:`lapsim.solvers.trim_jit.trim_newton` from the starts x0 (n, k) at params [v, c(, ci)] (each (n,)
+        or scalar); ``reduced`` = (base (n, k_trim + 2), sel (m,), rsel (m,), absv): the reduced system of
+        :func:`solve_reduced` instead (params then [ci] or empty)."""
         x0 = np.ascontiguousarray(x0, dtype=float)
         n, k = x0.shape
+        if reduced is None:
+            base, sel, rsel, absv = np.zeros((0, 2)), self._zeros[:0], self._zeros[:0], False
+        else:
+            base, sel, rsel, absv = reduced
+            base = np.ascontiguousarray(base, dtype=float)
+            sel, rsel = (np.ascontiguousarray(a, dtype=np.int64) for a in (sel, rsel))
+            params = [np.zeros(n), np.zeros(n), *params]
         ps = [np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (n,))) for p in params]
         X = np.empty((n, k))
         OK = np.empty(n, dtype=np.bool_)
@@ -180,8 +190,8 @@ class _JitTrim:
         sn, sf = (-1, 0.0) if stall is None else (int(stall[0]), float(stall[1]))
         self._mod.trim_newton(x0, ps[0], ps[1], self._cars(ps, n), self.PAR, self.TFP, self.TRP, self.side,
                               self.kidx, self.dint, self.dflt, self.compliant, _FD_STEP, float(tol), int(max_iter),
-                              step, float(lam_fail), sn, sf, 0 if groups is None else int(groups), bool(chain), X,
-                              OK, NORM, ITERS, F, J, counts)
+                              step, float(lam_fail), sn, sf, 0 if groups is None else int(groups), bool(chain),
+                              base, sel, rsel, bool(absv), X, OK, NORM, ITERS, F, J, counts)
         self._merge(counts)
         return X, OK, NORM, ITERS, F, J
 
@@ -408,12 +418,13 @@ class CorneringModel:
 
 
 # --------------------------------------------------------------------------------------------------------------
-# Batched damped Newton (Levenberg-Marquardt) with forward-difference Jacobians
+# Batched damped Newton (Levenberg-Marquardt): the trim kernel's
 # --------------------------------------------------------------------------------------------------------------
 def solve_batch(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, stall=None):
-    """Solve fun(x, *params) = 0 for every element of a batch.
+    """Solve fun(x, *params) = 0 for every element of a batch: fun a model's :meth:`CorneringModel.trim_residuals`
+    (the trim kernel's iteration, :func:`_newton`).
 
-    x0: (N, k); params: arrays (N,) broadcast to the elements; fun maps (M, k) and (M,) params to (M, k).
+    x0: (N, k); params: arrays (N,) broadcast to the elements ([v, c] or [v, c, ci]).
     Returns (x, converged (N,), residual norm (N,), iterations (N,)).  Each element has its own damping and
     convergence test, so its iterates never depend on the rest of the batch.
     """
@@ -421,98 +432,38 @@ def solve_batch(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1
     return x, ok, norm, iters
 
 
-#: per number of unknowns: forward-difference steps, identity, perturbation offsets (the generic iteration)
-_NEWTON_CONST: dict = {}
-
-
 def _newton(fun, x0, params, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4, stall=None, groups=None,
             chain=False):
-    """:func:`solve_batch`, also returning the last residuals and Jacobians.
-
-    On a model's :meth:`CorneringModel.trim_residuals` this is the compiled iteration
-    (:func:`lapsim.solvers.trim_jit.trim_newton`, analytic Jacobians), with its options ``groups`` = K (the rows
-    are consecutive blocks of K candidates of one search element in increasing order of the searched parameter;
-    after a block's first failure its later candidates are dropped) and ``chain`` (a block's candidates solved in
-    order, each warm-started from its predecessor's trim).  Any other residual function (the MMD's reduced
-    systems, :mod:`lapsim.solvers.mmd`) is iterated here with the same rules and forward-difference Jacobians
-    (step ``trim_settings.FD_STEP``)."""
+    """:func:`solve_batch`, also returning the last residuals and Jacobians: the compiled iteration
+    (:func:`lapsim.solvers.trim_jit.trim_newton`, analytic Jacobians) on a model's
+    :meth:`CorneringModel.trim_residuals`, with its options ``groups`` = K (the rows are consecutive blocks of K
+    candidates of one search element in increasing order of the searched parameter; after a block's first failure
+    its later candidates are dropped) and ``chain`` (a block's candidates solved in order, each warm-started from
+    its predecessor's trim)."""
+    if getattr(fun, "__func__", None) is not CorneringModel.trim_residuals:
+        raise TypeError("_newton: the iteration is the trim kernel's; pass a CorneringModel's trim_residuals")
     x = np.array(x0, dtype=float)
     N, k = x.shape
     params = [np.broadcast_to(np.asarray(p, dtype=float), (N,)).copy() for p in params]
     step_max = np.full(k, 0.15) if step_max is None else np.asarray(step_max, dtype=float)
-    if getattr(fun, "__func__", None) is CorneringModel.trim_residuals:
-        return fun.__self__.jit_eval().newton(x, params, tol, max_iter, step_max, lam_fail, stall, groups, chain)
-    if groups is not None:
-        raise ValueError("_newton: groups are an option of the trim residuals' compiled iteration")
-    const = _NEWTON_CONST.get(k)
-    if const is None:
-        h = np.full(k, _FD_STEP)
-        eye = np.eye(k)
-        offsets = np.concatenate([np.zeros((1, k)), eye * h], axis=0)[None]
-        const = _NEWTON_CONST[k] = (h[None, :, None], eye, offsets)
-    h3, eye, offsets = const
-    k1 = k + 1
+    return fun.__self__.jit_eval().newton(x, params, tol, max_iter, step_max, lam_fail, stall, groups, chain)
 
-    def eval_with_jac(xs, ps):
-        n = xs.shape[0]
-        pert = xs[:, None, :] + offsets  # (n, k+1, k)
-        pp = [p.repeat(k1) for p in ps]
-        f = fun(pert.reshape(n * k1, k), *pp).reshape(n, k1, k)
-        f0 = f[:, 0, :]
-        jac = ((f[:, 1:, :] - f0[:, None, :]) / h3).transpose(0, 2, 1)  # (n, k_res, k_var)
-        return f0, jac
 
-    f, jac = eval_with_jac(x, params)
-    norm = np.sqrt((f * f).sum(axis=1))
-    lam = np.full(N, 1e-9)
-    conv = np.abs(f).max(axis=1) < tol
-    fail = ~np.isfinite(norm)
-    iters = np.zeros(N, dtype=int)
-    norm0 = norm.copy()
-    for it in range(max_iter):
-        act = (~(conv | fail)).nonzero()[0]
-        na = act.size
-        if na == 0:
-            break
-        full = na == N        # every element active: whole arrays instead of gathers (the same values)
-        J = jac if full else jac[act]
-        F = f if full else f[act]
-        JT = J.transpose(0, 2, 1)
-        A = JT @ J
-        diag = A.diagonal(axis1=1, axis2=2)
-        lam_a = lam if full else lam[act]
-        A = A + (lam_a[:, None] * (diag + 1e-12))[..., None] * eye
-        g = np.einsum("nij,nj->ni", JT, F)
-        try:
-            dx = -np.linalg.solve(A, g[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            dx = -np.einsum("nij,nj->ni", np.linalg.pinv(A), g)
-        scale = (np.abs(dx) / step_max).max(axis=1)
-        dx = dx / np.maximum(scale, 1.0)[:, None]
-        if full:
-            xt = x + dx
-            ft, jt = eval_with_jac(xt, params)
-        else:
-            xt = x[act] + dx
-            ft, jt = eval_with_jac(xt, [p[act] for p in params])
-        nt = np.sqrt((ft * ft).sum(axis=1))
-        ok = np.isfinite(nt) & (nt < (norm if full else norm[act]))
-        if full and ok.all():
-            x, f, jac, norm = xt, ft, jt, nt
-            lam = np.maximum(lam / 5.0, 1e-12)
-            iters += 1
-        else:
-            acc = act[ok]
-            x[acc], f[acc], jac[acc], norm[acc] = xt[ok], ft[ok], jt[ok], nt[ok]
-            lam[acc] = np.maximum(lam[acc] / 5.0, 1e-12)
-            rej = act[~ok]
-            lam[rej] = lam[rej] * 8.0
-            iters[act] += 1
-        conv = np.abs(f).max(axis=1) < tol
-        fail = fail | (lam > lam_fail) | ~np.isfinite(norm)
-        if stall is not None and it + 1 >= stall[0]:  # fail fast: no real progress after stall[0] iterations
-            fail = fail | (~conv & (norm > stall[1] * norm0))
-    return x, conv & ~fail, norm, iters, f, jac
+def solve_reduced(model, z0, base, sel, rsel, absv=False, tol=TOL, max_iter=40, step_max=None, lam_fail=1e4):
+    """A reduced system of the trim equations solved by the trim kernel's damped Newton (the MMD's constant-radius,
+    constant-speed and Cn = 0 systems, :mod:`lapsim.solvers.mmd`).
+
+    The extended state of every element is base (N, k + 2) [δ, β, κ_driven..., v, c] (k = model.n_unknowns) with
+    the components ``sel`` (m,) unknown, started from z0 (N, m) (the speed v = |s_v| with ``absv``); the
+    residuals are the rows ``rsel`` (m,) of :meth:`CorneringModel.trim_residuals` (normal force, tangential force,
+    yaw moment, drive distribution...), their Jacobian the analytic one (forward differences for compliant
+    models).  Returns (z, converged (N,), residual norm (N,), iterations (N,))."""
+    z = np.array(z0, dtype=float)
+    N, m = z.shape
+    step_max = np.full(m, 0.15) if step_max is None else np.asarray(step_max, dtype=float)
+    X, OK, NORM, ITERS, _f, _j = model.jit_eval().newton(z, [], tol, max_iter, step_max, lam_fail, None, None,
+                                                          reduced=(base, sel, rsel, absv))
+    return X, OK, NORM, ITERS
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -1388,4 +1339,4 @@ def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
 
 
 __all__ = ["CorneringModel", "TrimResult", "trim", "limit_on_radius", "lateral_limit", "solve_batch",
-           "classify_limit", "CORNERS", "AXLES"]
+           "solve_reduced", "classify_limit", "CORNERS", "AXLES"]

@@ -386,9 +386,25 @@ def eval_one(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
         eval_jac(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, f, jac, XK[2], XK[3],
                  W, CS, XK, JB, D)
         return
-    xp: cython.double[::1] = XK[0]
-    rp: cython.double[::1] = XK[1]
-    k = x.shape[0]
+    _eval_fd(x, v, c, x.shape[0], kappa_idx[0:0], 1.0, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt,
+             h, counts, f, jac, want_jac, W, CS, XK)
+
+
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
+def _eval_fd(x: cython.const[cython.double][::1], v: cython.double, c: cython.double, m: cython.Py_ssize_t,
+             sel: cython.const[cython.longlong][::1], sg: cython.double, par: cython.const[cython.double][::1],
+             kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t,
+             TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1],
+             side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
+             dflt: cython.const[cython.double][::1], h: cython.double, counts: cython.longlong[:, ::1],
+             f: cython.double[::1], jac: cython.double[:, ::1], want_jac: cython.bint, W: cython.double[:, ::1],
+             CS: cython.double[:, ::1], XK: cython.double[:, ::1]) -> cython.void:
+    """Residuals f (k,) of the state s = (x (k,), v, c) and, with ``want_jac``, forward-difference columns
+    jac[:, j] = (R(s + h·e_d) − f)/h, j < m, each perturbed state evaluated in full on the limited-slip pieces of
+    s (:func:`_residuals_p`): direction d = j (the unknowns x; ``sel`` empty) or d = sel[j] of the extended state
+    [x..., v, c] (sel (m,) int64; the speed stepped by sg·h: sg = −1 where v = |s_v| of a negative s_v)."""
     cb, sb, v2 = state(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, W)
     cos_sin(W[7], CS)
     piece = cython.declare(cython.double[2])
@@ -397,15 +413,27 @@ def eval_one(x: cython.const[cython.double][::1], v: cython.double, c: cython.do
     _residuals_p(v, c, par, dint, dflt, cb, sb, v2, W, CS, f, piece, True)
     if not want_jac:
         return
+    xp: cython.double[::1] = XK[0]
+    rp: cython.double[::1] = XK[1]
+    k = x.shape[0]
     j: cython.Py_ssize_t
     q: cython.Py_ssize_t
-    for j in range(k):
+    d: cython.Py_ssize_t
+    for j in range(m):
+        d = j if sel.shape[0] == 0 else sel[j]
         for q in range(k):
             xp[q] = x[q] + 0.0
-        xp[j] = x[j] + h
-        cb2, sb2, v22 = state(xp, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, W)
+        vp = v
+        cp = c
+        if d < k:
+            xp[d] = x[d] + h
+        elif d == k:
+            vp = v + sg * h
+        else:
+            cp = c + h
+        cb2, sb2, v22 = state(xp, vp, cp, par, kappa_idx, n_drv, TFP, TRP, side, compliant, counts, W)
         cos_sin(W[7], CS)
-        _residuals_p(v, c, par, dint, dflt, cb2, sb2, v22, W, CS, rp, piece, False)
+        _residuals_p(vp, cp, par, dint, dflt, cb2, sb2, v22, W, CS, rp, piece, False)
         for q in range(k):
             jac[q, j] = (rp[q] - f[q]) / h
 
@@ -684,6 +712,66 @@ def _put(JX: cython.double[:, ::1], RV: cython.double[::1], RC: cython.double[::
         RC[row] = value
 
 
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
+def sel_eval(z: cython.const[cython.double][::1], base: cython.const[cython.double][::1],
+             sel: cython.const[cython.longlong][::1], rsel: cython.const[cython.longlong][::1], absv: cython.bint,
+             par: cython.const[cython.double][::1], kappa_idx: cython.const[cython.longlong][::1],
+             n_drv: cython.Py_ssize_t, TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1],
+             side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
+             dflt: cython.const[cython.double][::1], h: cython.double, counts: cython.longlong[:, ::1],
+             f: cython.double[::1], jac: cython.double[:, ::1], want_jac: cython.bint, W: cython.double[:, ::1],
+             CS: cython.double[:, ::1], XK: cython.double[:, ::1], JB: cython.double[:, :, ::1],
+             D: cython.double[:, ::1], S: cython.double[:, ::1], SJ: cython.double[:, ::1]) -> cython.void:
+    """A reduced system of the trim equations (the MMD's, :mod:`lapsim.solvers.mmd`): the extended state
+    s = base (k + 2,) [δ, β, κ_driven..., v, c] with s[sel] = z (m,) the unknowns (the speed v = |s_v| with
+    ``absv``), residuals f (m,) = R[rsel] and, with ``want_jac``, jac (m, m) = ∂R[rsel]/∂s[sel] -- the columns
+    of :func:`eval_jac` (rigid: JX, ∂R/∂v, ∂R/∂c) or forward differences (compliant, :func:`_eval_fd`).
+    ``W`` ... ``D``: :func:`new_bufs` (k); S (4, k + 2), SJ (k, k + 2) scratch."""
+    kf = base.shape[0] - 2
+    m = sel.shape[0]
+    sx: cython.double[::1] = S[0]
+    i: cython.Py_ssize_t
+    j: cython.Py_ssize_t
+    q: cython.Py_ssize_t
+    d: cython.Py_ssize_t
+    ri: cython.Py_ssize_t
+    for q in range(kf + 2):
+        sx[q] = base[q]
+    for j in range(m):
+        sx[sel[j]] = z[j]
+    v = sx[kf]
+    sg = 1.0
+    if absv and v < 0.0:
+        v = -v
+        sg = -1.0
+    c = sx[kf + 1]
+    r: cython.double[::1] = S[1, 0:kf]
+    rigid: cython.bint = want_jac and not compliant
+    if rigid:
+        eval_jac(sx[0:kf], v, c, par, kappa_idx, n_drv, TFP, TRP, side, dint, dflt, counts, r, SJ, S[2, 0:kf],
+                 S[3, 0:kf], W, CS, XK, JB, D)
+    else:
+        _eval_fd(sx[0:kf], v, c, m, sel, sg, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts,
+                 r, SJ, want_jac, W, CS, XK)
+    for i in range(m):
+        ri = rsel[i]
+        f[i] = r[ri]
+        if not want_jac:
+            continue
+        for j in range(m):
+            d = sel[j]
+            if not rigid:
+                jac[i, j] = SJ[ri, j]
+            elif d < kf:
+                jac[i, j] = SJ[ri, d]
+            elif d == kf:
+                jac[i, j] = sg * S[2, ri]
+            else:
+                jac[i, j] = S[3, ri]
+
+
 def trim_eval(X: cython.const[cython.double][:, ::1], V: cython.const[cython.double][::1],
               C: cython.const[cython.double][::1], CI: cython.const[cython.longlong][::1],
               PAR: cython.const[cython.double][:, ::1], TFP: cython.const[cython.double][::1],
@@ -910,6 +998,8 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
                 dflt: cython.const[cython.double][::1], compliant: cython.bint, h: cython.double, tol: cython.double,
                 max_iter: cython.int, step_max: cython.const[cython.double][::1], lam_fail: cython.double,
                 stall_n: cython.int, stall_f: cython.double, groups: cython.int, chain: cython.bint,
+                BASE: cython.const[cython.double][:, ::1], SEL: cython.const[cython.longlong][::1],
+                RSEL: cython.const[cython.longlong][::1], absv: cython.bint,
                 X: cython.double[:, ::1], OK: cython.uchar[::1], NORM: cython.double[::1],
                 ITERS: cython.longlong[::1], F: cython.double[:, ::1], J: cython.double[:, :, ::1],
                 counts: cython.longlong[:, ::1]):
@@ -926,7 +1016,11 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
     start than X0[j] alone), and the candidates after a block's first failure are not solved (reported failed
     with ITERS 0, their Jacobians zero): the limit search uses only the leading run of converged candidates and
     the first failure.  Outputs X (n, k), OK (n,) bool converged and not failed, NORM (n,) |F|₂, ITERS (n,)
-    int64, F (n, k) last residuals, J (n, k, k).  Runs without the GIL."""
+    int64, F (n, k) last residuals, J (n, k, k).
+
+    A reduced system (SEL non-empty, :func:`sel_eval`): the unknowns X0 (n, m) are the components SEL (m,) of the
+    extended states BASE (n, k + 2) [δ, β, κ_driven..., v, c] (the rest held; v = |s_v| with ``absv``), the
+    residuals the rows RSEL (m,) of the trim residuals; V and C are then not read.  Runs without the GIL."""
     cython.declare(c=cython.double, conv=cython.bint, fail=cython.bint, fail_at=cython.Py_ssize_t, first=cython.bint)
     cython.declare(fmin=cython.Py_ssize_t, gsize=cython.Py_ssize_t, iters=cython.Py_ssize_t, k=cython.Py_ssize_t)
     cython.declare(lam=cython.double, mx=cython.double, never=cython.Py_ssize_t)
@@ -936,12 +1030,16 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
     n = X0.shape[0]
     k = X0.shape[1]
     n_drv: cython.Py_ssize_t = dint[0]
-    W, CS, XK, JB, D = new_bufs(k)
+    nsel: cython.Py_ssize_t = SEL.shape[0]
+    kf = BASE.shape[1] - 2 if nsel > 0 else k
+    W, CS, XK, JB, D = new_bufs(kf)
     Wv: cython.double[:, ::1] = W
     CSv: cython.double[:, ::1] = CS
     XKv: cython.double[:, ::1] = XK
     JBv: cython.double[:, :, ::1] = JB
     Dv: cython.double[:, ::1] = D
+    Sv: cython.double[:, ::1] = np.empty((4, kf + 2))
+    SJv: cython.double[:, ::1] = np.zeros((kf, kf + 2))
     xt: cython.double[::1] = np.empty(k)
     ft: cython.double[::1] = np.empty(k)
     jt: cython.double[:, ::1] = np.empty((k, k))
@@ -981,8 +1079,12 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
             else:
                 for q in range(k):
                     x[q] = X0[e, q]
-            eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
-                     True, Wv, CSv, XKv, JBv, Dv)
+            if nsel == 0:
+                eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
+                         True, Wv, CSv, XKv, JBv, Dv)
+            else:
+                sel_eval(x, BASE[e], SEL, RSEL, absv, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt,
+                         h, counts, f, jac, True, Wv, CSv, XKv, JBv, Dv, Sv, SJv)
             s = 0.0
             for q in range(k):
                 s += f[q] * f[q]
@@ -998,8 +1100,12 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
                 if conv or fail:
                     break
                 lm_trial(jac, f, lam, step_max, x, dx, xt)
-                eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft,
-                         jt, True, Wv, CSv, XKv, JBv, Dv)
+                if nsel == 0:
+                    eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft,
+                             jt, True, Wv, CSv, XKv, JBv, Dv)
+                else:
+                    sel_eval(xt, BASE[e], SEL, RSEL, absv, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint,
+                             dflt, h, counts, ft, jt, True, Wv, CSv, XKv, JBv, Dv, Sv, SJv)
                 st = 0.0
                 for q in range(k):
                     st += ft[q] * ft[q]
