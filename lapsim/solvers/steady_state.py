@@ -305,11 +305,15 @@ class CorneringModel:
         return g
 
     # -- tires ------------------------------------------------------------------------------------------------
-    def tire_forces(self, fz, kappa, alpha, gamma):
+    def slip_stiffness(self, fz, kappa, alpha, gamma):
+        """(∂F_x/∂κ, ∂F_y/∂α) per wheel (..., 4) at the tire inputs: the tire kernels' analytic partial derivatives
+        (:func:`lapsim.tires.tire_jit.slip_stiffness`)."""
+        from lapsim.tires.tire_jit import slip_stiffness
+
         if self.same_tire:
-            return self.tire_f.forces(fz, kappa, alpha, gamma, self.side)
-        f = self.tire_f.forces(fz[..., :2], kappa[..., :2], alpha[..., :2], gamma[..., :2], self.side[:2])
-        r = self.tire_r.forces(fz[..., 2:], kappa[..., 2:], alpha[..., 2:], gamma[..., 2:], self.side[2:])
+            return slip_stiffness(self.tire_f, fz, kappa, alpha, gamma, self.side)
+        f = slip_stiffness(self.tire_f, fz[..., :2], kappa[..., :2], alpha[..., :2], gamma[..., :2], self.side[:2])
+        r = slip_stiffness(self.tire_r, fz[..., 2:], kappa[..., 2:], alpha[..., 2:], gamma[..., 2:], self.side[2:])
         return tuple(np.concatenate([a, b], axis=-1) for a, b in zip(f, r))
 
     def peak_slips(self, fz, gamma):
@@ -580,18 +584,13 @@ def classify_limit(model: CorneringModel, ch: dict):
 
     An axle is *laterally saturated* when its side force no longer grows with slip angle
     (ΣdFy/dα < SAT_STIFFNESS × its cornering stiffness), a driven axle is *traction-saturated* when one of its
-    driven wheels' Fx no longer grows with slip ratio.  Both axles saturated: "total grip"; only the front:
+    driven wheels' Fx no longer grows with slip ratio (the slopes: the tire kernels' analytic partial derivatives,
+    :meth:`CorneringModel.slip_stiffness`).  Both axles saturated: "total grip"; only the front:
     "front axle" (limit understeer); only the rear: "rear axle" (limit oversteer or rear traction); neither:
     "yaw balance" (the yaw moment cannot be trimmed although both axles still have grip).
     """
     fz, kappa, alpha, gamma = ch["fz"], ch["kappa"], ch["alpha"], ch["gamma"]
-    h = 1e-5
-    # the four central differences in one tire call (elementwise: the same values as four calls)
-    st = lambda a, b, c_, d: np.stack([a, b, c_, d])  # noqa: E731
-    fx4, fy4, _ = model.tire_forces(st(fz, fz, fz, fz), st(kappa, kappa, kappa + h, kappa - h),
-                                    st(alpha + h, alpha - h, alpha, alpha), st(gamma, gamma, gamma, gamma))
-    dfy = (fy4[0] - fy4[1]) / (2 * h)
-    dfx = (fx4[2] - fx4[3]) / (2 * h)
+    dfx, dfy = model.slip_stiffness(fz, kappa, alpha, gamma)
     fzc = np.maximum(fz, 1.0)
     c0y = np.concatenate([model.tire_f.cornering_stiffness(fzc[..., :2], gamma[..., :2]),
                           model.tire_r.cornering_stiffness(fzc[..., 2:], gamma[..., 2:])], axis=-1)

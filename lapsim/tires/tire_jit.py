@@ -301,6 +301,12 @@ def _fiala(P: cython.const[cython.double][::1], fz: cython.double, kappa: cython
                     D[8] = -sg * 2.0 * w * (e1 * m_f + e2 * h_f)
                     D[9] = -sg * 2.0 * w * (e1 * m_k + e2 * h_k)
                     D[10] = -sg * 2.0 * w * (e1 * m_a + e2 * h_a)
+                if sg == 0.0:
+                    # α = 0: sg·|tan α| = tan α on both sides, so F_y ≈ C_α·tan α and M_z ≈ −(2/3)·w·C_α·tan α
+                    # (the terms above carry sg², 1 on either side but 0 here); m_a = 0 at tan α = 0
+                    D[6] = c2 * ca / (3.0 * muf) * da
+                    if w != 0.0:
+                        D[10] = 2.0 * w * e2 * ca / (3.0 * muf) * da
             else:
                 D[4] = sg * m_f
                 D[5] = sg * m_k
@@ -453,6 +459,21 @@ def tire_array(P: cython.const[cython.double][::1], X: cython.const[cython.doubl
             out[2, i] = mz
 
 
+def slip_stiffness_array(P: cython.const[cython.double][::1], X: cython.const[cython.double][:, ::1],
+                         counts: cython.longlong[::1], out: cython.double[:, ::1]) -> cython.void:
+    """The slip stiffnesses of :func:`tire_point_d` over flat arrays: ``X`` (5, n) as :func:`tire_array`; writes
+    rows ∂F_x/∂κ (N) and ∂F_y/∂α (N/rad) of ``out`` (2, n); counts (5,) int64 receives the Magic Formula's clip
+    events (any tire model)."""
+    D_a = np.empty((3, 4))
+    D: cython.double[:, ::1] = D_a
+    i: cython.Py_ssize_t
+    with cython.nogil:
+        for i in range(X.shape[1]):
+            tire_point_d(P, X[0, i], X[1, i], X[2, i], X[3, i], X[4, i], counts, D)
+            out[0, i] = D[0, 1]
+            out[1, i] = D[1, 2]
+
+
 def friction_mu_array(P: cython.const[cython.double][::1], fz: cython.const[cython.double][::1],
                       lateral: cython.bint, out: cython.double[::1]) -> cython.void:
     """The friction tire's mu(Fz) (1) of one direction (``lateral``: mu_y, else mu_x) at loads fz (n,) (N) into
@@ -477,6 +498,26 @@ def forces(tire, fz, kappa, alpha, gamma, side):
     out = np.empty((3, X.shape[1]))
     tire_array(P, X, out)
     return out[0].reshape(shape), out[1].reshape(shape), out[2].reshape(shape)
+
+
+def slip_stiffness(tire, fz, kappa, alpha, gamma, side):
+    """(∂F_x/∂κ, ∂F_y/∂α) of any tire model at the inputs (broadcast as numpy does): the analytic partial
+    derivatives of :func:`tire_point_d`, the ones the trim Jacobian uses; a Magic Formula tire's clip events go to
+    its bookkeeping (``warnings()``) as its force calls' do."""
+    from lapsim.tires import mf52_jit
+
+    P = pack(tire)
+    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (fz, kappa, alpha, gamma, side)))
+    shape = args[0].shape
+    X = np.empty((5, args[0].size))
+    for row, a in zip(X, args):
+        row[:] = a.ravel()
+    out = np.empty((2, X.shape[1]))
+    counts = np.zeros(5, dtype=np.int64)
+    slip_stiffness_array(P, X, counts, out)
+    if counts.any():
+        mf52_jit.add_counts(tire, counts)
+    return out[0].reshape(shape), out[1].reshape(shape)
 
 
 def friction_mu(tire, fz, lateral):

@@ -117,3 +117,41 @@ def test_fiala_forces_bounded_by_the_friction(fz, kappa, alpha):
     fx, fy, mz = (float(a) for a in tire.forces(fz, kappa, alpha))
     assert abs(fx) <= 1.6 * fz * (1 + 1e-12) and abs(fy) <= 1.6 * fz * (1 + 1e-12)
     assert fy * alpha >= 0.0 and mz * alpha <= 0.0
+
+
+def test_slip_stiffness_is_the_kernels_partials():
+    """tire_jit.slip_stiffness (classify_limit's slopes): the linear tire's stiffnesses in closed form, and for
+    every model the entries ∂F_x/∂κ, ∂F_y/∂α of tire_point_d, broadcast over the inputs' shape."""
+    lin = LinearTire(45000.0, 60000.0)
+    dfx, dfy = T.slip_stiffness(lin, np.full((2, 3), 1500.0), 0.01, np.linspace(-0.02, 0.02, 3), 0.0, 1.0)
+    assert dfx.shape == dfy.shape == (2, 3)
+    np.testing.assert_allclose(np.abs(dfy), 45000.0, rtol=1e-12)
+    np.testing.assert_allclose(np.abs(dfx), 60000.0, rtol=1e-12)
+    counts, D = np.zeros(5, np.int64), np.zeros((3, 4))
+    for name in sorted(TIRES):
+        tire = TIRES[name]()
+        fz, kap, al = np.array([300.0, 1500.0]), np.array([0.02, -0.1]), np.array([0.05, -0.2])
+        dfx, dfy = T.slip_stiffness(tire, fz, kap, al, 0.01, np.array([1.0, -1.0]))
+        for i, side in enumerate((1.0, -1.0)):
+            T.tire_point_d(T.pack(tire), fz[i], kap[i], al[i], 0.01, side, counts, D)
+            assert (dfx[i], dfy[i]) == (D[0, 1], D[1, 2])
+
+
+@pytest.mark.parametrize("name", sorted(TIRES))
+def test_partials_at_zero_slip_angle_are_the_limits(name):
+    """At α = 0 exactly (sign(α) = 0: the straight-ahead state, the MMD's origin) the partials equal the central
+    difference across it; the Fiala tire's ∂F_y/∂α is C_α and its ∂M_z/∂α −(2/3)·w·C_α there (F_y ≈ C_α tan α,
+    M_z ≈ −(2/3) w C_α tan α for small α)."""
+    tire = TIRES[name]()
+    P, counts, D = T.pack(tire), np.zeros(5, np.int64), np.zeros((3, 4))
+    h = 1e-7
+    for fz, kappa in ((1000.0, 0.0), (2500.0, 0.01)):
+        T.tire_point_d(P, fz, kappa, 0.0, 0.0, 1.0, counts, D)
+        fd = (np.array(T.tire_point(P, fz, kappa, h, 0.0, 1.0, counts))
+              - T.tire_point(P, fz, kappa, -h, 0.0, 1.0, counts)) / (2 * h)
+        np.testing.assert_allclose(D[:, 2], fd, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(fd).max()))
+    if isinstance(tire, FialaTire):
+        T.tire_point_d(P, 1000.0, 0.0, 0.0, 0.0, 1.0, counts, D)
+        assert D[1, 2] == pytest.approx(45000.0, rel=1e-15)
+        w = 0.2 if name == "fiala-width" else 0.0
+        assert D[2, 2] == pytest.approx(-2.0 / 3.0 * w * 45000.0, rel=1e-15, abs=1e-12)
