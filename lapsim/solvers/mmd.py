@@ -306,15 +306,11 @@ def _summary(model, res: MMDResult, mode, fixed, sgn, y) -> dict:
     else:
         s["ay_trim_g"] = float(lateral_limit(model, np.array([res.value]), direction=sgn)[0] / G)
     # control and stability derivatives at the origin (per degree): Milliken's N_δ, N_β — partial derivatives at
-    # the origin point's speed and curvature (yaw rate held), normalised like Cn
+    # the origin point's speed and curvature (yaw rate held), normalised like Cn: the trim kernel's Jacobian of
+    # the yaw residual M_z/(m·g·l) in δ and β (all κ = 0; the turn's sign cancels: Cn and the angles flip together)
     v0, c0, e0, conv0 = _solve_points(model, mode, fixed, np.zeros(1), np.zeros(1), res.free_rolling)
     if conv0[0]:
-        h = math.radians(0.1)
-        kap = np.zeros((4, 4))
-        pts_b = np.array([0.0, 0.0, h, -h]) * sgn
-        pts_d = np.array([h, -h, 0.0, 0.0]) * sgn
-        e = model.evaluate(np.repeat(v0, 4), np.repeat(c0, 4), pts_b, pts_d, kap)
-        cnp = sgn * e["m_z"] / (model.mg * model.l)
-        s["cn_per_deg_steer"] = float((cnp[0] - cnp[1]) / (2 * 0.1))
-        s["cn_per_deg_beta"] = float((cnp[2] - cnp[3]) / (2 * 0.1))
+        _, jac = model.jit_eval()(np.zeros((1, model.n_unknowns)), [v0, c0], True)
+        s["cn_per_deg_steer"] = float(jac[0, 2, 0] * math.radians(1.0))
+        s["cn_per_deg_beta"] = float(jac[0, 2, 1] * math.radians(1.0))
     return s

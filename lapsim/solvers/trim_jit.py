@@ -799,8 +799,12 @@ def trim_eval(X: cython.const[cython.double][:, ::1], V: cython.const[cython.dou
     e: cython.Py_ssize_t
     with cython.nogil:
         for e in range(n):
-            eval_one(X[e], V[e], C[e], PAR[CI[e]], kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
-                     counts, F[e], J[e] if want_jac else jac, want_jac, Wv, CSv, XKv, JBv, Dv)
+            if want_jac:    # (not a conditional expression of two memoryviews: Cython's acquisition count)
+                eval_one(X[e], V[e], C[e], PAR[CI[e]], kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
+                         counts, F[e], J[e], True, Wv, CSv, XKv, JBv, Dv)
+            else:
+                eval_one(X[e], V[e], C[e], PAR[CI[e]], kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h,
+                         counts, F[e], jac, False, Wv, CSv, XKv, JBv, Dv)
 
 
 #: Per-wheel rows of :func:`trim_detail`'s output DW (n, N_DETAIL_W, 4) and its scalars DS (n, N_DETAIL_S).
