@@ -73,12 +73,12 @@ def _set_ay(F: CMat, k: cython.Py_ssize_t, ay: cython.double, el: Mat, e: cython
 @cython.exceptval(check=False)
 @cython.nogil
 def _steady_margin(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, v: cython.double, ay: cython.double, el: Mat,
-                   fz: Vec, p: Vec) -> cython.double:
+                   fz: Vec) -> cython.double:
     """The point-mass steady margin (N) at (v m/s, ay m/s²): the drive margin P_drive − R − D at ax = 0 or the
     lateral margin m·g·(1 − min(max ρ, 10)) of the worst axle, whichever is smaller (> 0: the car holds speed v
-    at ay); el (1, NE), fz, p (4,): scratch."""
+    at ay); el (1, NE), fz (4,): scratch."""
     _set_ay(F, k, ay, el, 0)
-    lat_f, lat_r, rolling, cf, cr = combined_caps(F, I, k, TB, el, 0, v, 0.0, fz, p)
+    lat_f, lat_r, rolling, cf, cr = combined_caps(F, I, k, TB, el, 0, v, 0.0, fz)
     rho = 0.0
     j: cython.Py_ssize_t
     r: cython.double
@@ -119,15 +119,14 @@ def ay_pm(F: CMat, I: CIMat, TB: CMat, v: CVec, lo_in: CVec, hi_in: CVec, ftol: 
     E = v.shape[0]
     el: Mat = np.zeros((1, NE))
     fz: Vec = np.empty(4)
-    p: Vec = np.empty(4)
     B: Mat = np.empty((NIL, E))  # the Illinois state (powertrain_jit.illinois_start)
     e: cython.Py_ssize_t
     x: cython.double
     done: cython.bint
     with cython.nogil:
         for e in range(E):
-            f_lo = nmax(_steady_margin(F, I, k, TB, v[e], lo_in[e], el, fz, p), 0.0)
-            f_hi = _steady_margin(F, I, k, TB, v[e], hi_in[e], el, fz, p)
+            f_lo = nmax(_steady_margin(F, I, k, TB, v[e], lo_in[e], el, fz), 0.0)
+            f_hi = _steady_margin(F, I, k, TB, v[e], hi_in[e], el, fz)
             illinois_start(B, e, lo_in[e], hi_in[e], f_lo, f_hi)
         for _ in range(60):
             done = True
@@ -135,7 +134,7 @@ def ay_pm(F: CMat, I: CIMat, TB: CMat, v: CVec, lo_in: CVec, hi_in: CVec, ftol: 
                 if B[IL_FOUND, e] != 0.0:  # its root is kept, and it is done: not evaluated again
                     continue
                 x = illinois_next(B, e)
-                if not illinois_record(B, e, x, _steady_margin(F, I, k, TB, v[e], x, el, fz, p), 1e-12, ftol):
+                if not illinois_record(B, e, x, _steady_margin(F, I, k, TB, v[e], x, el, fz), 1e-12, ftol):
                     done = False
             if done:
                 break

@@ -15,7 +15,7 @@ cdef (double, double, double) loads_caps(const double[:, ::1] F, const long long
 cdef (double, double, double, double, double) combined_caps(const double[:, ::1] F, const long long[:, ::1] I,
                                                             Py_ssize_t k, const double[:, ::1] TB,
                                                             double[:, ::1] el, Py_ssize_t e, double v, double a,
-                                                            double[::1] fz, double[::1] p) noexcept nogil
+                                                            double[::1] fz) noexcept nogil
 cdef void illinois_start(double[:, ::1] B, Py_ssize_t s, double lo, double hi, double f_lo,
                          double f_hi) noexcept nogil
 cdef double illinois_next(double[:, ::1] B, Py_ssize_t s) noexcept nogil

@@ -415,59 +415,13 @@ def corner_loads(F: CMat, k: cython.Py_ssize_t, v: cython.double, a: cython.doub
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
-def _capacities(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py_ssize_t, comb: cython.bint, el: Mat,
-                e: cython.Py_ssize_t, fz: Vec, p: Vec) -> cython.void:
-    """Longitudinal capacities (N) of the four tires at loads fz (4,) into p (4,) (TB rows ``tab``, ``tab + 1``:
-    T_DRIVE or T_BRAKE), reduced by the friction ellipse sqrt(1 − ρ²) of their axle when ``comb``
-    (ρ = m·|ay|·share / Σ μy·Fz of the axle)."""
-    inv = F[k, F_INV]
-    xtop = F[k, F_XTOP]
-    nf: cython.Py_ssize_t = I[k, I_NF]
-    goff: cython.Py_ssize_t = I[k, I_GOFF]
-    lat0 = 0.0
-    lat1 = 0.0
-    i: cython.Py_ssize_t
-    j: cython.Py_ssize_t
-    lt: cython.double
-    for i in range(4):
-        xc, x = _cell(fz[i], inv, xtop)
-        if xc != xc:
-            p[i] = xc
-            lt = xc
-        else:
-            j = cython.cast(cython.Py_ssize_t, xc)
-            ix = goff + i * nf + j
-            p[i] = TB[tab, ix] + TB[tab + 1, ix] * (xc - j)
-            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
-        if i == 0:
-            lat0 = lt
-        elif i == 1:
-            lat0 = lat0 + lt
-        elif i == 2:
-            lat1 = lt
-        else:
-            lat1 = lat1 + lt
-    if comb:
-        r = el[e, E_NEED0] / nmax(lat0, 1e-100)
-        ef = sqrt(nmax(1.0 - r * r, 0.0))
-        r = el[e, E_NEED1] / nmax(lat1, 1e-100)
-        er = sqrt(nmax(1.0 - r * r, 0.0))
-        p[0] = p[0] * ef
-        p[1] = p[1] * ef
-        p[2] = p[2] * er
-        p[3] = p[3] * er
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
 def axle_range(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py_ssize_t, comb: cython.bint, el: Mat,
                e: cython.Py_ssize_t, fz: Vec, j0: cython.Py_ssize_t, j1: cython.Py_ssize_t,
                rule: cython.Py_ssize_t) -> tuple[cython.double, cython.double]:
     """(front, rear) capacities (N) of the axles j0..j1 (0 front, 1 rear; the others 0.0) at loads fz (4,) (N):
-    the TB rows ``tab``, ``tab + 1`` (T_DRIVE or T_BRAKE) of each tire as :func:`_capacities` computes them (the
-    same operations, with the friction ellipse of its axle when ``comb``), combined per axle by :func:`_axle` with
+    the TB rows ``tab``, ``tab + 1`` (T_DRIVE or T_BRAKE) of each tire (linear in the load's table cell; with the
+    friction ellipse sqrt(1 − ρ²) of its axle when ``comb``, ρ = m·|ay|·share / Σ :func:`_lat_wheel`), combined
+    per axle by :func:`_axle` with
     ``rule`` (1: the sum, which is p_left + p_right).  The other axle's lookups, and for the straight line the
     lateral ones, are left out."""
     inv = F[k, F_INV]
@@ -492,12 +446,11 @@ def axle_range(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py
             xc, x = _cell(fz[i], inv, xtop)
             if xc != xc:
                 pv = xc
-                lt = xc
             else:
                 jj = cython.cast(cython.Py_ssize_t, xc)
                 ix = goff + i * nf + jj
                 pv = TB[tab, ix] + TB[tab + 1, ix] * (xc - jj)
-                lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - jj) if comb else 0.0
+            lt = _lat_wheel(F, I, k, TB, i, fz[i]) if comb else 0.0
             if s == 0:
                 pa = pv
                 lat = lt
@@ -535,7 +488,7 @@ def _by_drive(drive: cython.Py_ssize_t, cf: cython.double, cr: cython.double) ->
 @cython.nogil
 def _drive_cap(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
                fz: Vec) -> cython.double:
-    """_by_drive(drive, *_axle_caps(...)): the driven axles' capacity (N; cf + cr for all-wheel drive) at loads
+    """_by_drive(drive, *axle_range(...)): the driven axles' capacity (N; cf + cr for all-wheel drive) at loads
     fz (4,), the undriven axle's lookups left out."""
     drive: cython.Py_ssize_t = I[k, I_DRIVE]
     cf, cr = axle_range(F, I, k, TB, T_DRIVE, comb, el, e, fz, 1 if drive == 0 else 0, 0 if drive == 1 else 1,
@@ -547,27 +500,26 @@ def _drive_cap(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.b
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
+def _lat_wheel(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, i: cython.Py_ssize_t,
+               fz: cython.double) -> cython.double:
+    """Lateral capacity μy·Fz (N) of tire i at load fz (N): the table row T_LAT, extrapolated above the table
+    (the unclamped coordinate of :func:`_cell`); NaN for a NaN load."""
+    xc, x = _cell(fz, F[k, F_INV], F[k, F_XTOP])
+    if xc != xc:
+        return xc
+    j: cython.Py_ssize_t = cython.cast(cython.Py_ssize_t, xc)
+    ix = I[k, I_GOFF] + i * I[k, I_NF] + j
+    return TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
 def _lat_front(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, fz: Vec) -> cython.double:
     """Lateral capacity μy·Fz (N) of the two front tires at loads fz (4,) (the combined model's lateral lookup,
     extrapolated)."""
-    inv = F[k, F_INV]
-    xtop = F[k, F_XTOP]
-    nf: cython.Py_ssize_t = I[k, I_NF]
-    goff: cython.Py_ssize_t = I[k, I_GOFF]
-    s = 0.0
-    i: cython.Py_ssize_t
-    j: cython.Py_ssize_t
-    lt: cython.double
-    for i in range(2):
-        xc, x = _cell(fz[i], inv, xtop)
-        if xc != xc:
-            lt = xc
-        else:
-            j = cython.cast(cython.Py_ssize_t, xc)
-            ix = goff + i * nf + j
-            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
-        s = lt if i == 0 else s + lt
-    return s
+    return _lat_wheel(F, I, k, TB, 0, fz[0]) + _lat_wheel(F, I, k, TB, 1, fz[1])
 
 
 @cython.cfunc
@@ -577,48 +529,8 @@ def _lat_front(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, fz: Vec) -> cy
 def lat_axles(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, fz: Vec) -> tuple[cython.double, cython.double]:
     """(front, rear) lateral capacity Σ μy·Fz (N) of the axles at loads fz (4,) (the combined model's lateral
     lookup, extrapolated above the table)."""
-    inv = F[k, F_INV]
-    xtop = F[k, F_XTOP]
-    nf: cython.Py_ssize_t = I[k, I_NF]
-    goff: cython.Py_ssize_t = I[k, I_GOFF]
-    a0 = 0.0
-    a1 = 0.0
-    i: cython.Py_ssize_t
-    j: cython.Py_ssize_t
-    lt: cython.double
-    for i in range(4):
-        xc, x = _cell(fz[i], inv, xtop)
-        if xc != xc:
-            lt = xc
-        else:
-            j = cython.cast(cython.Py_ssize_t, xc)
-            ix = goff + i * nf + j
-            lt = TB[T_LAT, ix] + TB[T_LAT + 1, ix] * (x - j)
-        if i == 0:
-            a0 = lt
-        elif i == 1:
-            a0 = a0 + lt
-        elif i == 2:
-            a1 = lt
-        else:
-            a1 = a1 + lt
-    return a0, a1
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def axle_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint, el: Mat, e: cython.Py_ssize_t,
-              fz: Vec, p: Vec) -> tuple[cython.double, cython.double]:
-    """Longitudinal.axle_caps: (front, rear) drive capacities (N) at loads fz (4,) (p (4,): scratch, the tires'
-    capacities)."""
-    _capacities(F, I, k, TB, T_DRIVE, comb, el, e, fz, p)
-    rule: cython.Py_ssize_t = I[k, I_RULE]
-    tbr = F[k, F_TBR]
-    cf = _axle(p[0], p[1], rule, tbr, F[k, F_PRE_F])
-    cr = _axle(p[2], p[3], rule, tbr, F[k, F_PRE_R])
-    return cf, cr
+    return (_lat_wheel(F, I, k, TB, 0, fz[0]) + _lat_wheel(F, I, k, TB, 1, fz[1]),
+            _lat_wheel(F, I, k, TB, 2, fz[2]) + _lat_wheel(F, I, k, TB, 3, fz[3]))
 
 
 @cython.cfunc
@@ -650,15 +562,15 @@ def loads_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py
 @cython.exceptval(check=False)
 @cython.nogil
 def combined_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e: cython.Py_ssize_t, v: cython.double,
-                  a: cython.double, fz: Vec,
-                  p: Vec) -> tuple[cython.double, cython.double, cython.double, cython.double, cython.double]:
+                  a: cython.double,
+                  fz: Vec) -> tuple[cython.double, cython.double, cython.double, cython.double, cython.double]:
     """The combined model's tire side at speed v (m/s) and acceleration a (m/s²) in one call (for ggv_jit): the
     loads into fz (4,), and (front, rear lateral capacity, rolling resistance, front, rear drive capacity) (N)
-    (:func:`lat_axles`, :func:`rolling_force`, :func:`axle_caps`; p (4,): scratch)."""
+    (:func:`lat_axles`, :func:`rolling_force`, :func:`axle_range` of both axles with the friction ellipse)."""
     corner_loads(F, k, v, a, True, el, e, fz)
     lat_f, lat_r = lat_axles(F, I, k, TB, fz)
     rolling = rolling_force(F, k, fz)
-    cf, cr = axle_caps(F, I, k, TB, True, el, e, fz, p)
+    cf, cr = axle_range(F, I, k, TB, T_DRIVE, True, el, e, fz, 0, 1, I[k, I_RULE])
     return lat_f, lat_r, rolling, cf, cr
 
 
