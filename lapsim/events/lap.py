@@ -198,8 +198,7 @@ class EnergyModel:
         The arithmetic (drive and brake forces, regeneration, power, throttle, brake, energy; docs/physics-lap.md,
         "Energy") is the kernel :mod:`lapsim.events.lap_jit`, its one implementation; the powertrain look-ups are
         batched: one all-gears wheel-force call for the intervals and the nodes together gives the best gear (its
-        argmax, as :meth:`Powertrain.best_gear`) and the node's largest drive force (its max, as
-        ``max_drive_force``).
+        argmax, as :meth:`Powertrain.best_gear`) and the node's largest drive force over the gears (its max).
         """
         from lapsim.events import lap_jit
 
@@ -210,7 +209,7 @@ class EnergyModel:
         lap_jit.intervals(v, np.ascontiguousarray(res.s, dtype=float),
                           np.ascontiguousarray(circuit.elevation, dtype=float), G, u, ds, grade, a_int, u_mid, v_mid)
         v_all = np.concatenate((v_mid, v))           # intervals, then nodes: elementwise look-ups in one call
-        wf = self.pt.wheel_force(v_all, None)        # (n-1+n, gears): best_gear's argmax, max_drive_force's max
+        wf = self.pt.wheel_force(v_all, None)        # (n-1+n, gears): best_gear's argmax, the largest force
         g_all = np.argmax(wf, axis=-1)
         m_mot = np.asarray(self.pt.motor_equivalent_mass(g_all), dtype=float)
         if self.regen:
