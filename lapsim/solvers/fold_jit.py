@@ -84,13 +84,12 @@ from lapsim.solvers.trim_jit import new_bufs
 
 if cython.compiled:
     from cython.cimports.lapsim.solvers.trim_jit import M as M_CAR
-    from cython.cimports.lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed,
-                                                         lm_trial, residuals, state, wheel_inputs)
+    from cython.cimports.lapsim.solvers.trim_jit import (WR, cos_sin, eval_jac, eval_one, lm_solve, residuals,
+                                                         state, wheel_inputs)
     from cython.cimports.lapsim.tires.tire_jit import tire_bits, tire_c1_bits
 else:
     from lapsim.solvers.trim_jit import M as M_CAR
-    from lapsim.solvers.trim_jit import (WR, absmax, cos_sin, eval_jac, eval_one, lm_failed, lm_trial, residuals,
-                                         state, wheel_inputs)
+    from lapsim.solvers.trim_jit import WR, cos_sin, eval_jac, eval_one, lm_solve, residuals, state, wheel_inputs
     from lapsim.tires.tire_jit import tire_bits, tire_c1_bits
 
 _NAN = math.nan
@@ -354,16 +353,15 @@ def lm_trims(x0: cython.const[cython.double][::1], v: cython.double, c: cython.d
              dflt: cython.const[cython.double][::1], h: cython.double, tol: cython.double, max_iter: cython.int, step_max: cython.const[cython.double][::1],
              lam_fail: cython.double, stall_n: cython.int, stall_f: cython.double, counts: cython.longlong[:, ::1], WB: cython.double[:, ::1], CS: cython.double[:, ::1], XK: cython.double[:, ::1], JB: cython.double[:, :, ::1], D: cython.double[:, ::1],
              LS: cython.double[:, ::1], x: cython.double[::1]) -> tuple[cython.bint, cython.int, cython.int, cython.int]:
-    """The damped Newton (Levenberg–Marquardt) iteration of ``trim_jit.trim_newton`` for one element (no blocks),
-    with the same decisions and iterates, but a trial point's Jacobian is evaluated only once it is accepted and
-    another step follows (a rejected trial costs one residual evaluation).  ``x`` receives the last iterate.
+    """The damped Newton (Levenberg–Marquardt) iteration of ``trim_jit.trim_newton`` for one element (no blocks):
+    ``trim_jit.lm_solve`` with a lazy Jacobian, the same decisions and iterates, but a trial point's Jacobian is
+    evaluated only once it is accepted and another step follows (a rejected trial costs one residual evaluation).  ``x`` receives the last iterate.
     ``W``...``D``: ``trim_jit.new_bufs`` (``*bufs``), ``LS`` (4 + k, k): :func:`lm_scratch`.  Returns (converged
     and not failed, iterations, evaluations with Jacobian, residual-only evaluations).  A C function (``cpdef``,
     no GIL), callable from Python."""
-    cython.declare(conv=cython.bint, fail=cython.bint, have_jac=cython.bint, it=cython.Py_ssize_t, iters=cython.Py_ssize_t)
-    cython.declare(k=cython.Py_ssize_t, lam=cython.double, n_e=cython.Py_ssize_t, n_r=cython.Py_ssize_t, norm=cython.double)
-    cython.declare(norm0=cython.double, nt=cython.double, q=cython.Py_ssize_t, r=cython.double, s=cython.double)
-    cython.declare(scale=cython.double, st=cython.double)
+    cython.declare(conv=cython.bint, fail=cython.bint, fail_at=cython.Py_ssize_t, iters=cython.Py_ssize_t)
+    cython.declare(k=cython.Py_ssize_t, n_e=cython.Py_ssize_t, n_r=cython.Py_ssize_t, norm=cython.double)
+    cython.declare(q=cython.Py_ssize_t)
     k = x0.shape[0]
     f: cython.double[::1] = LS[0]
     ft: cython.double[::1] = LS[1]
@@ -372,48 +370,10 @@ def lm_trims(x0: cython.const[cython.double][::1], v: cython.double, c: cython.d
     jac: cython.double[:, ::1] = LS[4:4 + k, :]
     for q in range(k):
         x[q] = x0[q]
-    eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, True, WB, CS, XK, JB, D)
-    n_e = 1
-    n_r = 0
-    s = 0.0
-    for q in range(k):
-        s += f[q] * f[q]
-    norm = sqrt(s)
-    norm0 = norm
-    lam = 1e-9
-    conv = absmax(f) < tol
-    fail = not isfinite(norm)
-    have_jac = True
-    iters = 0
-    for it in range(max_iter):
-        if conv or fail:
-            break
-        if not have_jac:        # the accepted point's Jacobian (its residuals again, bit for bit the same)
-            eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
-                      True, WB, CS, XK, JB, D)
-            n_e += 1
-            have_jac = True
-        lm_trial(jac, f, lam, step_max, x, dx, xt)
-        eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft, jac,
-                  False, WB, CS, XK, JB, D)
-        n_r += 1
-        st = 0.0
-        for q in range(k):
-            st += ft[q] * ft[q]
-        nt = sqrt(st)
-        if isfinite(nt) and nt < norm:
-            for q in range(k):
-                x[q] = xt[q]
-                f[q] = ft[q]
-            norm = nt
-            lam = max(lam / 5.0, 1e-12)
-            have_jac = False
-        else:
-            lam = lam * 8.0
-        iters += 1
-        conv = absmax(f) < tol
-        if lm_failed(lam, lam_fail, norm, norm0, conv, it, stall_n, stall_f):
-            fail = True
+    conv, fail, fail_at, iters, norm, n_e, n_r = lm_solve(
+        x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, tol, max_iter, step_max, lam_fail,
+        stall_n, stall_f, max_iter + 1, True, counts, f, jac, ft, jac, dx, xt, WB, CS, XK, JB, D, x0,
+        kappa_idx[0:0], kappa_idx[0:0], False, XK, XK)
     return conv and not fail, iters, n_e, n_r
 
 

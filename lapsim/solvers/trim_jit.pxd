@@ -34,3 +34,12 @@ cdef void lm_trial(double[:, ::1] J, double[::1] F, double lam, const double[::1
                    double[::1] dx, double[::1] xt) noexcept nogil
 cdef bint lm_failed(double lam, double lam_fail, double norm, double norm0, bint conv, int it, int stall_n,
                     double stall_f) noexcept nogil
+cdef (bint, bint, Py_ssize_t, Py_ssize_t, double, Py_ssize_t, Py_ssize_t) lm_solve(
+    double[::1] x, double v, double c, const double[::1] par, const long long[::1] kappa_idx, Py_ssize_t n_drv,
+    const double[::1] TFP, const double[::1] TRP, const double[::1] side, bint compliant, const long long[::1] dint,
+    const double[::1] dflt, double h, double tol, int max_iter, const double[::1] step_max, double lam_fail,
+    int stall_n, double stall_f, Py_ssize_t fmin, bint lazy, long long[:, ::1] counts, double[::1] f,
+    double[:, ::1] jac, double[::1] ft, double[:, ::1] jt, double[::1] dx, double[::1] xt, double[:, ::1] W,
+    double[:, ::1] CS, double[:, ::1] XK, double[:, :, ::1] JB, double[:, ::1] D, const double[::1] base,
+    const long long[::1] sel, const long long[::1] rsel, bint absv, double[:, ::1] S,
+    double[:, ::1] SJ) noexcept nogil

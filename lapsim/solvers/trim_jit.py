@@ -994,6 +994,122 @@ def absmax(f: cython.double[::1]) -> cython.double:
     return mx
 
 
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
+def _eval_x(z: cython.const[cython.double][::1], v: cython.double, c: cython.double,
+            par: cython.const[cython.double][::1], kappa_idx: cython.const[cython.longlong][::1],
+            n_drv: cython.Py_ssize_t, TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1],
+            side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
+            dflt: cython.const[cython.double][::1], h: cython.double, counts: cython.longlong[:, ::1],
+            f: cython.double[::1], jac: cython.double[:, ::1], want_jac: cython.bint, W: cython.double[:, ::1],
+            CS: cython.double[:, ::1], XK: cython.double[:, ::1], JB: cython.double[:, :, ::1],
+            D: cython.double[:, ::1], base: cython.const[cython.double][::1], sel: cython.const[cython.longlong][::1],
+            rsel: cython.const[cython.longlong][::1], absv: cython.bint, S: cython.double[:, ::1],
+            SJ: cython.double[:, ::1]) -> cython.void:
+    """:func:`eval_one` of the trim unknowns z, or (``sel`` non-empty) :func:`sel_eval` of a reduced system."""
+    if sel.shape[0] == 0:
+        eval_one(z, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, want_jac,
+                 W, CS, XK, JB, D)
+    else:
+        sel_eval(z, base, sel, rsel, absv, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts,
+                 f, jac, want_jac, W, CS, XK, JB, D, S, SJ)
+
+
+@cython.cfunc
+@cython.nogil
+@cython.exceptval(check=False)
+def lm_solve(x: cython.double[::1], v: cython.double, c: cython.double, par: cython.const[cython.double][::1],
+             kappa_idx: cython.const[cython.longlong][::1], n_drv: cython.Py_ssize_t,
+             TFP: cython.const[cython.double][::1], TRP: cython.const[cython.double][::1],
+             side: cython.const[cython.double][::1], compliant: cython.bint, dint: cython.const[cython.longlong][::1],
+             dflt: cython.const[cython.double][::1], h: cython.double, tol: cython.double, max_iter: cython.int,
+             step_max: cython.const[cython.double][::1], lam_fail: cython.double, stall_n: cython.int,
+             stall_f: cython.double, fmin: cython.Py_ssize_t, lazy: cython.bint, counts: cython.longlong[:, ::1],
+             f: cython.double[::1], jac: cython.double[:, ::1], ft: cython.double[::1], jt: cython.double[:, ::1],
+             dx: cython.double[::1], xt: cython.double[::1], W: cython.double[:, ::1], CS: cython.double[:, ::1],
+             XK: cython.double[:, ::1], JB: cython.double[:, :, ::1], D: cython.double[:, ::1],
+             base: cython.const[cython.double][::1], sel: cython.const[cython.longlong][::1],
+             rsel: cython.const[cython.longlong][::1], absv: cython.bint, S: cython.double[:, ::1],
+             SJ: cython.double[:, ::1]) -> tuple[cython.bint, cython.bint, cython.Py_ssize_t, cython.Py_ssize_t,
+                                                 cython.double, cython.Py_ssize_t, cython.Py_ssize_t]:
+    """The damped Newton (Levenberg–Marquardt) iteration of one element, the one of :func:`trim_newton` and of
+    ``fold_jit.lm_trims``: from the start x (k,) (overwritten with the last iterate; f (k,), jac (k, k) receive its
+    residuals and Jacobian), λ from 1e-9, the step :func:`lm_trial`, a trial taken when its residual norm is finite
+    and smaller (λ/5, at least 1e-12), else λ·8; converged at max |f| < tol, failed by :func:`lm_failed` or, not
+    converged at an iteration ≥ ``fmin`` (an earlier candidate of the block has failed), dropped.
+
+    ``lazy``: a trial's Jacobian is evaluated only once it is accepted and another step follows (a rejected trial
+    costs one residual evaluation; jac is then the last but one iterate's at the end), else with the trial (into
+    ft, jt).  The same iterates either way.  Evaluations by :func:`_eval_x` (``base`` ... ``SJ``: a reduced system
+    when ``sel`` is non-empty).  Returns (converged, failed, the iteration at which it failed (−1: at the start,
+    max_iter + 1: never), iterations, residual norm, evaluations with Jacobian, residual-only evaluations)."""
+    cython.declare(conv=cython.bint, fail=cython.bint, have_jac=cython.bint, fail_at=cython.Py_ssize_t)
+    cython.declare(iters=cython.Py_ssize_t, n_e=cython.Py_ssize_t, n_r=cython.Py_ssize_t, lam=cython.double)
+    cython.declare(norm=cython.double, norm0=cython.double, nt=cython.double, s=cython.double, st=cython.double)
+    k = x.shape[0]
+    q: cython.Py_ssize_t
+    j: cython.Py_ssize_t
+    it: cython.int
+    _eval_x(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, True, W, CS,
+            XK, JB, D, base, sel, rsel, absv, S, SJ)
+    n_e = 1
+    n_r = 0
+    s = 0.0
+    for q in range(k):
+        s += f[q] * f[q]
+    norm = sqrt(s)
+    norm0 = norm
+    lam = 1e-9
+    conv = absmax(f) < tol
+    fail = not isfinite(norm)
+    fail_at = -1 if fail else max_iter + 1
+    have_jac = True
+    iters = 0
+    for it in range(max_iter):
+        if conv or fail:
+            break
+        if not have_jac:        # the accepted point's Jacobian (its residuals again, bit for bit the same)
+            _eval_x(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac, True,
+                    W, CS, XK, JB, D, base, sel, rsel, absv, S, SJ)
+            n_e += 1
+            have_jac = True
+        lm_trial(jac, f, lam, step_max, x, dx, xt)
+        if lazy:
+            _eval_x(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft, jac,
+                    False, W, CS, XK, JB, D, base, sel, rsel, absv, S, SJ)
+            n_r += 1
+        else:
+            _eval_x(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft, jt,
+                    True, W, CS, XK, JB, D, base, sel, rsel, absv, S, SJ)
+            n_e += 1
+        st = 0.0
+        for q in range(k):
+            st += ft[q] * ft[q]
+        nt = sqrt(st)
+        if isfinite(nt) and nt < norm:
+            for q in range(k):
+                x[q] = xt[q]
+                f[q] = ft[q]
+                if not lazy:
+                    for j in range(k):
+                        jac[q, j] = jt[q, j]
+            norm = nt
+            lam = max(lam / 5.0, 1e-12)
+            have_jac = not lazy
+        else:
+            lam = lam * 8.0
+        iters += 1
+        conv = absmax(f) < tol
+        if lm_failed(lam, lam_fail, norm, norm0, conv, it, stall_n, stall_f):
+            fail = True
+        if not conv and not fail and it >= fmin:
+            fail = True                 # dropped: an earlier candidate of the block has failed
+        if fail:
+            fail_at = it
+    return conv, fail, fail_at, iters, norm, n_e, n_r
+
+
 def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.double][::1],
                 C: cython.const[cython.double][::1], CI: cython.const[cython.longlong][::1],
                 PAR: cython.const[cython.double][:, ::1], TFP: cython.const[cython.double][::1],
@@ -1027,10 +1143,7 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
     residuals the rows RSEL (m,) of the trim residuals; V and C are then not read.  Runs without the GIL."""
     cython.declare(c=cython.double, conv=cython.bint, fail=cython.bint, fail_at=cython.Py_ssize_t, first=cython.bint)
     cython.declare(fmin=cython.Py_ssize_t, gsize=cython.Py_ssize_t, iters=cython.Py_ssize_t, k=cython.Py_ssize_t)
-    cython.declare(lam=cython.double, mx=cython.double, never=cython.Py_ssize_t)
-    cython.declare(norm=cython.double)
-    cython.declare(norm0=cython.double, nt=cython.double, prev_ok=cython.bint, r=cython.double, s=cython.double)
-    cython.declare(scale=cython.double, st=cython.double, v=cython.double)
+    cython.declare(never=cython.Py_ssize_t, norm=cython.double, prev_ok=cython.bint, v=cython.double)
     n = X0.shape[0]
     k = X0.shape[1]
     n_drv: cython.Py_ssize_t = dint[0]
@@ -1048,6 +1161,9 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
     ft: cython.double[::1] = np.empty(k)
     jt: cython.double[:, ::1] = np.empty((k, k))
     dx: cython.double[::1] = np.empty(k)
+    brow: cython.const[cython.double][::1] = np.zeros(kf + 2)   # the element's BASE row (a reduced system)
+    n_e: cython.Py_ssize_t
+    n_r: cython.Py_ssize_t
     with cython.nogil:
         gsize = groups if groups > 0 else 1
         never = max_iter + 1
@@ -1056,7 +1172,6 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
         e: cython.Py_ssize_t
         q: cython.Py_ssize_t
         j: cython.Py_ssize_t
-        it: cython.int
         for e in range(n):
             first = e % gsize == 0
             if first:
@@ -1083,55 +1198,12 @@ def trim_newton(X0: cython.const[cython.double][:, ::1], V: cython.const[cython.
             else:
                 for q in range(k):
                     x[q] = X0[e, q]
-            if nsel == 0:
-                eval_one(x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, f, jac,
-                         True, Wv, CSv, XKv, JBv, Dv)
-            else:
-                sel_eval(x, BASE[e], SEL, RSEL, absv, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt,
-                         h, counts, f, jac, True, Wv, CSv, XKv, JBv, Dv, Sv, SJv)
-            s = 0.0
-            for q in range(k):
-                s += f[q] * f[q]
-            mx = absmax(f)
-            norm = sqrt(s)
-            norm0 = norm
-            lam = 1e-9
-            conv = mx < tol
-            fail = not isfinite(norm)
-            fail_at = -1 if fail else never
-            iters = 0
-            for it in range(max_iter):
-                if conv or fail:
-                    break
-                lm_trial(jac, f, lam, step_max, x, dx, xt)
-                if nsel == 0:
-                    eval_one(xt, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, counts, ft,
-                             jt, True, Wv, CSv, XKv, JBv, Dv)
-                else:
-                    sel_eval(xt, BASE[e], SEL, RSEL, absv, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint,
-                             dflt, h, counts, ft, jt, True, Wv, CSv, XKv, JBv, Dv, Sv, SJv)
-                st = 0.0
-                for q in range(k):
-                    st += ft[q] * ft[q]
-                nt = sqrt(st)
-                if isfinite(nt) and nt < norm:
-                    for q in range(k):
-                        x[q] = xt[q]
-                        f[q] = ft[q]
-                        for j in range(k):
-                            jac[q, j] = jt[q, j]
-                    norm = nt
-                    lam = max(lam / 5.0, 1e-12)
-                else:
-                    lam = lam * 8.0
-                iters += 1
-                conv = absmax(f) < tol
-                if lm_failed(lam, lam_fail, norm, norm0, conv, it, stall_n, stall_f):
-                    fail = True
-                if groups > 0 and not conv and not fail and it >= fmin:
-                    fail = True                 # dropped: an earlier candidate of the block has failed
-                if fail:
-                    fail_at = it
+            if nsel > 0:
+                brow = BASE[e]
+            conv, fail, fail_at, iters, norm, n_e, n_r = lm_solve(
+                x, v, c, par, kappa_idx, n_drv, TFP, TRP, side, compliant, dint, dflt, h, tol, max_iter, step_max,
+                lam_fail, stall_n, stall_f, fmin, False, counts, f, jac, ft, jt, dx, xt, Wv, CSv, XKv, JBv, Dv, brow,
+                SEL, RSEL, absv, Sv, SJv)
             if groups > 0 and fail and fail_at < fmin:
                 fmin = max(fail_at, 0)
             OK[e] = conv and not fail
