@@ -486,15 +486,20 @@ def friction_mu_array(P: cython.const[cython.double][::1], fz: cython.const[cyth
 
 
 # ---- the array calls of the tire classes (Python) ----------------------------------------------------------
+def _rows(fz, kappa, alpha, gamma, side):
+    """The tire inputs broadcast as numpy does, as the rows (5, n) of :func:`tire_array`, and their shape."""
+    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (fz, kappa, alpha, gamma, side)))
+    X = np.empty((5, args[0].size))
+    for row, a in zip(X, args):
+        row[:] = a.ravel()
+    return X, args[0].shape
+
+
 def forces(tire, fz, kappa, alpha, gamma, side):
     """``tire.forces(fz, kappa, alpha, gamma, side)`` of a friction, Fiala or linear tire through
     :func:`tire_array`: the inputs broadcast as numpy does, three arrays (fx, fy, mz) of the broadcast shape."""
     P = pack(tire)
-    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (fz, kappa, alpha, gamma, side)))
-    shape = args[0].shape
-    X = np.empty((5, args[0].size))
-    for row, a in zip(X, args):
-        row[:] = a.ravel()
+    X, shape = _rows(fz, kappa, alpha, gamma, side)
     out = np.empty((3, X.shape[1]))
     tire_array(P, X, out)
     return out[0].reshape(shape), out[1].reshape(shape), out[2].reshape(shape)
@@ -507,11 +512,7 @@ def slip_stiffness(tire, fz, kappa, alpha, gamma, side):
     from lapsim.tires import mf52_jit
 
     P = pack(tire)
-    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (fz, kappa, alpha, gamma, side)))
-    shape = args[0].shape
-    X = np.empty((5, args[0].size))
-    for row, a in zip(X, args):
-        row[:] = a.ravel()
+    X, shape = _rows(fz, kappa, alpha, gamma, side)
     out = np.empty((2, X.shape[1]))
     counts = np.zeros(5, dtype=np.int64)
     slip_stiffness_array(P, X, counts, out)
