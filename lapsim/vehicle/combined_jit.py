@@ -26,17 +26,16 @@ from lapsim.constants import G
 from cython.cimports.libc.math import isfinite
 
 if cython.compiled:
-    from cython.cimports.lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX,
-                                                               F_CAY, F_CV2, F_KDRAG, F_M, F_SHARE, F_SPLIT,
-                                                               I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE, combined_caps,
-                                                               illinois_next,
-                                                               illinois_record, illinois_result, illinois_start, loads_caps,
-                                                               nmax, nmin)
+    from cython.cimports.lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_CAY,
+                                                               F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, IL_FOUND,
+                                                               NE, NIL, T_BRAKE, combined_caps, illinois_next,
+                                                               illinois_record, illinois_result, illinois_start,
+                                                               lift_accel, loads_caps, nmax, nmin)
 else:  # plain Python: Cython's shadow module resolves cython.cimports only for libc
-    from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_C0, F_CAX, F_CAY, F_CV2,
-                                               F_KDRAG, F_M, F_SHARE, F_SPLIT, I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE,
-                                               combined_caps, illinois_next, illinois_record, illinois_result,
-                                               illinois_start, loads_caps, nmax, nmin)
+    from lapsim.vehicle.powertrain_jit import (CAP_DEFAULT, E_FZAY, E_NEED0, E_NEED1, F_CAY, F_KDRAG, F_M, F_SHARE,
+                                               F_SPLIT, I_DRIVE, IL_FOUND, NE, NIL, T_BRAKE, combined_caps,
+                                               illinois_next, illinois_record, illinois_result, illinois_start,
+                                               lift_accel, loads_caps, nmax, nmin)
 
 # memoryview types of the kernel arguments (C-contiguous unless marked; C = read-only)
 CMat = cython.typedef(cython.const[cython.double][:, ::1])
@@ -74,12 +73,12 @@ def _set_ay(F: CMat, k: cython.Py_ssize_t, ay: cython.double, el: Mat, e: cython
 @cython.exceptval(check=False)
 @cython.nogil
 def _steady_margin(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, v: cython.double, ay: cython.double, el: Mat,
-                   fz: Vec, p: Vec) -> cython.double:
+                   fz: Vec) -> cython.double:
     """The point-mass steady margin (N) at (v m/s, ay m/s²): the drive margin P_drive − R − D at ax = 0 or the
     lateral margin m·g·(1 − min(max ρ, 10)) of the worst axle, whichever is smaller (> 0: the car holds speed v
-    at ay); el (1, NE), fz, p (4,): scratch."""
+    at ay); el (1, NE), fz (4,): scratch."""
     _set_ay(F, k, ay, el, 0)
-    lat_f, lat_r, rolling, cf, cr = combined_caps(F, I, k, TB, el, 0, v, 0.0, fz, p)
+    lat_f, lat_r, rolling, cf, cr = combined_caps(F, I, k, TB, el, 0, v, 0.0, fz)
     rho = 0.0
     j: cython.Py_ssize_t
     r: cython.double
@@ -120,15 +119,14 @@ def ay_pm(F: CMat, I: CIMat, TB: CMat, v: CVec, lo_in: CVec, hi_in: CVec, ftol: 
     E = v.shape[0]
     el: Mat = np.zeros((1, NE))
     fz: Vec = np.empty(4)
-    p: Vec = np.empty(4)
     B: Mat = np.empty((NIL, E))  # the Illinois state (powertrain_jit.illinois_start)
     e: cython.Py_ssize_t
     x: cython.double
     done: cython.bint
     with cython.nogil:
         for e in range(E):
-            f_lo = nmax(_steady_margin(F, I, k, TB, v[e], lo_in[e], el, fz, p), 0.0)
-            f_hi = _steady_margin(F, I, k, TB, v[e], hi_in[e], el, fz, p)
+            f_lo = nmax(_steady_margin(F, I, k, TB, v[e], lo_in[e], el, fz), 0.0)
+            f_hi = _steady_margin(F, I, k, TB, v[e], hi_in[e], el, fz)
             illinois_start(B, e, lo_in[e], hi_in[e], f_lo, f_hi)
         for _ in range(60):
             done = True
@@ -136,7 +134,7 @@ def ay_pm(F: CMat, I: CIMat, TB: CMat, v: CVec, lo_in: CVec, hi_in: CVec, ftol: 
                 if B[IL_FOUND, e] != 0.0:  # its root is kept, and it is done: not evaluated again
                     continue
                 x = illinois_next(B, e)
-                if not illinois_record(B, e, x, _steady_margin(F, I, k, TB, v[e], x, el, fz, p), 1e-12, ftol):
+                if not illinois_record(B, e, x, _steady_margin(F, I, k, TB, v[e], x, el, fz), 1e-12, ftol):
                     done = False
             if done:
                 break
@@ -162,24 +160,6 @@ def _resid(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, comb: cython.bint,
     else:
         cap = c0 if kind == 0 else c1
     return ((cf * b) - cap) - (cw * d)
-
-
-@cython.cfunc
-@cython.inline
-@cython.exceptval(check=False)
-@cython.nogil
-def _d_lift(F: CMat, k: cython.Py_ssize_t, v: cython.double) -> cython.double:
-    """BrakeModel.d_lift: the deceleration (m/s²) at which the first rear wheel unloads at v (m/s) (inf if none
-    can)."""
-    out = INF
-    i: cython.Py_ssize_t
-    lim: cython.double
-    for i in range(2, 4):
-        base = F[k, F_C0 + i] + F[k, F_CV2 + i] * (v * v)
-        cax = F[k, F_CAX + i]
-        lim = base / nmax(cax, 1e-300) if cax > 0 else INF
-        out = lim if i == 2 else nmin(out, lim)
-    return out
 
 
 def decel(F: CMat, I: CIMat, TB: CMat, v: CVec, ay: CVec, comb: cython.bint, kinds: CIVec, beta: cython.double,
@@ -220,7 +200,7 @@ def decel(F: CMat, I: CIMat, TB: CMat, v: CVec, ay: CVec, comb: cython.bint, kin
     a2: cython.double
     with cython.nogil:
         for e in range(n):
-            lift[e] = _d_lift(F, k, v[e])
+            lift[e] = lift_accel(F, k, v[e], True)
         for j in range(nk):
             kd = kinds[j]
             for e in range(n):
