@@ -17,6 +17,9 @@ For logged data (``lapsim log overlay``: load-cell, steering and body-slip senso
   :func:`lapsim.solvers.steady_state.validity_errors`, or a banked or grip-scaled node the trim does not model);
   the three trim channels are NaN there and the run's notes say how many nodes and where.  A node at the cornering
   limit within the GGV's tolerance gets the lateral-limit row of the table.
+* ``susp_travel_fl_m`` ... -- quasi-steady wheel travel (m, + bump, from the static state at rest) at the node's
+  (v, ax, ay), :func:`lapsim.vehicle.loads.travel_model` (the vertical model's equilibrium); ``damper_travel_*_m``
+  the same × the motion ratio (spring/damper travel, what a damper pot reads).  Exact at every node.
 """
 
 from __future__ import annotations
@@ -32,7 +35,21 @@ from lapsim.solvers.envelope import flat_f64
 
 #: Trace columns this module adds, in order (the names of the skid-pad and transient traces).
 COLUMNS = (tuple(f"fz_{c}_N" for c in CORNERS) + ("steering_wheel_deg", "beta_deg")
-           + tuple(f"alpha_{c}_deg" for c in CORNERS) + ("trim_valid",))
+           + tuple(f"alpha_{c}_deg" for c in CORNERS) + ("trim_valid",)
+           + tuple(f"susp_travel_{c}_m" for c in CORNERS) + tuple(f"damper_travel_{c}_m" for c in CORNERS))
+
+
+def travel_along(car, v, ax, ay):
+    """Quasi-steady suspension travel at speeds ``v`` (n,) and path accelerations ``ax``, ``ay`` (n,) (ISO):
+    ``(wheel travel (n, 4) m, + bump, damper travel (n, 4) m = wheel travel × motion ratio)`` from
+    :func:`lapsim.vehicle.loads.travel_model`, or None when the car has no wheel rates (a roll stiffness given)."""
+    from lapsim.vehicle.loads import travel_model
+
+    tm = travel_model(car)
+    if tm is None:
+        return None
+    s = tm.travel(v, ax, ay)
+    return s, s * tm.motion_ratio
 
 
 def wheel_loads_along(car, v, ax, ay):
@@ -483,7 +500,17 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
     for w, c in enumerate(CORNERS):
         cols[f"alpha_{c}_deg"] = alpha[:, w] * deg
     cols["trim_valid"] = ok
-    return cols, notes_of(np.asarray(res.s, dtype=float), fz, ok, why, label)
+    tr = travel_along(car, v, ax, ay)
+    extra = []
+    if tr is None:
+        tr = (np.full((v.size, 4), np.nan),) * 2
+        extra.append(f"per-wheel channels{label}: susp_travel_*_m and damper_travel_*_m are NaN (the car gives an "
+                     "axle's roll_stiffness, not spring_rate and motion_ratio: no wheel rate)")
+    for w, c in enumerate(CORNERS):
+        cols[f"susp_travel_{c}_m"] = tr[0][:, w]
+    for w, c in enumerate(CORNERS):
+        cols[f"damper_travel_{c}_m"] = tr[1][:, w]
+    return cols, notes_of(np.asarray(res.s, dtype=float), fz, ok, why, label) + extra
 
 
 def curvature_peak(circuit):

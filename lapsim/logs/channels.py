@@ -51,7 +51,10 @@ _CH = [
 ] + [Channel(f"wheel_speed_{c}", f"wheel_speed_{c}_mps", "speed", f"wheel speed {c.upper()} (as a road speed)")
      for c in CORNERS] + [Channel(f"wheel_load_{c}", f"fz_{c}_N", "force",
                                   f"vertical tire load {c.upper()} (load cell, or from damper travel)")
-                          for c in CORNERS]
+                          for c in CORNERS] + [
+    Channel(f"damper_{c}", f"damper_travel_{c}_m", "length",
+            f"damper (spring) travel {c.upper()} from a damper pot, compression > 0, zeroed at the static ride height")
+    for c in CORNERS]
 
 CHANNELS: dict[str, Channel] = {c.key: c for c in _CH}
 BY_COLUMN: dict[str, Channel] = {c.column: c for c in _CH}
@@ -61,7 +64,7 @@ _DEG = math.pi / 180.0
 #: steering (kept in degrees: the trace's ``steer_deg``) and a geodetic angle for GPS.
 UNITS: dict[str, tuple[str, float]] = {
     "s": ("time", 1.0), "sec": ("time", 1.0), "ms": ("time", 1e-3),
-    "m": ("length", 1.0), "km": ("length", 1000.0), "ft": ("length", 0.3048), "mi": ("length", 1609.344),
+    "m": ("length", 1.0), "mm": ("length", 1e-3), "km": ("length", 1000.0), "ft": ("length", 0.3048), "mi": ("length", 1609.344),
     "m/s": ("speed", 1.0), "mps": ("speed", 1.0), "km/h": ("speed", 1 / 3.6), "kph": ("speed", 1 / 3.6),
     "kmh": ("speed", 1 / 3.6), "km/hr": ("speed", 1 / 3.6), "mph": ("speed", 0.44704), "ft/s": ("speed", 0.3048),
     "m/s/s": ("acceleration", 1.0), "m/s^2": ("acceleration", 1.0), "m/s2": ("acceleration", 1.0),
@@ -105,6 +108,8 @@ STANDARD_NAMES: dict[str, tuple[str, ...]] = {
                             f"wheel_speed_{c}_mps") for c in CORNERS},
     **{f"wheel_load_{c}": (f"Wheel Load {c.upper()}", f"Tyre Load {c.upper()}", f"Tire Load {c.upper()}",
                            f"fz_{c}_N", f"fz_{c}") for c in CORNERS},
+    **{f"damper_{c}": (f"Damper Pos {c.upper()}", f"Damper {c.upper()}", f"Susp Pos {c.upper()}",
+                       f"Shock Pos {c.upper()}", f"damper_travel_{c}_m") for c in CORNERS},
 }
 
 

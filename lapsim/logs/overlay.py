@@ -88,7 +88,8 @@ def corners(s, curvature, radius: float = CORNER_RADIUS_M, merge_m: float = 5.0,
 #: The four-wheel channels of a lap trace (:mod:`lapsim.events.wheels`) laid over the log's channel of the same
 #: quantity when both have it: (trace column, log channel key).
 WHEEL_CHANNELS = (("steering_wheel_deg", "steer"), ("beta_deg", "body_slip")) + tuple(
-    (f"fz_{c}_N", f"wheel_load_{c}") for c in CORNERS)
+    (f"fz_{c}_N", f"wheel_load_{c}") for c in CORNERS) + tuple(
+    (f"damper_travel_{c}_m", f"damper_{c}") for c in CORNERS)
 
 
 def _sim_columns(trace):

@@ -35,7 +35,7 @@ import numpy as np
 
 from lapsim.errors import InputError
 from lapsim.vehicle.aero import drag_height
-from lapsim.vehicle.loads import load_model
+from lapsim.vehicle.loads import link_transfer, load_model
 from lapsim.vehicle.mass import mass_properties
 from lapsim.vehicle.suspension import axle_rates
 
@@ -199,12 +199,9 @@ def vertical_model(car) -> VerticalModel:
     Q[i_rf, 1] += m_sf * (h_s - zf)                                   # sprung roll moments about the roll axis
     Q[i_rr, 1] += m_sr * (h_s - zr)
     Qu = np.zeros((4, 3))
-    m_uf, m_ur, h_uf, h_ur = float(mp.m_uf), float(mp.m_ur), float(mp.h_uf), float(mp.h_ur)
-    lat_f = (m_sf * zf + 2.0 * m_uf * h_uf) / tf                      # link-transmitted lateral transfer per ay
-    lat_r = (m_sr * zr + 2.0 * m_ur * h_ur) / tr
-    Qu[:, 1] = [-lat_f, lat_f, -lat_r, lat_r]                        # left unloaded, right loaded (a_y > 0)
-    lon = (2.0 * m_uf * h_uf + 2.0 * m_ur * h_ur) / float(mp.l)       # the unsprung masses' own pitch transfer
-    Qu[:, 0] = [-0.5 * lon, -0.5 * lon, 0.5 * lon, 0.5 * lon]       # to the rear under acceleration
+    # the link-transmitted transfer per a_x (the unsprung masses' own pitch transfer, to the rear) and per a_y
+    # (roll centres and unsprung masses: left unloaded, right loaded for a_y > 0)
+    Qu[:, 0], Qu[:, 1] = link_transfer(car)
     fz0 = np.asarray(load_model(car).c0, dtype=float).reshape(4, 1)
     return VerticalModel(n=n, names=names, M_inv=1.0 / masses, K=K, C=C, S=S, E_u=E_u, k_w=k_w[:, None],
                          k_b=k_b[:, None], c=c[:, None], k_t=np.array([kt[0]] * 2 + [kt[1]] * 2)[:, None],

@@ -131,6 +131,68 @@ def _load_model(car) -> LoadModel:
                      lltd_front=dff / (dff + dfr))
 
 
+def link_transfer(car):
+    """The load transfer the suspension links carry, not the springs (per unit a_x and a_y, N/(m/s²), (4,) each,
+    FL, FR, RL, RR): laterally the roll-centre (geometric) share m_s,axle·z_rc/t and the unsprung masses' own
+    2·m_u·h_u/t per axle (right wheels +), longitudinally the unsprung masses' 2·(m_uf·h_uf + m_ur·h_ur)/l (to the
+    rear).  The rest of :func:`load_model`'s transfer, and all of the downforce, passes through the springs and
+    bars (the vertical model's split, :mod:`lapsim.transient.vertical`, and :func:`travel_model`)."""
+    mp = mass_properties(car)
+    susp, geo = car.suspension, car.geometry
+    zf, zr = float(susp.roll_center_front), float(susp.roll_center_rear)
+    m_uf, m_ur, h_uf, h_ur = float(mp.m_uf), float(mp.m_ur), float(mp.h_uf), float(mp.h_ur)
+    lat_f = (float(mp.m_sf) * zf + 2.0 * m_uf * h_uf) / float(geo.track_front)
+    lat_r = (float(mp.m_sr) * zr + 2.0 * m_ur * h_ur) / float(geo.track_rear)
+    lon = (2.0 * m_uf * h_uf + 2.0 * m_ur * h_ur) / float(mp.l)
+    return (np.array([-0.5 * lon, -0.5 * lon, 0.5 * lon, 0.5 * lon]), np.array([-lat_f, lat_f, -lat_r, lat_r]))
+
+
+@dataclass(frozen=True)
+class TravelModel:
+    """Quasi-steady suspension travel of one car (:func:`travel_model`): wheel travel s = t_v2·v² + t_ax·ax +
+    t_ay·ay (m, + = bump/compression, from the static state at rest), each coefficient (4,) FL, FR, RL, RR."""
+
+    t_v2: Any           #: m per (m/s)²: downforce and the drag couple on the springs
+    t_ax: Any           #: m per m/s²: the sprung mass's pitch transfer
+    t_ay: Any           #: m per m/s²: the elastic (sprung-mass roll) transfer
+    motion_ratio: Any   #: (4,) spring (damper) travel / wheel travel
+
+    def travel(self, v, ax, ay):
+        """Wheel travel (m, + bump), shape broadcast(v, ax, ay) + (4,)."""
+        v, ax, ay = (np.asarray(x, dtype=float)[..., None] for x in (v, ax, ay))
+        return self.t_v2 * v * v + self.t_ax * ax + self.t_ay * ay
+
+
+def travel_model(car) -> TravelModel | None:
+    """The :class:`TravelModel` of ``car``, or None when the car gives an axle's roll stiffness instead of its
+    spring rate and motion ratio (no wheel rate: the travel is undetermined).
+
+    The springs and bars carry the spring-borne part of every load change of :func:`load_model` (the load model's
+    transfer less :func:`link_transfer`): per axle, with the wheel rate k_w = k_spring·MR² and the bar's wheel rate
+    k_b (:func:`lapsim.vehicle.suspension.axle_rates`), the symmetric part ½(ΔF_L + ΔF_R) compresses both wheels
+    by ½(ΔF_L + ΔF_R)/k_w and the antisymmetric part ½(ΔF_R − ΔF_L) moves them ∓ by ½(ΔF_R − ΔF_L)/(k_w + 2·k_b)
+    (the bar sees the difference).  The tires in series and the chassis torsion set how the roll moment splits
+    between the axles (in the loads), not the suspension's compression under a given load.  The same state as the
+    vertical model's equilibrium (:meth:`lapsim.transient.vertical.VerticalModel.equilibrium`, S·q)."""
+    rates = {ax: axle_rates(car, ax) for ax in ("front", "rear")}
+    if any(r.wheel_rate is None for r in rates.values()):
+        return None
+    lm = load_model(car)
+    lon, lat = link_transfer(car)
+    kw = np.array([rates["front"].wheel_rate] * 2 + [rates["rear"].wheel_rate] * 2, dtype=float)
+    kb = np.array([rates["front"].arb_wheel_rate] * 2 + [rates["rear"].arb_wheel_rate] * 2, dtype=float)
+
+    def travel_of(e):     # per wheel: ½(e + e_other)/k_w + ½(e − e_other)/(k_w + 2·k_b)
+        e = np.asarray(e, dtype=float)
+        other = e[[1, 0, 3, 2]]
+        return 0.5 * (e + other) / kw + 0.5 * (e - other) / (kw + 2.0 * kb)
+
+    s = car.suspension
+    mr = np.array([s.motion_ratio_front] * 2 + [s.motion_ratio_rear] * 2, dtype=float)
+    return TravelModel(t_v2=travel_of(lm.c_v2), t_ax=travel_of(np.asarray(lm.c_ax) - lon),
+                       t_ay=travel_of(np.asarray(lm.c_ay) - lat), motion_ratio=mr)
+
+
 def wheel_loads(car, v, ax, ay) -> WheelLoads:
     """Quasi-steady vertical loads of the four tires at speed v (m/s) and CG accelerations ax, ay (m/s², ISO).
 
@@ -143,4 +205,4 @@ def wheel_loads(car, v, ax, ay) -> WheelLoads:
     return WheelLoads(fz=fz, roll_front=roll_f, roll_rear=roll_r, lifted=fz <= 0.0)
 
 
-__all__ = ["LoadModel", "WheelLoads", "load_model", "wheel_loads", "G"]
+__all__ = ["LoadModel", "TravelModel", "WheelLoads", "link_transfer", "load_model", "travel_model", "wheel_loads", "G"]

@@ -52,7 +52,7 @@ def test_columns_and_no_silent_nan(autocross, cone_lap):
         assert cols[i:i + len(COLUMNS)] == list(COLUMNS)     # after the lap's channels, before a line's
         ok = tr["trim_valid"].to_numpy()
         assert tr["trim_valid"].dtype == bool and ok.all()       # the bundled laps trim everywhere
-        assert np.isfinite(tr[list(COLUMNS[:-1])].to_numpy()).all()
+        assert np.isfinite(tr[[c for c in COLUMNS if c != "trim_valid"]].to_numpy()).all()
         assert not any("per-wheel" in n for n in res.notes)
 
 
@@ -290,3 +290,90 @@ def test_torque_vectoring_limit_row_is_flagged(fst05e):
     assert "torque vectoring" in why[2]
     ex = trim(cornering_model(tv), v[:2], 1.0 / k[:2], 1.0)
     assert np.degrees(np.abs(beta[:2] - ex.beta)).max() <= TOL_BETA_DEG     # (r = 0.5, 0.9: between table levels)
+
+
+# ---- suspension travel (damper-pot channels) ---------------------------------------------------------------------
+TRAVEL = [f"susp_travel_{c}_m" for c in CORNERS]
+DAMPER = [f"damper_travel_{c}_m" for c in CORNERS]
+
+
+def test_travel_roll_closed_form(fst05e):
+    """Pure steady ay: each axle's elastic roll transfer K_axle·φ_axle/t (the load model's roll angles with the
+    chassis torsion) moves its wheels ∓ΔF/(k_w + 2·k_b), the bar seeing the difference; the elastic roll moments of
+    the two axles sum to the sprung roll moment; no heave; left/right antisymmetric."""
+    from lapsim.events.wheels import travel_along
+    from lapsim.vehicle.loads import load_model
+    from lapsim.vehicle.suspension import axle_rates
+
+    ay = 12.0
+    s, d = travel_along(fst05e, np.array([0.0]), np.array([0.0]), np.array([ay]))
+    s, d = s[0], d[0]
+    lm, mp, susp = load_model(fst05e), mass_properties(fst05e), fst05e.suspension
+    moments = 0.0
+    for i, axle, t, phi in ((0, "front", fst05e.geometry.track_front, lm.roll_front_per_ay),
+                            (2, "rear", fst05e.geometry.track_rear, lm.roll_rear_per_ay)):
+        r = axle_rates(fst05e, axle)
+        d_f = r.roll_stiffness * phi * ay / t          # elastic transfer per wheel, N
+        assert s[i + 1] == pytest.approx(d_f / (r.wheel_rate + 2.0 * r.arb_wheel_rate), rel=1e-12)
+        assert s[i] == pytest.approx(-s[i + 1], rel=1e-12)
+        # the wheel travel is the suspension roll angle times t/2: the spring and bar moment t²(k_w + 2k_b)/2·φ_s
+        phi_s = 2.0 * s[i + 1] / t
+        moments += r.roll_stiffness_susp * phi_s
+        mr = getattr(susp, f"motion_ratio_{axle}")
+        assert d[i:i + 2] == pytest.approx(s[i:i + 2] * mr, rel=1e-15)
+    m_roll = (mp.m_sf * (mp.h_s - susp.roll_center_front) + mp.m_sr * (mp.h_s - susp.roll_center_rear)) * ay
+    assert moments == pytest.approx(m_roll, rel=1e-12)
+    # mirror: ay -> -ay swaps left and right (the outer wheel compresses either way)
+    m, _ = travel_along(fst05e, np.array([0.0]), np.array([0.0]), np.array([-ay]))
+    assert m[0] == pytest.approx(s[[1, 0, 3, 2]], rel=1e-12)
+
+
+def test_travel_heave_is_downforce_over_wheel_rate():
+    """Pure downforce (no drag couple: cd_a = 0): each wheel compresses by its share of ½ρ·ClA·v² over the wheel
+    rate; the bar does not resist a symmetric travel."""
+    from lapsim.events.wheels import travel_along
+    from lapsim.vehicle.suspension import axle_rates
+
+    car = load_car("fst05e", overrides=["aero.cd_a=0"])
+    v = 25.0
+    s, _ = travel_along(car, np.array([v]), np.array([0.0]), np.array([0.0]))
+    q = 0.5 * car.aero.air_density * car.aero.cl_a * v * v
+    bf = car.aero.balance_front
+    kf, kr = axle_rates(car, "front").wheel_rate, axle_rates(car, "rear").wheel_rate
+    assert s[0] == pytest.approx([q * bf / 2 / kf] * 2 + [q * (1 - bf) / 2 / kr] * 2, rel=1e-12)
+
+
+def test_travel_is_the_vertical_models_equilibrium():
+    """The quasi-steady travel is the transient vertical model's steady state (S·q at constant ax, ay, v),
+    with the chassis torsion, the tires in series and the unsprung masses."""
+    from lapsim.events.wheels import travel_along
+    from lapsim.transient.vertical import vertical_model
+
+    for name in ("fst05e", "fsae-combustion-hardpoints"):
+        car = load_car(name, overrides=["suspension.damper_rate_front=1500", "suspension.damper_rate_rear=1500",
+                                        "mass.roll_inertia=20", "mass.pitch_inertia=80"])
+        vm = vertical_model(car)
+        for ax, ay, v in ((0.0, 10.0, 0.0), (6.0, 0.0, 10.0), (-14.0, 9.0, 21.0)):
+            s, _ = travel_along(car, np.array([v]), np.array([ax]), np.array([ay]))
+            assert np.abs(s[0] - vm.S @ vm.equilibrium(ax, ay, v)).max() < 1e-12
+
+
+def test_trace_travel_columns(fst05e, autocross):
+    """The trace's travel columns are the travel model at each node's (v, ax, ay); a car that gives a roll
+    stiffness instead of wheel rates gets NaN travel and a note."""
+    from lapsim.events.wheels import travel_along
+
+    tr = autocross.trace
+    v, ax, ay = (tr[c].to_numpy(float) for c in ("v_mps", "ax_mps2", "ay_mps2"))
+    s, d = travel_along(fst05e, v, ax, ay)
+    assert np.array_equal(tr[TRAVEL].to_numpy(), s) and np.array_equal(tr[DAMPER].to_numpy(), d)
+    # under braking the fronts compress (bump +) and the rears extend
+    brk = ax < -10.0
+    assert (s[brk, 0] > 0).all() and (s[brk, 2] < s[brk, 0]).all()
+    from tests.conftest import make_car
+
+    car = make_car()       # roll stiffnesses given, no spring rates
+    assert travel_along(car, v, ax, ay) is None
+    res = run_event("lap", car, load_track("conemap-example"), {})
+    assert res.trace[TRAVEL + DAMPER].isna().all().all()
+    assert any("susp_travel_*_m" in n for n in res.notes)

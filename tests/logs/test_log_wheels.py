@@ -17,7 +17,7 @@ from lapsim.logs.read import read_log
 from lapsim.logs.track import pick_lap
 from lapsim.solvers.ggv import car_ggv
 
-NOISE = {"sw": 0.5, "beta": 0.1, "fz": 20.0}   # deg, deg, N (1 sigma)
+NOISE = {"sw": 0.5, "beta": 0.1, "fz": 20.0, "damper": 0.3e-3}   # deg, deg, N, m (1 sigma)
 
 
 def _plain_log(trace, rate=100.0, seed=3, sw_offset=0.0):
@@ -37,6 +37,8 @@ def _plain_log(trace, rate=100.0, seed=3, sw_offset=0.0):
     cols["Body Slip Angle [deg]"] = at("beta_deg") + rng.normal(0, NOISE["beta"], t.size)
     for c in CORNERS:
         cols[f"Wheel Load {c.upper()} [kN]"] = (at(f"fz_{c}_N") + rng.normal(0, NOISE["fz"], t.size)) / 1000.0
+        cols[f"Damper Pos {c.upper()} [mm]"] = (at(f"damper_travel_{c}_m")
+                                                 + rng.normal(0, NOISE["damper"], t.size)) * 1000.0
     head = ",".join(cols)
     rows = np.column_stack(list(cols.values()))
     return head + "\n" + "\n".join(",".join(f"{x:.6f}" for x in r) for r in rows) + "\n"
@@ -51,7 +53,8 @@ def test_channels_recognised_with_units(lap, tmp_path):
     path = tmp_path / "log.csv"
     path.write_text(_plain_log(lap.trace))
     log = read_log(path)
-    assert {"steer", "body_slip", "wheel_load_fl", "wheel_load_rr"} <= set(log.found())
+    assert {"steer", "body_slip", "wheel_load_fl", "wheel_load_rr", "damper_fl", "damper_rr"} <= set(log.found())
+    assert log.sources["damper_travel_fl_m"][:2] == ("Damper Pos FL", "mm")
     assert log.sources["fz_fl_N"][:2] == ("Wheel Load FL", "kN")
     # kN -> N: the logged loads sum to weight + downforce (the simulation's) within the noise
     total = sum(log.get(f"wheel_load_{c}") for c in CORNERS)
@@ -80,6 +83,8 @@ def test_overlay_of_the_wheel_channels(lap, tmp_path, offset):
     for c in CORNERS:
         assert su[f"fz_{c}_rms_diff_N"] == pytest.approx(NOISE["fz"], rel=0.5)
         assert se[f"sim_fz_{c}_N"].shape == se["s_m"].shape
+        # damper pots (mm) against the quasi-steady damper travel: the noise only
+        assert su[f"damper_travel_{c}_rms_diff_m"] == pytest.approx(NOISE["damper"], rel=0.5)
     if not offset:
         return
     fig = plot_overlay(res, car_ggv(lap.car), tmp_path / "ov.png")
