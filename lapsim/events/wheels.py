@@ -92,43 +92,63 @@ MIRROR_TOL = 1e-8
 #: (a right turn of a symmetric car): every sign flips, left and right wheels swap.
 N_CH = 6
 _MIRROR = np.array([0, 1, 3, 2, 5, 4])
+#: The table's longitudinal levels a = ax / ax_lim(v): the path acceleration as a share of the GGV's straight-line
+#: limit at that speed (ax_max(v, 0) for a > 0, −ax_min(v, 0) for a < 0).  A node's a is clamped to the outer
+#: levels: within the last 3 % of the straight-line limit the state is taken at 97 % (on the limit itself the trim
+#: is singular: the tires at their peak slip).  Denser towards the ends, where the combined lateral limit falls
+#: steeply (ay_ref(v, a) is interpolated linearly between levels).
+AX_LEVELS = (-0.97, -0.9, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.9, 0.97)
 
 
 @dataclass(frozen=True, eq=False)
 class TrimTable:
-    """The constant-speed trim state of a car tabulated once (:func:`build_trim_table`), per turn direction
-    (index 0 right, 1 left), as a kinematic part and a dynamic remainder:
+    """The quasi-steady trim state of a car tabulated once (:func:`build_trim_table`), per turn direction (index
+    0 right, 1 left) and longitudinal level a = ax / ax_lim(v) (:data:`AX_LEVELS`), as a kinematic part and a
+    dynamic remainder:
 
-    channel(v, κ) = kin(|κ|) + dyn(v, u),   u = 1 − √(1 − r),   r = v²|κ| / ay_ref(v)
+    channel(v, a, κ) = kin(|κ|) + dyn(v, a, u),   u = 1 − √(1 − r),   r = v²|κ| / ay_ref(v, a)
 
     (the 6 channels of :data:`N_CH`, rad).  kin: the rolling trim at :data:`V_KIN` (Ackermann geometry, toe), linear
-    in |κ|; dyn: the trim minus kin at the table's (speed, u) points, bilinear in (v, u).  The split keeps the
-    interpolation in v smooth: at a fixed level κ = r·ay_ref/v² changes like 1/v², the kinematic steer with it,
-    while what the tires add follows ay."""
+    in |κ|; dyn: the trim at the path acceleration a·ax_lim(v) minus kin at the table's (level, speed, u) points,
+    trilinear in (a, v, u).  The split keeps the interpolation in v smooth: at a fixed level κ = r·ay_ref/v²
+    changes like 1/v², the kinematic steer with it, while what the tires add follows ay."""
 
     #: speeds, m/s, increasing, shape (nv,): :data:`V_KIN` (dyn = 0) then the GGV's speed nodes, refined
     #: (:data:`REFINE_TOL_DEG`)
     speed: np.ndarray
     #: the u points, shape (nu,), evenly 0..1
     u: np.ndarray
-    #: level-1 lateral acceleration per direction and speed, m/s², shape (2, nv): the four-wheel lateral limit
-    #: (:func:`lapsim.solvers.steady_state.lateral_limit`), below its kink speed v²/r_min
+    #: the longitudinal levels a, shape (nw,), increasing, one of them 0 (:attr:`i0`): :data:`AX_LEVELS`, or (0,)
+    #: for a table at constant speed
+    w: np.ndarray
+    #: the GGV's straight-line ax_max(v, 0) and −ax_min(v, 0) at the speeds, m/s², shape (nv,) each (> 0; a level a
+    #: is the path acceleration a·ax_hi (a > 0) or a·ax_lo (a < 0))
+    ax_hi: np.ndarray
+    ax_lo: np.ndarray
+    #: level-1 lateral acceleration per direction, level and speed, m/s², shape (2, nw, nv): the four-wheel lateral
+    #: limit at that path acceleration (:func:`lapsim.solvers.steady_state.lateral_limit` of the
+    #: :func:`lapsim.solvers.steady_state.accelerated` model), below its kink speed v²/r_min
     ay_ref: np.ndarray
-    #: its slopes d(ay_ref)/dv at the speeds, 1/s, shape (2, nv) (:func:`pchip_slopes`: ay_ref is a monotone
+    #: its slopes d(ay_ref)/dv at the speeds, 1/s, shape (2, nw, nv) (:func:`pchip_slopes`: ay_ref is a monotone
     #: piecewise-cubic Hermite interpolant in v)
     ay_slope: np.ndarray
-    #: the dynamic remainder, rad, shape (2, nv, nu, 6); 0 where there is no state (:attr:`holes`, :attr:`why`)
+    #: the dynamic remainder, rad, shape (2, nw, nv, nu, 6); 0 where there is no state (:attr:`holes`, :attr:`why`)
     dyn: np.ndarray
-    #: where dyn has no state, shape (2·nv·nu,) bool (dyn is 0 there: the look-up's weights skip it)
+    #: where dyn has no state, shape (2·nw·nv·nu,) bool (dyn is 0 there: the look-up's weights skip it)
     holes: np.ndarray
     #: the kinematic part's |κ| grid, 1/m, shape (nk,), evenly from 0
     kin_c: np.ndarray
     #: the kinematic part, rad, shape (2, nk, 6)
     kin: np.ndarray
-    #: per direction, {(speed index, u index): reason} of the NaN entries of dyn
+    #: per direction, {(level index, speed index, u index): reason} of the NaN entries of dyn
     why: tuple
     #: whether the right-turn half is the mirror image of the left (the probe of :data:`MIRROR_TOL`)
     mirrored: bool
+
+    @property
+    def i0(self) -> int:
+        """The index of the level a = 0 (the trims at constant speed)."""
+        return int(np.flatnonzero(self.w == 0.0)[0])
 
 
 #: GGV object -> {car.sha256(): TrimTable}: the table lives as long as the car's cached GGV it was built on
@@ -151,11 +171,11 @@ def trim_table(car, ggv) -> TrimTable:
             from lapsim.solvers.ggv import DEFAULT_N_SPEEDS, DEFAULT_V_MIN
 
             speeds = np.linspace(DEFAULT_V_MIN, float(ggv.v_top), DEFAULT_N_SPEEDS)
-        table = per[key] = build_trim_table(car, speeds, ay_max=ggv.ay_max(speeds))
+        table = per[key] = build_trim_table(car, speeds, ay_max=ggv.ay_max(speeds), ggv=ggv)
     return table
 
 
-def build_trim_table(car, speeds, ay_max=None) -> TrimTable:
+def build_trim_table(car, speeds, ay_max=None, ggv=None) -> TrimTable:
     """The :class:`TrimTable` of ``car`` on ``speeds`` (m/s, increasing, > :data:`V_KIN`) x :data:`TABLE_N_U` u
     points.  Per direction: the level-1 row is :func:`lapsim.solvers.steady_state.lateral_limit` at each speed (the
     GGV's own ay_max(v)); below its kink speed (where the limit radius would fall under r_min) the trim on r_min at
@@ -170,7 +190,15 @@ def build_trim_table(car, speeds, ay_max=None) -> TrimTable:
     A torque-vectoring car: its lateral limit optimises the drive allocation (SciPy, seconds per speed), the trim
     uses equal torques, so the limit is not solved again: ``ay_max`` (m/s² at ``speeds``, its GGV's: required)
     gives ay_ref (v²/R_MIN where the limit radius would be below R_MIN), the level-1 row has no states (the
-    torque-vectoring reason), and the speeds are not refined."""
+    torque-vectoring reason), and the speeds are not refined.
+
+    With the car's envelope ``ggv`` the table has the longitudinal levels :data:`AX_LEVELS` (else the one level 0,
+    the trims at constant speed): level a ≠ 0 is the same construction on the final speeds for the model
+    :func:`lapsim.solvers.steady_state.accelerated` to the path acceleration a·ax_lim(v) (ax_lim the GGV's
+    straight-line ax_max(v, 0), or −ax_min(v, 0) for a < 0), the force shared by the drive where the car needs a
+    tractive force there and by the brakes (:func:`lapsim.solvers.steady_state.braking_drive`) where it needs a
+    brake force (m·a_t + drag + rolling resistance < 0); a speed whose lateral limit at that acceleration does not
+    exist has no states at that level (its reason kept).  A torque-vectoring car has the level 0 only."""
     from lapsim.solvers.ggv import cornering_model
     from lapsim.solvers.steady_state import lateral_limit
 
@@ -205,16 +233,143 @@ def build_trim_table(car, speeds, ay_max=None) -> TrimTable:
                 half.update(merged)
     speeds = left["speed"]
     sp = np.concatenate(([V_KIN], speeds))
-    ay_ref, dyn, why = [], [], []
-    for half, kin in ((right, kin_r), (left, kin_l)):
-        k1 = half["k1"]
-        dyn.append(np.concatenate([np.zeros((1, u.size, N_CH)), _dyn_of(half, r, kin_c, kin)]))
-        ay_ref.append(np.concatenate(([V_KIN * V_KIN * k1[0]], speeds * speeds * k1)))
-        why.append({(int(np.searchsorted(sp, v0)), j): w for (v0, j), w in half["why"].items()})
+    if ggv is None or tv:
+        w = np.zeros(1)
+        ax_hi = ax_lo = np.ones(sp.size)
+        levels = [(right, left)]
+    else:
+        w = np.array(AX_LEVELS, dtype=float)
+        ax_hi = np.maximum(np.asarray(ggv.ax_max(sp, np.zeros(sp.size)), dtype=float), 0.0)
+        ax_lo = np.maximum(-np.asarray(ggv.ax_min(sp, np.zeros(sp.size)), dtype=float), 0.0)
+        levels = []
+        from lapsim.solvers.steady_state import CorneringModel, braking_drive
+
+        brakes = CorneringModel(car, drive=braking_drive(car))
+        for a in w:
+            if a == 0.0:
+                levels.append((right, left))
+                continue
+            at = a * (ax_hi[1:] if a > 0 else ax_lo[1:])
+            lh = _accel_half(brakes, model, speeds, r, 1.0, at, left["k1"])
+            rh = _mirror_half(lh) if mirrored else _accel_half(brakes, model, speeds, r, -1.0, at, right["k1"])
+            levels.append((rh, lh))
+    ay_ref, dyn, why = [[], []], [[], []], [{}, {}]
+    for k, pair in enumerate(levels):
+        for d, (half, kin) in enumerate(zip(pair, (kin_r, kin_l))):
+            k1 = half["k1"]
+            dyn[d].append(np.concatenate([np.zeros((1, u.size, N_CH)), _dyn_of(half, r, kin_c, kin)]))
+            ay_ref[d].append(np.concatenate(([V_KIN * V_KIN * k1[0]], speeds * speeds * k1)))
+            why[d].update({(k, int(np.searchsorted(sp, v0)), j): txt for (v0, j), txt in half["why"].items()})
     ay_ref, dyn = np.array(ay_ref), np.array(dyn)
-    return TrimTable(speed=sp, u=u, ay_ref=ay_ref, ay_slope=np.array([pchip_slopes(sp, a) for a in ay_ref]),
+    slopes = np.array([[pchip_slopes(sp, a) for a in per] for per in ay_ref])
+    return TrimTable(speed=sp, u=u, w=w, ax_hi=ax_hi, ax_lo=ax_lo, ay_ref=ay_ref, ay_slope=slopes,
                      dyn=np.nan_to_num(dyn, nan=0.0), holes=np.isnan(dyn).any(axis=-1).ravel(), kin_c=kin_c,
                      kin=np.array([kin_r, kin_l]), why=tuple(why), mirrored=mirrored)
+
+
+def _accel_half(brakes, model, speeds, r, sg, at, k1_0):
+    """:func:`_half` of direction ``sg`` at the path accelerations ``at`` (m/s², one per speed): per speed the
+    :func:`lapsim.solvers.steady_state.accelerated` copy of the drive model, or of the brake model where the
+    straight-line force m·a_t + drag + rolling resistance is negative, stacked (one batch per model), and the
+    limit curvature at each speed (:func:`_accel_limits`).  A speed without a limit has no states at this level
+    (its reason kept; ``k1_0``, the level-0 limit curvatures, stand in for its ay_ref).  ``brakes``: the car's
+    model on :func:`lapsim.solvers.steady_state.braking_drive`."""
+    from lapsim.solvers.steady_state import CorneringModel, _mu_bound, accelerated
+
+    v2 = speeds * speeds
+    fz = np.maximum(np.asarray(model.lm.c0, float) + np.asarray(model.lm.c_v2, float) * v2[:, None], 0.0)
+    need = model.m * at + model.q_cd * v2 + (fz * model.crr).sum(axis=1)
+    brake = need < 0.0
+    parts = []
+    for use_brakes in (False, True):
+        idx = np.flatnonzero(brake == use_brakes)
+        if not idx.size:
+            continue
+        base = brakes if use_brakes else model
+        _mu_bound(base)            # (once: the copies keep it)
+        stk = CorneringModel.stacked([accelerated(base, float(at[i])) for i in idx])
+        lim, reasons, top = _accel_limits(stk, speeds[idx], sg)
+        good = np.flatnonzero([w is None for w in reasons])
+        if good.size:
+            sub = type(lim)(**{key: (val[good] if key != "channels" else {q: a[good] for q, a in val.items()})
+                               for key, val in vars(lim).items()})
+            part = _half(stk, speeds[idx[good]], r, sg, sub, ci=good)
+            a_of = {float(speeds[idx[j]]): float(at[idx[j]]) for j in good}
+            part["why"] = {key: f"with a path acceleration of {a_of[key[0]]:.3g} m/s²: {txt}"
+                           for key, txt in part["why"].items()}
+            for j in good:
+                if top[j] is not None:
+                    part["why"][(float(speeds[idx[j]]), r.size - 1)] = (
+                        f"no quasi-steady trim at v = {speeds[idx[j]]:.4g} m/s with a path acceleration of "
+                        f"{at[idx[j]]:.3g} m/s² at its lateral limit ({top[j]})")
+            parts.append(part)
+        for j in np.flatnonzero([w is not None for w in reasons]):
+            i = idx[j]
+            reason = (f"no quasi-steady trim at v = {speeds[i]:.4g} m/s with a path acceleration of {at[i]:.3g} "
+                      f"m/s² ({reasons[j]})")
+            parts.append({"speed": speeds[i:i + 1], "k1": k1_0[i:i + 1], "vals": np.full((1, r.size, N_CH), np.nan),
+                          "below": np.zeros(1, bool), "why": {(float(speeds[i]), jj): reason for jj in range(r.size)}})
+    half = parts[0]
+    for other in parts[1:]:
+        half = _merge_halves(half, other)
+    return half
+
+
+def _accel_limits(stk, speeds, sg):
+    """The lateral limits of the accelerated cars of the stacked model ``stk`` (car j at ``speeds[j]``) in
+    direction ``sg``: the limit |κ| at that speed by :func:`lapsim.solvers.steady_state.limit_search` (the
+    lateral limit's own search, from the start and below the bound :func:`lapsim.solvers.steady_state.
+    lateral_limit` uses, capped at 1/R_MIN: there the level-1 state is the trim on R_MIN), the element's start
+    the largest of the start curvature × 0.6^k (k < 6) that trims.  Returns (a namespace of c, v (inf where capped),
+    x, channels "steering_wheel", "alpha" per car; a reason per car where it has no limit, else None; a reason
+    per car where its limit state is outside the model's validity, else None).  A limit outside the validity (the
+    search followed the branch onto a drift hump) still scales the car's levels r: its lower levels are solved and
+    checked one by one, the limit row has no state."""
+    from types import SimpleNamespace
+
+    from lapsim.constants import G
+    from lapsim.solvers.steady_state import (R_MIN, _channels, _mu_bound, limit_search, solve_batch,
+                                             validity_errors)
+
+    n = speeds.size
+    ci = np.arange(n)
+    P = stk.params(ci)
+    mu = _mu_bound(stk)
+    v2 = speeds * speeds
+    c_cap = 1.0 / R_MIN
+    c_hi = np.minimum(1.5 * mu * (P.mg + P.q_cl * v2) / (P.m * v2), c_cap)
+    c0 = np.minimum(0.3 * mu * G / v2, 0.5 * c_cap)
+    start = np.full(n, np.nan)
+    for k in range(6):                       # the largest start that trims (as the search's own start)
+        todo = np.flatnonzero(np.isnan(start))
+        if not todo.size:
+            break
+        c = sg * c0[todo] * 0.6 ** k
+        _, conv, _, _ = solve_batch(stk.trim_residuals, stk.linear_guess(speeds[todo], c, ci[todo]),
+                                    [speeds[todo], c, ci[todo]])
+        start[todo[conv]] = c0[todo[conv]] * 0.6 ** k
+    reasons = [None if np.isfinite(start[j]) else "no trim even at low lateral acceleration" for j in range(n)]
+    top = [None] * n
+    c = np.full(n, np.nan)
+    x = np.full((n, stk.n_unknowns), np.nan)
+    ok = np.flatnonzero(np.isfinite(start))
+    if ok.size:
+        p, xs = limit_search(stk, speeds[ok], np.full(ok.size, sg), np.zeros(ok.size, bool), start[ok], c_hi[ok],
+                             ci=ci[ok])
+        c[ok], x[ok] = sg * p, xs
+    capped = np.abs(c) >= c_cap * (1.0 - 1e-12)
+    c = np.where(capped, sg * c_cap, c)
+    ch = {"steering_wheel": np.full(n, np.nan), "alpha": np.full((n, 4), np.nan)}
+    if ok.size:
+        e = _channels(stk, speeds[ok], c[ok], x[ok], ci[ok], utilisation=False)
+        ch["steering_wheel"][ok], ch["alpha"][ok] = e["steering_wheel"], e["alpha"]
+        bad = validity_errors(stk, speeds[ok], c[ok], x[ok], ci=ci[ok], ch={"alpha": e["alpha"], "fz": e["fz"]},
+                              allow_lift=True)
+        for j, w in zip(ok, bad):
+            if w is not None and not capped[j]:
+                top[j] = f"the lateral limit there is outside the model's validity: {w}"
+                ch["steering_wheel"][j], ch["alpha"][j] = np.nan, np.nan
+    return SimpleNamespace(c=c, v=np.where(capped, np.inf, speeds), x=x, channels=ch), reasons, top
 
 
 def pchip_slopes(x, y):
@@ -252,12 +407,14 @@ def _tv_rows(model, speeds, ay_max, sg):
                            x=np.full((speeds.size, model.n_unknowns), np.nan), channels=None)
 
 
-def _half(model, speeds, r, sg, lim):
+def _half(model, speeds, r, sg, lim, ci=None):
     """One direction ``sg`` of :func:`build_trim_table` on ``speeds`` with their lateral-limit trims ``lim``: a
     dict of the speeds, the level-1 |κ| per speed "k1" (nv,), the channels "vals" (nv, nu, 6) rad, "below" (nv,)
     (the speeds below the kink) and "why" {(speed, j): reason} of the NaN entries.  Every speed's column is its
-    own (the batched iterations are per element), so halves on different speeds merge (:func:`_merge_halves`)."""
-    from lapsim.solvers.steady_state import solve_batch, trim, validity_errors
+    own (the batched iterations are per element), so halves on different speeds merge (:func:`_merge_halves`).
+    ``ci`` (nv,): with a stacked ``model`` the car (its :func:`lapsim.solvers.steady_state.accelerated` copy) of
+    each speed."""
+    from lapsim.solvers.steady_state import _channels, solve_batch, trim, validity_errors
 
     k1 = np.abs(np.asarray(lim.c, dtype=float))
     below = np.asarray(lim.v, dtype=float) > speeds   # its r_min state is at the kink speed, not this one
@@ -265,21 +422,25 @@ def _half(model, speeds, r, sg, lim):
     nv, nu, k = speeds.size, r.size, model.n_unknowns
     X = np.full((nv, nu, k), np.nan)
     ok = np.zeros((nv, nu), bool)
-    x = model.linear_guess(speeds, np.zeros(nv))
+    x = model.linear_guess(speeds, np.zeros(nv), ci)
     xl = np.asarray(lim.x, dtype=float)
+
+    def cars(rows):
+        return [] if ci is None else [ci[rows]]
+
     for j in range(nu):
         rows = np.flatnonzero(below) if j == nu - 1 else np.arange(nv)
         if not rows.size:
             break
         c = sg * r[j] * k1[rows]
-        xj, conv, _, _ = solve_batch(model.trim_residuals, x[rows], [speeds[rows], c])
+        xj, conv, _, _ = solve_batch(model.trim_residuals, x[rows], [speeds[rows], c] + cars(rows))
         for w in (() if tv else BRIDGE):
             miss = np.flatnonzero(~conv)
             if not miss.size:
                 break
             xp = x[rows[miss]]
             xb, cb, _, _ = solve_batch(model.trim_residuals, xp + w * (xl[rows[miss]] - xp),
-                                       [speeds[rows[miss]], c[miss]])
+                                       [speeds[rows[miss]], c[miss]] + cars(rows[miss]))
             xj[miss[cb]], conv[miss[cb]] = xb[cb], True
         X[rows, j], ok[rows, j] = xj, conv
         x[rows[conv]] = xj[conv]          # the next level starts from the last state reached
@@ -308,13 +469,18 @@ def _half(model, speeds, r, sg, lim):
         cv, vv = C.ravel()[g], V.ravel()[g]
         with np.errstate(divide="ignore"):
             radius = np.where(cv != 0.0, 1.0 / np.abs(cv), np.inf)
-        res = trim(model, vv, radius, sg, x0=X.reshape(-1, k)[g])
-        ch = res.channels
-        reasons = validity_errors(model, vv, cv, res.x, ch={"alpha": ch["alpha"], "fz": ch["fz"]}, allow_lift=True)
-        conv = np.asarray(res.converged, bool)
+        if ci is None:
+            res = trim(model, vv, radius, sg, x0=X.reshape(-1, k)[g])
+            ch, xs, conv = res.channels, res.x, np.asarray(res.converged, bool)
+        else:     # (trim's final solve, per car)
+            cg = np.repeat(ci, nu)[g]
+            xs, conv, _, _ = solve_batch(model.trim_residuals, X.reshape(-1, k)[g], [vv, cv, cg])
+            ch = _channels(model, vv, cv, xs, cg, utilisation=False)
+        reasons = validity_errors(model, vv, cv, xs, ci=None if ci is None else cg,
+                                  ch={"alpha": ch["alpha"], "fz": ch["fz"]}, allow_lift=True)
         fine = conv & np.array([w is None for w in reasons])
         flat = vals.reshape(-1, N_CH)
-        flat[g[fine], 0], flat[g[fine], 1] = ch["steering_wheel"][fine], res.x[fine, 1]
+        flat[g[fine], 0], flat[g[fine], 1] = ch["steering_wheel"][fine], xs[fine, 1]
         flat[g[fine], 2:] = ch["alpha"][fine]
         for n in np.flatnonzero(~fine):
             i, j = divmod(int(g[n]), nu)
@@ -410,11 +576,12 @@ def _kinematic(model, kin_c, sg):
     return out
 
 
-def trim_along(table: TrimTable, v, curvature, usable=None, peak=None):
-    """The constant-speed steady-state trim at each (v, κ) from the car's :class:`TrimTable`:
+def trim_along(table: TrimTable, v, curvature, usable=None, peak=None, ax=None):
+    """The quasi-steady trim at each (v, ax, κ) from the car's :class:`TrimTable`:
     ``(steering_wheel, beta, alpha, ok, why)``.
 
-    ``v`` (n,) m/s ≥ 0, ``curvature`` (n,) 1/m (left +); ``usable`` (n,) bool: nodes the trim models (default all;
+    ``v`` (n,) m/s ≥ 0, ``curvature`` (n,) 1/m (left +), ``ax`` (n,) m/s² the path acceleration (default 0: the
+    trims at constant speed; a = ax/ax_lim(v) clamped to the table's outer levels); ``usable`` (n,) bool: nodes the trim models (default all;
     the others get the banked/grip reason); ``peak`` (n,) ≥ 1: |κ| over the larger |κ| of the node's two mesh
     intervals, where it is above them (the QSS limits the speed on the intervals' curvature, so a node at a
     curvature peak may sit above the limit by that ratio; default 1).  Returns the steering-wheel angle and body
@@ -444,16 +611,17 @@ def trim_along(table: TrimTable, v, curvature, usable=None, peak=None):
     hole = np.empty(n, np.int64)
     lev = np.empty(n)
     kc = table.kin_c
-    wj.lookup(flat_f64(v), flat_f64(c), allow, table.speed, table.u.size, table.ay_ref.ravel(),
-              table.ay_slope.ravel(), table.dyn.ravel(), table.holes.view(np.uint8), float(kc[-1]), kc.size,
-              table.kin.ravel(), out.reshape(-1), status, hole, lev)
-    nu, nv = table.u.size, table.speed.size
+    axs = np.zeros(n) if ax is None else flat_f64(ax)
+    wj.lookup(flat_f64(v), flat_f64(c), axs, allow, table.speed, table.u.size, table.w, table.ax_hi, table.ax_lo,
+              table.ay_ref.ravel(), table.ay_slope.ravel(), table.dyn.ravel(), table.holes.view(np.uint8),
+              float(kc[-1]), kc.size, table.kin.ravel(), out.reshape(-1), status, hole, lev)
+    nu, nv, nw = table.u.size, table.speed.size, table.w.size
     for m in np.flatnonzero((status != wj.OK) & (status != wj.SKIPPED)):
         code, ak = int(status[m]), abs(float(c[m]))
         if code == wj.OVER:
             extra = allow[m] / (1 + LIMIT_AY_RTOL) - 1
             why[m] = (f"no steady-state trim: v = {v[m]:.4g} m/s on R = {1.0 / ak:.4g} m is "
-                      f"{100 * (lev[m] - 1):.2g} % above the four-wheel lateral limit at that speed (more than "
+                      f"{100 * (lev[m] - 1):.2g} % above the four-wheel lateral limit at that speed and path acceleration (more than "
                       f"the GGV's {100 * LIMIT_AY_RTOL:g} % tolerance"
                       + (f" and the node's curvature peak {100 * extra:.2g} %)" if extra > 0 else ")"))
         elif code == wj.BEYOND:
@@ -461,8 +629,9 @@ def trim_along(table: TrimTable, v, curvature, usable=None, peak=None):
                       f"{1.0 / kc[-1]:.4g} m (the lateral limit's minimum radius)")
         elif code == wj.HOLE:
             d = 1 if c[m] >= 0.0 else 0
-            a, b = divmod(int(hole[m]) - d * nv * nu, nu)
-            why[m] = table.why[d].get((a, b), "no steady-state trim at the trim table's point next to it")
+            lv, rest = divmod(int(hole[m]) - d * nw * nv * nu, nv * nu)
+            a, b = divmod(rest, nu)
+            why[m] = table.why[d].get((lv, a, b), "no steady-state trim at the trim table's point next to it")
         else:
             why[m] = "no kinematic (rolling) trim at this curvature"
     ok = status == wj.OK
@@ -492,7 +661,7 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
         sw, beta, alpha, ok = np.full(n, np.nan), np.full(n, np.nan), np.full((n, 4), np.nan), np.zeros(n, bool)
         why = [f"no steady-state trim table for the car ({err})"] * n
     else:
-        sw, beta, alpha, ok, why = trim_along(table, v, kappa, usable=flat, peak=curvature_peak(circuit))
+        sw, beta, alpha, ok, why = trim_along(table, v, kappa, usable=flat, peak=curvature_peak(circuit), ax=ax)
     deg = 180.0 / math.pi
     cols = {f"fz_{c}_N": fz[:, w] for w, c in enumerate(CORNERS)}
     cols["steering_wheel_deg"] = sw * deg

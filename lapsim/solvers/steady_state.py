@@ -75,7 +75,8 @@ KAPPA_VALID = 1.0
 class _Single:
     """Parameters of a single-car model (the attributes themselves)."""
 
-    __slots__ = ("m", "l", "a", "b", "mg", "steer_ratio", "q_cl", "k_column", "gamma0", "wr", "lm_c0", "lm_c_v2")
+    __slots__ = ("m", "l", "a", "b", "mg", "steer_ratio", "q_cl", "k_column", "gamma0", "wr", "lm_c0", "lm_c_v2",
+                 "a_t", "q_cd")
 
     def __init__(self, model):
         # scalars as 0-d float arrays: the same float64 arithmetic, without a Python-float conversion per
@@ -231,6 +232,8 @@ class CorneringModel:
         self.wr = np.asarray(self.drive.radius, dtype=float)
         self.ncar = None  # a single car; see :meth:`stacked`
         self._open_humps: list = []
+        #: path-tangential acceleration the trim holds, m/s² (0: the steady state; :func:`accelerated`)
+        self.a_t = 0.0
 
     def take_open_humps(self, kind: str) -> list:
         """The limit searches of this car since the last call whose answer may be the lower of two humps of the
@@ -404,7 +407,59 @@ class CorneringModel:
         x = np.zeros(v.shape + (self.n_unknowns,))
         x[..., 0] = delta
         x[..., 1] = beta
+        a_t = np.asarray(P.a_t, dtype=float)
+        if np.any(a_t != 0.0):   # an accelerated trim (:func:`accelerated`): the force m·a_t + drag on the driven
+            d = list(self.drive.driven)          # (or braked) wheels by their slip stiffness, clipped
+            g0 = np.broadcast_to(P.gamma0, fz0.shape)
+            ck = np.concatenate([self.tire_f.longitudinal_stiffness(fz0[..., :2], g0[..., :2]),
+                                 self.tire_r.longitudinal_stiffness(fz0[..., 2:], g0[..., 2:])], axis=-1)
+            kp = self.__dict__.get("_kp_static")
+            if kp is None:   # the peak slip ratios at the static loads, per car (a warm start's clip only)
+                f0 = np.maximum(np.asarray(self._stack["lm_c0"] if self.ncar is not None else P.lm_c0, float), 1.0)
+                gs = np.broadcast_to(self._stack["gamma0"] if self.ncar is not None else P.gamma0, f0.shape)
+                kp = self._kp_static = np.concatenate([self.tire_f.peak_slip_ratio(f0[..., :2], gs[..., :2]),
+                                                       self.tire_r.peak_slip_ratio(f0[..., 2:], gs[..., 2:])],
+                                                      axis=-1)
+            if self.ncar is not None:
+                kp = kp[np.asarray(ci).astype(np.intp)]
+            force = P.m * a_t + P.q_cd * v * v
+            kap = force[..., None] / np.maximum(ck[..., d].sum(axis=-1, keepdims=True), 1.0)
+            x[..., 2:] = np.clip(kap, -0.7 * np.abs(kp[..., d]), 0.7 * np.abs(kp[..., d]))
         return x
+
+
+def braking_drive(car) -> DriveConfig:
+    """The brakes as a :class:`DriveConfig` for the trim: every wheel carries a longitudinal force, equal left and
+    right on an axle (one pressure per axle: the "equal" residual), the axles' share of the *tire* force fixed by
+    the brake balance as :class:`lapsim.vehicle.brakes.BrakeModel` has it: the front brake force β·B less the
+    front wheels' inertia m_wf·d, B = (m + m_wf + m_wr)·d at deceleration d (drag and rolling resistance left out
+    of the share), so the front share of the tire force is s = (β·(m + m_wf + m_wr) − m_wf)/m, the same at every
+    deceleration; as a torque split s·r_f / (s·r_f + (1 − s)·r_r)."""
+    from lapsim.vehicle.brakes import brake_model
+
+    bm = brake_model(car)
+    s = (bm.beta * (bm.m + bm.m_wf + bm.m_wr) - bm.m_wf) / bm.m
+    rf, rr = float(car.tires_front.radius), float(car.tires_rear.radius)
+    return DriveConfig(driven=(0, 1, 2, 3), axle_mode={"front": "equal", "rear": "equal"}, lsd_bias_ratio=None,
+                       lsd_preload=0.0, split_front=s * rf / (s * rf + (1.0 - s) * rr),
+                       torque_vectoring=False, radius=(rf, rf, rr, rr))
+
+
+def accelerated(model: "CorneringModel", a_t: float) -> "CorneringModel":
+    """A copy of the single-car ``model`` whose trims hold the path-tangential acceleration ``a_t`` (m/s²): the
+    tangential force balance Σ F·t = m·a_t (drag and rolling resistance in Σ F·t) and the loads at the vehicle-axis
+    accelerations a_x = a_t cos β − v²c sin β, a_y = a_t sin β + v²c cos β (docs/physics-cornering.md); the
+    drive (or, with a ``model`` on :func:`braking_drive`, the brakes) shares the force.  Quasi-steady: no yaw
+    acceleration.  Stack copies at several a_t with :meth:`CorneringModel.stacked` (one row each)."""
+    import copy
+
+    if model.ncar is not None:
+        raise ValueError("accelerated: a single-car model")
+    out = copy.copy(model)
+    out.__dict__ = {k: v for k, v in model.__dict__.items() if k not in ("_jit_row", "_jit_fn", "_single")}
+    out.a_t = float(a_t)
+    out._open_humps = []
+    return out
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -547,12 +602,13 @@ class TrimResult:
         return self.x[..., 1]
 
 
-def _channels(model: CorneringModel, v, c, x, ci=None) -> dict:
+def _channels(model: CorneringModel, v, c, x, ci=None, utilisation=True) -> dict:
     P = model.params(ci)
     e = model.evaluate(v, c, x[..., 1], x[..., 0], model.kappa_of(x), ci=ci)
     e["kappa"] = model.kappa_of(x)
-    ap, kp = model.peak_slips(e["fz"], e["gamma"])
-    e["rho"] = np.hypot(e["alpha"] / ap, e["kappa"] / kp)
+    if utilisation:       # (the tires' peak slips: their cost dominates for some tire models)
+        ap, kp = model.peak_slips(e["fz"], e["gamma"])
+        e["rho"] = np.hypot(e["alpha"] / ap, e["kappa"] / kp)
     e["torque"] = e["fx"] * P.wr * np.isin(np.arange(4), model.drive.driven)
     # steering-wheel angle: ratio × mean road-wheel angle, plus the column twist under the front aligning moments
     col_torque = -(e["mz"][..., 0] + e["mz"][..., 1]) / P.steer_ratio

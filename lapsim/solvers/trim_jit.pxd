@@ -4,7 +4,7 @@
 # the car row's layout (assigned in the .py)
 cdef Py_ssize_t M, L, A_CG, B_CG, MG, TF, ACK, Q_CD, ROLL_F, ROLL_R
 cdef Py_ssize_t XW, YW, TOE, GAMMA0, ROLL_CAMBER, CRR, K_TOE_FY, K_TOE_FX, K_TOE_MZ, K_CAM_FY, WR, LM_C0, LM_C_V2
-cdef Py_ssize_t LM_C_AX, LM_C_AY, N_PAR
+cdef Py_ssize_t LM_C_AX, LM_C_AY, AT, N_PAR
 cdef double _NAN
 
 cdef (double, double, double) wheel_inputs(const double[::1] x, double v, double c, const double[::1] par,

@@ -57,7 +57,9 @@ _VEC = ("xw", "yw", "toe", "gamma0", "roll_camber", "crr", "k_toe_fy", "k_toe_fx
         "lm_c0", "lm_c_v2", "lm_c_ax", "lm_c_ay")
 XW, YW, TOE, GAMMA0, ROLL_CAMBER, CRR, K_TOE_FY, K_TOE_FX, K_TOE_MZ, K_CAM_FY, WR, LM_C0, LM_C_V2, LM_C_AX, \
     LM_C_AY = (10 + 4 * i for i in range(len(_VEC)))
-N_PAR = 10 + 4 * len(_VEC)
+#: the path-tangential acceleration a_t (m/s², + speeding up) the trim holds (CorneringModel.a_t; 0: steady)
+AT = 10 + 4 * len(_VEC)
+N_PAR = AT + 1
 _SCALARS = ("m", "l", "a", "b", "mg", "tf", "ackermann", "q_cd", "lm_roll_f", "lm_roll_r")
 
 #: drive description (CorneringModel._jit_drive): integers
@@ -78,6 +80,7 @@ def pack_car(model) -> np.ndarray:
         row[i] = float(model._param(name))
     for i, name in enumerate(_VEC):
         row[10 + 4 * i:14 + 4 * i] = model._param(name)   # (a scalar or 4 values)
+    row[AT] = float(getattr(model, "a_t", 0.0))
     row.setflags(write=False)
     model._jit_row = row
     return row
@@ -133,11 +136,16 @@ def _steer(delta: cython.double, par: cython.const[cython.double][::1], dw0: cyt
 @cython.exceptval(check=False)
 def _accel(v2: cython.double, c: cython.double, cb: cython.double, sb: cython.double,
            par: cython.const[cython.double][::1]) -> tuple[cython.double, cython.double, cython.double, cython.double]:
-    """(a_y, a_x, roll_front, roll_rear) of a state: a_y = v²c cos β, a_x = −v²c sin β (m/s²), the roll angles
-    (rad) of the load model per unit a_y."""
+    """(a_y, a_x, roll_front, roll_rear) of a state: a_y = a_t sin β + v²c cos β, a_x = a_t cos β − v²c sin β
+    (m/s², vehicle axes; a_t = par[AT] the acceleration along the path, 0 in a steady state), the roll angles
+    (rad) of the load model per unit a_y.  (∂/∂β: ∂a_y = a_x, ∂a_x = −a_y for any a_t.)"""
     v2c = v2 * c
-    ay = v2c * cb
-    return ay, -v2c * sb, par[ROLL_F] * ay, par[ROLL_R] * ay
+    at = par[AT]
+    if at == 0.0:
+        ay = v2c * cb
+        return ay, -v2c * sb, par[ROLL_F] * ay, par[ROLL_R] * ay
+    ay = at * sb + v2c * cb
+    return ay, at * cb - v2c * sb, par[ROLL_F] * ay, par[ROLL_R] * ay
 
 
 def wheel_inputs(x: cython.const[cython.double][::1], v: cython.double, c: cython.double,
@@ -316,7 +324,7 @@ def _residuals_p(v: cython.double, c: cython.double, par: cython.const[cython.do
     m = par[M]
     mg_ = par[MG]
     out[0] = (f_n - m * v * v * c) / mg_
-    out[1] = f_t / mg_
+    out[1] = (f_t - m * par[AT]) / mg_
     out[2] = mzt / (mg_ * par[L])
     g = dflt[3]
     mgd = m * g

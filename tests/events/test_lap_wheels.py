@@ -51,9 +51,19 @@ def test_columns_and_no_silent_nan(autocross, cone_lap):
         i = cols.index("v_max_mps") + 1
         assert cols[i:i + len(COLUMNS)] == list(COLUMNS)     # after the lap's channels, before a line's
         ok = tr["trim_valid"].to_numpy()
-        assert tr["trim_valid"].dtype == bool and ok.all()       # the bundled laps trim everywhere
-        assert np.isfinite(tr[[c for c in COLUMNS if c != "trim_valid"]].to_numpy()).all()
-        assert not any("per-wheel" in n for n in res.notes)
+        assert tr["trim_valid"].dtype == bool
+        trim_cols = ["steering_wheel_deg", "beta_deg"] + [f"alpha_{c}_deg" for c in CORNERS]
+        rest = [c for c in COLUMNS if c != "trim_valid" and c not in trim_cols]
+        assert np.isfinite(tr[rest].to_numpy()).all()
+        # NaN exactly where trim_valid is false, and a note says how many and why: on these laps only nodes of
+        # combined braking into a corner beyond the four-wheel model's combined limit (the point-mass GGV's
+        # combined corner is wider there), at most 12 % of the cone lap's nodes, 1 % of the autocross's
+        assert (np.isfinite(tr[trim_cols].to_numpy()).all(axis=1) == ok).all()
+        assert (~ok).mean() < (0.01 if res.event == "autocross" else 0.12)
+        note = [n for n in res.notes if n.startswith("per-wheel channels")]
+        assert len(note) == 1 and f"{int((~ok).sum())} of {ok.size} nodes" in note[0]
+        assert "path acceleration" in note[0]
+        assert (tr["ax_mps2"].to_numpy()[~ok] < 0).all()
 
 
 def test_loads_sum_to_weight_plus_downforce(fst05e, autocross, cone_lap):
@@ -120,16 +130,22 @@ def test_table_is_the_exact_trim_within_its_tolerance(name):
     built once and kept with its GGV."""
     car = load_car(name)
     tr = run_event("autocross", car, load_track("autocross"), {}).trace.iloc[::2]
-    assert tr["trim_valid"].all()
     v, k = tr["v_mps"].to_numpy(), tr["curvature_1pm"].to_numpy()
+    tab = trim_table(car, car_ggv(car))
+    # the table's level a = 0 at the nodes' (v, κ): the constant-speed trims
+    t_sw, t_beta, t_alpha, ok, why = trim_along(tab, v, k)
+    assert ok.all()
     sw, beta, alpha, at_limit = exact_trims(car, v, k)
     assert at_limit.sum() < 0.6 * v.size and (at_limit.any() or name == "losi-5t")   # (the 1:5 car: top speed)
     deg = np.degrees
-    assert np.abs(tr["steering_wheel_deg"].to_numpy() - deg(sw)).max() <= TOL_SW_DEG
-    assert np.abs(tr["beta_deg"].to_numpy() - deg(beta)).max() <= TOL_BETA_DEG
-    for w, c in enumerate(CORNERS):
-        assert np.abs(tr[f"alpha_{c}_deg"].to_numpy() - deg(alpha[:, w])).max() <= TOL_ALPHA_DEG
-    assert trim_table(car, car_ggv(car)) is trim_table(car, car_ggv(car))
+    assert np.abs(deg(t_sw - sw)).max() <= TOL_SW_DEG
+    assert np.abs(deg(t_beta - beta)).max() <= TOL_BETA_DEG
+    assert np.abs(deg(t_alpha - alpha)).max() <= TOL_ALPHA_DEG
+    assert trim_table(car, car_ggv(car)) is tab
+    # the trace at the nodes' own ax: where ax = 0 the constant-speed channels bit for bit
+    flat = tr["ax_mps2"].to_numpy() == 0.0
+    assert flat.sum() > 10
+    assert np.array_equal(tr["steering_wheel_deg"].to_numpy()[flat], deg(t_sw)[flat])
 
 
 def test_table_points_are_the_trims():
@@ -141,7 +157,7 @@ def test_table_points_are_the_trims():
     r = 1.0 - (1.0 - tab.u) ** 2
     sp = tab.speed[1:]
     V, Rl = np.meshgrid(sp, r[(r > 0) & (r <= 0.9)], indexing="ij")
-    ref = tab.ay_ref[1, 1:]
+    ref = tab.ay_ref[1, tab.i0, 1:]
     K = (Rl * ref[:, None] / sp[:, None] ** 2).ravel()
     V = V.ravel()
     sw, beta, alpha, ok, why = trim_along(tab, V, K)
@@ -151,6 +167,68 @@ def test_table_points_are_the_trims():
     assert sw == pytest.approx(ex.channels["steering_wheel"], abs=1e-9)
     assert beta == pytest.approx(ex.beta, abs=1e-9)
     assert alpha == pytest.approx(ex.channels["alpha"], abs=1e-9)
+
+
+def exact_accelerated_trims(car, v, k, ax, steps=10):
+    """The exact quasi-steady trims at (v, κ, ax): the car's model accelerated to the path acceleration ax
+    (steady_state.accelerated; the brake model where the straight-line force is negative), by continuation in κ
+    from the straight at the node's speed; NaN where the continuation does not converge (near the combined limit)."""
+    from lapsim.solvers.steady_state import CorneringModel, _channels, accelerated, braking_drive, solve_batch
+
+    m0 = cornering_model(car)
+    mb = CorneringModel(car, drive=braking_drive(car))
+    out = np.full((v.size, 6), np.nan)
+    for i in range(v.size):
+        fz = np.maximum(m0.lm.c0 + m0.lm.c_v2 * v[i] ** 2, 0.0)
+        brake = m0.m * ax[i] + m0.q_cd * v[i] ** 2 + (fz * m0.crr).sum() < 0
+        m = accelerated(mb if brake else m0, ax[i])
+        vv = np.array([v[i]])
+        x = m.linear_guess(vv, np.zeros(1))
+        for j in range(1, steps + 1):
+            c = np.array([k[i] * j / steps])
+            x, conv, _, _ = solve_batch(m.trim_residuals, x, [vv, c])
+            if not conv[0]:
+                break
+        else:
+            ch = _channels(m, vv, c, x, utilisation=False)
+            out[i] = np.r_[ch["steering_wheel"], x[:, 1], ch["alpha"][0]]
+    return out
+
+
+@pytest.mark.parametrize("name", ["fst05e", "fsae-combustion"])
+def test_accelerating_and_braking_nodes_are_the_combined_trims(name):
+    """Nodes of the autocross with |ax| > 1 m/s² in a corner: the trace's channels are the exact quasi-steady trim
+    at the node's (v, ax, κ) within 2° of steering wheel, 0.8° of β and 1° of slip angle (near the combined limit,
+    where the state is ill-conditioned; measured 1.5° / 0.63° / 0.84°), every such node where that trim exists."""
+    car = load_car(name)
+    tr = run_event("autocross", car, load_track("autocross"), {}).trace
+    tr = tr[tr["trim_valid"] & (tr["ax_mps2"].abs() > 1.0) & (tr["curvature_1pm"].abs() > 0.005)].iloc[::2]
+    v, k, ax = (tr[c].to_numpy() for c in ("v_mps", "curvature_1pm", "ax_mps2"))
+    ex = np.degrees(exact_accelerated_trims(car, v, k, ax))
+    got = tr[["steering_wheel_deg", "beta_deg"] + [f"alpha_{c}_deg" for c in CORNERS]].to_numpy()
+    good = np.isfinite(ex).all(axis=1)
+    # (fsae-combustion's corner exits run at its combined traction limit: no continuation reaches them)
+    assert good.sum() >= 10 and (ax[good] < 0).any() and ((ax[good] > 0).any() or name == "fsae-combustion")
+    d = np.abs(got[good] - ex[good])
+    assert d[:, 0].max() <= 2.0 and d[:, 1].max() <= 0.8 and d[:, 2:].max() <= 1.0
+
+
+def test_braking_and_traction_in_a_corner_move_the_trim_as_the_load_transfer_implies(fst05e):
+    """At 15 m/s on R = 30 m: braking (ax = −8 m/s², the brakes at their balance) moves load to the front: the
+    front tires need less slip angle and the rears more for the same lateral force, so the car understeers less
+    (less steering-wheel angle, β towards the outside); traction (+5 m/s², rear-wheel drive) moves load to the
+    rear: the reverse.  The trim at ax = 0 is the constant-speed one; the channels are the exact combined trims."""
+    tab = trim_table(fst05e, car_ggv(fst05e))
+    v, k, ax = np.full(3, 15.0), np.full(3, 1 / 30.0), np.array([0.0, -8.0, 5.0])
+    sw, beta, alpha, ok, why = trim_along(tab, v, k, ax=ax)
+    assert ok.all(), why
+    af, ar = alpha[:, :2].mean(axis=1), alpha[:, 2:].mean(axis=1)
+    assert sw[1] < sw[0] < sw[2] and beta[1] < beta[0]
+    assert af[1] < af[0] < af[2] and ar[2] < ar[0] < ar[1]
+    const = trim(cornering_model(fst05e), v[:1], np.array([30.0]), 1.0)
+    assert sw[0] == pytest.approx(float(const.channels["steering_wheel"][0]), abs=math.radians(TOL_SW_DEG))
+    ex = exact_accelerated_trims(fst05e, v, k, ax)
+    assert np.degrees(np.abs(sw - ex[:, 0])).max() <= 0.3 and np.degrees(np.abs(alpha - ex[:, 2:])).max() <= 0.1
 
 
 def test_asymmetric_car_solves_both_directions():
@@ -163,7 +241,7 @@ def test_asymmetric_car_solves_both_directions():
     i = tab.speed.size // 2
     v = np.full(2, tab.speed[i])
     r = 1.0 - (1.0 - tab.u[[5, 10]]) ** 2
-    k = -r * tab.ay_ref[0, i] / v ** 2
+    k = -r * tab.ay_ref[0, tab.i0, i] / v ** 2
     sw, beta, alpha, ok, why = trim_along(tab, v, k)
     assert ok.all()
     ex = trim(cornering_model(car), v, 1.0 / np.abs(k), -1.0)
@@ -185,7 +263,8 @@ def test_straights_and_mirror(fst05e, autocross):
     for col, other, sign in (("steering_wheel_deg", "steering_wheel_deg", -1), ("beta_deg", "beta_deg", -1),
                              ("fz_fl_N", "fz_fr_N", 1), ("fz_rl_N", "fz_rr_N", 1),
                              ("alpha_fl_deg", "alpha_fr_deg", -1), ("alpha_rr_deg", "alpha_rl_deg", -1)):
-        assert mir[col].to_numpy() == pytest.approx(sign * tr[other].to_numpy(), abs=1e-6)
+        assert mir[col].to_numpy() == pytest.approx(sign * tr[other].to_numpy(), abs=1e-6, nan_ok=True)
+    assert (mir["trim_valid"] == tr["trim_valid"]).all()
 
 
 def test_low_speed_steer_is_the_kinematic_one(fst05e):
@@ -230,7 +309,11 @@ def test_banked_and_grip_scaled_nodes_are_flagged(fst05e):
     res = run_event("lap", fst05e, circ, {})
     tr = res.trace
     ok = tr["trim_valid"].to_numpy()
-    assert (~ok).tolist() == (bank != 0).tolist()
+    assert (~ok)[bank != 0].all()
+    # the only others: where the speed changes at the bank's ends on the limit (ax ≠ 0 at ay_max: beyond the
+    # four-wheel combined limit), a handful
+    other = ~ok & (bank == 0)
+    assert other.sum() <= 4 and (tr["ax_mps2"].to_numpy()[other] != 0).all()
     assert tr["beta_deg"][~ok].isna().all() and tr["beta_deg"][ok].notna().all()
     assert np.isfinite(tr[FZ].to_numpy()).all()
     note = [x for x in res.notes if x.startswith("per-wheel channels")]
@@ -258,18 +341,34 @@ def test_curvature_peaks_of_a_measured_track_trim(fst05e):
     track = load_track("endurance-centreline")
     assert curvature_peak(track).max() > 1.0 + LIMIT_AY_RTOL
     res = run_event("lap", fst05e, track, {})
-    assert res.trace["trim_valid"].all() and not any("per-wheel" in n for n in res.notes)
+    ok = res.trace["trim_valid"].to_numpy()
+    ax = res.trace["ax_mps2"].to_numpy()
+    peak = curvature_peak(track) > 1.0 + LIMIT_AY_RTOL
+    assert peak.sum() > 10 and ok[peak & (np.abs(ax) < 1.0)].all()
+    # (the others flagged: combined states beyond the four-wheel combined limit -- mostly hard braking with a
+    # little lateral acceleration, where the point-mass GGV allows more than the four-wheel trim -- never one at
+    # constant speed)
+    assert (ax[~ok] != 0).all() and (ax[~ok] < 0).mean() > 0.95
 
 
 @settings(max_examples=25, deadline=None)
-@given(v=st.floats(1.0, 28.0), r=st.floats(0.0, 0.95))
-def test_trims_exist_below_the_limit_and_mirror(fst05e, v, r):
-    """Any state below 95 % of the envelope's ay_max(v) (on radii ≥ 3.5 m) trims, and the opposite turn is its
-    mirror image (the symmetric car): δ_sw and β change sign, slip angles swap sides with the sign."""
+@given(v=st.floats(1.0, 28.0), r=st.floats(0.0, 0.95), a=st.floats(-0.9, 0.9))
+def test_trims_exist_below_the_limit_and_mirror(fst05e, v, r, a):
+    """Any state below 95 % of the envelope's ay_max(v) (on radii ≥ 3.5 m) trims at constant speed, and the
+    opposite turn is its mirror image (the symmetric car): δ_sw and β change sign, slip angles swap sides with the
+    sign; so does a state at a path acceleration a·ax_lim(v) (ay → −ay mirrors at any ax)."""
     ggv = car_ggv(fst05e)
+    tab = trim_table(fst05e, ggv)
     k = min(r * float(ggv.ay_max(v)) / (v * v), 1 / 3.5)
-    sw, beta, alpha, ok, why = trim_along(trim_table(fst05e, ggv), np.array([v, v]), np.array([k, -k]))
+    sw, beta, alpha, ok, why = trim_along(tab, np.array([v, v]), np.array([k, -k]))
     assert ok.all(), why
+    assert sw[1] == pytest.approx(-sw[0], abs=1e-7) and beta[1] == pytest.approx(-beta[0], abs=1e-7)
+    assert alpha[1] == pytest.approx(-alpha[0][[1, 0, 3, 2]], abs=1e-7)
+    ax = a * float(ggv.ax_max(v, 0.0) if a > 0 else -ggv.ax_min(v, 0.0))
+    sw, beta, alpha, ok, why = trim_along(tab, np.array([v, v]), np.array([k, -k]), ax=np.array([ax, ax]))
+    assert ok[0] == ok[1]
+    if not ok[0]:
+        return
     assert sw[1] == pytest.approx(-sw[0], abs=1e-7) and beta[1] == pytest.approx(-beta[0], abs=1e-7)
     assert alpha[1] == pytest.approx(-alpha[0][[1, 0, 3, 2]], abs=1e-7)
 
@@ -281,10 +380,11 @@ def test_torque_vectoring_limit_row_is_flagged(fst05e):
     tv = load_car("fst05e", ["powertrain.torque_vectoring=true"])
     ggv = car_ggv(fst05e)   # (the TV car's own GGV costs seconds per speed: the plain car's ay_max stands in)
     tab = build_trim_table(tv, ggv.speed, ay_max=ggv.ay_max_table)
-    assert tab.ay_ref[1, 1:] == pytest.approx(np.minimum(ggv.ay_max_table, ggv.speed ** 2 / 3.0), rel=1e-12)
+    assert tab.w.tolist() == [0.0]           # (no longitudinal levels: its trims hold the speed)
+    assert tab.ay_ref[1, 0, 1:] == pytest.approx(np.minimum(ggv.ay_max_table, ggv.speed ** 2 / 3.0), rel=1e-12)
     i = tab.speed.size // 2
     v = np.full(3, tab.speed[i])
-    k = np.array([0.5, 0.9, 1.0]) * tab.ay_ref[1, i] / v ** 2
+    k = np.array([0.5, 0.9, 1.0]) * tab.ay_ref[1, 0, i] / v ** 2
     sw, beta, alpha, ok, why = trim_along(tab, v, k)
     assert ok.tolist() == [True, True, False] and np.isnan(sw[2])
     assert "torque vectoring" in why[2]
