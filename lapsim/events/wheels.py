@@ -48,8 +48,11 @@ def travel_along(car, v, ax, ay):
     tm = travel_model(car)
     if tm is None:
         return None
-    s = tm.travel(v, ax, ay)
-    return s, s * tm.motion_ratio
+    v = np.asarray(v, dtype=float)
+    X = np.column_stack([v * v, np.asarray(ax, dtype=float), np.asarray(ay, dtype=float)])
+    T = np.stack([tm.t_v2, tm.t_ax, tm.t_ay])                     # (3, 4): s = T·(v², ax, ay)
+    both = X @ np.concatenate([T, T * tm.motion_ratio], axis=1)   # wheel and damper travel in one product
+    return both[:, :4], both[:, 4:]
 
 
 def wheel_loads_along(car, v, ax, ay):

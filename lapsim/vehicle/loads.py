@@ -173,7 +173,20 @@ def travel_model(car) -> TravelModel | None:
     by ½(ΔF_L + ΔF_R)/k_w and the antisymmetric part ½(ΔF_R − ΔF_L) moves them ∓ by ½(ΔF_R − ΔF_L)/(k_w + 2·k_b)
     (the bar sees the difference).  The tires in series and the chassis torsion set how the roll moment splits
     between the axles (in the loads), not the suspension's compression under a given load.  The same state as the
-    vertical model's equilibrium (:meth:`lapsim.transient.vertical.VerticalModel.equilibrium`, S·q)."""
+    vertical model's equilibrium (:meth:`lapsim.transient.vertical.VerticalModel.equilibrium`, S·q).  Computed once
+    per :class:`lapsim.vehicle.car.Car` object (kept in its ``memo()``, as :func:`load_model`)."""
+    from lapsim.vehicle.car import Car
+
+    if type(car) is Car:
+        memo = car.memo()
+        if "travel_model" not in memo:
+            memo["travel_model"] = _travel_model(car)
+        return memo["travel_model"]
+    return _travel_model(car)
+
+
+def _travel_model(car) -> TravelModel | None:
+    """:func:`travel_model` computed (no cache)."""
     rates = {ax: axle_rates(car, ax) for ax in ("front", "rear")}
     if any(r.wheel_rate is None for r in rates.values()):
         return None
@@ -189,8 +202,11 @@ def travel_model(car) -> TravelModel | None:
 
     s = car.suspension
     mr = np.array([s.motion_ratio_front] * 2 + [s.motion_ratio_rear] * 2, dtype=float)
-    return TravelModel(t_v2=travel_of(lm.c_v2), t_ax=travel_of(np.asarray(lm.c_ax) - lon),
-                       t_ay=travel_of(np.asarray(lm.c_ay) - lat), motion_ratio=mr)
+    out = TravelModel(t_v2=travel_of(lm.c_v2), t_ax=travel_of(np.asarray(lm.c_ax) - lon),
+                      t_ay=travel_of(np.asarray(lm.c_ay) - lat), motion_ratio=mr)
+    for a in (out.t_v2, out.t_ax, out.t_ay, out.motion_ratio):
+        a.flags.writeable = False
+    return out
 
 
 def wheel_loads(car, v, ax, ay) -> WheelLoads:
