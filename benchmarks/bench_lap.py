@@ -18,7 +18,7 @@
 * ``autocross_fst05e_with_ggv_build_trace`` -- the event with the GGV build (cache cleared) and its trace: what the
   first ``lapsim run`` of a car pays (the GGV, then the trim table with the trace).
 * ``wheel_trim_table_fst05e`` -- the one-time build of that trim table (:func:`lapsim.events.wheels.build_trim_table`
-  on the GGV's speeds), paid by the first trace of a car.
+  on the GGV's speeds, with its longitudinal levels), paid by the first trace of a car.
 * ``endurance_fst05e_cached_ggv`` -- ``run_event("endurance")`` (25 laps) with the GGV cached, unconstrained.
 * ``endurance_fst05e_energy_limited_80pct`` -- the same car with ``accumulator.capacity_kWh`` at 80 % of the
   unconstrained energy: the ``optimal`` strategy's search (issue 18 target: <= 3x the unconstrained run).
@@ -158,7 +158,8 @@ def cases():
         ("autocross_fst05e_with_ggv_build_trace", lambda: _with_trace(with_build())),
         ("autocross_fst05e_cached_ggv_trace", lambda: _with_trace(run_event("autocross", car, auto))),
         ("autocross_fst05e_cached_ggv_trace_no_wheels", lambda: _trace_no_wheels(car, auto)),
-        ("wheel_trim_table_fst05e", lambda: build_trim_table(car, grid.speed)),
+        ("wheel_trim_table_fst05e",
+         lambda: build_trim_table(car, grid.speed, ay_max=grid.ay_max(grid.speed), ggv=grid)),
         ("autocross_sweep_chunk_distinct_x8", distinct_chunk),
         ("ggv_build_fst05e_friction_default_grid", lambda: ggv_mod.build_ggv(fric)),
         ("autocross_fst05e_friction_with_ggv_build", fric_with_build),

@@ -39,29 +39,39 @@ COLUMNS = (tuple(f"fz_{c}_N" for c in CORNERS) + ("steering_wheel_deg", "beta_de
            + tuple(f"susp_travel_{c}_m" for c in CORNERS) + tuple(f"damper_travel_{c}_m" for c in CORNERS))
 
 
-def travel_along(car, v, ax, ay):
-    """Quasi-steady suspension travel at speeds ``v`` (n,) and path accelerations ``ax``, ``ay`` (n,) (ISO):
-    ``(wheel travel (n, 4) m, + bump, damper travel (n, 4) m = wheel travel × motion ratio)`` from
-    :func:`lapsim.vehicle.loads.travel_model`, or None when the car has no wheel rates (a roll stiffness given)."""
-    from lapsim.vehicle.loads import travel_model
+def linear_channels(car, v, ax, ay):
+    """The channels linear in (1, v², ax, ay) at speeds ``v`` (n,) m/s and path accelerations ``ax``, ``ay`` (n,)
+    m/s² (ISO), in one matrix product: ``(fz (n, 4) N, wheel travel (n, 4) m, damper travel (n, 4) m)`` -- the
+    loads Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay (:func:`lapsim.vehicle.loads.load_model`) and the quasi-steady
+    travel s = t_v2·v² + t_ax·ax + t_ay·ay, + bump, and × the motion ratio at the damper
+    (:func:`lapsim.vehicle.loads.travel_model`; both travels None when the car has no wheel rates)."""
+    from lapsim.vehicle.loads import load_model, travel_model
 
-    tm = travel_model(car)
-    if tm is None:
-        return None
+    lm, tm = load_model(car), travel_model(car)
     v = np.asarray(v, dtype=float)
-    X = np.column_stack([v * v, np.asarray(ax, dtype=float), np.asarray(ay, dtype=float)])
-    T = np.stack([tm.t_v2, tm.t_ax, tm.t_ay])                     # (3, 4): s = T·(v², ax, ay)
-    both = X @ np.concatenate([T, T * tm.motion_ratio], axis=1)   # wheel and damper travel in one product
-    return both[:, :4], both[:, 4:]
+    X = np.column_stack([np.ones(v.size), v * v, np.asarray(ax, dtype=float), np.asarray(ay, dtype=float)])
+    cols = [np.stack([lm.c0, lm.c_v2, lm.c_ax, lm.c_ay])]              # (4, 4): one row per input
+    if tm is not None:
+        T = np.stack([np.zeros(4), tm.t_v2, tm.t_ax, tm.t_ay])
+        cols += [T, T * tm.motion_ratio]
+    out = X @ np.concatenate(cols, axis=1)
+    if tm is None:
+        return out, None, None
+    return out[:, :4], out[:, 4:8], out[:, 8:]
 
 
 def wheel_loads_along(car, v, ax, ay):
     """Vertical tire loads (N), shape (n, 4) FL, FR, RL, RR, at speeds ``v`` (n,) m/s and path accelerations
-    ``ax``, ``ay`` (n,) m/s² (ISO): Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay
-    (:func:`lapsim.vehicle.loads.load_model`)."""
-    from lapsim.vehicle.loads import load_model
+    ``ax``, ``ay`` (n,) m/s² (ISO): Fz = c0 + c_v2·v² + c_ax·ax + c_ay·ay (:func:`linear_channels`)."""
+    return linear_channels(car, v, ax, ay)[0]
 
-    return load_model(car).loads(v, ax, ay)
+
+def travel_along(car, v, ax, ay):
+    """Quasi-steady suspension travel at speeds ``v`` (n,) and path accelerations ``ax``, ``ay`` (n,) (ISO):
+    ``(wheel travel (n, 4) m, + bump, damper travel (n, 4) m = wheel travel × motion ratio)``
+    (:func:`linear_channels`), or None when the car has no wheel rates (a roll stiffness given)."""
+    _, s, d = linear_channels(car, v, ax, ay)
+    return None if s is None else (s, d)
 
 
 #: A node at the cornering limit whose v²·|κ| exceeds the four-wheel lateral limit at its speed by at most this share
@@ -649,7 +659,7 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
     names the lap in them, e.g. " (flying lap)")."""
     v, ax, ay = (np.asarray(a, dtype=float) for a in (res.v, res.ax, res.ay))
     kappa = np.asarray(circuit.curvature_node, dtype=float)
-    fz = wheel_loads_along(car, v, ax, ay)
+    fz, trav, damp = linear_channels(car, v, ax, ay)
     flat = (np.asarray(circuit.banking, dtype=float) == 0.0) & (np.asarray(circuit.grip, dtype=float) == 1.0)
     from lapsim.errors import SolverError
 
@@ -672,9 +682,9 @@ def wheel_columns(car, circuit, res, ggv=None, label="") -> tuple[dict, list]:
     for w, c in enumerate(CORNERS):
         cols[f"alpha_{c}_deg"] = alpha[:, w] * deg
     cols["trim_valid"] = ok
-    tr = travel_along(car, v, ax, ay)
+    tr = (trav, damp)
     extra = []
-    if tr is None:
+    if trav is None:
         tr = (np.full((v.size, 4), np.nan),) * 2
         extra.append(f"per-wheel channels{label}: susp_travel_*_m and damper_travel_*_m are NaN (the car gives an "
                      "axle's roll_stiffness, not spring_rate and motion_ratio: no wheel rate)")
