@@ -211,8 +211,10 @@ def plot_overlay(result: dict, ggv, path, title: str = ""):
     from lapsim.plots import style
 
     se, su = result["series"], result["summary"]
-    wheel = [name for name, _ in WHEEL_CHANNELS if f"log_{name}" in se]
-    fig, axes = style.figure(3 if wheel else 2, 3, figsize=(15.0, 11.5 if wheel else 8.0))
+    wheel = [name for name, _ in WHEEL_CHANNELS if f"log_{name}" in se and not name.startswith("damper_")]
+    damper = [name for name, _ in WHEEL_CHANNELS if f"log_{name}" in se and name.startswith("damper_")]
+    rows = 2 + bool(wheel) + bool(damper)
+    fig, axes = style.figure(rows, 3, figsize=(15.0, 8.0 + 3.5 * (rows - 2)))
     s = se["s_m"]
     panels = [(axes[0, 0], "v_mps", 3.6, "speed [km/h]"), (axes[0, 1], "ax_mps2", 1 / G, "ax [g]"),
               (axes[1, 0], "ay_mps2", 1 / G, "ay [g]")]
@@ -256,10 +258,38 @@ def plot_overlay(result: dict, ggv, path, title: str = ""):
         style.note(bar, "no corners (|κ| ≥ 1/60 m) on this track")
     if wheel:
         _wheel_panels(axes[2], se, wheel, style)
+    if damper:
+        _damper_panels(axes[rows - 1], se, damper, style)
     if title:
         fig.suptitle(title)
     style.save(fig, path)
     return fig
+
+
+def _damper_panels(row, se, names, style):
+    """The last row of :func:`plot_overlay` with logged damper pots: damper travel front and rear (mm, compression
+    +; simulation solid, log dashed) and log − sim per wheel."""
+    s = se["s_m"]
+    for ax, axle, ylabel in ((row[0], ("fl", "fr"), "front damper travel [mm]"),
+                             (row[1], ("rl", "rr"), "rear damper travel [mm]")):
+        sel = [n for n in names if n.split("_")[2] in axle]
+        if not sel:
+            style.note(ax, f"{ylabel.split(' [')[0]}: not in the log")
+            continue
+        for k, name in enumerate(sel):
+            tag = name.split("_")[2].upper()
+            ax.plot(s, 1e3 * se[f"sim_{name}"], color=style.CYCLE[k], label=f"{tag} simulation", gid=f"sim:{name}")
+            ax.plot(s, 1e3 * se[f"log_{name}"], color=style.CYCLE[k], lw=0.8, ls="--", label=f"{tag} log",
+                    gid=f"log:{name}")
+        style.label(ax, "distance [m]", ylabel)
+        ax.legend(loc="best", ncol=2)
+    ax = row[2]
+    for k, name in enumerate(names):
+        ax.plot(s, 1e3 * (se[f"log_{name}"] - se[f"sim_{name}"]), color=style.CYCLE[k], lw=0.8,
+                label=name.split("_")[2].upper(), gid=f"diff:{name}")
+    ax.axhline(0.0, color="#999999", lw=0.8)
+    style.label(ax, "distance [m]", "log − sim [mm]", "damper travel difference")
+    ax.legend(loc="best", ncol=4)
 
 
 def _wheel_panels(row, se, wheel, style):

@@ -124,7 +124,8 @@ def exact_trims(car, v, k):
 
 @pytest.mark.parametrize("name", ["fst05e", "fsae-combustion", "losi-5t"])
 def test_table_is_the_exact_trim_within_its_tolerance(name):
-    """Every 2nd node of the bundled autocross: the trace's steering, β and α are within TOL_*_DEG of the exact
+    """Every 2nd node of the bundled autocross: the table's constant-speed level (ax = 0) at the node's v and κ
+    gives steering, β and α within TOL_*_DEG of the exact
     trim at the node's v and κ (at the cornering limit: the lateral-limit trim at its speed), both kinds of node
     checked (the 1:5 losi-5t reaches the limit nowhere here, its top speed ≈ 10 m/s); the table is the car's,
     built once and kept with its GGV."""

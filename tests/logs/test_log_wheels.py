@@ -95,6 +95,7 @@ def test_overlay_of_the_wheel_channels(lap, tmp_path, offset):
     fig = plot_overlay(res, car_ggv(lap.car), tmp_path / "ov.png")
     gids = {ln.get_gid() for ax in fig.axes for ln in ax.lines}
     assert {"sim:steering_wheel_deg", "log:steering_wheel_deg", "sim:beta_deg", "log:fz_rr_N"} <= gids
+    assert {"sim:damper_travel_fl_m", "log:damper_travel_rr_m", "diff:damper_travel_rl_m"} <= gids   # (last row)
 
 
 def test_overlay_cli_json_has_the_wheel_keys(lap, tmp_path, capsys):
