@@ -75,7 +75,8 @@ KAPPA_VALID = 1.0
 class _Single:
     """Parameters of a single-car model (the attributes themselves)."""
 
-    __slots__ = ("m", "l", "a", "b", "mg", "steer_ratio", "q_cl", "k_column", "gamma0", "wr", "lm_c0", "lm_c_v2")
+    __slots__ = ("m", "l", "a", "b", "mg", "steer_ratio", "q_cl", "k_column", "gamma0", "wr", "lm_c0", "lm_c_v2",
+                 "a_t", "q_cd")
 
     def __init__(self, model):
         # scalars as 0-d float arrays: the same float64 arithmetic, without a Python-float conversion per
@@ -241,6 +242,8 @@ class CorneringModel:
         self.wr = np.asarray(self.drive.radius, dtype=float)
         self.ncar = None  # a single car; see :meth:`stacked`
         self._open_humps: list = []
+        #: path-tangential acceleration the trim holds, m/s² (0: the steady state; :func:`accelerated`)
+        self.a_t = 0.0
 
     def take_open_humps(self, kind: str) -> list:
         """The limit searches of this car since the last call whose answer may be the lower of two humps of the
@@ -418,7 +421,59 @@ class CorneringModel:
         x = np.zeros(v.shape + (self.n_unknowns,))
         x[..., 0] = delta
         x[..., 1] = beta
+        a_t = np.asarray(P.a_t, dtype=float)
+        if np.any(a_t != 0.0):   # an accelerated trim (:func:`accelerated`): the force m·a_t + drag on the driven
+            d = list(self.drive.driven)          # (or braked) wheels by their slip stiffness, clipped
+            g0 = np.broadcast_to(P.gamma0, fz0.shape)
+            ck = np.concatenate([self.tire_f.longitudinal_stiffness(fz0[..., :2], g0[..., :2]),
+                                 self.tire_r.longitudinal_stiffness(fz0[..., 2:], g0[..., 2:])], axis=-1)
+            kp = self.__dict__.get("_kp_static")
+            if kp is None:   # the peak slip ratios at the static loads, per car (a warm start's clip only)
+                f0 = np.maximum(np.asarray(self._stack["lm_c0"] if self.ncar is not None else P.lm_c0, float), 1.0)
+                gs = np.broadcast_to(self._stack["gamma0"] if self.ncar is not None else P.gamma0, f0.shape)
+                kp = self._kp_static = np.concatenate([self.tire_f.peak_slip_ratio(f0[..., :2], gs[..., :2]),
+                                                       self.tire_r.peak_slip_ratio(f0[..., 2:], gs[..., 2:])],
+                                                      axis=-1)
+            if self.ncar is not None:
+                kp = kp[np.asarray(ci).astype(np.intp)]
+            force = P.m * a_t + P.q_cd * v * v
+            kap = force[..., None] / np.maximum(ck[..., d].sum(axis=-1, keepdims=True), 1.0)
+            x[..., 2:] = np.clip(kap, -0.7 * np.abs(kp[..., d]), 0.7 * np.abs(kp[..., d]))
         return x
+
+
+def braking_drive(car) -> DriveConfig:
+    """The brakes as a :class:`DriveConfig` for the trim: every wheel carries a longitudinal force, equal left and
+    right on an axle (one pressure per axle: the "equal" residual), the axles' share of the *tire* force fixed by
+    the brake balance as :class:`lapsim.vehicle.brakes.BrakeModel` has it: the front brake force β·B less the
+    front wheels' inertia m_wf·d, B = (m + m_wf + m_wr)·d at deceleration d (drag and rolling resistance left out
+    of the share), so the front share of the tire force is s = (β·(m + m_wf + m_wr) − m_wf)/m, the same at every
+    deceleration; as a torque split s·r_f / (s·r_f + (1 − s)·r_r)."""
+    from lapsim.vehicle.brakes import brake_model
+
+    bm = brake_model(car)
+    s = (bm.beta * (bm.m + bm.m_wf + bm.m_wr) - bm.m_wf) / bm.m
+    rf, rr = float(car.tires_front.radius), float(car.tires_rear.radius)
+    return DriveConfig(driven=(0, 1, 2, 3), axle_mode={"front": "equal", "rear": "equal"}, lsd_bias_ratio=None,
+                       lsd_preload=0.0, split_front=s * rf / (s * rf + (1.0 - s) * rr),
+                       torque_vectoring=False, radius=(rf, rf, rr, rr))
+
+
+def accelerated(model: "CorneringModel", a_t: float) -> "CorneringModel":
+    """A copy of the single-car ``model`` whose trims hold the path-tangential acceleration ``a_t`` (m/s²): the
+    tangential force balance Σ F·t = m·a_t (drag and rolling resistance in Σ F·t) and the loads at the vehicle-axis
+    accelerations a_x = a_t cos β − v²c sin β, a_y = a_t sin β + v²c cos β (docs/physics-cornering.md); the
+    drive (or, with a ``model`` on :func:`braking_drive`, the brakes) shares the force.  Quasi-steady: no yaw
+    acceleration.  Stack copies at several a_t with :meth:`CorneringModel.stacked` (one row each)."""
+    import copy
+
+    if model.ncar is not None:
+        raise ValueError("accelerated: a single-car model")
+    out = copy.copy(model)
+    out.__dict__ = {k: v for k, v in model.__dict__.items() if k not in ("_jit_row", "_jit_fn", "_single")}
+    out.a_t = float(a_t)
+    out._open_humps = []
+    return out
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -502,14 +557,16 @@ class TrimResult:
         return self.x[..., 1]
 
 
-def state_channels(model: CorneringModel, v, c, x, ci=None) -> dict:
+def state_channels(model: CorneringModel, v, c, x, ci=None, utilisation=True) -> dict:
     """Every output channel of the trimmed states (v, c, x) of ``model`` (car ``ci`` of a stacked model):
-    :meth:`CorneringModel.evaluate` plus slip ratio, combined slip ρ, wheel torque and steering-wheel angle."""
+    :meth:`CorneringModel.evaluate` plus slip ratio, combined slip ρ (``utilisation``), wheel torque and
+    steering-wheel angle."""
     P = model.params(ci)
     e = model.evaluate(v, c, x[..., 1], x[..., 0], model.kappa_of(x), ci=ci)
     e["kappa"] = model.kappa_of(x)
-    ap, kp = model.peak_slips(e["fz"], e["gamma"])
-    e["rho"] = np.hypot(e["alpha"] / ap, e["kappa"] / kp)
+    if utilisation:       # (the tires' peak slips: their cost dominates for some tire models)
+        ap, kp = model.peak_slips(e["fz"], e["gamma"])
+        e["rho"] = np.hypot(e["alpha"] / ap, e["kappa"] / kp)
     e["torque"] = e["fx"] * P.wr * np.isin(np.arange(4), model.drive.driven)
     # steering-wheel angle: ratio × mean road-wheel angle, plus the column twist under the front aligning moments
     col_torque = -(e["mz"][..., 0] + e["mz"][..., 1]) / P.steer_ratio
@@ -649,14 +706,14 @@ def trim(car, v, radius, direction=1, x0=None, ladder=6) -> TrimResult:
 # --------------------------------------------------------------------------------------------------------------
 # Limit searches
 # --------------------------------------------------------------------------------------------------------------
-def _mu_bound(model: CorneringModel) -> float:
+def mu_bound(model: CorneringModel) -> float:
     """An upper bound of any tire's friction coefficient over the loads of a cornering car (bracketing only)."""
     if model.ncar is not None:
         todo = [m for m in model.models if "_mu_bound" not in m.__dict__]
         if len(todo) > 1:   # the stacked cars share the tires: one call per tire and direction for all of them
             for m, b in zip(todo, _mu_bounds(todo[0].tire_f, todo[0].tire_r, [m.lm.c0 for m in todo])):
                 m._mu_bound = b
-        return np.array([_mu_bound(m) for m in model.models])
+        return np.array([mu_bound(m) for m in model.models])
     bound = model.__dict__.get("_mu_bound")
     if bound is None:   # (depends on the car only: computed once per model)
         bound = model._mu_bound = _mu_bounds(model.tire_f, model.tire_r, [model.lm.c0])[0]
@@ -664,7 +721,7 @@ def _mu_bound(model: CorneringModel) -> float:
 
 
 def _mu_bounds(tire_f, tire_r, c0s) -> list:
-    """:func:`_mu_bound` of cars with static wheel loads ``c0s`` (one (4,) array per car) on these tires: the
+    """:func:`mu_bound` of cars with static wheel loads ``c0s`` (one (4,) array per car) on these tires: the
     largest μx, μy of either tire at 0.1, 0.5, 1 and 2 × each static load (elementwise, so one row per car gives
     each car's own numbers)."""
     fz = np.maximum(np.asarray(c0s, dtype=float), 1.0)
@@ -1036,7 +1093,7 @@ _limit_search = limit_search
 
 
 def _radius_bounds(model, R, ci=None):
-    mu = _mu_bound(model)
+    mu = mu_bound(model)
     if ci is not None:
         mu = mu[ci]
     P = model.params(ci)
@@ -1176,7 +1233,7 @@ def _lateral_elements(model, vs, sg, r_min):
     if v.size == 0:
         return out
     cie = None if ci is None else car_of
-    mu = _mu_bound(model)
+    mu = mu_bound(model)
     if ci is not None:
         mu = mu[car_of]
     P = model.params(cie)
@@ -1347,5 +1404,5 @@ def _tv_refine(model: CorneringModel, res: TrimResult, mode: str) -> TrimResult:
 
 
 __all__ = ["CorneringModel", "TrimResult", "trim", "limit_on_radius", "lateral_limit", "solve_batch",
-           "solve_reduced", "classify_limit", "state_channels", "as_model", "limit_search_on_radius", "CORNERS",
-           "AXLES"]
+           "solve_reduced", "classify_limit", "state_channels", "as_model", "limit_search_on_radius", "mu_bound",
+           "CORNERS", "AXLES"]

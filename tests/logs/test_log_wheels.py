@@ -17,7 +17,7 @@ from lapsim.logs.read import read_log
 from lapsim.logs.track import pick_lap
 from lapsim.solvers.ggv import car_ggv
 
-NOISE = {"sw": 0.5, "beta": 0.1, "fz": 20.0}   # deg, deg, N (1 sigma)
+NOISE = {"sw": 0.5, "beta": 0.1, "fz": 20.0, "damper": 0.3e-3}   # deg, deg, N, m (1 sigma)
 
 
 def _plain_log(trace, rate=100.0, seed=3, sw_offset=0.0):
@@ -28,7 +28,10 @@ def _plain_log(trace, rate=100.0, seed=3, sw_offset=0.0):
     cols = {"Time [s]": t}
 
     def at(name):
-        return np.interp(t, t1, trace[name].to_numpy(float))
+        # (a sensor reads everywhere: where the simulation has no trim, the log bridges the gap linearly)
+        y = trace[name].to_numpy(float)
+        ok = np.isfinite(y)
+        return np.interp(t, t1, np.interp(t1, t1[ok], y[ok]))
 
     cols["Ground Speed [km/h]"] = at("v_mps") * 3.6 + rng.normal(0, 0.1, t.size)
     cols["Long Accel [m/s/s]"] = at("ax_mps2")
@@ -37,6 +40,8 @@ def _plain_log(trace, rate=100.0, seed=3, sw_offset=0.0):
     cols["Body Slip Angle [deg]"] = at("beta_deg") + rng.normal(0, NOISE["beta"], t.size)
     for c in CORNERS:
         cols[f"Wheel Load {c.upper()} [kN]"] = (at(f"fz_{c}_N") + rng.normal(0, NOISE["fz"], t.size)) / 1000.0
+        cols[f"Damper Pos {c.upper()} [mm]"] = (at(f"damper_travel_{c}_m")
+                                                 + rng.normal(0, NOISE["damper"], t.size)) * 1000.0
     head = ",".join(cols)
     rows = np.column_stack(list(cols.values()))
     return head + "\n" + "\n".join(",".join(f"{x:.6f}" for x in r) for r in rows) + "\n"
@@ -51,7 +56,8 @@ def test_channels_recognised_with_units(lap, tmp_path):
     path = tmp_path / "log.csv"
     path.write_text(_plain_log(lap.trace))
     log = read_log(path)
-    assert {"steer", "body_slip", "wheel_load_fl", "wheel_load_rr"} <= set(log.found())
+    assert {"steer", "body_slip", "wheel_load_fl", "wheel_load_rr", "damper_fl", "damper_rr"} <= set(log.found())
+    assert log.sources["damper_travel_fl_m"][:2] == ("Damper Pos FL", "mm")
     assert log.sources["fz_fl_N"][:2] == ("Wheel Load FL", "kN")
     # kN -> N: the logged loads sum to weight + downforce (the simulation's) within the noise
     total = sum(log.get(f"wheel_load_{c}") for c in CORNERS)
@@ -71,7 +77,9 @@ def test_overlay_of_the_wheel_channels(lap, tmp_path, offset):
     log = read_log(path)
     res = overlay(lap.trace, lap.metadata(), log, pick_lap(split_laps(log)[0], None), car_ggv(lap.car))
     su, se = res["summary"], res["series"]
-    assert su["steering_wheel_rms_diff_deg"] == pytest.approx(np.hypot(offset, NOISE["sw"]), rel=0.1, abs=0.1)
+    # (+ the resampling of a channel that steps where the lap's ax does -- braking to traction at an apex moves the
+    # quasi-steady steering by a few degrees between two nodes -- from the nodes to 100 Hz and to the 0.5 m grid)
+    assert su["steering_wheel_rms_diff_deg"] == pytest.approx(np.hypot(offset, NOISE["sw"]), rel=0.1, abs=0.15)
     assert su["beta_rms_diff_deg"] == pytest.approx(NOISE["beta"], rel=0.5)
     # a constant offset to the left is more lock in the left corners, less in the right ones
     for corner in su["corners"]:
@@ -80,11 +88,14 @@ def test_overlay_of_the_wheel_channels(lap, tmp_path, offset):
     for c in CORNERS:
         assert su[f"fz_{c}_rms_diff_N"] == pytest.approx(NOISE["fz"], rel=0.5)
         assert se[f"sim_fz_{c}_N"].shape == se["s_m"].shape
+        # damper pots (mm) against the quasi-steady damper travel: the noise only
+        assert su[f"damper_travel_{c}_rms_diff_m"] == pytest.approx(NOISE["damper"], rel=0.5)
     if not offset:
         return
     fig = plot_overlay(res, car_ggv(lap.car), tmp_path / "ov.png")
     gids = {ln.get_gid() for ax in fig.axes for ln in ax.lines}
     assert {"sim:steering_wheel_deg", "log:steering_wheel_deg", "sim:beta_deg", "log:fz_rr_N"} <= gids
+    assert {"sim:damper_travel_fl_m", "log:damper_travel_rr_m", "diff:damper_travel_rl_m"} <= gids   # (last row)
 
 
 def test_overlay_cli_json_has_the_wheel_keys(lap, tmp_path, capsys):
