@@ -174,7 +174,7 @@ def exact_accelerated_trims(car, v, k, ax, steps=10):
     """The exact quasi-steady trims at (v, κ, ax): the car's model accelerated to the path acceleration ax
     (steady_state.accelerated; the brake model where the straight-line force is negative), by continuation in κ
     from the straight at the node's speed; NaN where the continuation does not converge (near the combined limit)."""
-    from lapsim.solvers.steady_state import CorneringModel, _channels, accelerated, braking_drive, solve_batch
+    from lapsim.solvers.steady_state import CorneringModel, accelerated, state_channels, braking_drive, solve_batch
 
     m0 = cornering_model(car)
     mb = CorneringModel(car, drive=braking_drive(car))
@@ -191,7 +191,7 @@ def exact_accelerated_trims(car, v, k, ax, steps=10):
             if not conv[0]:
                 break
         else:
-            ch = _channels(m, vv, c, x, utilisation=False)
+            ch = state_channels(m, vv, c, x, utilisation=False)
             out[i] = np.r_[ch["steering_wheel"], x[:, 1], ch["alpha"][0]]
     return out
 

@@ -49,7 +49,7 @@ def lateral_problem(model, speeds=SPEEDS, sgn=1.0, r_min=ss.R_MIN):
     """The elements of lateral_limit (steady_state._lateral_limit): the limit speed on r_min, then |c| per speed."""
     v = np.asarray(speeds, dtype=float)
     c_cap = 1.0 / r_min
-    mu = ss._mu_bound(model)
+    mu = ss.mu_bound(model)
     v_hi0, v_start0 = ss._radius_bounds(model, np.array([r_min]))
     c_hi = np.minimum(1.5 * mu * (model.mg + model.q_cl * v * v) / (model.m * v * v), c_cap)
     c_lo0 = np.minimum(0.3 * mu * G / (v * v), 0.5 * c_cap)
