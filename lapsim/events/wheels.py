@@ -254,18 +254,31 @@ def build_trim_table(car, speeds, ay_max=None, ggv=None) -> TrimTable:
         w = np.array(AX_LEVELS, dtype=float)
         ax_hi = np.maximum(np.asarray(ggv.ax_max(sp, np.zeros(sp.size)), dtype=float), 0.0)
         ax_lo = np.maximum(-np.asarray(ggv.ax_min(sp, np.zeros(sp.size)), dtype=float), 0.0)
-        levels = []
-        from lapsim.solvers.steady_state import CorneringModel, braking_drive
+        from lapsim import threads
+        from lapsim.solvers.steady_state import CorneringModel, braking_drive, mu_bound
 
         brakes = CorneringModel(car, drive=braking_drive(car))
-        for a in w:
-            if a == 0.0:
-                levels.append((right, left))
-                continue
+        mu_bound(model)
+        mu_bound(brakes)          # (cached on the models before the levels share them)
+
+        def level(a):
             at = a * (ax_hi[1:] if a > 0 else ax_lo[1:])
             lh = _accel_half(brakes, model, speeds, r, 1.0, at, left["k1"])
             rh = _mirror_half(lh) if mirrored else _accel_half(brakes, model, speeds, r, -1.0, at, right["k1"])
-            levels.append((rh, lh))
+            return rh, lh
+
+        # the levels a != 0 are independent (each starts from the level-0 limits) and their trims run in the
+        # kernels without the GIL: on threads of their own when the budget has two or more (the same numbers; not
+        # the shared pool, whose chunked evaluations a level may wait on)
+        moving = [float(a) for a in w if a != 0.0]
+        if threads.budget() > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(max_workers=threads.budget(), thread_name_prefix="lapsim-trim-table") as ex:
+                solved = dict(zip(moving, ex.map(level, moving)))
+        else:
+            solved = dict(zip(moving, map(level, moving)))
+        levels = [(right, left) if a == 0.0 else solved[float(a)] for a in w]
     ay_ref, dyn, why = [[], []], [[], []], [{}, {}]
     for k, pair in enumerate(levels):
         for d, (half, kin) in enumerate(zip(pair, (kin_r, kin_l))):
