@@ -59,6 +59,16 @@ AY_REFINE_RTOL = 1e-3
 AY_REFINE_PASSES = 3
 AY_REFINE_SPLIT = 4
 AY_REFINE_HMIN = 0.02
+#: Check passes after the estimate's passes (:func:`refine_speeds`): the midpoint of every interval whose estimate
+#: exceeds AY_CHECK_FRAC·AY_REFINE_RTOL (and of both halves of an interval split by a check) is trimmed directly;
+#: where the interpolation misses it by more than AY_CHECK_RTOL the midpoint becomes a node.  A step of ay_max(v)
+#: (a miss of half the step, at whatever interval width) is so bisected down to AY_STEP_H m/s and noted
+#: (:func:`grid_steps`).  At most AY_CHECK_PASSES passes and AY_CHECK_SPLITS splits per car and pass.
+AY_CHECK_RTOL = 1e-3
+AY_CHECK_FRAC = 0.25
+AY_STEP_H = 4e-3
+AY_CHECK_PASSES = 12
+AY_CHECK_SPLITS = 6
 #: Default number of normalised lateral levels |ay|/ay_max in [0, 1].
 DEFAULT_N_LEVELS = 21
 #: Cache size (cars x grids).
@@ -345,33 +355,81 @@ def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
     return (out, kinks) if limit_speed else out
 
 
+def _estimates(v, ay, kinks, steps=False):
+    """The estimated linear interpolation error of each interval of the grid (v, ay_max), relative:
+    max(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i from the second divided differences D at its end nodes, leaving out stencils
+    that contain a kink (their slope jump is not curvature).  Zeros for fewer than three nodes.  ``steps``: also
+    the step estimate of each interval, min(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i where D changes sign across it
+    (D_i·D_i+1 < 0), else 0 (:func:`_check_speeds`)."""
+    h = v[1:] - v[:-1]
+    if v.size < 3:
+        return (np.zeros(h.size), np.zeros(h.size)) if steps else np.zeros(h.size)
+    s = (ay[1:] - ay[:-1]) / h
+    d2 = np.zeros(v.size)
+    d2[1:-1] = 2.0 * (s[1:] - s[:-1]) / (h[1:] + h[:-1])
+    for k in kinks:
+        d2[1:-1] = np.where((v[:-2] < k) & (k < v[2:]), 0.0, d2[1:-1])
+    scale = h * h / 8.0 / ay[:-1]
+    est = np.maximum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale
+    if not steps:
+        return est
+    return est, np.where(d2[:-1] * d2[1:] < 0.0, np.minimum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale, 0.0)
+
+
 def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL):
     """The nodes one refinement pass adds to the grid (v, ay_max) (increasing; none that are nodes already).
 
     The kinks of ay_max(v) (the limit speeds on the minimum radius: ay_max is constant below, rising above) become
-    nodes.  Elsewhere the interpolation error of interval i is estimated from the second divided differences D at
-    its end nodes, max(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i, leaving out stencils that contain a kink (their slope jump
-    is not curvature); an interval above ``tol`` gets m = ceil(√(est/tol)) − 1 evenly spaced nodes (1 to
-    AY_REFINE_SPLIT, spacing ≥ AY_REFINE_HMIN)."""
+    nodes.  Elsewhere an interval whose estimated interpolation error (:func:`_estimates`) is above ``tol`` gets
+    m = ceil(√(est/tol)) − 1 evenly spaced nodes (1 to AY_REFINE_SPLIT, spacing ≥ AY_REFINE_HMIN)."""
     v = np.asarray(v, dtype=float)
     ay = np.asarray(ay, dtype=float)
     new = [k for k in kinks if v[0] < k < v[-1] and not np.any(v == k)]
-    if v.size >= 3:
-        h = v[1:] - v[:-1]
-        s = (ay[1:] - ay[:-1]) / h
-        d2 = np.zeros(v.size)
-        d2[1:-1] = 2.0 * (s[1:] - s[:-1]) / (h[1:] + h[:-1])
-        for k in kinks:
-            d2[1:-1] = np.where((v[:-2] < k) & (k < v[2:]), 0.0, d2[1:-1])
-        est = np.maximum(np.abs(d2[:-1]), np.abs(d2[1:])) * h * h / 8.0 / ay[:-1]
-        for i in np.nonzero(est > tol)[0]:
-            if any(v[i] < k < v[i + 1] for k in kinks):   # (the kink becomes a node first)
-                continue
-            m = min(int(math.ceil(math.sqrt(est[i] / tol))) - 1, AY_REFINE_SPLIT,
-                    int(h[i] / AY_REFINE_HMIN) - 1)
-            if m >= 1:
-                new.extend((v[i] + h[i] * np.arange(1, m + 1) / (m + 1)).tolist())
+    h = v[1:] - v[:-1]
+    est = _estimates(v, ay, kinks)
+    for i in np.nonzero(est > tol)[0]:
+        if any(v[i] < k < v[i + 1] for k in kinks):   # (the kink becomes a node first)
+            continue
+        m = min(int(math.ceil(math.sqrt(est[i] / tol))) - 1, AY_REFINE_SPLIT, int(h[i] / AY_REFINE_HMIN) - 1)
+        if m >= 1:
+            new.extend((v[i] + h[i] * np.arange(1, m + 1) / (m + 1)).tolist())
     return np.unique(np.asarray(new, dtype=float))
+
+
+def _check_speeds(v, ay, kinks, split, checked):
+    """The midpoints one check pass trims (:data:`AY_CHECK_RTOL`), of the intervals wider than AY_STEP_H not
+    checked before (``checked``: their left nodes) that
+
+    * the estimate's passes left above AY_REFINE_RTOL (intervals at AY_REFINE_HMIN, or out of passes), or
+    * look like a step: a step J (relative) between two nodes makes the second differences at them change sign,
+      both ≈ |J|·ay/h² (the step estimate of :func:`_estimates` ≈ |J|/8, whatever the spacing); checked above
+      AY_CHECK_FRAC·AY_REFINE_RTOL (a smooth stretch has one sign of D or a small one at an inflection), or
+    * are a half of an interval a check split (``split``: the nodes it added): the half whose slope differs
+      more from the slope beyond it (the one holding a step), or both where neither differs 3 times more.
+
+    A step J inside an interval makes its midpoint miss by |J|/2 wherever the step lies, and the interpolation
+    next to it by up to |J|: the check at AY_CHECK_RTOL finds every step above 2·AY_CHECK_RTOL."""
+    h = v[1:] - v[:-1]
+    est, step = _estimates(v, ay, kinks, steps=True)
+    pick = (est > AY_REFINE_RTOL) | (step > AY_CHECK_FRAC * AY_REFINE_RTOL)
+    s = (ay[1:] - ay[:-1]) / h
+    for k in np.nonzero(np.isin(v[1:-1], split))[0] + 1:    # node k splits intervals k-1 (left) and k (right)
+        dev_l = abs(s[k - 1] - s[k - 2]) * h[k - 1] if k >= 2 else 0.0
+        dev_r = abs(s[k] - s[k + 1]) * h[k] if k + 1 < s.size else 0.0
+        pick[k - 1] |= not dev_r > 3.0 * dev_l
+        pick[k] |= not dev_l > 3.0 * dev_r
+    pick &= (h > AY_STEP_H) & ~np.isin(v[:-1], checked)
+    return 0.5 * (v[:-1][pick] + v[1:][pick]), v[:-1][pick]
+
+
+def grid_steps(v, ay) -> list:
+    """The steps of ay_max(v) the check passes bisected (:func:`refine_speeds`): (v_lo, v_hi, relative change)
+    of each interval not wider than AY_STEP_H whose ay_max changes by more than AY_CHECK_RTOL."""
+    v = np.asarray(v, dtype=float)
+    ay = np.asarray(ay, dtype=float)
+    rel = (ay[1:] - ay[:-1]) / ay[:-1]
+    i = np.nonzero((v[1:] - v[:-1] <= AY_STEP_H) & (np.abs(rel) > AY_CHECK_RTOL))[0]
+    return [(float(v[k]), float(v[k + 1]), float(rel[k])) for k in i]
 
 
 def refine_speeds(grids, solve):
@@ -379,7 +437,9 @@ def refine_speeds(grids, solve):
     speed arrays) -> list of (ay_max, kinks)`` (None for a car without new speeds; an exception in a car's place
     ends that car's refinement with it).  Returns per car (speeds, ay_max) or the exception.  Every car's nodes
     depend only on its own values, so a car refined with others equals its own refinement
-    (:func:`ggv_batch`).  AY_REFINE_PASSES passes of :func:`_new_speeds`."""
+    (:func:`ggv_batch`).  AY_REFINE_PASSES passes of :func:`_new_speeds`, then up to AY_CHECK_PASSES check
+    passes (:func:`_check_speeds`): a checked midpoint the interpolation misses by more than AY_CHECK_RTOL
+    becomes a node (the largest AY_CHECK_SPLITS misses of a car per pass)."""
     first = solve([np.asarray(g, dtype=float) for g in grids])
     state = []
     for g, r in zip(grids, first):
@@ -387,6 +447,13 @@ def refine_speeds(grids, solve):
             state.append(r)
         else:
             state.append([np.asarray(g, dtype=float), np.asarray(r[0], dtype=float), list(r[1])])
+
+    def add(j, new, ay_new):
+        v = np.concatenate([state[j][0], new])
+        ay = np.concatenate([state[j][1], np.asarray(ay_new, dtype=float)])
+        order = np.argsort(v, kind="stable")
+        state[j][0], state[j][1] = v[order], ay[order]
+
     for _ in range(AY_REFINE_PASSES):
         todo = {}
         for j, st in enumerate(state):
@@ -398,14 +465,35 @@ def refine_speeds(grids, solve):
             break
         res = solve([todo.get(j) for j in range(len(state))])
         for j, new in todo.items():
-            r = res[j]
-            if isinstance(r, BaseException):
-                state[j] = r
+            if isinstance(res[j], BaseException):
+                state[j] = res[j]
+            else:
+                add(j, new, res[j][0])
+    split = [np.zeros(0) for _ in state]
+    checked = [np.zeros(0) for _ in state]
+    for _ in range(AY_CHECK_PASSES):
+        todo = {}
+        for j, st in enumerate(state):
+            if not isinstance(st, BaseException):
+                mid, left = _check_speeds(st[0], st[1], st[2], split[j], checked[j])
+                if mid.size:
+                    todo[j] = (mid, left)
+        if not todo:
+            break
+        res = solve([todo[j][0] if j in todo else None for j in range(len(state))])
+        for j, (mid, left) in todo.items():
+            if isinstance(res[j], BaseException):
+                state[j] = res[j]
                 continue
-            v = np.concatenate([state[j][0], new])
-            ay = np.concatenate([state[j][1], np.asarray(r[0], dtype=float)])
-            order = np.argsort(v, kind="stable")
-            state[j][0], state[j][1] = v[order], ay[order]
+            trim = np.asarray(res[j][0], dtype=float)
+            miss = np.abs(np.interp(mid, state[j][0], state[j][1]) / trim - 1.0)
+            bad = np.nonzero(miss > AY_CHECK_RTOL)[0]
+            bad = bad[np.argsort(-miss[bad], kind="stable")[:AY_CHECK_SPLITS]]
+            ok = np.setdiff1d(np.arange(mid.size), bad)
+            checked[j] = np.concatenate([checked[j], left[ok]])
+            split[j] = np.concatenate([split[j], mid[bad]])
+            if bad.size:
+                add(j, mid[bad], trim[bad])
     return [st if isinstance(st, BaseException) else (st[0], st[1]) for st in state]
 
 
@@ -471,7 +559,8 @@ def _finish(car, env, speeds, n_levels, ay_max):
     for tire in car.tires():
         tire.warnings()
     return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels,
-                   notes=hump_notes(cornering_model(car).take_open_humps("v")))
+                   notes=hump_notes(np.intersect1d(cornering_model(car).take_open_humps("v"), speeds).tolist())
+                   + step_notes(grid_steps(speeds, ay_max)))
 
 
 def hump_notes(speeds) -> tuple:
@@ -483,6 +572,17 @@ def hump_notes(speeds) -> tuple:
     return (f"ay_max at {len(v)} speed(s) of the GGV ({shown} m/s) may be below the cornering limit: the trim "
             "branch rises again past the fold found or could not be followed far enough past it to rule that out "
             "(docs/physics-cornering.md, \"Branches with two humps\")",)
+
+
+def step_notes(steps) -> tuple:
+    """The note of a build whose ay_max(v) steps (:func:`grid_steps`; none: no note)."""
+    if not steps:
+        return ()
+    shown = ", ".join(f"{100.0 * r:+.2f} % at {0.5 * (a + b):.3f}" for a, b, r in steps[:4])
+    return (f"ay_max(v) of the GGV steps at {len(steps)} speed(s) ({shown}{', ...' if len(steps) > 4 else ''} "
+            "m/s): on the lower side the limit search may have found the lower of two humps of the trim branch, "
+            "or the branch gains a hump there; nodes within "
+            f"{AY_STEP_H * 1e3:.0f} mm/s either side resolve the step (docs/physics-lap.md, \"Refinement\")",)
 
 
 def grid_options(n_speeds=None, n_levels=None, v_min=None) -> dict:
