@@ -30,14 +30,38 @@ def _between(speed):
 
 @pytest.mark.parametrize("name,ov", [("fst05e", []), ("fst05e", ["geometry.wheelbase=3.6"]),
                                      ("fst05e", ["geometry.wheelbase=2.4"]), ("fsae-combustion", []),
+                                     ("fsae-combustion", ["geometry.wheelbase=2.4"]),
+                                     ("fsae-combustion", ["geometry.wheelbase=3.6"]),
                                      ("losi-5t", []), ("losi-5t", ["geometry.wheelbase=3.6"])])
 def test_interpolated_ay_max_within_0p3_percent_of_the_trim(name, ov):
+    """Three points in every interval against the direct trim, but for the intervals of the steps of ay_max(v)
+    the check passes bisected (at most AY_STEP_H wide: no interpolation follows a step; the GGV notes them)."""
     car = load_car(name, ov)
     g = build_ggv(car)
-    v = _between(g.speed)
+    steps = ggv_mod.grid_steps(g.speed, g.ay_max_table)
+    assert all(b - a <= ggv_mod.AY_STEP_H for a, b, _ in steps)
+    keep = ~np.isin(g.speed[:-1], [a for a, _, _ in steps])
+    lo, hi = g.speed[:-1][keep], g.speed[1:][keep]
+    v = np.concatenate([lo + q * (hi - lo) for q in (0.25, 0.5, 0.75)])
     ay = trimmed_lateral_limit(car, v)
     err = np.abs(g.ay_max(v) / ay - 1.0)
     assert err.max() <= 3e-3, (v[np.argmax(err)], err.max())
+
+
+def test_a_step_of_ay_max_is_bisected_and_noted():
+    """fsae-combustion with a 3.6 m wheelbase: ay_max(v) steps by 0.76 % at 20.985 m/s (the branch from the start
+    trim gains its second hump there: docs/physics-cornering.md, "Branches with two humps", case (c)).  The old
+    grid had nodes 20.87 and 22.86 m/s either side (−0.58 % between them); the check passes put nodes within
+    AY_STEP_H either side of the step, and the GGV says so in its notes."""
+    car = load_car("fsae-combustion", ["geometry.wheelbase=3.6"])
+    g = build_ggv(car)
+    steps = ggv_mod.grid_steps(g.speed, g.ay_max_table)
+    assert len(steps) == 1
+    a, b, rel = steps[0]
+    assert 20.97 < a < b < 21.0 and 6e-3 < rel < 9e-3
+    lo, hi = trimmed_lateral_limit(car, np.array([a, b]))
+    assert hi / lo - 1.0 > 6e-3          # the trims themselves step: not an artefact of the grid
+    assert any("steps at 1 speed(s)" in n and "20.98" in n for n in g.notes)
 
 
 def test_the_kink_at_the_minimum_radius_is_a_node():
@@ -77,6 +101,49 @@ def test_refinement_reaches_its_tolerance_on_smooth_curves_with_a_kink(vk, curv,
     dense = np.linspace(3.0, 36.0, 4000)
     err = np.abs(np.interp(dense, speeds, ay) / f(dense) - 1.0)
     assert err.max() <= 3 * ggv_mod.AY_REFINE_RTOL
+
+
+@settings(max_examples=40, deadline=None)
+@given(vs=st.floats(6.5, 35.0), jump=st.floats(2.5e-3, 3e-2), up=st.booleans(), n=st.integers(8, 30))
+def test_check_passes_bisect_a_step_and_cost_nothing_on_smooth_curves(vs, jump, up, n):
+    """A synthetic ay_max(v) with a step of 0.25–3 % at vs (either sign, anywhere above the kink, also between
+    base nodes where the second differences see it only as a slope change): the interpolation is within 0.3 % on
+    a dense grid but for the step grid_steps names (nodes within AY_STEP_H either side of it), and a step the
+    interpolation would miss by more than 0.3 % is named.  The same
+    curve without the step needs no check solve at all (the cost of a sweep variant)."""
+    a0 = 10.0
+    vk = 6.0
+    sign = 1.0 if up else -1.0
+
+    def smooth(v):
+        u = np.maximum(v - vk, 0.0)
+        return a0 + 6.0 * (1.0 - np.exp(-u / 4.0)) + 0.1 * u
+
+    def stepped(v):
+        return smooth(v) * np.where(v >= vs, 1.0 + sign * jump, 1.0)
+
+    calls = []
+
+    def solver(f):
+        def solve(lists):
+            calls.append(sum(0 if s is None else s.size for s in lists))
+            return [None if s is None else (f(s), [vk]) for s in lists]
+        return solve
+
+    assume(vs > vk + 0.5)     # (below the kink ay_max is the R_MIN state: constant, no step)
+    base = np.linspace(3.0, 36.0, n)
+    (speeds, ay), = refine_speeds([base], solver(stepped))
+    steps = ggv_mod.grid_steps(speeds, ay)
+    assert len(steps) <= 1 and (steps or jump < 6e-3)      # a step the interpolation would miss by > 0.3 %
+    dense = np.linspace(3.0, 36.0, 6000)
+    for lo, hi, rel in steps:
+        assert lo < vs <= hi and hi - lo <= ggv_mod.AY_STEP_H and rel * sign > 0
+        dense = dense[(dense < lo) | (dense > hi)]
+    err = np.abs(np.interp(dense, speeds, ay) / stepped(dense) - 1.0)
+    assert err.max() <= 3e-3
+    calls.clear()
+    refine_speeds([base], solver(smooth))
+    assert len(calls) <= 1 + ggv_mod.AY_REFINE_PASSES      # the estimate's passes only
 
 
 def test_a_given_speed_grid_is_used_as_it_is():
@@ -147,7 +214,9 @@ def test_a_speed_whose_limit_may_be_a_lower_hump_is_noted():
     below it (fold.look_open after every tier): the GGV names them in its notes, and the lap events and
     ``lapsim ggv`` pass them on; the bundled cars' own GGVs need no such note."""
     g = build_ggv(load_car("fsae-combustion", ["geometry.wheelbase=2.4"]))
-    assert len(g.notes) == 1 and "Branches with two humps" in g.notes[0] and "m/s" in g.notes[0]
+    humps = [n for n in g.notes if "Branches with two humps" in n]
+    assert len(humps) == 1 and "m/s" in humps[0]
+    assert all(float(s) in g.speed for s in humps[0].split("(")[1].split(" m/s")[0].split(", ") if s != "...")
     for name in ("fst05e", "fsae-combustion"):
         assert build_ggv(load_car(name)).notes == ()
     p = _cli("ggv", "fsae-combustion", "--set", "geometry.wheelbase=2.4", "--no-write", "--json")
