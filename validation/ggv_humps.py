@@ -4,11 +4,14 @@
 1. For every bundled car × wheelbase (the file's, 2.4 m, 3.6 m by ``--set geometry.wheelbase``): ``build_ggv``
    (its process time and nodes), then the GGV's interpolated ay_max at three points in every grid interval
    (quarter, middle, three quarters) against the direct trim there (``trimmed_lateral_limit``): the largest
-   |interpolated / trim − 1| and its speed.
-2. ``--scan``: ay_max(v) every 0.01 m/s from 3 m/s to the top speed (one batched ``trimmed_lateral_limit``).  A
-   step is a change between neighbours that differs from the local trend (the median of the 9 changes around it)
-   by more than 0.1 % of ay_max: ay_max(v) is continuous along a branch, so a step is a speed where the search
-   reported a different maximum than at its neighbour (the lower side of a step is the lower hump).
+   |interpolated / trim − 1| and its speed, leaving out the intervals of the steps of ay_max(v) the GGV's check
+   passes bisected (``grid_steps``: at most ``AY_STEP_H`` wide, listed, and named in the GGV's notes).
+2. ``--scan``: ay_max(v) every 0.01 m/s from 3 m/s to the top speed (one batched ``trimmed_lateral_limit``): the
+   GGV's largest interpolation error on it (outside the step intervals and the scan's dips: speeds whose trim
+   lies more than 0.1 % below both neighbours' mean, listed).  A step is a change between neighbours that
+   differs from the local trend (the median of the 9 changes around it) by more than 0.1 % of ay_max: ay_max(v)
+   is continuous along a branch, so a step is a speed where the search reported a different maximum than at its
+   neighbour (the lower side of a step is the lower hump).
 3. ``--classify`` (with ``--scan``, slow: a numpy walk per step): at the lower side of each step, the highest
    maximum of the branch followed from the start trim by a dense pseudo-arclength walk
    (``tests/solvers/test_fold.py::branch_walk``, until p has fallen 3 % below its highest point) and the fold
@@ -32,7 +35,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-CARS = ("fst05e", "fsae-combustion", "losi-5t")
+CARS = ("fst05e", "fsae-combustion", "losi-5t", "fst05e-hardpoints", "fsae-combustion-hardpoints")
 SCAN_STEP = 0.01
 STEP_TOL = 1e-3
 
@@ -47,17 +50,48 @@ def between(speed):
     return np.concatenate([lo + q * (hi - lo) for q in (0.25, 0.5, 0.75)])
 
 
+def outside_steps(g, v):
+    """The speeds of ``v`` outside the intervals of the steps the GGV's check passes bisected (at most
+    ``AY_STEP_H`` wide, named in its notes: no interpolation follows a step)."""
+    from lapsim.solvers.ggv import grid_steps
+
+    keep = np.ones(v.size, dtype=bool)
+    for a, b, _ in grid_steps(g.speed, g.ay_max_table):
+        keep &= (v < a) | (v > b)
+    return v[keep]
+
+
 def interpolation(car):
-    from lapsim.solvers.ggv import build_ggv, trimmed_lateral_limit
+    from lapsim.solvers.ggv import build_ggv, grid_steps, trimmed_lateral_limit
 
     t = time.process_time()
     g = build_ggv(car)
     dt = time.process_time() - t
-    v = between(g.speed)
+    v = outside_steps(g, between(g.speed))
     ay = trimmed_lateral_limit(car, v)
     err = g.ay_max(v) / ay - 1.0
     i = int(np.argmax(np.abs(err)))
-    return g.speed.size, dt, float(err[i]), float(v[i])
+    return g, dt, float(err[i]), float(v[i]), grid_steps(g.speed, g.ay_max_table)
+
+
+def dips(v, ay):
+    """The indices of the scan's dips: speeds whose trim lies more than STEP_TOL below both neighbours, or both
+    second neighbours (a dip of two speeds): an isolated lower hump, where the search stopped below the top at
+    one or two speeds alone (the lower side of a step is none)."""
+    lo = np.full(ay.size, -np.inf)
+    lo[1:-1] = np.minimum(ay[:-2], ay[2:])
+    lo2 = np.full(ay.size, -np.inf)
+    lo2[2:-2] = np.minimum(ay[:-4], ay[4:])
+    return np.nonzero(ay < np.maximum(lo, lo2) * (1.0 - STEP_TOL))[0]
+
+
+def dense_error(g, v, ay):
+    """Largest |interpolated / trim − 1| on the scan outside the GGV's step intervals and the scan's dips."""
+    keep = np.isin(v, outside_steps(g, v))
+    keep[dips(v, ay)] = False
+    err = g.ay_max(v[keep]) / ay[keep] - 1.0
+    i = int(np.argmax(np.abs(err)))
+    return float(err[i]), float(v[keep][i])
 
 
 def scan(car):
@@ -127,16 +161,28 @@ def main(argv=None):
     for name in a.cars.split(","):
         for wb in a.wheelbases.split(","):
             car = load_car(name, _overrides(wb))
-            n, dt, err, at = interpolation(car)
-            rows.append(f"| {name} | {wb} | {n} | {dt * 1e3:.1f} | {err * 100:+.2f} % at {at:.2f} m/s |")
+            g, dt, err, at, gsteps = interpolation(car)
+            row = (f"| {name} | {wb} | {g.speed.size} | {dt * 1e3:.1f} | {err * 100:+.2f} % at {at:.2f} m/s | "
+                   + (", ".join(f"{100 * r:+.2f} % at {0.5 * (lo + hi):.3f}" for lo, hi, r in gsteps) or "none")
+                   + " |")
             if a.scan:
                 v, ay = scan(car)
+                derr, dat = dense_error(g, v, ay)
+                dd = dips(v, ay)
+                row += (f" {derr * 100:+.2f} % at {dat:.2f} m/s | "
+                        + (", ".join(f"{v[k]:.2f} ({100 * (1 - ay[k] / max(ay[k - 1], ay[k + 1])):.2f} %)"
+                                     for k in dd) or "none") + " |")
+            rows.append(row)
+            if a.scan:
                 idx, dev = steps(v, ay)
                 for i, d in zip(idx, dev):
                     lo, hi = (i, i + 1) if d > 0 else (i + 1, i)
                     found.append((name, wb, car, v[lo], v[hi], d))
             print(rows[-1], flush=True)
-    print("\n| car | wheelbase (m) | nodes | build_ggv (ms) | largest interpolation error |\n|---|---|---|---|---|")
+    hdr = "| car | wheelbase (m) | nodes | build_ggv (ms) | largest interpolation error | steps of the grid |"
+    if a.scan:
+        hdr += f" dense ({SCAN_STEP} m/s) | dips of the direct trim |"
+    print("\n" + hdr + "\n|" + "---|" * (hdr.count("|") - 1))
     print("\n".join(rows))
     if a.scan:
         print(f"\nsteps of ay_max(v) (scan every {SCAN_STEP} m/s, > {STEP_TOL * 100:.1f} % off the local trend)")

@@ -64,7 +64,7 @@ AY_REFINE_HMIN = 0.02
 #: where the interpolation misses it by more than AY_CHECK_RTOL the midpoint becomes a node.  A step of ay_max(v)
 #: (a miss of half the step, at whatever interval width) is so bisected down to AY_STEP_H m/s and noted
 #: (:func:`grid_steps`).  At most AY_CHECK_PASSES passes and AY_CHECK_SPLITS splits per car and pass.
-AY_CHECK_RTOL = 1e-3
+AY_CHECK_RTOL = 1.5e-3
 AY_CHECK_FRAC = 0.25
 AY_STEP_H = 4e-3
 AY_CHECK_PASSES = 12
@@ -360,7 +360,7 @@ def _estimates(v, ay, kinks, steps=False):
     max(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i from the second divided differences D at its end nodes, leaving out stencils
     that contain a kink (their slope jump is not curvature).  Zeros for fewer than three nodes.  ``steps``: also
     the step estimate of each interval, min(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i where D changes sign across it
-    (D_i·D_i+1 < 0), else 0 (:func:`_check_speeds`)."""
+    (D_i·D_i+1 < 0), else 0; the end intervals' estimate (one D each) (:func:`_check_speeds`)."""
     h = v[1:] - v[:-1]
     if v.size < 3:
         return (np.zeros(h.size), np.zeros(h.size)) if steps else np.zeros(h.size)
@@ -373,7 +373,9 @@ def _estimates(v, ay, kinks, steps=False):
     est = np.maximum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale
     if not steps:
         return est
-    return est, np.where(d2[:-1] * d2[1:] < 0.0, np.minimum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale, 0.0)
+    step = np.where(d2[:-1] * d2[1:] < 0.0, np.minimum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale, 0.0)
+    step[[0, -1]] = est[[0, -1]]    # the end intervals have one second difference: it decides
+    return est, step
 
 
 def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL):
@@ -437,9 +439,11 @@ def refine_speeds(grids, solve):
     speed arrays) -> list of (ay_max, kinks)`` (None for a car without new speeds; an exception in a car's place
     ends that car's refinement with it).  Returns per car (speeds, ay_max) or the exception.  Every car's nodes
     depend only on its own values, so a car refined with others equals its own refinement
-    (:func:`ggv_batch`).  AY_REFINE_PASSES passes of :func:`_new_speeds`, then up to AY_CHECK_PASSES check
-    passes (:func:`_check_speeds`): a checked midpoint the interpolation misses by more than AY_CHECK_RTOL
-    becomes a node (the largest AY_CHECK_SPLITS misses of a car per pass)."""
+    (:func:`ggv_batch`).  Each pass is one ``solve``: in the first AY_REFINE_PASSES the nodes of
+    :func:`_new_speeds`, and in every pass (up to AY_CHECK_PASSES more) the midpoints :func:`_check_speeds`
+    picks on the intervals the pass's new nodes leave whole (so the checks of a car without a step cost no pass
+    of their own): a midpoint the interpolation misses by more than AY_CHECK_RTOL becomes a node (the largest
+    AY_CHECK_SPLITS misses of a car per pass)."""
     first = solve([np.asarray(g, dtype=float) for g in grids])
     state = []
     for g, r in zip(grids, first):
@@ -454,46 +458,38 @@ def refine_speeds(grids, solve):
         order = np.argsort(v, kind="stable")
         state[j][0], state[j][1] = v[order], ay[order]
 
-    for _ in range(AY_REFINE_PASSES):
-        todo = {}
-        for j, st in enumerate(state):
-            if not isinstance(st, BaseException):
-                new = _new_speeds(st[0], st[1], st[2])
-                if new.size:
-                    todo[j] = new
-        if not todo:
-            break
-        res = solve([todo.get(j) for j in range(len(state))])
-        for j, new in todo.items():
-            if isinstance(res[j], BaseException):
-                state[j] = res[j]
-            else:
-                add(j, new, res[j][0])
     split = [np.zeros(0) for _ in state]
     checked = [np.zeros(0) for _ in state]
-    for _ in range(AY_CHECK_PASSES):
+    none = np.zeros(0)
+    for it in range(AY_REFINE_PASSES + AY_CHECK_PASSES):
         todo = {}
         for j, st in enumerate(state):
             if not isinstance(st, BaseException):
+                new = _new_speeds(st[0], st[1], st[2]) if it < AY_REFINE_PASSES else none
                 mid, left = _check_speeds(st[0], st[1], st[2], split[j], checked[j])
-                if mid.size:
-                    todo[j] = (mid, left)
+                if new.size and mid.size:   # not the intervals this pass's estimate splits
+                    right = st[0][np.searchsorted(st[0], left) + 1]
+                    keep = np.searchsorted(new, left, side="right") == np.searchsorted(new, right, side="left")
+                    mid, left = mid[keep], left[keep]
+                if new.size or mid.size:
+                    todo[j] = (new, mid, left)
         if not todo:
             break
-        res = solve([todo[j][0] if j in todo else None for j in range(len(state))])
-        for j, (mid, left) in todo.items():
+        res = solve([np.concatenate(todo[j][:2]) if j in todo else None for j in range(len(state))])
+        for j, (new, mid, left) in todo.items():
             if isinstance(res[j], BaseException):
                 state[j] = res[j]
                 continue
-            trim = np.asarray(res[j][0], dtype=float)
+            ay_new = np.asarray(res[j][0], dtype=float)
+            trim, ay_new = ay_new[new.size:], ay_new[:new.size]
             miss = np.abs(np.interp(mid, state[j][0], state[j][1]) / trim - 1.0)
             bad = np.nonzero(miss > AY_CHECK_RTOL)[0]
             bad = bad[np.argsort(-miss[bad], kind="stable")[:AY_CHECK_SPLITS]]
-            ok = np.setdiff1d(np.arange(mid.size), bad)
+            ok = miss <= AY_CHECK_RTOL
             checked[j] = np.concatenate([checked[j], left[ok]])
             split[j] = np.concatenate([split[j], mid[bad]])
-            if bad.size:
-                add(j, mid[bad], trim[bad])
+            if new.size or bad.size:
+                add(j, np.concatenate([new, mid[bad]]), np.concatenate([ay_new, trim[bad]]))
     return [st if isinstance(st, BaseException) else (st[0], st[1]) for st in state]
 
 

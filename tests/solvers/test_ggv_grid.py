@@ -216,7 +216,8 @@ def test_a_speed_whose_limit_may_be_a_lower_hump_is_noted():
     g = build_ggv(load_car("fsae-combustion", ["geometry.wheelbase=2.4"]))
     humps = [n for n in g.notes if "Branches with two humps" in n]
     assert len(humps) == 1 and "m/s" in humps[0]
-    assert all(float(s) in g.speed for s in humps[0].split("(")[1].split(" m/s")[0].split(", ") if s != "...")
+    shown = humps[0].split("of the GGV (")[1].split(" m/s")[0].split(", ")     # the nodes, not the check speeds
+    assert all(np.min(np.abs(g.speed - float(x))) < 5e-3 for x in shown if x != "...")
     for name in ("fst05e", "fsae-combustion"):
         assert build_ggv(load_car(name)).notes == ()
     p = _cli("ggv", "fsae-combustion", "--set", "geometry.wheelbase=2.4", "--no-write", "--json")
