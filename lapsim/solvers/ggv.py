@@ -47,8 +47,9 @@ from lapsim.vehicle.brakes import BrakeModel
 from lapsim.vehicle.powertrain import Longitudinal, all_gears
 
 #: Default speed grid: this many base speeds, evenly spaced from DEFAULT_V_MIN to the top speed, then refined for
-#: ay_max (:func:`refine_speeds`: a node at the kink of ay_max(v) where the limit radius reaches R_MIN, and nodes
-#: where the second differences estimate an interpolation error above AY_REFINE_RTOL).
+#: ay_max (:func:`refine_speeds`: a node at the kink of ay_max(v) where the limit radius reaches R_MIN, nodes
+#: where the second differences estimate an interpolation error above AY_REFINE_RTOL, and checked midpoints the
+#: interpolation misses by more than AY_CHECK_RTOL, which bisect a step of ay_max(v) down to AY_STEP_H).
 DEFAULT_N_SPEEDS = 20
 DEFAULT_V_MIN = 3.0
 #: Target of the refinement: the linear interpolation error of ay_max between grid nodes, estimated from the
@@ -767,5 +768,5 @@ def _presolve(cars, grid) -> dict:
 
 
 __all__ = ["CombinedEnvelope", "combined_envelope", "build_ggv", "car_ggv", "clear_cache", "ggv_batch",
-           "shared_longitudinal", "refine_speeds", "grid_options", "AY_REFINE_RTOL",
+           "shared_longitudinal", "refine_speeds", "grid_steps", "grid_options", "AY_REFINE_RTOL", "AY_CHECK_RTOL",
            "top_speed", "trimmed_lateral_limit", "DEFAULT_N_SPEEDS", "DEFAULT_N_LEVELS", "DEFAULT_V_MIN", "G"]
