@@ -360,8 +360,8 @@ def _estimates(v, ay, kinks, steps=False):
     """The estimated linear interpolation error of each interval of the grid (v, ay_max), relative:
     max(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i from the second divided differences D at its end nodes, leaving out stencils
     that contain a kink (their slope jump is not curvature).  Zeros for fewer than three nodes.  ``steps``: also
-    the step estimate of each interval, min(|D_i|, |D_i+1|)·h_i²/8 ÷ ay_i where D changes sign across it
-    (D_i·D_i+1 < 0), else 0; the end intervals' estimate (one D each) (:func:`_check_speeds`)."""
+    the step estimate of each interval, |D_i+1 − D_i|/2·h_i²/8 ÷ ay_i (0 where a kink left a D out; the end
+    intervals, one D each: their estimate) (:func:`_check_speeds`)."""
     h = v[1:] - v[:-1]
     if v.size < 3:
         return (np.zeros(h.size), np.zeros(h.size)) if steps else np.zeros(h.size)
@@ -374,7 +374,7 @@ def _estimates(v, ay, kinks, steps=False):
     est = np.maximum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale
     if not steps:
         return est
-    step = np.where(d2[:-1] * d2[1:] < 0.0, np.minimum(np.abs(d2[:-1]), np.abs(d2[1:])) * scale, 0.0)
+    step = np.where(d2[:-1] * d2[1:] != 0.0, 0.5 * np.abs(d2[1:] - d2[:-1]) * scale, 0.0)
     step[[0, -1]] = est[[0, -1]]    # the end intervals have one second difference: it decides
     return est, step
 
@@ -404,9 +404,9 @@ def _check_speeds(v, ay, kinks, split, checked):
     checked before (``checked``: their left nodes) that
 
     * the estimate's passes left above AY_REFINE_RTOL (intervals at AY_REFINE_HMIN, or out of passes), or
-    * look like a step: a step J (relative) between two nodes makes the second differences at them change sign,
-      both ≈ |J|·ay/h² (the step estimate of :func:`_estimates` ≈ |J|/8, whatever the spacing); checked above
-      AY_CHECK_FRAC·AY_REFINE_RTOL (a smooth stretch has one sign of D or a small one at an inflection), or
+    * look like a step: a step J (relative) between two nodes moves the second differences at them by
+      ±|J|·ay/h² in opposite directions (the step estimate of :func:`_estimates` ≈ |J|/8, whatever the
+      spacing); checked above AY_CHECK_FRAC·AY_REFINE_RTOL (on a smooth stretch D changes slowly), or
     * are a half of an interval a check split (``split``: the nodes it added): the half whose slope differs
       more from the slope beyond it (the one holding a step), or both where neither differs 3 times more.
 
