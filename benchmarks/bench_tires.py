@@ -36,7 +36,6 @@ def _mf_case():
 
     def run():
         tire.forces(fz, kappa, alpha, gamma, 1)
-        tire.warnings()
 
     return run
 
@@ -58,7 +57,6 @@ def _mf_small_case(states):
     def run():
         for _ in range(100):
             tire.forces(fz, kappa, alpha, gamma, side)
-        tire.warnings()
 
     return run
 
