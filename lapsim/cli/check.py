@@ -29,6 +29,8 @@ def check(car, overrides, as_json):
         click.echo(json.dumps(c.params, sort_keys=False))
         return
     click.echo(f"ok: {c.source or c.name} (sha256 {c.sha256()[:12]})")
+    for note in c.tire_notes():
+        click.echo(f"note: {note}", err=True)
 
     from lapsim.vehicle.kinematics import derived_rows
 

@@ -55,7 +55,9 @@ def run_event(name: str, car, track=None, options: dict | None = None):
     if mesh is not None and getattr(track, "kind", None) != "circuit":
         raise InputError(f"lapsim run {name}: --mesh is not used by a {getattr(track, 'kind', '?')} track; it "
                          "applies to open and closed tracks (lap, autocross, endurance)")
-    return module.solve(car, track, options)
+    result = module.solve(car, track, options)
+    result.prepend_notes(car.tire_notes())   # what reading the tire files ignored or doubted, with every result
+    return result
 
 
 #: option name in ``options`` -> the ``lapsim run`` flag that sets it (for error messages)

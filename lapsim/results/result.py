@@ -32,6 +32,17 @@ class Result:
         if "time_s" not in self.summary:
             raise SolverError(f"{self.event}: solver produced no time_s")
 
+    def prepend_notes(self, notes) -> None:
+        """Put ``notes`` (list of str) before the result's own notes, without repeats; lazy notes stay lazy."""
+        notes = list(notes)
+        if not notes:
+            return
+        own = self.__dict__.get("_notes")
+        if callable(own):
+            self.notes = lambda: list(dict.fromkeys([*notes, *own()]))
+        else:
+            self.notes = list(dict.fromkeys([*notes, *(own or [])]))
+
     def metadata(self) -> dict:
         """Metadata stored with the file under the schema-metadata key ``lapsim``."""
         from lapsim import __version__

@@ -220,8 +220,14 @@ class MagicFormula52(Tire):
             elif not _OTHER_KEYS.match(key):
                 unknown.append(key)
         if unknown:
-            self._load_warnings.append(
-                f"{self.source or 'coefficients'}: ignored unknown keys: {', '.join(sorted(unknown))}")
+            import difflib
+
+            def hinted(key):
+                close = difflib.get_close_matches(key, list(p), n=1, cutoff=0.8)
+                return f"{key} (did you mean {close[0]}?)" if close else key
+
+            self._load_warnings.append(f"{self.source or 'coefficients'}: ignored unknown keys: "
+                                       + ", ".join(hinted(k) for k in sorted(unknown)))
         if p["FNOMIN"] <= 0 or p["UNLOADED_RADIUS"] <= 0:
             raise InputError("FNOMIN and UNLOADED_RADIUS must be positive", file=self.source,
                              line=lines.get("FNOMIN"))

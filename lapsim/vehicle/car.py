@@ -104,6 +104,13 @@ class Car:
             pair = memo["tires"] = (tire_from_spec(self.tires_front), tire_from_spec(self.tires_rear))
         return pair
 
+    def tire_notes(self) -> list:
+        """The messages of reading the car's tire files (ignored unknown .tir keys, a pressure the model does not
+        use, coefficients whose friction changes sign), front then rear, without repeats: every event's result
+        carries them as notes (:func:`lapsim.events.run_event`), and ``lapsim check`` prints them."""
+        front, rear = self.tires()
+        return list(dict.fromkeys([*front.load_notes, *rear.load_notes]))
+
     def require_finite_grip(self, what: str) -> None:
         """Raise :class:`~lapsim.errors.InputError` when a tire has unlimited friction (``tires.model =
         "linear"``): a limit ``what`` (the skid pad's cornering limit, the acceleration's traction limit, the

@@ -85,3 +85,28 @@ def test_clipping_warning_on_stderr():
     res = _run(str(BUNDLED), "--slip-angle-deg", "40", "--json")
     assert res.exit_code == 0
     assert "slip angle outside" in res.stderr
+
+
+def test_an_unknown_tir_key_is_a_note_of_every_event_and_of_check(tmp_path, capsys):
+    """A key the Magic Formula does not know (a typo: PCYY1) is ignored -- and said: with a "did you mean" hint,
+    in `lapsim check` and as a note of every event on the car (it used to reach only `lapsim tire`)."""
+    from lapsim.cli.main import main
+
+    text = BUNDLED.read_text(encoding="utf-8")
+    tir = tmp_path / "typo.tir"
+    tir.write_text(text.replace("\nPCY1 ", "\nPCYY1 = 1.0\nPCY1 ", 1), encoding="utf-8")
+    car_text = (ROOT / "cars" / "fst05e.toml").read_text(encoding="utf-8")
+    car = tmp_path / "car.toml"
+    car.write_text("\n".join(f'tir = "{tir}"' if line.startswith("tir =") else line
+                             for line in car_text.splitlines()) + "\n", encoding="utf-8")
+    expected = f"note: {tir}: ignored unknown keys: PCYY1 (did you mean PCY1?)"
+    for argv in (["check", str(car)], ["run", "skidpad", str(car), "--no-write"],
+                 ["run", "acceleration", str(car), "--no-write"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        err = capsys.readouterr().err.splitlines()
+        assert exc.value.code == 0 and err.count(expected) == 1, (argv, err)
+    # the bundled file has none
+    with pytest.raises(SystemExit):
+        main(["run", "skidpad", "fst05e", "--no-write"])
+    assert "ignored unknown keys" not in capsys.readouterr().err
