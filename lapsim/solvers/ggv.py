@@ -354,7 +354,11 @@ def hump_notes(speeds) -> tuple:
     if not speeds:
         return ()
     v = sorted(set(float(s) for s in speeds))
-    shown = ", ".join(f"{s:.2f}" for s in v[:4]) + (", ..." if len(v) > 4 else "")
+    for digits in (2, 3, 4):   # as few decimals as tell the speeds apart (a bisected step's nodes are mm/s apart)
+        texts = [f"{s:.{digits}f}" for s in v]
+        if len(set(texts)) == len(texts):
+            break
+    shown = ", ".join(texts[:4]) + (", ..." if len(v) > 4 else "")
     return (f"ay_max at {len(v)} speed(s) of the GGV ({shown} m/s) may be below the cornering limit: the trim "
             "branch rises again past the fold found or could not be followed far enough past it to rule that out "
             "(docs/physics-cornering.md, \"Branches with two humps\")",)

@@ -222,3 +222,13 @@ def test_a_speed_whose_limit_may_be_a_lower_hump_is_noted():
         assert build_ggv(load_car(name)).notes == ()
     p = _cli("ggv", "fsae-combustion", "--set", "geometry.wheelbase=2.4", "--no-write", "--json")
     assert p.returncode == 0 and "note: ay_max at" in p.stderr
+
+
+def test_hump_note_tells_its_speeds_apart():
+    """The nodes either side of a bisected step lie mm/s apart: the note shows as many decimals as tell them apart
+    (it printed "34.30, 34.30")."""
+    from lapsim.solvers.ggv import hump_notes
+
+    assert "(34.30, 34.53 m/s)" in hump_notes([34.53, 34.30])[0]
+    assert "(34.296, 34.299, 34.530 m/s)" in hump_notes([34.2961, 34.2989, 34.53])[0]
+    assert hump_notes([]) == ()
