@@ -174,7 +174,8 @@ class EnergyModel:
         g_all = np.argmax(wf, axis=-1)
         m_mot = np.asarray(self.pt.motor_equivalent_mass(g_all), dtype=float)
         if self.regen:
-            cap = np.asarray(self.pt.wheel_force(v_all, g_all) / (self.eta * self.eta_regen), dtype=float)
+            cap = np.asarray(np.take_along_axis(wf, g_all[:, None], axis=-1)[:, 0] / (self.eta * self.eta_regen),
+                             dtype=float)
         else:
             cap = m_mot  # not read
         gear = g_all[n - 1:]

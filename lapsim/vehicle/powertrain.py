@@ -105,12 +105,43 @@ class Powertrain:
         """Engine speed held by the slipping clutch at launch: ``launch_rpm``, else the curve's first rpm."""
         return float(self.rpm[0]) if self.launch_rpm is None else float(self.launch_rpm)
 
+    def _kernel_rows(self):
+        """The packed rows of :func:`lapsim.vehicle.powertrain_jit.pack_powertrain` (packed once) and the kernels."""
+        from lapsim.vehicle import powertrain_jit as kern
+
+        pk = self.__dict__.get("_packed")
+        if pk is None:
+            pk = kern.pack_powertrain(self)
+            object.__setattr__(self, "_packed", pk)  # a cache on the frozen dataclass, not a field
+        return kern, pk
+
     def motor_torque(self, rpm):
         """Torque per motor (N·m) at ``rpm``: linear in the curve, 0 above the rev limit; below the clutch rpm
-        (the launch: clutch slipping) the torque at the clutch rpm."""
-        rpm = np.maximum(np.asarray(rpm, dtype=float), self.clutch_rpm)
-        t = np.interp(rpm, self.rpm, self.torque)
-        return np.where(rpm > self.rev_limit, 0.0, t)
+        (the launch: clutch slipping) the torque at the clutch rpm (the kernel's
+        :func:`~lapsim.vehicle.powertrain_jit.unit_torques`)."""
+        kern, (F, I, _R, cx, cy) = self._kernel_rows()
+        rpm = np.asarray(rpm, dtype=float)
+        out = np.empty(rpm.size)
+        kern.unit_torques(F, I, cx, cy, np.ascontiguousarray(rpm.ravel()), out)
+        return out.reshape(rpm.shape)
+
+    def _forces(self, v, gear, kappa):
+        """(torque-curve force (..., n_gears) for gear=None, else of ``gear``; power-limit force (...)) (N) of the
+        kernel :func:`~lapsim.vehicle.powertrain_jit.unit_forces`, the elements broadcast(v, kappa[, gear])."""
+        kern, (F, I, R, cx, cy) = self._kernel_rows()
+        v, kappa = np.asarray(v, dtype=float), np.asarray(kappa, dtype=float)
+        sh = np.broadcast_shapes(v.shape, kappa.shape) if gear is None else \
+            np.broadcast_shapes(v.shape, kappa.shape, np.shape(gear))
+        vv = np.ascontiguousarray(np.broadcast_to(v, sh).ravel())
+        opk = np.ascontiguousarray(np.broadcast_to(1.0 + kappa, sh).ravel())
+        ft = np.empty((vv.size, R.size))
+        fp = np.empty(vv.size)
+        kern.unit_forces(F, I, cx, cy, R, vv, opk, ft, fp)
+        ft = ft.reshape(sh + (R.size,))
+        if gear is not None:
+            g = np.broadcast_to(np.asarray(gear), sh)[..., None]
+            ft = np.take_along_axis(ft, g, axis=-1)[..., 0]
+        return ft, fp.reshape(sh)
 
     def _ratios(self, gear):
         return self.ratios if gear is None else self.ratios[np.asarray(gear)]
@@ -124,24 +155,17 @@ class Powertrain:
         return w * n * RPM_PER_RAD_S
 
     def torque_force(self, v, gear=None, kappa=0.0):
-        """Torque-curve limit of the total drive force at the driven wheels (N), before inertia."""
-        n = self._ratios(gear)
-        t = self.motor_torque(self.motor_rpm(v, gear, kappa))
-        return self.motors * t * n * self.efficiency / self.radius
+        """Torque-curve limit of the total drive force at the driven wheels (N), before inertia:
+        motors·T(rpm)·N·η/r; (..., n_gears) for gear=None."""
+        return self._forces(v, gear, kappa)[0]
 
     def power_force(self, v, kappa=0.0):
         """Power limit of the drive force (N): P_lim·η/(v·(1+κ)); inf when unlimited or at v = 0."""
-        v = np.asarray(v, dtype=float)
-        if self.power_limit is None:
-            return np.full(np.broadcast_shapes(v.shape, np.shape(kappa)), np.inf)
-        vs = v * (1.0 + np.asarray(kappa, dtype=float))
-        with np.errstate(divide="ignore"):
-            return np.where(vs > 0.0, self.power_limit * self.efficiency / np.maximum(vs, 1e-300), np.inf)
+        return self._forces(v, None, kappa)[1]
 
     def wheel_force(self, v, gear=None, kappa=0.0):
         """Drive force at the driven wheels (N) = min(torque curve, power limit); (..., n_gears) for gear=None."""
-        ft = self.torque_force(v, gear, kappa)
-        fp = self.power_force(v, kappa)
+        ft, fp = self._forces(v, gear, kappa)
         if gear is None:
             fp = fp[..., None]
         return np.minimum(ft, fp)

@@ -219,6 +219,29 @@ def _pack_terms(F, o, terms):
         F[..., o + 1 + 2 * t], F[..., o + 2 + 2 * t] = j, cc
 
 
+def pack_unit(pt, F):
+    """Write the drive unit's values of a :class:`lapsim.vehicle.powertrain.Powertrain` into a packed float row F
+    (NFP,): motors, efficiency, radius (and its square), motor inertia, power limit (F_HASP, F_PE = P·η), clutch
+    rpm and rev limit."""
+    F[F_MOTORS], F[F_EFF], F[F_RADIUS], F[F_INERTIA] = pt.motors, pt.efficiency, pt.radius, pt.motor_inertia
+    F[F_RADIUS2] = pt.radius ** 2
+    F[F_HASP] = 0.0 if pt.power_limit is None else 1.0
+    F[F_PE] = np.inf if pt.power_limit is None else pt.power_limit * pt.efficiency
+    F[F_CLUTCH], F[F_REV] = pt.clutch_rpm, pt.rev_limit
+
+
+def pack_powertrain(pt):
+    """(F, I, R, cx, cy): the packed rows (1, NFP), (1, NIP) of a lone :class:`Powertrain` for
+    :func:`unit_forces` and :func:`unit_torques` (only the drive unit's values set, :func:`pack_unit`; the rest
+    zero), its total ratios (G,) and its torque curve (rpm, N·m)."""
+    F = np.zeros(NFP)
+    pack_unit(pt, F)
+    I = np.zeros(NIP, dtype=np.int64)
+    I[I_COFF], I[I_CLEN], I[I_NG] = 0, len(pt.rpm), pt.n_gears
+    return (F.reshape(1, NFP), I.reshape(1, NIP), np.ascontiguousarray(pt.ratios, dtype=float),
+            np.ascontiguousarray(pt.rpm, dtype=float), np.ascontiguousarray(pt.torque, dtype=float))
+
+
 def pack_lon(lon):
     """(F, I, R, (crx, cry, TB)): the float and int rows (1, NFP), (1, NIP) of a single :class:`Longitudinal`
     (its ``CombinedLongitudinal`` subclass included), its ratios, its torque curve and its tables TB (rows
@@ -229,11 +252,7 @@ def pack_lon(lon):
     F[F_M] = lon.m
     F[F_C0:F_C0 + 4], F[F_CV2:F_CV2 + 4], F[F_CAX:F_CAX + 4], F[F_CRR:F_CRR + 4] = lon.c0, lon.cv2, lon.cax, lon.crr
     F[F_KDRAG], F[F_MWF], F[F_MWR] = lon.k_drag, lon.m_wf, lon.m_wr
-    F[F_MOTORS], F[F_EFF], F[F_RADIUS], F[F_INERTIA] = pt.motors, pt.efficiency, pt.radius, pt.motor_inertia
-    F[F_RADIUS2] = pt.radius ** 2
-    F[F_HASP] = 0.0 if pt.power_limit is None else 1.0
-    F[F_PE] = np.inf if pt.power_limit is None else pt.power_limit * pt.efficiency
-    F[F_CLUTCH], F[F_REV] = pt.clutch_rpm, pt.rev_limit
+    pack_unit(pt, F)
     g = lon.grip
     F[F_INV] = g._inv_dfz
     F[F_XTOP] = len(g.fz) - 1.000001
@@ -578,6 +597,20 @@ def combined_caps(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, el: Mat, e:
 @cython.inline
 @cython.exceptval(check=False)
 @cython.nogil
+def _unit_torque(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, rpm: cython.double) -> cython.double:
+    """Torque per motor (N·m) of car k's drive unit at motor speed rpm: linear in its curve (cx, cy at I_COFF,
+    I_CLEN), 0 above the rev limit, below the clutch rpm the torque at the clutch rpm (the launch)."""
+    q = nmax(rpm, F[k, F_CLUTCH])
+    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
+    if q > F[k, F_REV]:
+        t = 0.0
+    return t
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
 def _unit_force(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, v: cython.double,
                 opk: cython.double, n: cython.double) -> tuple[cython.double, cython.double, cython.double]:
     """(F_T, F_P, rpm) of car k's drive unit(s) at speed v (m/s), driven-wheel slip 1 + κ = ``opk`` and total ratio
@@ -587,10 +620,7 @@ def _unit_force(F: CMat, I: CIMat, k: cython.Py_ssize_t, cx: CVec, cy: CVec, v: 
     radius = F[k, F_RADIUS]
     w = (v * opk) / radius
     rpm = (w * n) * RPM
-    q = nmax(rpm, F[k, F_CLUTCH])
-    t = _interp(q, cx, cy, I[k, I_COFF], I[k, I_CLEN])
-    if q > F[k, F_REV]:
-        t = 0.0
+    t = _unit_torque(F, I, k, cx, cy, rpm)
     f_t = (((F[k, F_MOTORS] * t) * n) * F[k, F_EFF]) / radius
     f_p: cython.double
     if F[k, F_HASP] != 0.0:
@@ -1562,3 +1592,31 @@ def batch_max_drive_force(F: CMat, I: CIMat, cx: CVec, cy: CVec, ratios: CMat, n
                     f = nmin(f_t, f_p)
                     best = f if g == 0 else nmax(best, f)
                 out[k, j] = best
+
+
+def unit_forces(F: CMat, I: CIMat, cx: CVec, cy: CVec, ratios: CVec, V: CVec, OPK: CVec, FT: Mat, FP: Vec):
+    """Powertrain.torque_force and power_force of the drive unit packed in row 0 of (F, I) (:func:`pack_powertrain`)
+    at speeds V (m,) (m/s) and driven-wheel slips 1 + κ OPK (m,): into FT (m, G) the torque-curve force of every
+    gear of ``ratios`` (G ≥ 1,) and into FP (m,) the power-limit force (N) (:func:`_unit_force`)."""
+    m = V.shape[0]
+    G = ratios.shape[0]
+    j: cython.Py_ssize_t
+    g: cython.Py_ssize_t
+    f_p: cython.double
+    with cython.nogil:
+        for j in range(m):
+            f_p = INF
+            for g in range(G):
+                f_t, f_p, rpm = _unit_force(F, I, 0, cx, cy, V[j], OPK[j], ratios[g])
+                FT[j, g] = f_t
+            FP[j] = f_p
+
+
+def unit_torques(F: CMat, I: CIMat, cx: CVec, cy: CVec, RPM_IN: CVec, out: Vec):
+    """Powertrain.motor_torque of the drive unit packed in row 0 of (F, I) at motor speeds RPM_IN (m,) (rpm) into
+    out (m,) (N·m per motor) (:func:`_unit_torque`)."""
+    m = RPM_IN.shape[0]
+    j: cython.Py_ssize_t
+    with cython.nogil:
+        for j in range(m):
+            out[j] = _unit_torque(F, I, 0, cx, cy, RPM_IN[j])

@@ -69,6 +69,35 @@ def test_power_limit_with_slip():
     assert _max_drive_force(car, 20.0) == pytest.approx(50000 * 0.9 / 20.0)
 
 
+def test_drive_forces_closed_form_over_speeds_slips_and_gears():
+    """The kernel's drive force (Powertrain.wheel_force/torque_force/power_force) against the closed form
+    min(motors·T(rpm)·N·η/r, P·η/(v·(1 + κ))), rpm = v·(1 + κ)/r·N·60/(2π), T linear in the curve, held at the
+    clutch rpm below it and 0 above the rev limit; every gear, a given gear broadcast, κ ≠ 0, v = 0."""
+    rpm_c, t_c = [2000.0, 6000.0, 9000.0, 12000.0], [40.0, 55.0, 50.0, 30.0]
+    car = closed_car(rpm=rpm_c, torque=t_c, gear_ratios=[2.8, 2.0, 1.5], final_drive=3.0, efficiency=0.92,
+                     motors=2, power_limit=60000.0)
+    pt = powertrain(car)
+    rng = np.random.default_rng(7)
+    v = np.r_[0.0, rng.uniform(0.0, 45.0, 400)]
+    kappa = rng.uniform(-0.05, 0.2, v.size)
+    n = np.array([2.8, 2.0, 1.5]) * 3.0
+    rpm = (v * (1 + kappa))[:, None] / 0.25 * n * RPM
+    t = np.where(rpm > 12000.0, 0.0, np.interp(np.maximum(rpm, 2000.0), rpm_c, t_c))
+    f_t = 2 * t * n * 0.92 / 0.25
+    with np.errstate(divide="ignore"):
+        f_p = np.where(v > 0, 60000.0 * 0.92 / (v * (1 + kappa)), np.inf)
+    assert np.allclose(pt.torque_force(v, None, kappa), f_t, rtol=1e-12, atol=0.0)
+    assert np.allclose(pt.power_force(v, kappa), f_p, rtol=1e-12, atol=0.0)
+    assert np.isinf(pt.power_force(0.0))
+    wf = pt.wheel_force(v, None, kappa)
+    assert np.allclose(wf, np.minimum(f_t, f_p[:, None]), rtol=1e-12, atol=0.0)
+    gear = rng.integers(0, 3, v.size)
+    assert np.array_equal(pt.wheel_force(v, gear, kappa), wf[np.arange(v.size), gear])
+    assert pt.wheel_force(v[:, None], np.arange(3)).shape == (v.size, 3)   # broadcast(v, gear)
+    assert np.array_equal(pt.best_gear(v, kappa), np.argmax(wf, axis=-1))
+    assert (t[rpm > 12000.0] == 0.0).all() and (rpm > 12000.0).any() and (rpm < 2000.0).any()
+
+
 def test_slip_below_the_traction_limit_follows_the_friction_cubic():
     """Torque-limited: the driven tires' utilisation u = F_drive/P and their slip s = κ/κ_peak satisfy the
     friction tire's curve u = 1.5·s − 0.5·s³ (the slip the powertrain's force needs; κ_peak = 0.12 default)."""
