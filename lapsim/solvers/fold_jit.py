@@ -83,11 +83,13 @@ from lapsim.tires import mf52_jit as _mf52
 from lapsim.solvers.trim_jit import new_bufs
 
 if cython.compiled:
+    from cython.cimports.lapsim.numerics_jit import SOLVED, dense_solve_mv
     from cython.cimports.lapsim.solvers.trim_jit import M as M_CAR
     from cython.cimports.lapsim.solvers.trim_jit import (WR, cos_sin, eval_jac, eval_one, lm_solve, residuals,
                                                          state, wheel_inputs)
     from cython.cimports.lapsim.tires.tire_jit import tire_bits, tire_c1_bits
 else:
+    from lapsim.numerics_jit import SOLVED, dense_solve_mv
     from lapsim.solvers.trim_jit import M as M_CAR
     from lapsim.solvers.trim_jit import WR, cos_sin, eval_jac, eval_one, lm_solve, residuals, state, wheel_inputs
     from lapsim.tires.tire_jit import tire_bits, tire_c1_bits
@@ -381,41 +383,9 @@ def lm_trims(x0: cython.const[cython.double][::1], v: cython.double, c: cython.d
 @cython.nogil
 @cython.exceptval(check=False)
 def _solve(M: cython.double[:, ::1], b: cython.double[::1], out: cython.double[::1], n: cython.Py_ssize_t) -> cython.bint:
-    """out = M⁻¹ b for the leading n × n block (Gaussian elimination with partial pivoting, M and b are
-    overwritten).  Returns False when a pivot is zero or not finite."""
-    cython.declare(best=cython.double, col=cython.Py_ssize_t, fac=cython.double, i=cython.Py_ssize_t, j=cython.Py_ssize_t)
-    cython.declare(piv=cython.Py_ssize_t, r=cython.Py_ssize_t, s=cython.double, tmp=cython.double)
-    for col in range(n):
-        piv = col
-        best = fabs(M[col, col])
-        for r in range(col + 1, n):
-            if fabs(M[r, col]) > best:
-                best = fabs(M[r, col])
-                piv = r
-        if not (best > 0.0) or not isfinite(best):
-            return False
-        if piv != col:
-            for j in range(n):
-                tmp = M[col, j]
-                M[col, j] = M[piv, j]
-                M[piv, j] = tmp
-            tmp = b[col]
-            b[col] = b[piv]
-            b[piv] = tmp
-        for r in range(col + 1, n):
-            fac = M[r, col] / M[col, col]
-            if fac != 0.0:
-                for j in range(col, n):
-                    M[r, j] -= fac * M[col, j]
-                b[r] -= fac * b[col]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= M[i, j] * out[j]
-        out[i] = s / M[i, i]
-        if not isfinite(out[i]):
-            return False
-    return True
+    """out = M⁻¹ b for the leading n × n block (:func:`lapsim.numerics_jit.dense_solve_mv`, M and b are
+    overwritten).  Returns False when a pivot is zero or a pivot or solution component is not finite."""
+    return dense_solve_mv(M, b, out, n) == SOLVED
 
 
 @cython.cfunc

@@ -42,8 +42,10 @@ import numpy as np
 from cython.cimports.libc.math import atan2, cos, fabs, isfinite, sin, sqrt, tan
 
 if cython.compiled:
+    from cython.cimports.lapsim.numerics_jit import SINGULAR, dense_solve
     from cython.cimports.lapsim.tires.tire_jit import tire_point, tire_point_d
 else:
+    from lapsim.numerics_jit import SINGULAR, dense_solve
     from lapsim.tires.tire_jit import tire_point, tire_point_d
 
 _NAN = math.nan
@@ -873,13 +875,14 @@ def trim_detail(X: cython.const[cython.double][:, ::1], V: cython.const[cython.d
 
 def lm_step(J: cython.double[:, ::1], F: cython.double[::1], lam: cython.double,
             dx: cython.double[::1]) -> cython.void:
-    """dx = −(JᵀJ + λ·(diag(JᵀJ) + 1e-12)·I)⁻¹ Jᵀ F (Gaussian elimination with partial pivoting; the
+    """dx = −(JᵀJ + λ·(diag(JᵀJ) + 1e-12)·I)⁻¹ Jᵀ F (:func:`lapsim.numerics_jit.dense_solve`; the
     pseudo-inverse (numpy's, with the GIL) where a pivot is exactly zero).  k ≤ K_MAX (C scratch)."""
     k = F.shape[0]
     A = cython.declare(cython.double[64])       # (K_MAX, K_MAX), row-major, leading dimension K_MAX
     g = cython.declare(cython.double[8])
     Mm = cython.declare(cython.double[64])
     b = cython.declare(cython.double[8])
+    y = cython.declare(cython.double[8])
     i: cython.Py_ssize_t
     j: cython.Py_ssize_t
     r: cython.Py_ssize_t
@@ -899,43 +902,12 @@ def lm_step(J: cython.double[:, ::1], F: cython.double[::1], lam: cython.double,
         for j in range(k):
             Mm[i * 8 + j] = A[i * 8 + j]
         b[i] = g[i]
-    singular = False
-    col: cython.Py_ssize_t
-    piv: cython.Py_ssize_t
-    for col in range(k):
-        piv = col
-        best = fabs(Mm[col * 8 + col])
-        for r in range(col + 1, k):
-            if fabs(Mm[r * 8 + col]) > best:
-                best = fabs(Mm[r * 8 + col])
-                piv = r
-        if Mm[piv * 8 + col] == 0.0:
-            singular = True
-            break
-        if piv != col:
-            for j in range(k):
-                tmp = Mm[col * 8 + j]
-                Mm[col * 8 + j] = Mm[piv * 8 + j]
-                Mm[piv * 8 + j] = tmp
-            tmp = b[col]
-            b[col] = b[piv]
-            b[piv] = tmp
-        for r in range(col + 1, k):
-            fac = Mm[r * 8 + col] / Mm[col * 8 + col]
-            for j in range(col, k):
-                Mm[r * 8 + j] -= fac * Mm[col * 8 + j]
-            b[r] -= fac * b[col]
-    if singular:
+    if dense_solve(Mm, 8, b, y, k) == SINGULAR:
         with cython.gil:
             _pinv_step(A, g, k, dx)
         return
-    for i in range(k - 1, -1, -1):      # back substitution for y = A⁻¹ g (in dx), then dx = −y
-        s = b[i]
-        for j in range(i + 1, k):
-            s -= Mm[i * 8 + j] * dx[j]
-        dx[i] = s / Mm[i * 8 + i]
     for i in range(k):
-        dx[i] = -dx[i]
+        dx[i] = -y[i]                   # dx = −A⁻¹ g (a non-finite system gives its non-finite step)
 
 
 @cython.cfunc
