@@ -22,7 +22,7 @@ $(BIN)/python:
 
 # the Cython kernels (docs/kernels.md): a kernel source (.py or .pxd) newer than the install rebuilds its extension
 KERNELS := $(shell awk 'FNR == 1 && /^\# cython:/ {print FILENAME}' $$(find lapsim -name '*.py')) \
-           $(wildcard lapsim/*/*.pxd)
+           $(wildcard lapsim/*.pxd lapsim/*/*.pxd)
 
 # the kernels compile (setup.py, both cores) while pip installs the run-time dependencies (one core, mostly
 # unpacking and byte-compiling; not --no-compile, which saves 16 s of CPU here but leaves every later process
