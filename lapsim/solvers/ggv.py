@@ -130,7 +130,9 @@ def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
 
     ``lateral_limit`` starts its low-speed branch on a tight radius (``R_MIN`` = 3 m) and itself retries a car
     that does not trim there (e.g. very small peak slips with parallel steer) on larger minimum radii.
-    ``limit_speed``: return ``(ay_max, kinks)``, kinks the limit speed on that radius per direction.
+    ``limit_speed``: return ``(ay_max, kinks)``, kinks the limit speed on that radius per direction.  A speed
+    without a valid limit state on that radius where other speeds have one is NaN (``invalid="nan"``): the GGV
+    leaves it out of its grid and notes it (:func:`_finish`).
     """
     from lapsim.solvers.steady_state import lateral_limit
 
@@ -138,7 +140,7 @@ def trimmed_lateral_limit(car, speeds, model=None, limit_speed=False):
     directions = (1.0,) if _symmetric(car) else (1.0, -1.0)
     out, kinks = None, []
     for d in directions:
-        ay, vk = lateral_limit(model, speeds, direction=d, limit_speed=True)
+        ay, vk = lateral_limit(model, speeds, direction=d, limit_speed=True, invalid="nan")
         ay = np.abs(ay)
         kinks.append(vk)
         out = ay if out is None else np.minimum(out, ay)
@@ -236,15 +238,24 @@ def refine_speeds(grids, solve):
     AY_CHECK_SPLITS misses of a car per pass)."""
     first = solve([np.asarray(g, dtype=float) for g in grids])
     state = []
-    for g, r in zip(grids, first):
+    # speeds without a valid limit state (ay_max NaN: :func:`trimmed_lateral_limit`) take no part in the
+    # estimates and checks; they are returned as they came, NaN, for :func:`_finish` to leave out and note
+    dropped = [np.zeros(0) for _ in grids]
+    for j, (g, r) in enumerate(zip(grids, first)):
         if isinstance(r, BaseException):
             state.append(r)
         else:
-            state.append([np.asarray(g, dtype=float), np.asarray(r[0], dtype=float), list(r[1])])
+            g, ay = np.asarray(g, dtype=float), np.asarray(r[0], dtype=float)
+            ok = np.isfinite(ay)
+            dropped[j] = g[~ok]
+            state.append([g[ok], ay[ok], list(r[1])])
 
     def add(j, new, ay_new):
-        v = np.concatenate([state[j][0], new])
-        ay = np.concatenate([state[j][1], np.asarray(ay_new, dtype=float)])
+        ay_new = np.asarray(ay_new, dtype=float)
+        ok = np.isfinite(ay_new)
+        dropped[j] = np.concatenate([dropped[j], np.asarray(new, dtype=float)[~ok]])
+        v = np.concatenate([state[j][0], np.asarray(new, dtype=float)[ok]])
+        ay = np.concatenate([state[j][1], ay_new[ok]])
         order = np.argsort(v, kind="stable")
         state[j][0], state[j][1] = v[order], ay[order]
 
@@ -272,7 +283,9 @@ def refine_speeds(grids, solve):
                 continue
             ay_new = np.asarray(res[j][0], dtype=float)
             trim, ay_new = ay_new[new.size:], ay_new[:new.size]
-            miss = np.abs(np.interp(mid, state[j][0], state[j][1]) / trim - 1.0)
+            no_state = ~np.isfinite(trim)   # a midpoint without a valid limit state: its interval goes unchecked
+            dropped[j] = np.concatenate([dropped[j], mid[no_state]])
+            miss = np.where(no_state, 0.0, np.abs(np.interp(mid, state[j][0], state[j][1]) / trim - 1.0))
             bad = np.nonzero(miss > AY_CHECK_RTOL)[0]
             bad = bad[np.argsort(-miss[bad], kind="stable")[:AY_CHECK_SPLITS]]
             ok = miss <= AY_CHECK_RTOL
@@ -280,7 +293,15 @@ def refine_speeds(grids, solve):
             split[j] = np.concatenate([split[j], mid[bad]])
             if new.size or bad.size:
                 add(j, np.concatenate([new, mid[bad]]), np.concatenate([ay_new, trim[bad]]))
-    return [st if isinstance(st, BaseException) else (st[0], st[1]) for st in state]
+    out = []
+    for j, st in enumerate(state):
+        if isinstance(st, BaseException) or not dropped[j].size:
+            out.append(st if isinstance(st, BaseException) else (st[0], st[1]))
+            continue
+        v = np.concatenate([st[0], dropped[j]])
+        order = np.argsort(v, kind="stable")
+        out.append((v[order], np.concatenate([st[1], np.full(dropped[j].size, np.nan)])[order]))
+    return out
 
 
 def _refined_single(car, speeds):
@@ -330,6 +351,7 @@ def _finish(car, env, speeds, n_levels, ay_max):
     """The rest of a build, given ay_max(speeds) from the trimmed lateral limit."""
     from lapsim.solvers.envelope import GGVGrid
 
+    speeds, ay_max, invalid = _valid_nodes(speeds, ay_max)
     levels = linspace(0.0, 1.0, int(n_levels))
     ay_pm = env.ay_pm(speeds)
     ay = ay_pm[:, None] * levels[None, :]
@@ -346,7 +368,34 @@ def _finish(car, env, speeds, n_levels, ay_max):
     ax_min = np.minimum(ax_min, 0.0)
     return GGVGrid(speed=speeds, ay_max_table=ay_max, ax_max_table=ax_max, ax_min_table=ax_min, levels=levels,
                    notes=hump_notes(np.intersect1d(cornering_model(car).take_open_humps("v"), speeds).tolist())
-                   + step_notes(grid_steps(speeds, ay_max)))
+                   + step_notes(grid_steps(speeds, ay_max)) + invalid_notes(invalid))
+
+
+def _valid_nodes(speeds, ay_max):
+    """(speeds, ay_max, left out): the nodes whose ay_max is a valid limit state, and the speeds (m/s) that have
+    none (NaN: :func:`trimmed_lateral_limit`); :class:`SolverError` if no node has one."""
+    speeds, ay_max = np.asarray(speeds, dtype=float), np.asarray(ay_max, dtype=float)
+    ok = np.isfinite(ay_max)
+    if ok.all():
+        return speeds, ay_max, ()
+    if ok.sum() < 2:
+        from lapsim.errors import SolverError
+
+        raise SolverError(f"GGV: {int((~ok).sum())} of {ok.size} speeds have no lateral-limit state inside the "
+                          "model's validity on the minimum radius (docs/physics-cornering.md, \"Validity\")")
+    return speeds[ok], ay_max[ok], tuple(float(v) for v in speeds[~ok])
+
+
+def invalid_notes(speeds) -> tuple:
+    """The note of a build that left out ``speeds`` (m/s) without a valid limit state (none: no note)."""
+    if not speeds:
+        return ()
+    v = sorted(speeds)
+    shown = ", ".join(f"{s:.3f}" for s in v[:4]) + (", ..." if len(v) > 4 else "")
+    return (f"ay_max has no limit state inside the model's validity at {len(v)} speed(s) ({shown} m/s) on the "
+            "3 m minimum radius where the neighbouring speeds have one (a slip angle or body slip beyond its "
+            "bound): they are left out of the GGV, whose ay_max is interpolated there from the neighbouring "
+            "speeds (docs/physics-cornering.md, \"Validity\")",)
 
 
 def hump_notes(speeds) -> tuple:
@@ -533,7 +582,7 @@ def _presolve(cars, grid) -> dict:
                 return res
             st = CorneringModel.stacked([prep[j][2] for j, _ in use])
             ays = lateral_limit(st, [speed_lists[j] for j, _ in use], direction=[d for _, d in use],
-                                errors=True, limit_speed=True)
+                                errors=True, limit_speed=True, invalid="nan")
             for (j, _d), r in zip(use, ays):
                 if isinstance(r, BaseException) or isinstance(res[j], BaseException):
                     res[j] = r if isinstance(r, BaseException) else res[j]

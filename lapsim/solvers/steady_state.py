@@ -1139,7 +1139,8 @@ def limit_on_radius(car, radius, direction=1) -> TrimResult:
 R_MIN_LADDER = (6.0, 12.0, 25.0)
 
 
-def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False, limit_speed=False):
+def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=False, limit_speed=False,
+                  invalid="ladder"):
     """Maximum acceleration along the path normal ay_max(v) (m/s²) at each speed, at R = v²/ay (batched).
 
     For the GGV.  Below the speed at which the limit radius would fall under ``r_min`` the value at ``r_min`` is
@@ -1163,21 +1164,81 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
 
     ``limit_speed=True`` (with ``detail`` False): each result is ``(ay_max, v_min)``, v_min the limit speed on
     the minimum radius used (below it ay_max is constant: the kink of ay_max(v) the GGV grid puts a node at).
+
+    Every speed's result is its own: where the batch raises, its speeds are split in halves (recursively) and a
+    single speed that finds no valid limit state on ``r_min`` while others of the car do is, by ``invalid``:
+    ``"ladder"`` -- retried alone on :data:`R_MIN_LADDER` (its ay_max then held from a larger radius's kink, a
+    value no state at that speed has); ``"nan"`` (with ``detail`` False) -- NaN, for the GGV, which leaves such
+    speeds out of its grid and says so.  A car whose every speed fails goes down the ladder either way.
     """
     model = as_model(car)
     if model.ncar is not None:
-        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors, limit_speed)
+        return _lateral_limit_stacked(model, speeds, direction, float(r_min), detail, errors, limit_speed, invalid)
     v = np.atleast_1d(np.asarray(speeds, dtype=float)).ravel()
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
         raise SolverError("lateral_limit: speeds must be finite and > 0")
     sgn = float(np.sign(direction)) or 1.0
-    err = None
-    for rm in (float(r_min),) + tuple(r for r in R_MIN_LADDER if r > r_min):
-        try:
-            return _lateral_limit(model, v, sgn, rm, detail, limit_speed)
-        except SolverError as e:
+    if invalid not in ("ladder", "nan") or (invalid == "nan" and detail):
+        raise ValueError(f"lateral_limit: invalid={invalid!r}; allowed: 'ladder', or 'nan' without detail")
+    if invalid == "ladder":
+        return _lateral_limit_split(model, v, sgn, float(r_min), detail, limit_speed)
+    ay, v_min, err = _valid_limits(model, v, sgn, float(r_min))
+    if np.all(np.isnan(ay)):   # no speed trims validly on r_min: the whole car goes down the ladder
+        return _lateral_limit_split(model, v, sgn, float(r_min), False, limit_speed)
+    return (ay, v_min) if limit_speed else ay
+
+
+def _valid_limits(model, v, sgn, r_min):
+    """(ay_max (n,), v_min, error) of speeds ``v`` on ``r_min`` alone: NaN where a single speed raises (its error
+    the last one kept), the batch split in halves where it raises; v_min None when no part succeeded."""
+    try:
+        ay, v_min = _lateral_limit(model, v, sgn, r_min, False, True)
+        return np.asarray(ay, dtype=float), v_min, None
+    except SolverError as e:
+        if v.size == 1:
+            return np.full(1, np.nan), None, e
+    half = v.size // 2
+    a1, m1, e1 = _valid_limits(model, v[:half], sgn, r_min)
+    a2, m2, e2 = _valid_limits(model, v[half:], sgn, r_min)
+    mins = [m for m in (m1, m2) if m is not None]
+    return np.concatenate([a1, a2]), (min(mins) if mins else None), e2 or e1
+
+
+def _lateral_limit_split(model, v, sgn, r_min, detail, limit_speed):
+    """:func:`_lateral_limit` of speeds ``v`` on ``r_min``; where that raises (a limit state outside the model's
+    validity, no trim), the speeds are split in halves (recursively) and a single speed goes down
+    :data:`R_MIN_LADDER` alone -- so every speed's result is its own: one speed whose limit state is invalid no
+    longer moved every speed of the batch to a larger minimum radius (a limited-slip car with one such speed
+    near 3 m/s reported the 12 m radius's ay_max, 11.5 m/s², at every low speed of its GGV)."""
+    try:
+        return _lateral_limit(model, v, sgn, r_min, detail, limit_speed)
+    except SolverError as e:
+        if v.size == 1:
             err = e
-    raise err
+            for rm in tuple(r for r in R_MIN_LADDER if r > r_min):
+                try:
+                    return _lateral_limit(model, v, sgn, rm, detail, limit_speed)
+                except SolverError as e2:
+                    err = e2
+            raise err from None
+    half = v.size // 2
+    parts = [_lateral_limit_split(model, v[:half], sgn, r_min, detail, limit_speed),
+             _lateral_limit_split(model, v[half:], sgn, r_min, detail, limit_speed)]
+    if detail:
+        return _concat_trims(parts)
+    if limit_speed:   # the kink of ay_max(v): the lowest limit speed of the radii used
+        return np.concatenate([p[0] for p in parts]), min(p[1] for p in parts)
+    return np.concatenate(parts)
+
+
+def _concat_trims(parts) -> "TrimResult":
+    """One :class:`TrimResult` of consecutive batches ``parts`` (their elements in order)."""
+    first = parts[0]
+    return TrimResult(v=np.concatenate([p.v for p in parts]), c=np.concatenate([p.c for p in parts]),
+                      x=np.concatenate([p.x for p in parts]),
+                      converged=np.concatenate([p.converged for p in parts]),
+                      channels={k: np.concatenate([np.asarray(p.channels[k]) for p in parts]) for k in first.channels},
+                      limit=None if first.limit is None else np.concatenate([np.asarray(p.limit) for p in parts]))
 
 
 def _speed_grid_result(p, x, v, sgn, c_cap) -> "TrimResult":
@@ -1248,7 +1309,7 @@ def _lateral_elements(model, vs, sg, r_min):
     return out
 
 
-def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors, limit_speed=False):
+def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors, limit_speed=False, invalid="ladder"):
     """:func:`lateral_limit` of a stacked model (see there): a list with one result (or exception) per car."""
     n = model.ncar
     if model.drive.torque_vectoring:
@@ -1263,7 +1324,8 @@ def _lateral_limit_stacked(model, speeds, direction, r_min, detail, errors, limi
 
     def single(i):
         try:
-            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail, limit_speed=limit_speed)
+            out[i] = lateral_limit(model.models[i], vs[i], sg[i], r_min, detail, limit_speed=limit_speed,
+                                   invalid=invalid)
         except Exception as err:  # noqa: BLE001
             if not errors:
                 raise

@@ -112,3 +112,37 @@ def test_a_search_without_a_verified_bracket_is_a_solver_error():
 
     with pytest.raises(SolverError, match="no verified bracket"):
         ss._multisection(model, v_of, c_of, np.abs(c_s), np.array([40.0 / 3600.0]), x_s, max_rounds=2)
+
+
+def test_a_speed_with_an_invalid_limit_state_does_not_move_its_batch_mates():
+    """The limited-slip repro car at ~3 m/s: at 3.013 m/s its limit state on the 3 m minimum radius has a slip
+    angle beyond the model's validity (about 29°).  That speed alone goes down the minimum-radius ladder; its batch
+    mates keep their own limits -- exactly the single-speed calls.  (The whole batch used to move to the 12 m
+    radius, and the GGV reported 11.5 m/s² at every low speed, 3.8x the 3 m radius's v²/R.)"""
+    from lapsim.solvers.ggv import cornering_model
+    from lapsim.solvers.steady_state import lateral_limit
+
+    car = load_car(str(REPRO), ['powertrain.differential="limited_slip"', "powertrain.lsd_bias_ratio=100"])
+    model = cornering_model(car)
+    speeds = np.array([3.0, 3.0033, 3.013, 3.2, 4.0, 8.0])
+    batch = lateral_limit(model, speeds)
+    for k, v in enumerate(speeds):
+        assert batch[k] == lateral_limit(model, np.array([v]))[0], v
+    valid = np.array([0, 1, 3, 4])
+    np.testing.assert_allclose(batch[valid], speeds[valid] ** 2 / 3.0, rtol=1e-4)   # at the 3 m radius there
+
+
+def test_the_ggv_leaves_out_a_speed_without_a_valid_limit_state_and_says_so():
+    """`invalid="nan"` (the GGV's mode): the speed whose limit state is invalid is NaN, not the 12 m radius's
+    held value; the GGV drops it from its grid, interpolates across it and notes it."""
+    from lapsim.solvers.ggv import build_ggv, cornering_model
+    from lapsim.solvers.steady_state import lateral_limit
+
+    car = load_car(str(REPRO), ['powertrain.differential="limited_slip"', "powertrain.lsd_bias_ratio=100"])
+    speeds = np.array([3.0, 3.013, 3.2, 4.0, 8.0, 20.0])
+    ay = lateral_limit(cornering_model(car), speeds, invalid="nan")
+    assert np.isnan(ay[1]) and np.all(np.isfinite(np.delete(ay, 1)))
+    grid = build_ggv(car, speeds=speeds, n_levels=5)
+    assert 3.013 not in grid.speed.tolist() and grid.speed.size == 5
+    assert any("no limit state inside the model's validity at 1 speed(s) (3.013 m/s)" in n for n in grid.notes)
+    assert float(grid.ay_max(3.013)) < 1.1 * float(grid.ay_max(3.2))
