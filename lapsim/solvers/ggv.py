@@ -68,6 +68,10 @@ AY_REFINE_HMIN = 0.02
 #: (:func:`grid_steps`).  At most AY_CHECK_PASSES passes and AY_CHECK_SPLITS splits per car and pass.
 AY_CHECK_RTOL = 1.5e-3
 AY_CHECK_FRAC = 0.25
+#: A smooth interval (no step) is checked only where its estimate exceeds AY_CHECK_EST·AY_REFINE_RTOL (0.2 %,
+#: two thirds of the 0.3 % target): the estimate passes leave intervals just above 0.1 % behind on every car, and
+#: trimming all of them cost a sweep ~1 ms per variant (+15 %) for no node (session 8)
+AY_CHECK_EST = 2.0
 AY_STEP_H = 4e-3
 AY_CHECK_PASSES = 12
 AY_CHECK_SPLITS = 6
@@ -170,17 +174,19 @@ def _estimates(v, ay, kinks, steps=False):
     return est, step
 
 
-def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL):
+def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL, est=None):
     """The nodes one refinement pass adds to the grid (v, ay_max) (increasing; none that are nodes already).
 
     The kinks of ay_max(v) (the limit speeds on the minimum radius: ay_max is constant below, rising above) become
     nodes.  Elsewhere an interval whose estimated interpolation error (:func:`_estimates`) is above ``tol`` gets
-    m = ceil(√(est/tol)) − 1 evenly spaced nodes (1 to AY_REFINE_SPLIT, spacing ≥ AY_REFINE_HMIN)."""
+    m = ceil(√(est/tol)) − 1 evenly spaced nodes (1 to AY_REFINE_SPLIT, spacing ≥ AY_REFINE_HMIN).  ``est``: the
+    grid's :func:`_estimates` if already computed."""
     v = np.asarray(v, dtype=float)
     ay = np.asarray(ay, dtype=float)
     new = [k for k in kinks if v[0] < k < v[-1] and not np.any(v == k)]
     h = v[1:] - v[:-1]
-    est = _estimates(v, ay, kinks)
+    if est is None:
+        est = _estimates(v, ay, kinks)
     for i in np.nonzero(est > tol)[0]:
         if any(v[i] < k < v[i + 1] for k in kinks):   # (the kink becomes a node first)
             continue
@@ -190,11 +196,12 @@ def _new_speeds(v, ay, kinks, tol=AY_REFINE_RTOL):
     return np.unique(np.asarray(new, dtype=float))
 
 
-def _check_speeds(v, ay, kinks, split, checked):
+def _check_speeds(v, ay, kinks, split, checked, estimates=None):
     """The midpoints one check pass trims (:data:`AY_CHECK_RTOL`), of the intervals wider than AY_STEP_H not
     checked before (``checked``: their left nodes) that
 
-    * the estimate's passes left above AY_REFINE_RTOL (intervals at AY_REFINE_HMIN, or out of passes), or
+    * the estimate's passes left above AY_CHECK_EST·AY_REFINE_RTOL (intervals at AY_REFINE_HMIN, or out of
+      passes), or
     * look like a step: a step J (relative) between two nodes moves the second differences at them by
       ±|J|·ay/h² in opposite directions (the step estimate of :func:`_estimates` ≈ |J|/8, whatever the
       spacing); checked above AY_CHECK_FRAC·AY_REFINE_RTOL (on a smooth stretch D changes slowly), or
@@ -204,15 +211,18 @@ def _check_speeds(v, ay, kinks, split, checked):
     A step J inside an interval makes its midpoint miss by |J|/2 wherever the step lies, and the interpolation
     next to it by up to |J|: the check at AY_CHECK_RTOL finds every step above 2·AY_CHECK_RTOL."""
     h = v[1:] - v[:-1]
-    est, step = _estimates(v, ay, kinks, steps=True)
-    pick = (est > AY_REFINE_RTOL) | (step > AY_CHECK_FRAC * AY_REFINE_RTOL)
-    s = (ay[1:] - ay[:-1]) / h
-    for k in np.nonzero(np.isin(v[1:-1], split))[0] + 1:    # node k splits intervals k-1 (left) and k (right)
-        dev_l = abs(s[k - 1] - s[k - 2]) * h[k - 1] if k >= 2 else 0.0
-        dev_r = abs(s[k] - s[k + 1]) * h[k] if k + 1 < s.size else 0.0
-        pick[k - 1] |= not dev_r > 3.0 * dev_l
-        pick[k] |= not dev_l > 3.0 * dev_r
-    pick &= (h > AY_STEP_H) & ~np.isin(v[:-1], checked)
+    est, step = _estimates(v, ay, kinks, steps=True) if estimates is None else estimates
+    pick = (est > AY_CHECK_EST * AY_REFINE_RTOL) | (step > AY_CHECK_FRAC * AY_REFINE_RTOL)
+    if len(split):
+        s = (ay[1:] - ay[:-1]) / h
+        for k in np.nonzero(np.isin(v[1:-1], split))[0] + 1:    # node k splits intervals k-1 (left), k (right)
+            dev_l = abs(s[k - 1] - s[k - 2]) * h[k - 1] if k >= 2 else 0.0
+            dev_r = abs(s[k] - s[k + 1]) * h[k] if k + 1 < s.size else 0.0
+            pick[k - 1] |= not dev_r > 3.0 * dev_l
+            pick[k] |= not dev_l > 3.0 * dev_r
+    pick &= h > AY_STEP_H
+    if len(checked):
+        pick &= ~np.isin(v[:-1], checked)
     return 0.5 * (v[:-1][pick] + v[1:][pick]), v[:-1][pick]
 
 
@@ -266,8 +276,9 @@ def refine_speeds(grids, solve):
         todo = {}
         for j, st in enumerate(state):
             if not isinstance(st, BaseException):
-                new = _new_speeds(st[0], st[1], st[2]) if it < AY_REFINE_PASSES else none
-                mid, left = _check_speeds(st[0], st[1], st[2], split[j], checked[j])
+                est = _estimates(st[0], st[1], st[2], steps=True)   # (once for both)
+                new = _new_speeds(st[0], st[1], st[2], est=est[0]) if it < AY_REFINE_PASSES else none
+                mid, left = _check_speeds(st[0], st[1], st[2], split[j], checked[j], estimates=est)
                 if new.size and mid.size:   # not the intervals this pass's estimate splits
                     right = st[0][np.searchsorted(st[0], left) + 1]
                     keep = np.searchsorted(new, left, side="right") == np.searchsorted(new, right, side="left")
