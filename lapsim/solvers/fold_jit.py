@@ -83,7 +83,7 @@ from lapsim.tires import mf52_jit as _mf52
 from lapsim.solvers.trim_jit import new_bufs
 
 if cython.compiled:
-    from cython.cimports.lapsim.numerics_jit import SOLVED, dense_solve_mv
+    from cython.cimports.lapsim.numerics_jit import SOLVED, dense_solve, dense_solve_mv
     from cython.cimports.lapsim.solvers.trim_jit import M as M_CAR
     from cython.cimports.lapsim.solvers.trim_jit import (WR, cos_sin, eval_jac, eval_one, lm_solve, residuals,
                                                          state, wheel_inputs)
@@ -384,7 +384,12 @@ def lm_trims(x0: cython.const[cython.double][::1], v: cython.double, c: cython.d
 @cython.exceptval(check=False)
 def _solve(M: cython.double[:, ::1], b: cython.double[::1], out: cython.double[::1], n: cython.Py_ssize_t) -> cython.bint:
     """out = M⁻¹ b for the leading n × n block (:func:`lapsim.numerics_jit.dense_solve_mv`, M and b are
-    overwritten).  Returns False when a pivot is zero or a pivot or solution component is not finite."""
+    overwritten).  Returns False when a pivot is zero or a pivot or solution component is not finite.  Compiled, it
+    hands the C arrays to :func:`lapsim.numerics_jit.dense_solve` itself (a memoryview passed across modules costs
+    reference counting on every call: ~1 % of a sweep variant's instructions)."""
+    if cython.compiled:
+        return dense_solve(cython.address(M[0, 0]), M.shape[1], cython.address(b[0]), cython.address(out[0]),
+                           n) == SOLVED
     return dense_solve_mv(M, b, out, n) == SOLVED
 
 

@@ -469,7 +469,7 @@ def axle_range(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, tab: cython.Py
                 jj = cython.cast(cython.Py_ssize_t, xc)
                 ix = goff + i * nf + jj
                 pv = TB[tab, ix] + TB[tab + 1, ix] * (xc - jj)
-            lt = _lat_wheel(F, I, k, TB, i, fz[i]) if comb else 0.0
+            lt = _lat_cell(F, I, k, TB, i, xc, x) if comb else 0.0
             if s == 0:
                 pa = pv
                 lat = lt
@@ -524,6 +524,17 @@ def _lat_wheel(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, i: cython.Py_s
     """Lateral capacity μy·Fz (N) of tire i at load fz (N): the table row T_LAT, extrapolated above the table
     (the unclamped coordinate of :func:`_cell`); NaN for a NaN load."""
     xc, x = _cell(fz, F[k, F_INV], F[k, F_XTOP])
+    return _lat_cell(F, I, k, TB, i, xc, x)
+
+
+@cython.cfunc
+@cython.inline
+@cython.exceptval(check=False)
+@cython.nogil
+def _lat_cell(F: CMat, I: CIMat, k: cython.Py_ssize_t, TB: CMat, i: cython.Py_ssize_t, xc: cython.double,
+              x: cython.double) -> cython.double:
+    """:func:`_lat_wheel` of tire i at the load's table cell (xc, x) from :func:`_cell` (a caller that has the
+    cell already does not compute it twice)."""
     if xc != xc:
         return xc
     j: cython.Py_ssize_t = cython.cast(cython.Py_ssize_t, xc)
