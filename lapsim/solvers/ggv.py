@@ -403,8 +403,10 @@ def invalid_notes(speeds) -> tuple:
         return ()
     v = sorted(speeds)
     shown = ", ".join(f"{s:.3f}" for s in v[:4]) + (", ..." if len(v) > 4 else "")
+    from lapsim.solvers.steady_state import R_MIN
+
     return (f"ay_max has no limit state inside the model's validity at {len(v)} speed(s) ({shown} m/s) on the "
-            "3 m minimum radius where the neighbouring speeds have one (a slip angle or body slip beyond its "
+            f"{R_MIN:g} m minimum radius where the neighbouring speeds have one (a slip angle or body slip beyond its "
             "bound): they are left out of the GGV, whose ay_max is interpolated there from the neighbouring "
             "speeds (docs/physics-cornering.md, \"Validity\")",)
 

@@ -1182,37 +1182,24 @@ def lateral_limit(car, speeds, direction=1, r_min=R_MIN, detail=False, errors=Fa
         raise ValueError(f"lateral_limit: invalid={invalid!r}; allowed: 'ladder', or 'nan' without detail")
     if invalid == "ladder":
         return _lateral_limit_split(model, v, sgn, float(r_min), detail, limit_speed)
-    ay, v_min, err = _valid_limits(model, v, sgn, float(r_min))
+    ay, v_min = _lateral_limit_split(model, v, sgn, float(r_min), False, True, lone_nan=True)
     if np.all(np.isnan(ay)):   # no speed trims validly on r_min: the whole car goes down the ladder
         return _lateral_limit_split(model, v, sgn, float(r_min), False, limit_speed)
     return (ay, v_min) if limit_speed else ay
 
 
-def _valid_limits(model, v, sgn, r_min):
-    """(ay_max (n,), v_min, error) of speeds ``v`` on ``r_min`` alone: NaN where a single speed raises (its error
-    the last one kept), the batch split in halves where it raises; v_min None when no part succeeded."""
-    try:
-        ay, v_min = _lateral_limit(model, v, sgn, r_min, False, True)
-        return np.asarray(ay, dtype=float), v_min, None
-    except SolverError as e:
-        if v.size == 1:
-            return np.full(1, np.nan), None, e
-    half = v.size // 2
-    a1, m1, e1 = _valid_limits(model, v[:half], sgn, r_min)
-    a2, m2, e2 = _valid_limits(model, v[half:], sgn, r_min)
-    mins = [m for m in (m1, m2) if m is not None]
-    return np.concatenate([a1, a2]), (min(mins) if mins else None), e2 or e1
-
-
-def _lateral_limit_split(model, v, sgn, r_min, detail, limit_speed):
+def _lateral_limit_split(model, v, sgn, r_min, detail, limit_speed, lone_nan=False):
     """:func:`_lateral_limit` of speeds ``v`` on ``r_min``; where that raises (a limit state outside the model's
     validity, no trim), the speeds are split in halves (recursively) and a single speed goes down
-    :data:`R_MIN_LADDER` alone -- so every speed's result is its own: one speed whose limit state is invalid no
-    longer moved every speed of the batch to a larger minimum radius (a limited-slip car with one such speed
-    near 3 m/s reported the 12 m radius's ay_max, 11.5 m/s², at every low speed of its GGV)."""
+    :data:`R_MIN_LADDER` alone (``lone_nan``, without ``detail``: is NaN instead, its v_min None) -- so every
+    speed's result is its own: one speed whose limit state is invalid no longer moved every speed of the batch to
+    a larger minimum radius (a limited-slip car with one such speed near 3 m/s reported the 12 m radius's ay_max,
+    11.5 m/s², at every low speed of its GGV)."""
     try:
         return _lateral_limit(model, v, sgn, r_min, detail, limit_speed)
     except SolverError as e:
+        if v.size == 1 and lone_nan:
+            return (np.full(1, np.nan), None) if limit_speed else np.full(1, np.nan)
         if v.size == 1:
             err = e
             for rm in tuple(r for r in R_MIN_LADDER if r > r_min):
@@ -1222,12 +1209,13 @@ def _lateral_limit_split(model, v, sgn, r_min, detail, limit_speed):
                     err = e2
             raise err from None
     half = v.size // 2
-    parts = [_lateral_limit_split(model, v[:half], sgn, r_min, detail, limit_speed),
-             _lateral_limit_split(model, v[half:], sgn, r_min, detail, limit_speed)]
+    parts = [_lateral_limit_split(model, v[:half], sgn, r_min, detail, limit_speed, lone_nan),
+             _lateral_limit_split(model, v[half:], sgn, r_min, detail, limit_speed, lone_nan)]
     if detail:
         return _concat_trims(parts)
-    if limit_speed:   # the kink of ay_max(v): the lowest limit speed of the radii used
-        return np.concatenate([p[0] for p in parts]), min(p[1] for p in parts)
+    if limit_speed:   # the kink of ay_max(v): the lowest limit speed of the radii used (None: no part has one)
+        mins = [p[1] for p in parts if p[1] is not None]
+        return np.concatenate([p[0] for p in parts]), (min(mins) if mins else None)
     return np.concatenate(parts)
 
 
