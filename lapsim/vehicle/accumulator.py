@@ -86,15 +86,21 @@ def pack_of(car) -> Pack | None:
                 npar * float(acc.cell_charge_current_max_A))
 
 
+def _thermal(heat_capacity, cooling, ambient, initial, t_max, t_max_default) -> Thermal | None:
+    """A :class:`Thermal` from its car-file values (None: not given; no heat capacity: no model): cooling 0,
+    ambient :data:`T_AMBIENT_DEFAULT`, initial the ambient and limit ``t_max_default`` unless given."""
+    if heat_capacity is None:
+        return None
+    t_amb = T_AMBIENT_DEFAULT if ambient is None else float(ambient)
+    return Thermal(float(heat_capacity), float(cooling or 0.0), t_amb, t_amb if initial is None else float(initial),
+                   t_max_default if t_max is None else float(t_max))
+
+
 def pack_thermal_of(car) -> Thermal | None:
     """The pack's :class:`Thermal` (``accumulator.heat_capacity_J_per_K`` given), else None."""
     acc = car.accumulator
-    if acc.heat_capacity_J_per_K is None:
-        return None
-    t_amb = T_AMBIENT_DEFAULT if acc.temp_ambient_C is None else float(acc.temp_ambient_C)
-    return Thermal(float(acc.heat_capacity_J_per_K), float(acc.cooling_W_per_K or 0.0), t_amb,
-                   t_amb if acc.temp_initial_C is None else float(acc.temp_initial_C),
-                   T_CELL_MAX_DEFAULT if acc.temp_max_C is None else float(acc.temp_max_C))
+    return _thermal(acc.heat_capacity_J_per_K, acc.cooling_W_per_K, acc.temp_ambient_C, acc.temp_initial_C,
+                    acc.temp_max_C, T_CELL_MAX_DEFAULT)
 
 
 def motor_map_of(car) -> MotorMap | None:
@@ -109,12 +115,8 @@ def motor_map_of(car) -> MotorMap | None:
 def motor_thermal_of(car) -> Thermal | None:
     """One motor's :class:`Thermal` (``powertrain.motor_heat_capacity_J_per_K`` given), else None."""
     pt = car.powertrain
-    if pt.motor_heat_capacity_J_per_K is None:
-        return None
-    t_amb = T_AMBIENT_DEFAULT if pt.motor_temp_ambient_C is None else float(pt.motor_temp_ambient_C)
-    return Thermal(float(pt.motor_heat_capacity_J_per_K), float(pt.motor_cooling_W_per_K or 0.0), t_amb,
-                   t_amb if pt.motor_temp_initial_C is None else float(pt.motor_temp_initial_C),
-                   math.inf if pt.motor_temp_max_C is None else float(pt.motor_temp_max_C))
+    return _thermal(pt.motor_heat_capacity_J_per_K, pt.motor_cooling_W_per_K, pt.motor_temp_ambient_C,
+                    pt.motor_temp_initial_C, pt.motor_temp_max_C, math.inf)
 
 
 def open_circuit_voltage(pack: Pack, soc):
