@@ -157,23 +157,36 @@ def _check_cells(acc: dict, fail) -> None:
                 fail(f"accumulator.{key}", "needs accumulator.heat_capacity_J_per_K (the pack thermal model)")
 
 
+def _map_keys(table: dict, section: str, keys: tuple, label: str, fail) -> bool:
+    """Whether the map of ``keys`` (its row axis, its column axis, its values) in ``table`` is given; all three
+    or none (else ``fail`` on the first missing one)."""
+    given = [k for k in keys if table[k] is not None]
+    if given and len(given) < 3:
+        missing = next(k for k in keys if table[k] is None)
+        fail(f"{section}.{missing}", f"required with {section}.{given[0]} (the {label}: {', '.join(keys[:2])} and "
+             f"{keys[2]})")
+    return bool(given)
+
+
+def _map_shape(table: dict, section: str, keys: tuple, fail) -> None:
+    """The map's values ``keys[2]``: one row per ``keys[0]``, one column per ``keys[1]``."""
+    rows, cols, values = (table[k] for k in keys)
+    if len(values) != len(rows) or len(values[0]) != len(cols):
+        fail(f"{section}.{keys[2]}", f"is {len(values)} × {len(values[0])}; it must be one row per {keys[0]} "
+             f"({len(rows)}) and one column per {keys[1]} ({len(cols)})")
+
+
 def _check_motor_map(pt: dict, fail) -> None:
     """powertrain.motor_efficiency with its two axes, shaped to them; the motor thermal keys with it."""
     keys = ("motor_efficiency_rpm", "motor_efficiency_torque", "motor_efficiency")
-    given = [k for k in keys if pt[k] is not None]
-    if given and len(given) < 3:
-        missing = next(k for k in keys if pt[k] is None)
-        fail(f"powertrain.{missing}", "required with powertrain." + given[0] + " (the motor map: "
-             "motor_efficiency_rpm, motor_efficiency_torque and motor_efficiency)")
+    given = _map_keys(pt, "powertrain", keys, "motor map", fail)
     if given:
-        rpm, torque, eta = pt["motor_efficiency_rpm"], pt["motor_efficiency_torque"], pt["motor_efficiency"]
+        rpm, torque, eta = (pt[k] for k in keys)
         _increasing(rpm, "powertrain.motor_efficiency_rpm", fail)
         _increasing(torque, "powertrain.motor_efficiency_torque", fail)
         if torque[0] < 0.0:
             fail("powertrain.motor_efficiency_torque[0]", f"{torque[0]:g} N·m: the map is over |torque| ≥ 0")
-        if len(eta) != len(rpm) or len(eta[0]) != len(torque):
-            fail("powertrain.motor_efficiency", f"is {len(eta)} × {len(eta[0])}; it must be one row per "
-                 f"motor_efficiency_rpm ({len(rpm)}) and one column per motor_efficiency_torque ({len(torque)})")
+        _map_shape(pt, "powertrain", keys, fail)
         for i, row in enumerate(eta):
             for j, e in enumerate(row):
                 if not 0.0 < e <= 1.0:
@@ -190,12 +203,8 @@ def _check_motor_map(pt: dict, fail) -> None:
 def _check_bsfc_map(fu: dict, fail) -> None:
     """fuel.bsfc_map with its two axes, shaped to them, its values in range; not with the constant BSFC."""
     keys = ("bsfc_rpm", "bsfc_load", "bsfc_map")
-    given = [k for k in keys if fu[k] is not None]
-    if not given:
+    if not _map_keys(fu, "fuel", keys, "BSFC map", fail):
         return
-    if len(given) < 3:
-        missing = next(k for k in keys if fu[k] is None)
-        fail(f"fuel.{missing}", f"required with fuel.{given[0]} (the BSFC map: bsfc_rpm, bsfc_load and bsfc_map)")
     if fu["bsfc_g_per_kWh"] is not None:
         fail("fuel.bsfc_g_per_kWh", "give either the constant bsfc_g_per_kWh or the bsfc_map, not both")
     rpm, load, table = fu["bsfc_rpm"], fu["bsfc_load"], fu["bsfc_map"]
@@ -204,9 +213,7 @@ def _check_bsfc_map(fu: dict, fail) -> None:
     for i, x in enumerate(load):
         if not 0.0 <= x <= 1.0:
             fail(f"fuel.bsfc_load[{i}]", f"{x:g} is out of range; allowed: 0 ≤ x ≤ 1")
-    if len(table) != len(rpm) or len(table[0]) != len(load):
-        fail("fuel.bsfc_map", f"is {len(table)} × {len(table[0])}; it must be one row per bsfc_rpm ({len(rpm)}) and "
-             f"one column per bsfc_load ({len(load)})")
+    _map_shape(fu, "fuel", keys, fail)
     for i, row in enumerate(table):
         for j, b in enumerate(row):
             if not 100.0 <= b <= 2000.0:
